@@ -1,0 +1,52 @@
+"""taskqp: sensor-based, strictly prioritized robot task control."""
+
+from . import robots, schemes, tasks
+from .exceptions import (
+    InequalityNotSupported,
+    InvalidFrame,
+    InvalidGain,
+    InvalidInput,
+    InvalidJoint,
+    InvalidPlane,
+    InvalidShape,
+    NonFiniteValue,
+    SolverFailed,
+    TaskQPError,
+    UnknownRobot,
+    UnknownScheme,
+    UnknownSolver,
+)
+from .geometry import Plane
+from .robot import Distance, Robot
+from .schemes import LevelReport, SolveResult, available_solvers, solve
+from .stack import Stack
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Distance",
+    "InequalityNotSupported",
+    "InvalidFrame",
+    "InvalidGain",
+    "InvalidInput",
+    "InvalidJoint",
+    "InvalidPlane",
+    "InvalidShape",
+    "LevelReport",
+    "NonFiniteValue",
+    "Plane",
+    "Robot",
+    "SolveResult",
+    "SolverFailed",
+    "Stack",
+    "TaskQPError",
+    "UnknownRobot",
+    "UnknownScheme",
+    "UnknownSolver",
+    "__version__",
+    "available_solvers",
+    "robots",
+    "schemes",
+    "solve",
+    "tasks",
+]

@@ -1,0 +1,47 @@
+"""Checks applied where values enter taskqp; each raises a named error saying what was expected."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .exceptions import InvalidGain, InvalidShape, NonFiniteValue
+
+
+def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[np.float64]:
+    """Return a finite float copy of a 1-D array, checking its length."""
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidShape(name, (size if size is not None else "n",), ()) from exc
+    expected = (size if size is not None else "n",)
+    if array.ndim != 1 or (size is not None and array.shape[0] != size):
+        raise InvalidShape(name, expected, array.shape)
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteValue(name)
+    return array
+
+
+def as_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """Return a finite (k, 3) float copy; a single point (3,) becomes (1, 3)."""
+    array = np.array(value, dtype=float)
+    if array.ndim == 1:
+        array = array.reshape(1, -1)
+    if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:
+        raise InvalidShape(name, ("k", 3), array.shape)
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteValue(name)
+    return array
+
+
+def check_positive(name: str, value: float, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float if finite and > 0 (or >= 0 when ``allow_zero``)."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidGain(name, value) from exc
+    if not math.isfinite(number) or number < 0.0 or (number == 0.0 and not allow_zero):
+        raise InvalidGain(name, number, ">= 0" if allow_zero else "> 0")
+    return number

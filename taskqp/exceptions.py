@@ -1,0 +1,180 @@
+"""Exceptions of taskqp: one root, subclasses that carry the data of the problem."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+class TaskQPError(Exception):
+    """Root of every error raised by taskqp."""
+
+
+class InvalidInput(TaskQPError, ValueError):
+    """A value given by the caller has the wrong shape, is not finite, or is out of range."""
+
+
+class InvalidShape(InvalidInput):
+    """An array does not have the expected shape.
+
+    Attributes:
+        name: Name of the argument.
+        expected: Expected shape.
+        actual: Shape received.
+    """
+
+    def __init__(self, name: str, expected: tuple[int | str, ...], actual: tuple[int, ...]):
+        self.name = name
+        self.expected = expected
+        self.actual = actual
+        super().__init__(f"{name}: expected shape {expected}, got {actual}")
+
+
+class NonFiniteValue(InvalidInput):
+    """An array holds NaN or infinite values.
+
+    Attributes:
+        name: Name of the argument.
+    """
+
+    def __init__(self, name: str):
+        self.name = name
+        super().__init__(f"{name}: expected finite values, got NaN or inf")
+
+
+class InvalidGain(InvalidInput):
+    """A gain, weight or margin is negative, zero where it must be positive, or not finite.
+
+    Attributes:
+        name: Name of the parameter.
+        value: Value received.
+    """
+
+    def __init__(self, name: str, value: float, expected: str = "> 0"):
+        self.name = name
+        self.value = value
+        super().__init__(f"{name}: expected a finite value {expected}, got {value!r}")
+
+
+class InvalidPlane(InvalidInput):
+    """A plane has a zero or non-finite normal.
+
+    Attributes:
+        coefficients: The (a, b, c, d) received.
+    """
+
+    def __init__(self, coefficients: Sequence[float]):
+        self.coefficients = tuple(float(c) for c in coefficients)
+        a, b, c, d = self.coefficients
+        super().__init__(
+            f"plane (a, b, c, d) = ({a}, {b}, {c}, {d}): "
+            "expected a finite, non-zero normal (a, b, c)"
+        )
+
+
+class InvalidFrame(TaskQPError, KeyError):
+    """A frame name is not in the robot model.
+
+    Attributes:
+        frame: The name asked for.
+        valid: Every frame name of the model.
+    """
+
+    def __init__(self, frame: str, valid: Sequence[str]):
+        self.frame = frame
+        self.valid = list(valid)
+        super().__init__(f"unknown frame {frame!r}; valid frames: {', '.join(self.valid)}")
+
+    def __str__(self) -> str:  # KeyError quotes its message otherwise
+        return str(self.args[0])
+
+
+class InvalidJoint(TaskQPError, KeyError):
+    """A joint name or index is not in the robot model.
+
+    Attributes:
+        joint: The name or index asked for.
+        valid: Every actuated joint name of the model.
+    """
+
+    def __init__(self, joint: str | int, valid: Sequence[str]):
+        self.joint = joint
+        self.valid = list(valid)
+        super().__init__(f"unknown joint {joint!r}; valid joints: {', '.join(self.valid)}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class UnknownRobot(TaskQPError, KeyError):
+    """A robot name is neither a known model nor an existing URDF path.
+
+    Attributes:
+        name: The name asked for.
+        known: The names of the models that ship with taskqp.
+    """
+
+    def __init__(self, name: str, known: Sequence[str]):
+        self.name = name
+        self.known = list(known)
+        super().__init__(
+            f"unknown robot {name!r}: expected one of {', '.join(self.known)} or a URDF path"
+        )
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class UnknownScheme(TaskQPError, ValueError):
+    """A scheme name is not one of taskqp's schemes."""
+
+    def __init__(self, name: str, known: Sequence[str]):
+        self.name = name
+        self.known = list(known)
+        super().__init__(f"unknown scheme {name!r}: expected one of {', '.join(self.known)}")
+
+
+class UnknownSolver(TaskQPError, ValueError):
+    """A QP back-end is not installed or not known."""
+
+    def __init__(self, name: str, available: Sequence[str]):
+        self.name = name
+        self.available = list(available)
+        super().__init__(
+            f"QP solver {name!r} is not available: expected one of {', '.join(self.available)}"
+        )
+
+
+class InequalityNotSupported(TaskQPError):
+    """A scheme that handles only equality tasks was given an inequality task.
+
+    Attributes:
+        scheme: The scheme name.
+        task: The task's name.
+        level: The priority level the task sits in.
+    """
+
+    def __init__(self, scheme: str, task: str, level: int):
+        self.scheme = scheme
+        self.task = task
+        self.level = level
+        super().__init__(
+            f"scheme {scheme!r} handles equality tasks only, but level {level} holds the "
+            f"inequality task {task!r}; use scheme='hqp' (or 'weighted') for inequalities"
+        )
+
+
+class SolverFailed(TaskQPError):
+    """A QP back-end returned no usable solution.
+
+    Attributes:
+        solver: Name of the back-end.
+        level: The priority level being solved (None for a single QP).
+        status: The raw status the back-end reported.
+    """
+
+    def __init__(self, solver: str, level: int | None, status: object):
+        self.solver = solver
+        self.level = level
+        self.status = status
+        where = f" at level {level}" if level is not None else ""
+        super().__init__(f"QP solver {solver!r} failed{where}: status {status!r}")

@@ -1,0 +1,351 @@
+"""Robot: a Pinocchio model and data, coal collision geometry, the configuration ``q``."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Union
+
+import coal
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ._validation import as_vector
+from .exceptions import InvalidFrame, InvalidInput, InvalidJoint
+from .geometry.plane import Plane
+
+_REFERENCES = {
+    "local": pin.ReferenceFrame.LOCAL,
+    "world": pin.ReferenceFrame.WORLD,
+    "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+}
+Reference = Union[str, "pin.ReferenceFrame"]
+
+
+@dataclass(frozen=True)
+class Distance:
+    """The distance between the two geometries of a collision pair, world frame.
+
+    Attributes:
+        pair: Index of the pair in ``robot.collision_model.collisionPairs``.
+        names: Names of the two geometries.
+        distance: Signed distance [m] (negative when they penetrate).
+        point1: Witness point on the first geometry [m].
+        point2: Witness point on the second geometry [m].
+        normal: Unit vector from the first geometry to the second.
+        joints: Parent joints of the two geometries (0 = fixed in the world).
+    """
+
+    pair: int
+    names: tuple[str, str]
+    distance: float
+    point1: NDArray[np.float64]
+    point2: NDArray[np.float64]
+    normal: NDArray[np.float64]
+    joints: tuple[int, int]
+
+
+class Robot:
+    """A kinematic tree with collision geometry and a current configuration.
+
+    Args:
+        model: Pinocchio model (fixed base).
+        collision_model: coal geometries of the links, or None for no collision geometry.
+        name: Human-readable name.
+        home: A reference configuration (defaults to the neutral one).
+        self_collision: Add the self-collision pairs of non-adjacent links.
+        source: Where the model comes from.
+
+    The robot holds ``q``; :meth:`update` sets it and recomputes frame placements and
+    Jacobians, which every task then reads. Obstacles added with :meth:`add_box` or
+    :meth:`add_plane` are paired with every robot geometry.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        collision_model: pin.GeometryModel | None = None,
+        *,
+        name: str = "robot",
+        home: ArrayLike | None = None,
+        self_collision: bool = True,
+        source: str = "",
+        mjcf: str | None = None,
+    ):
+        self.model = model
+        self.data = model.createData()
+        self.name = name
+        self.source = source
+        self.mjcf = mjcf
+        self.collision_model = (
+            collision_model if collision_model is not None else pin.GeometryModel()
+        )
+        self._robot_geometries = list(range(len(self.collision_model.geometryObjects)))
+        self._obstacles: list[int] = []
+        self.excluded_pairs: list[tuple[str, str]] = []
+        self._frame_names = [f.name for f in model.frames]
+        self._joint_names = [model.names[j] for j in range(1, model.njoints)]
+        self.home = as_vector("home", home, model.nq) if home is not None else pin.neutral(model)
+        self._q = self.home.copy()
+        if self_collision:
+            self._add_self_pairs()
+        self.collision_data = pin.GeometryData(self.collision_model)
+        self._geometry_stale = True
+        self.update(self._q)
+
+    # ----------------------------------------------------------------- state
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """Current configuration (a copy) [rad]."""
+        return self._q.copy()
+
+    @property
+    def nq(self) -> int:
+        """Dimension of the configuration."""
+        return int(self.model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Dimension of the velocity (number of degrees of freedom)."""
+        return int(self.model.nv)
+
+    def update(self, q: ArrayLike | None = None) -> None:
+        """Set ``q`` (if given) and recompute frame placements and joint Jacobians.
+
+        Raises:
+            InvalidShape: ``q`` does not have ``nq`` entries.
+            NonFiniteValue: ``q`` holds NaN or inf.
+        """
+        if q is not None:
+            self._q = as_vector("q", q, self.nq)
+        pin.computeJointJacobians(self.model, self.data, self._q)
+        pin.updateFramePlacements(self.model, self.data)
+        self._geometry_stale = True
+
+    def integrate(self, qdot: ArrayLike, dt: float) -> NDArray[np.float64]:
+        """Configuration reached from ``q`` by ``qdot`` [rad/s] applied for ``dt`` [s]."""
+        v = as_vector("qdot", qdot, self.nv)
+        return pin.integrate(self.model, self._q, v * float(dt))
+
+    def neutral(self) -> NDArray[np.float64]:
+        """The neutral configuration of the model."""
+        return pin.neutral(self.model)
+
+    def random_configuration(
+        self, rng: np.random.Generator, margin: float = 0.0
+    ) -> NDArray[np.float64]:
+        """A configuration drawn uniformly within the joint limits shrunk by ``margin`` [rad]."""
+        lower = np.maximum(self.lower, -np.pi) + margin
+        upper = np.minimum(self.upper, np.pi) - margin
+        return rng.uniform(lower, upper)
+
+    # ---------------------------------------------------------------- limits
+    @property
+    def lower(self) -> NDArray[np.float64]:
+        """Lower joint position limits [rad]."""
+        return np.array(self.model.lowerPositionLimit, dtype=float)
+
+    @property
+    def upper(self) -> NDArray[np.float64]:
+        """Upper joint position limits [rad]."""
+        return np.array(self.model.upperPositionLimit, dtype=float)
+
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """Joint velocity limits [rad/s]."""
+        return np.array(self.model.velocityLimit, dtype=float)
+
+    # ---------------------------------------------------------------- frames
+    @property
+    def frame_names(self) -> list[str]:
+        """Every frame name of the model."""
+        return list(self._frame_names)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the joints (excluding the universe), in velocity order."""
+        return list(self._joint_names)
+
+    def frame_id(self, name: str) -> int:
+        """Index of a frame. Raises :class:`InvalidFrame` with the valid names."""
+        if not isinstance(name, str) or not self.model.existFrame(name):
+            raise InvalidFrame(str(name), self._frame_names)
+        return int(self.model.getFrameId(name))
+
+    def joint_velocity_index(self, joint: str | int) -> int:
+        """Index in ``q̇`` of a one-degree-of-freedom joint given by name or by that index."""
+        if isinstance(joint, (int, np.integer)) and not isinstance(joint, bool):
+            if 0 <= int(joint) < self.nv:
+                return int(joint)
+            raise InvalidJoint(int(joint), self._joint_names)
+        if isinstance(joint, str) and joint in self._joint_names:
+            jid = self.model.getJointId(joint)
+            if self.model.nvs[jid] != 1:
+                raise InvalidInput(f"joint {joint!r}: expected a 1-DoF joint")
+            return int(self.model.idx_vs[jid])
+        raise InvalidJoint(joint, self._joint_names)
+
+    def frame_placement(self, name: str) -> pin.SE3:
+        """``T_wf``: the frame's placement in the world (a copy)."""
+        return pin.SE3(self.data.oMf[self.frame_id(name)])
+
+    def frame_jacobian(self, name: str, reference: Reference = "local") -> NDArray[np.float64]:
+        """The frame Jacobian ``(6, nv)``: twist ``(v, ω)`` of the frame as a function of ``q̇``.
+
+        Args:
+            name: Frame name.
+            reference: ``"local"`` (default), ``"world"`` or ``"local_world_aligned"``,
+                or a ``pin.ReferenceFrame``.
+        """
+        fid = self.frame_id(name)
+        return pin.getFrameJacobian(self.model, self.data, fid, _reference(reference))
+
+    def point_jacobian(self, joint: int, point: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``(3, nv)`` Jacobian of the world velocity of a point rigidly attached to a joint.
+
+        Args:
+            joint: Joint index (0, the world, gives zeros).
+            point: The point, world coordinates [m].
+        """
+        if joint == 0:
+            return np.zeros((3, self.nv))
+        jac = pin.getJointJacobian(
+            self.model, self.data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        r = point - self.data.oMi[joint].translation
+        # v_point = v_origin + ω × r = v_origin − [r]× ω
+        return jac[:3] - pin.skew(r) @ jac[3:]
+
+    # ------------------------------------------------------------- collision
+    def _add_self_pairs(self) -> None:
+        """Pair the robot's geometries two by two, skipping those on adjacent links."""
+        geoms = self.collision_model.geometryObjects
+        parents = self.model.parents
+        for i in self._robot_geometries:
+            for j in self._robot_geometries:
+                if j <= i:
+                    continue
+                ji, jj = geoms[i].parentJoint, geoms[j].parentJoint
+                if ji == jj or parents[ji] == jj or parents[jj] == ji:
+                    continue
+                self.collision_model.addCollisionPair(pin.CollisionPair(i, j))
+
+    def exclude_pairs_in_contact(self, q: ArrayLike, margin: float = 0.0) -> list[tuple[str, str]]:
+        """Remove self pairs closer than ``margin`` [m] at ``q`` (geometry that overlaps by design).
+
+        Returns:
+            The names of the removed pairs (also appended to ``excluded_pairs``).
+        """
+        saved = self.q
+        self.update(q)
+        removed = []
+        for d in self.distances():
+            if d.joints[0] != 0 and d.joints[1] != 0 and d.distance < margin:
+                removed.append(d.names)
+        for a, b in removed:
+            ia = self.collision_model.getGeometryId(a)
+            ib = self.collision_model.getGeometryId(b)
+            self.collision_model.removeCollisionPair(pin.CollisionPair(ia, ib))
+        self.excluded_pairs.extend(removed)
+        self.collision_data = pin.GeometryData(self.collision_model)
+        self.update(saved)
+        return removed
+
+    def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
+        if self.collision_model.existGeometryName(name):
+            raise InvalidInput(f"obstacle {name!r}: a geometry of that name already exists")
+        obj = pin.GeometryObject(name, 0, 0, placement, shape)
+        gid = self.collision_model.addGeometryObject(obj)
+        for i in self._robot_geometries:
+            self.collision_model.addCollisionPair(pin.CollisionPair(i, gid))
+        self._obstacles.append(gid)
+        self.collision_data = pin.GeometryData(self.collision_model)
+        self._geometry_stale = True
+        return int(gid)
+
+    def add_box(self, name: str, size: ArrayLike, placement: pin.SE3 | None = None) -> int:
+        """Add a box obstacle fixed in the world.
+
+        Args:
+            name: Unique geometry name.
+            size: Full side lengths ``(x, y, z)`` [m], each > 0.
+            placement: ``T_w_box`` of the box centre (identity if None).
+
+        Returns:
+            The geometry index.
+        """
+        s = as_vector("size", size, 3)
+        if np.any(s <= 0):
+            raise InvalidInput(f"size: expected three side lengths > 0 [m], got {s.tolist()}")
+        return self._add_obstacle(name, coal.Box(*s), placement or pin.SE3.Identity())
+
+    def add_plane(self, name: str, plane: Plane) -> int:
+        """Add a half-space obstacle: the material side (``δ < 0``) of ``plane``."""
+        shape = coal.Halfspace(np.asarray(plane.normal, float), -plane.offset)
+        return self._add_obstacle(name, shape, pin.SE3.Identity())
+
+    @property
+    def obstacles(self) -> list[str]:
+        """Names of the obstacles added to the robot."""
+        return [self.collision_model.geometryObjects[g].name for g in self._obstacles]
+
+    @property
+    def geometry_names(self) -> list[str]:
+        """Names of the robot's own collision geometries."""
+        return [self.collision_model.geometryObjects[g].name for g in self._robot_geometries]
+
+    def distances(self, pairs: Iterable[int] | None = None) -> list[Distance]:
+        """Signed distances, witness points and normals of collision pairs at the current ``q``.
+
+        Args:
+            pairs: Pair indices (all pairs if None).
+        """
+        if self._geometry_stale:
+            pin.updateGeometryPlacements(
+                self.model, self.data, self.collision_model, self.collision_data
+            )
+            self._geometry_stale = False
+        geoms = self.collision_model.geometryObjects
+        out = []
+        indices: Sequence[int] = (
+            range(len(self.collision_model.collisionPairs)) if pairs is None else list(pairs)
+        )
+        for k in indices:
+            result = pin.computeDistance(self.collision_model, self.collision_data, k)
+            cp = self.collision_model.collisionPairs[k]
+            g1, g2 = geoms[cp.first], geoms[cp.second]
+            p1 = np.array(result.getNearestPoint1())
+            p2 = np.array(result.getNearestPoint2())
+            normal = np.array(result.normal)
+            norm = np.linalg.norm(normal)
+            normal = normal / norm if norm > 1e-12 else np.zeros(3)
+            out.append(
+                Distance(
+                    pair=k,
+                    names=(g1.name, g2.name),
+                    distance=float(result.min_distance),
+                    point1=p1,
+                    point2=p2,
+                    normal=normal,
+                    joints=(int(g1.parentJoint), int(g2.parentJoint)),
+                )
+            )
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, "
+            f"{len(self._robot_geometries)} geometries, {len(self._obstacles)} obstacles)"
+        )
+
+
+def _reference(reference: Reference) -> pin.ReferenceFrame:
+    if isinstance(reference, pin.ReferenceFrame):
+        return reference
+    try:
+        return _REFERENCES[str(reference).lower()]
+    except KeyError:
+        raise InvalidInput(
+            f"reference: expected one of {', '.join(_REFERENCES)}, got {reference!r}"
+        ) from None

@@ -1,0 +1,139 @@
+"""Build a :class:`~taskqp.Robot` from an arm description or from a URDF file."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import InvalidJoint, TaskQPError
+from ..robot import Robot
+from .description import ArmDescription, Box, Capsule, to_mjcf, to_urdf
+
+
+def from_description(desc: ArmDescription) -> Robot:
+    """Robot from a parameter table: kinematics from the generated URDF, capsules from the table.
+
+    The URDF holds each capsule as a cylinder and two spheres (URDF has no capsule); the
+    coal geometry uses true capsules of the same table entries.
+    """
+    urdf = to_urdf(desc)
+    model = pin.buildModelFromXML(urdf)
+    geometry = pin.GeometryModel()
+
+    def attach(link: str, capsules: Sequence[Capsule], boxes: Sequence[Box]) -> None:
+        fid = model.getFrameId(link, pin.FrameType.BODY)
+        frame = model.frames[fid]
+        for k, c in enumerate(capsules):
+            shape = coal.Capsule(c.radius, c.length)
+            placement = frame.placement * c.placement()
+            geometry.addGeometryObject(
+                pin.GeometryObject(f"{link}_capsule{k}", frame.parentJoint, fid, placement, shape)
+            )
+        for k, b in enumerate(boxes):
+            placement = frame.placement * pin.SE3(np.eye(3), np.array(b.center))
+            geometry.addGeometryObject(
+                pin.GeometryObject(
+                    f"{link}_box{k}", frame.parentJoint, fid, placement, coal.Box(*b.size)
+                )
+            )
+
+    attach(desc.base_link, desc.base_capsules, ())
+    for joint in desc.joints:
+        attach(joint.link, joint.capsules, ())
+    for f in desc.frames:
+        attach(f.name, f.capsules, f.boxes)
+    robot = Robot(
+        model,
+        geometry,
+        name=desc.name,
+        home=np.array(desc.home) if desc.home else None,
+        source=desc.source,
+        mjcf=to_mjcf(desc),
+    )
+    robot.description = desc  # type: ignore[attr-defined]
+    robot.urdf = urdf  # type: ignore[attr-defined]
+    robot.part = desc.part  # type: ignore[attr-defined]
+    robot.exclude_pairs_in_contact(robot.home, margin=0.0)
+    return robot
+
+
+def example_robot_data_dir() -> Path:
+    """``share/`` folder of the example-robot-data files in this environment."""
+    candidates = [Path(p) / "cmeel.prefix" / "share" for p in sys.path if p]
+    candidates.append(Path(sys.prefix) / "share")
+    for share in candidates:
+        if (share / "example-robot-data" / "robots").is_dir():
+            return share
+    raise TaskQPError(
+        "example-robot-data files not found: expected "
+        "<site-packages>/cmeel.prefix/share/example-robot-data/robots "
+        "(pip install example-robot-data)"
+    )
+
+
+def from_urdf(
+    path: str | Path,
+    *,
+    package_dirs: Sequence[str | Path] = (),
+    locked_joints: dict[str, float] | None = None,
+    srdf: str | Path | None = None,
+    home: Sequence[float] | None = None,
+    name: str | None = None,
+    convex: bool = True,
+) -> Robot:
+    """Robot from a URDF file, with its collision geometry.
+
+    Args:
+        path: The URDF file.
+        package_dirs: Folders that resolve ``package://`` mesh paths.
+        locked_joints: Joints to lock, with their fixed value (e.g. gripper fingers).
+        srdf: An SRDF file whose ``disable_collisions`` pairs are removed.
+        home: Home configuration of the reduced model.
+        name: Robot name (the URDF file stem by default).
+        convex: Replace collision meshes by their convex hulls (fast, robust distances).
+    """
+    path = Path(path)
+    dirs = [str(p) for p in package_dirs] or [str(path.parent)]
+    model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
+    if locked_joints:
+        q_ref = pin.neutral(model)
+        ids = []
+        for joint, value in locked_joints.items():
+            if not model.existJointName(joint):
+                raise InvalidJoint(joint, [model.names[j] for j in range(1, model.njoints)])
+            jid = model.getJointId(joint)
+            ids.append(jid)
+            q_ref[model.idx_qs[jid]] = value
+        model, (collision,) = pin.buildReducedModel(model, [collision], ids, q_ref)
+    if convex:
+        for obj in collision.geometryObjects:
+            geom = obj.geometry
+            if isinstance(geom, coal.BVHModelBase):
+                geom.buildConvexRepresentation(False)
+                obj.geometry = geom.convex
+    collision.addAllCollisionPairs()
+    adjacent = []
+    for k, cp in enumerate(collision.collisionPairs):
+        ji = collision.geometryObjects[cp.first].parentJoint
+        jj = collision.geometryObjects[cp.second].parentJoint
+        if ji == jj or model.parents[ji] == jj or model.parents[jj] == ji:
+            adjacent.append(k)
+    for k in reversed(adjacent):
+        collision.removeCollisionPair(collision.collisionPairs[k])
+    if srdf is not None:
+        pin.removeCollisionPairs(model, collision, str(srdf))
+    robot = Robot(
+        model,
+        collision,
+        name=name or path.stem,
+        home=np.array(home) if home is not None else None,
+        self_collision=False,
+        source=str(path),
+    )
+    robot.exclude_pairs_in_contact(robot.home, margin=0.0)
+    return robot

@@ -1,0 +1,334 @@
+"""One parameter table per serial arm, from which both the URDF and the MJCF are generated.
+
+Pinocchio reads the URDF, MuJoCo reads the MJCF; both come from the same
+:class:`ArmDescription`, so the kinematics, limits and collision capsules cannot disagree.
+All joint frames are parallel to the base frame at ``q = 0``; a joint is placed by a
+translation from the previous joint and turns about one signed coordinate axis.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Capsule:
+    """A capsule: the points within ``radius`` [m] of the segment ``a``–``b`` (link frame)."""
+
+    a: Vec3
+    b: Vec3
+    radius: float
+
+    @property
+    def length(self) -> float:
+        """Length of the segment [m]."""
+        return float(np.linalg.norm(np.subtract(self.b, self.a)))
+
+    def placement(self) -> pin.SE3:
+        """Placement of the capsule's centre, its z axis along ``a → b``."""
+        a, b = np.asarray(self.a, float), np.asarray(self.b, float)
+        axis = b - a
+        length = np.linalg.norm(axis)
+        rotation = np.eye(3)
+        if length > 1e-12:
+            z = axis / length
+            rotation = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), z).matrix()
+        return pin.SE3(rotation, 0.5 * (a + b))
+
+
+@dataclass(frozen=True)
+class Box:
+    """An axis-aligned box of full ``size`` [m] centred at ``center`` (link frame)."""
+
+    size: Vec3
+    center: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class ArmJoint:
+    """One revolute joint and the link it moves.
+
+    Attributes:
+        name: Joint name.
+        link: Name of the child link.
+        origin: Translation from the previous joint (or base) frame [m].
+        axis: Unit rotation axis in the joint frame, a signed coordinate axis.
+        lower: Lower position limit [rad].
+        upper: Upper position limit [rad].
+        velocity: Velocity limit [rad/s].
+        effort: Effort limit [N·m] (informative).
+        mass: Link mass [kg] (approximate; kinematics do not depend on it).
+        capsules: Collision capsules of the link, in the joint frame.
+    """
+
+    name: str
+    link: str
+    origin: Vec3
+    axis: Vec3
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+    mass: float
+    capsules: tuple[Capsule, ...] = ()
+
+
+@dataclass(frozen=True)
+class FixedFrame:
+    """A frame rigidly attached to a link (flange, tool, sensor, held part).
+
+    Attributes:
+        name: Frame (and link) name.
+        parent: Link it is attached to.
+        translation: Position in the parent frame [m].
+        rotation: Rotation matrix (row-major 3×3 tuple) in the parent frame.
+        boxes: Collision boxes, in this frame.
+        capsules: Collision capsules, in this frame.
+        rgba: Colour in the MJCF.
+    """
+
+    name: str
+    parent: str
+    translation: Vec3 = (0.0, 0.0, 0.0)
+    rotation: tuple[Vec3, Vec3, Vec3] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    boxes: tuple[Box, ...] = ()
+    capsules: tuple[Capsule, ...] = ()
+    rgba: tuple[float, float, float, float] = (0.3, 0.3, 0.35, 1.0)
+
+    def placement(self) -> pin.SE3:
+        """``T_parent_frame``."""
+        return pin.SE3(np.array(self.rotation, dtype=float), np.array(self.translation))
+
+
+@dataclass(frozen=True)
+class PartGeometry:
+    """A held rectangular part: a box of half extents ``half`` [m] centred on its frame.
+
+    Its faces are named by their outward normal in the part frame: ``"+x"``, ``"-x"``,
+    ``"+y"``, ``"-y"``, ``"+z"``, ``"-z"``. A plane-to-plane constraint uses points of one face.
+    """
+
+    frame: str
+    half: Vec3
+
+    FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+    def face_normal(self, face: str) -> NDArray[np.float64]:
+        """Outward unit normal of a face, in the part frame."""
+        axis, sign = self._axis(face)
+        normal = np.zeros(3)
+        normal[axis] = sign
+        return normal
+
+    def face_points(self, face: str, k: int = 3, inset: float = 0.8) -> NDArray[np.float64]:
+        """``k`` ∈ {1, 2, 3} non-collinear points of a face, in the part frame, shape ``(k, 3)``.
+
+        One point is the face centre; two lie along the face's longer side; three form a
+        triangle. ``inset`` scales them toward the centre (1 = on the edges).
+        """
+        if k not in (1, 2, 3):
+            raise ValueError(f"k: expected 1, 2 or 3 points per face, got {k!r}")
+        axis, sign = self._axis(face)
+        others = [i for i in range(3) if i != axis]
+        long_ax, short_ax = sorted(others, key=lambda i: -self.half[i])
+        centre = np.zeros(3)
+        centre[axis] = sign * self.half[axis]
+        u = np.zeros(3)
+        v = np.zeros(3)
+        u[long_ax] = inset * self.half[long_ax]
+        v[short_ax] = inset * self.half[short_ax]
+        if k == 1:
+            return centre[None, :]
+        if k == 2:
+            return np.array([centre + u, centre - u])
+        return np.array([centre + u + v, centre - u + v, centre - v])
+
+    def _axis(self, face: str) -> tuple[int, float]:
+        if face not in self.FACES:
+            raise ValueError(f"face: expected one of {', '.join(self.FACES)}, got {face!r}")
+        return "xyz".index(face[1]), 1.0 if face[0] == "+" else -1.0
+
+
+@dataclass(frozen=True)
+class ArmDescription:
+    """A serial arm: base, revolute joints, fixed frames, home configuration, held part."""
+
+    name: str
+    base_link: str
+    joints: tuple[ArmJoint, ...]
+    base_capsules: tuple[Capsule, ...] = ()
+    frames: tuple[FixedFrame, ...] = ()
+    home: tuple[float, ...] = ()
+    part: PartGeometry | None = None
+    source: str = ""
+    links: tuple[str, ...] = field(init=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "links", tuple(j.link for j in self.joints))
+
+
+def _fmt(values: object) -> str:
+    return " ".join(f"{float(v):.9g}" for v in values)  # type: ignore[attr-defined]
+
+
+def _capsule_inertia(mass: float, capsules: tuple[Capsule, ...]) -> tuple[Vec3, float]:
+    """Centre of mass and a diagonal inertia value of a link approximated as a rod."""
+    if not capsules:
+        return (0.0, 0.0, 0.0), 1e-4
+    c = capsules[0]
+    com = tuple(0.5 * (np.asarray(c.a) + np.asarray(c.b)))
+    inertia = mass * (3 * c.radius**2 + c.length**2) / 12.0
+    return (float(com[0]), float(com[1]), float(com[2])), max(float(inertia), 1e-4)
+
+
+def _urdf_capsule(c: Capsule) -> str:
+    """A capsule in URDF, which has no capsule type: a cylinder and two end spheres."""
+    placement = c.placement()
+    rpy = pin.rpy.matrixToRpy(placement.rotation)
+    parts = [
+        f'<collision><origin xyz="{_fmt(placement.translation)}" rpy="{_fmt(rpy)}"/>'
+        f'<geometry><cylinder radius="{c.radius:.9g}" length="{c.length:.9g}"/></geometry>'
+        "</collision>"
+    ]
+    for end in (c.a, c.b):
+        parts.append(
+            f'<collision><origin xyz="{_fmt(end)}"/>'
+            f'<geometry><sphere radius="{c.radius:.9g}"/></geometry></collision>'
+        )
+    return "".join(parts)
+
+
+def _urdf_box(b: Box) -> str:
+    return (
+        f'<collision><origin xyz="{_fmt(b.center)}"/>'
+        f'<geometry><box size="{_fmt(b.size)}"/></geometry></collision>'
+    )
+
+
+def to_urdf(desc: ArmDescription) -> str:
+    """URDF text of the arm, for Pinocchio (capsules as cylinder + spheres)."""
+    out = [f'<?xml version="1.0"?>\n<robot name="{desc.name}">']
+    out.append(f'<link name="{desc.base_link}">')
+    out.append(
+        '<inertial><mass value="4"/><inertia ixx="0.01" iyy="0.01" izz="0.01" '
+        'ixy="0" ixz="0" iyz="0"/></inertial>'
+    )
+    out.extend(_urdf_capsule(c) for c in desc.base_capsules)
+    out.append("</link>")
+    parent = desc.base_link
+    for j in desc.joints:
+        com, inertia = _capsule_inertia(j.mass, j.capsules)
+        out.append(f'<link name="{j.link}">')
+        out.append(
+            f'<inertial><origin xyz="{_fmt(com)}"/><mass value="{j.mass:.9g}"/>'
+            f'<inertia ixx="{inertia:.9g}" iyy="{inertia:.9g}" izz="{inertia:.9g}" '
+            'ixy="0" ixz="0" iyz="0"/></inertial>'
+        )
+        out.extend(_urdf_capsule(c) for c in j.capsules)
+        out.append("</link>")
+        out.append(
+            f'<joint name="{j.name}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="{j.link}"/><origin xyz="{_fmt(j.origin)}"/>'
+            f'<axis xyz="{_fmt(j.axis)}"/>'
+            f'<limit lower="{j.lower:.12g}" upper="{j.upper:.12g}" '
+            f'velocity="{j.velocity:.12g}" effort="{j.effort:.9g}"/></joint>'
+        )
+        parent = j.link
+    for f in desc.frames:
+        rpy = pin.rpy.matrixToRpy(np.array(f.rotation, dtype=float))
+        out.append(f'<link name="{f.name}">')
+        out.extend(_urdf_box(b) for b in f.boxes)
+        out.extend(_urdf_capsule(c) for c in f.capsules)
+        out.append("</link>")
+        out.append(
+            f'<joint name="{f.name}_joint" type="fixed"><parent link="{f.parent}"/>'
+            f'<child link="{f.name}"/><origin xyz="{_fmt(f.translation)}" rpy="{_fmt(rpy)}"/>'
+            "</joint>"
+        )
+    out.append("</robot>\n")
+    return "\n".join(out)
+
+
+def _quat(rotation: NDArray[np.float64]) -> str:
+    q = pin.Quaternion(rotation)
+    return _fmt((q.w, q.x, q.y, q.z))
+
+
+def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
+    """The arm as an MJCF ``<body>`` tree (to insert in a ``<worldbody>``).
+
+    Joints get ``prefix + name``; fixed frames become welded bodies holding a site of the
+    frame's name, so ``data.site(name)`` gives the same pose as Pinocchio's frame.
+    """
+    children: dict[str, list[FixedFrame]] = {}
+    for f in desc.frames:
+        children.setdefault(f.parent, []).append(f)
+
+    def geoms(capsules: tuple[Capsule, ...], boxes: tuple[Box, ...], rgba: str) -> list[str]:
+        lines = [
+            f'<geom type="capsule" fromto="{_fmt((*c.a, *c.b))}" size="{c.radius:.9g}" '
+            f'rgba="{rgba}"/>'
+            for c in capsules
+        ]
+        lines += [
+            f'<geom type="box" pos="{_fmt(b.center)}" size="{_fmt(np.array(b.size) / 2)}" '
+            f'rgba="{rgba}"/>'
+            for b in boxes
+        ]
+        return lines
+
+    def fixed(link: str) -> list[str]:
+        lines: list[str] = []
+        for f in children.get(link, []):
+            lines.append(
+                f'<body name="{prefix}{f.name}" pos="{_fmt(f.translation)}" '
+                f'quat="{_quat(np.array(f.rotation, dtype=float))}">'
+            )
+            lines.append(f'<site name="{prefix}{f.name}" size="0.005"/>')
+            lines += geoms(f.capsules, f.boxes, _fmt(f.rgba))
+            lines += fixed(f.name)
+            lines.append("</body>")
+        return lines
+
+    arm_rgba = "0.95 0.55 0.1 1"
+    out = [f'<body name="{prefix}{desc.base_link}">']
+    out += geoms(desc.base_capsules, (), "0.3 0.3 0.3 1")
+    out += fixed(desc.base_link)
+    for j in desc.joints:
+        com, inertia = _capsule_inertia(j.mass, j.capsules)
+        out.append(f'<body name="{prefix}{j.link}" pos="{_fmt(j.origin)}">')
+        out.append(
+            f'<inertial pos="{_fmt(com)}" mass="{j.mass:.9g}" '
+            f'diaginertia="{inertia:.9g} {inertia:.9g} {inertia:.9g}"/>'
+        )
+        out.append(
+            f'<joint name="{prefix}{j.name}" type="hinge" axis="{_fmt(j.axis)}" '
+            f'range="{j.lower:.12g} {j.upper:.12g}" limited="true"/>'
+        )
+        out += geoms(j.capsules, (), arm_rgba)
+        out += fixed(j.link)
+    out += ["</body>"] * (len(desc.joints) + 1)
+    return "\n".join(out)
+
+
+def to_mjcf(desc: ArmDescription) -> str:
+    """A complete MJCF model of the arm alone on the ground, angles in radians."""
+    return "\n".join(
+        [
+            f'<mujoco model="{desc.name}">',
+            '<compiler angle="radian" autolimits="true"/>',
+            '<option timestep="0.001" gravity="0 0 -9.81"/>',
+            "<worldbody>",
+            '<light pos="0 0 3" dir="0 0 -1"/>',
+            '<geom name="floor" type="plane" size="2 2 0.1" rgba="0.8 0.8 0.8 1"/>',
+            to_mjcf_body(desc),
+            "</worldbody>",
+            "</mujoco>\n",
+        ]
+    )

@@ -1,0 +1,53 @@
+"""KUKA LBR iiwa 14 R820 from its published kinematics.
+
+Offsets base→A2 0.36 m, A2→A4 0.42 m, A4→A6 0.40 m, A6→flange 0.126 m; axes z y z −y z y z;
+limits ±170 ±120 ±170 ±120 ±170 ±120 ±175°; velocity 85 85 100 75 130 135 135 °/s
+(KUKA LBR iiwa datasheet). A3, A5 and A7 sit at the published intermediate offsets
+(0.2045, 0.1845, 0.081 m after A2, A4, A6).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .description import ArmDescription, ArmJoint, Capsule, FixedFrame
+
+_DEG = math.pi / 180.0
+_LIMITS_DEG = (170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0)
+_VELOCITY_DEG = (85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0)
+_AXES = ((0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1))
+_EFFORT = (320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0)
+_MASS = (4.0, 4.0, 3.0, 2.7, 1.7, 1.8, 0.3)
+_ORIGINS_Z = (0.1575, 0.2025, 0.2045, 0.2155, 0.1845, 0.2155, 0.081)
+_FLANGE_Z = 0.045  # A7 → flange: A6 → flange = 0.081 + 0.045 = 0.126 m
+_RADII = (0.08, 0.08, 0.07, 0.07, 0.065, 0.06, 0.05)
+
+
+def description() -> ArmDescription:
+    """The iiwa 14 parameter table (flange frame, no tool)."""
+    joints = []
+    for i in range(7):
+        length = _ORIGINS_Z[i + 1] if i < 6 else _FLANGE_Z
+        joints.append(
+            ArmJoint(
+                name=f"A{i + 1}",
+                link=f"link{i + 1}",
+                origin=(0.0, 0.0, _ORIGINS_Z[i]),
+                axis=tuple(float(a) for a in _AXES[i]),  # type: ignore[arg-type]
+                lower=-_LIMITS_DEG[i] * _DEG,
+                upper=_LIMITS_DEG[i] * _DEG,
+                velocity=_VELOCITY_DEG[i] * _DEG,
+                effort=_EFFORT[i],
+                mass=_MASS[i],
+                capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, length), _RADII[i]),),
+            )
+        )
+    return ArmDescription(
+        name="iiwa14",
+        base_link="base",
+        joints=tuple(joints),
+        base_capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, 0.1575), 0.09),),
+        frames=(FixedFrame("flange", "link7", (0.0, 0.0, _FLANGE_Z)),),
+        home=(0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0),
+        source="KUKA LBR iiwa 14 R820 published kinematics and datasheet limits",
+    )

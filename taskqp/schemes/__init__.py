@@ -1,0 +1,128 @@
+"""Schemes that turn a :class:`~taskqp.Stack` into joint velocities.
+
+- ``"hqp"``: hierarchical QP, strict priority, equalities and inequalities at any level;
+- ``"projector"``: the null-space projector recursion (equality tasks only);
+- ``"weighted"``: one QP with weights per level.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..exceptions import SolverFailed, UnknownScheme, UnknownSolver
+from .base import LevelReport, SchemeConfig, SolveResult, Timings
+from .hqp import NATIVE, solve_cascade, solve_native
+from .projector import solve_projector
+from .qp import check_solver, installed_solvers
+from .weighted import solve_weighted
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+    from ..stack import Stack
+
+SCHEMES = ("hqp", "projector", "weighted")
+
+
+def available_solvers(scheme: str = "hqp") -> list[str]:
+    """Back-ends a scheme can use here (``"daqp_native"`` included for ``"hqp"``)."""
+    if scheme not in SCHEMES:
+        raise UnknownScheme(scheme, SCHEMES)
+    if scheme == "projector":
+        return ["numpy"]
+    solvers = installed_solvers()
+    return ([NATIVE] if scheme == "hqp" and "daqp" in solvers else []) + solvers
+
+
+def _default_solver(scheme: str) -> str:
+    solvers = available_solvers(scheme)
+    if scheme == "hqp" and NATIVE in solvers:
+        return NATIVE
+    for preferred in ("daqp", "proxqp", "quadprog", "osqp"):
+        if preferred in solvers:
+            return preferred
+    if not solvers:
+        raise UnknownSolver("any", [])
+    return solvers[0]
+
+
+def solve(
+    robot: Robot,
+    stack: Stack,
+    scheme: str = "hqp",
+    solver: str | None = None,
+    config: SchemeConfig | None = None,
+) -> SolveResult:
+    """Joint velocities for a stack at the robot's current state.
+
+    Args:
+        robot: The robot, already updated at the current ``q``.
+        stack: The prioritized tasks.
+        scheme: ``"hqp"`` (default), ``"projector"`` or ``"weighted"``.
+        solver: QP back-end: ``"daqp_native"`` (hqp default), or any installed
+            ``qpsolvers`` back-end (``"daqp"``, ``"proxqp"``, ``"osqp"``, ``"quadprog"``…).
+            Ignored by the projector.
+        config: Numerical settings.
+
+    Returns:
+        A :class:`SolveResult`; ``qdot`` is always finite. A level that cannot be met is
+        solved in the least-squares sense and reported as ``"infeasible"``.
+
+    Raises:
+        UnknownScheme: ``scheme`` is not one of ``SCHEMES``.
+        UnknownSolver: ``solver`` is not installed.
+        InequalityNotSupported: The projector was given an inequality task.
+        SolverFailed: A back-end returned a non-finite vector (never expected: a level
+            whose QP fails is reported as ``"solver_failed"`` and the weighted scheme
+            returns ``q̇ = 0``; if DAQP's native mode fails, the cascade takes over).
+    """
+    if scheme not in SCHEMES:
+        raise UnknownScheme(scheme, SCHEMES)
+    cfg = config or SchemeConfig()
+    if scheme == "projector":
+        used = "numpy"
+    else:
+        used = solver or _default_solver(scheme)
+        if used == NATIVE:
+            if scheme != "hqp":
+                raise UnknownSolver(used, available_solvers(scheme))
+            check_solver("daqp")
+        else:
+            check_solver(used)
+    t0 = time.perf_counter()
+    levels = stack.build(robot)
+    t1 = time.perf_counter()
+    nv = robot.nv
+    if scheme == "projector":
+        qdot, reports = solve_projector(levels, nv, cfg)
+    elif scheme == "weighted":
+        qdot, reports = solve_weighted(levels, nv, used, cfg)
+    elif used == NATIVE:
+        native, reports, flag = solve_native(levels, nv, cfg)
+        if native is None:  # DAQP's hierarchical mode gave up: the cascade takes over
+            qdot, reports = solve_cascade(levels, nv, "daqp", cfg)
+            for rep in reports:
+                rep.raw_status = (f"{NATIVE} exit flag {flag}", rep.raw_status)
+            used = f"{NATIVE}->daqp"
+        else:
+            qdot = native
+    else:
+        qdot, reports = solve_cascade(levels, nv, used, cfg)
+    t2 = time.perf_counter()
+    if not np.all(np.isfinite(qdot)):  # defensive: no back-end may leak a NaN
+        raise SolverFailed(used, None, "non-finite solution")
+    return SolveResult(qdot, reports, scheme, used, Timings(t1 - t0, t2 - t1))
+
+
+__all__ = [
+    "NATIVE",
+    "SCHEMES",
+    "LevelReport",
+    "SchemeConfig",
+    "SolveResult",
+    "Timings",
+    "available_solvers",
+    "solve",
+]

@@ -1,0 +1,110 @@
+"""Results and settings shared by the schemes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..stack import LevelRows
+
+
+@dataclass
+class LevelReport:
+    """What one priority level obtained.
+
+    Attributes:
+        index: Priority level (0 = highest).
+        tasks: Names of the level's enabled tasks.
+        rows: Number of rows.
+        residual: Norm of the rows' violation at the returned ``q̇`` [task units / s].
+        violation: Per-row violation (``A q̇`` minus its projection on the bounds).
+        status: ``"optimal"`` (residual within tolerance), ``"infeasible"`` (solved in the
+            least-squares sense), ``"empty"`` (no enabled task) or ``"solver_failed"``.
+        raw_status: The back-end's own status where relevant.
+    """
+
+    index: int
+    tasks: list[str]
+    rows: int
+    residual: float
+    violation: NDArray[np.float64]
+    status: str
+    raw_status: object = None
+
+
+@dataclass
+class Timings:
+    """Wall-clock times of one call to :func:`taskqp.solve` [s]."""
+
+    build: float = 0.0
+    solve: float = 0.0
+
+    @property
+    def total(self) -> float:
+        """Build plus solve [s]."""
+        return self.build + self.solve
+
+
+@dataclass
+class SolveResult:
+    """The joint velocity a scheme computed, with a report per level.
+
+    Attributes:
+        qdot: Joint velocity ``(nv,)`` [rad/s]; always finite.
+        levels: One :class:`LevelReport` per level, highest priority first.
+        scheme: The scheme name.
+        solver: The back-end used (``"numpy"`` for the projector).
+        timings: Build and solve times.
+    """
+
+    qdot: NDArray[np.float64]
+    levels: list[LevelReport]
+    scheme: str
+    solver: str
+    timings: Timings = field(default_factory=Timings)
+
+    @property
+    def infeasible_levels(self) -> list[int]:
+        """Indices of levels solved only in the least-squares sense (or failed)."""
+        return [lv.index for lv in self.levels if lv.status in ("infeasible", "solver_failed")]
+
+    @property
+    def residuals(self) -> NDArray[np.float64]:
+        """Residual norm per level."""
+        return np.array([lv.residual for lv in self.levels])
+
+
+@dataclass
+class SchemeConfig:
+    """Numerical settings of the schemes.
+
+    Attributes:
+        regularization: ``ε`` of ``½ε‖y‖²`` added to each level's QP [—].
+        rank_tol: Singular values below ``rank_tol · max(1, σ_max)`` count as zero.
+        feasibility_tol: A row violated by more than this counts as not met.
+        damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).
+        level_weights: Weights of the levels in the weighted scheme (default ``1e-3**k``).
+        solver_options: Keyword arguments passed to the QP back-end.
+    """
+
+    regularization: float = 1e-9
+    rank_tol: float = 1e-9
+    feasibility_tol: float = 1e-7
+    damping: float = 0.0
+    level_weights: tuple[float, ...] | None = None
+    solver_options: dict[str, object] = field(default_factory=dict)
+
+
+def report(
+    level: LevelRows, qdot: NDArray[np.float64], tol: float, raw_status: object = None
+) -> LevelReport:
+    """The report of a level at ``q̇``."""
+    names = [t.name for t in level.tasks]
+    if level.rows.size == 0:
+        return LevelReport(level.index, names, 0, 0.0, np.zeros(0), "empty", raw_status)
+    violation = level.rows.violation(qdot)
+    residual = float(np.linalg.norm(violation))
+    status = "optimal" if np.all(np.abs(violation) <= tol) else "infeasible"
+    return LevelReport(level.index, names, level.rows.size, residual, violation, status, raw_status)

@@ -1,0 +1,176 @@
+"""Hierarchical QP: strict priority with equalities and inequalities at every level.
+
+Level ``k`` solves (DESIGN §2; Kanoun, Lamiraux & Wieber 2011)::
+
+    min ½‖w_k‖² + ½ε‖y‖²   s.t.  A_k (q̇_p + Z y) − w_k ∈ [l_k, u_k],
+                                 every higher level held at its optimum,
+
+with ``q̇ = q̇_p + Z y``. A level's equality rows are then fixed at the values they reached
+(their null space becomes the new ``Z``) and its inequality rows keep their box shifted by
+the slack they needed, so no lower level can raise a higher level's residual. An
+infeasible level is solved in the least-squares sense and reported.
+
+Each level first tries the closed-form least-squares step on its equality rows (a
+pseudo-inverse on the remaining null space); if that step meets every inequality in play
+it is the exact optimum and no QP is needed. Otherwise the level's QP goes to the chosen
+back-end. ``solver="daqp_native"`` instead hands the whole stack to DAQP's own
+hierarchical mode in one call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..stack import LevelRows
+from .base import LevelReport, SchemeConfig, report
+from .qp import solve_qp
+
+NATIVE = "daqp_native"
+_HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
+
+
+def _lstsq_step(
+    A: NDArray[np.float64], r: NDArray[np.float64], rank_tol: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Minimum-norm least-squares ``y`` of ``A y ≈ r`` and an orthonormal null-space basis of A."""
+    n = A.shape[1]
+    if A.shape[0] == 0:
+        return np.zeros(n), np.eye(n)
+    U, s, Vt = np.linalg.svd(A, full_matrices=True)
+    rank = int(np.sum(s > rank_tol * max(1.0, s[0] if s.size else 0.0)))
+    y = Vt[:rank].T @ ((U[:, :rank].T @ r) / s[:rank])
+    return y, Vt[rank:].T
+
+
+def solve_cascade(
+    levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
+) -> tuple[NDArray[np.float64], list[LevelReport]]:
+    """The generic cascade: one QP per level (when needed) on a ``qpsolvers`` back-end."""
+    qdot = np.zeros(nv)
+    Z = np.eye(nv)
+    held_A: list[NDArray[np.float64]] = []
+    held_l: list[NDArray[np.float64]] = []
+    held_u: list[NDArray[np.float64]] = []
+    reports = []
+    tol = config.feasibility_tol
+    for level in levels:
+        rows = level.rows
+        raw: object = None
+        if rows.size == 0:
+            reports.append(report(level, qdot, tol))
+            continue
+        keep = rows.weight > 0.0
+        eq = rows.is_equality & keep
+        ineq = ~rows.is_equality & keep
+        sw = np.sqrt(rows.weight[eq])
+        A_eq = rows.A[eq]
+        AZ_eq = (A_eq @ Z) * sw[:, None]
+        r_eq = (rows.lower[eq] - A_eq @ qdot) * sw
+        r = Z.shape[1]
+        y, null = _lstsq_step(AZ_eq, r_eq, config.rank_tol)
+        candidate = qdot + Z @ y
+        A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
+        HA = np.vstack(held_A) if held_A else np.zeros((0, nv))
+        Hl = np.concatenate(held_l) if held_l else np.zeros(0)
+        Hu = np.concatenate(held_u) if held_u else np.zeros(0)
+        need_qp = False
+        if r > 0 and A_in.shape[0]:
+            v = A_in @ candidate
+            need_qp = bool(np.any(v > u_in + tol) or np.any(v < l_in - tol))
+        if r > 0 and not need_qp and HA.shape[0]:
+            v = HA @ candidate
+            need_qp = bool(np.any(v > Hu + tol) or np.any(v < Hl - tol))
+        if need_qp:
+            m_in = A_in.shape[0]
+            w_in = rows.weight[ineq]
+            P = np.zeros((r + m_in, r + m_in))
+            P[:r, :r] = AZ_eq.T @ AZ_eq + config.regularization * np.eye(r)
+            P[r:, r:] = np.diag(w_in)
+            q = np.zeros(r + m_in)
+            q[:r] = -AZ_eq.T @ r_eq
+            C = np.zeros((m_in + HA.shape[0], r + m_in))
+            C[:m_in, :r] = A_in @ Z
+            C[:m_in, r:] = -np.eye(m_in)
+            C[m_in:, :r] = HA @ Z
+            base = np.concatenate([A_in @ qdot, HA @ qdot])
+            lower = np.concatenate([l_in, Hl - _HELD_SLACK]) - base
+            upper = np.concatenate([u_in, Hu + _HELD_SLACK]) - base
+            x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options)
+            if x is None:
+                reports.append(
+                    LevelReport(
+                        level.index,
+                        [t.name for t in level.tasks],
+                        rows.size,
+                        float(np.linalg.norm(rows.violation(qdot))),
+                        rows.violation(qdot),
+                        "solver_failed",
+                        raw,
+                    )
+                )
+                continue
+            candidate = qdot + Z @ x[:r]
+        qdot = candidate
+        reports.append(report(level, qdot, tol, raw))
+        if A_in.shape[0]:
+            shift = A_in @ qdot - np.clip(A_in @ qdot, l_in, u_in)
+            held_A.append(A_in)
+            held_l.append(l_in + shift)
+            held_u.append(u_in + shift)
+        Z = Z @ null
+    return qdot, reports
+
+
+def solve_native(
+    levels: Sequence[LevelRows], nv: int, config: SchemeConfig
+) -> tuple[NDArray[np.float64] | None, list[LevelReport], int]:
+    """DAQP's hierarchical mode: the whole stack in one call.
+
+    DAQP scales each row to unit norm internally, so within an infeasible level the
+    least-squares compromise weighs rows by ``1/‖a_i‖`` and ignores task weights; on
+    feasible levels the result is the same as the cascade's.
+
+    Returns:
+        ``(q̇ or None, reports, exit flag)``.
+    """
+    import daqp
+
+    blocks_A, blocks_u, blocks_l, sense, breaks = [], [], [], [], []
+    count = 0
+    for level in levels:
+        rows = level.rows
+        keep = (rows.weight > 0.0) & (np.linalg.norm(rows.A, axis=1) > 1e-12) if rows.size else []
+        keep = np.asarray(keep, dtype=bool)
+        keep &= np.isfinite(rows.lower) | np.isfinite(rows.upper) if rows.size else keep
+        if not np.any(keep):
+            continue
+        A = rows.A[keep]
+        lo = np.where(np.isfinite(rows.lower[keep]), rows.lower[keep], -1e30)
+        up = np.where(np.isfinite(rows.upper[keep]), rows.upper[keep], 1e30)
+        blocks_A.append(A)
+        blocks_l.append(lo)
+        blocks_u.append(up)
+        sense.append(np.where(rows.lower[keep] == rows.upper[keep], 5, 0))
+        count += A.shape[0]
+        breaks.append(count)
+    if not blocks_A:
+        qdot = np.zeros(nv)
+        return qdot, [report(lv, qdot, config.feasibility_tol) for lv in levels], 1
+    opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
+    x, _f, flag, _info = daqp.solve(
+        None,
+        None,
+        np.ascontiguousarray(np.vstack(blocks_A)),
+        np.concatenate(blocks_u),
+        np.concatenate(blocks_l),
+        np.concatenate(sense).astype(np.intc),
+        np.array(breaks, dtype=np.intc),
+        **opts,
+    )
+    if flag not in (1, 2) or not np.all(np.isfinite(x)):
+        return None, [], int(flag)
+    qdot = np.asarray(x, dtype=float)
+    return qdot, [report(lv, qdot, config.feasibility_tol, int(flag)) for lv in levels], int(flag)

@@ -1,0 +1,86 @@
+"""One QP ``min ½xᵀPx + qᵀx  s.t.  l ≤ Cx ≤ u`` on any installed back-end."""
+
+from __future__ import annotations
+
+import numpy as np
+import qpsolvers
+from numpy.typing import NDArray
+
+from ..exceptions import UnknownSolver
+
+_INF = 1e30
+
+# Tight defaults: the cascade holds each level's optimum, so loose solves leak into priority.
+DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
+    "osqp": {
+        "eps_abs": 1e-9,
+        "eps_rel": 1e-9,
+        "polish": True,
+        "max_iter": 100000,
+        "verbose": False,
+    },
+    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0, "verbose": False},
+    "daqp": {"primal_tol": 1e-10},
+}
+
+
+def installed_solvers() -> list[str]:
+    """QP back-ends usable by the cascade and the weighted scheme."""
+    return list(qpsolvers.available_solvers)
+
+
+def check_solver(name: str) -> str:
+    """Return ``name`` if installed, else raise :class:`UnknownSolver` with the installed ones."""
+    if name not in qpsolvers.available_solvers:
+        raise UnknownSolver(name, installed_solvers())
+    return name
+
+
+def solve_qp(
+    P: NDArray[np.float64],
+    q: NDArray[np.float64],
+    C: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    solver: str,
+    options: dict[str, object] | None = None,
+) -> tuple[NDArray[np.float64] | None, object]:
+    """Solve a dense QP with two-sided linear constraints.
+
+    Returns:
+        ``(x, status)``: ``x`` is None when the back-end found no solution; ``status`` is
+        the back-end's raw status (an exit flag or a string).
+    """
+    opts = {**DEFAULT_OPTIONS.get(solver, {}), **(options or {})}
+    finite_l = np.isfinite(lower)
+    finite_u = np.isfinite(upper)
+    if solver == "daqp":
+        import daqp  # the fast path: two-sided bounds natively, no conversion
+
+        n = C.shape[0]
+        bu = np.where(finite_u, upper, _INF)
+        bl = np.where(finite_l, lower, -_INF)
+        sense = np.zeros(n, dtype=np.intc)
+        sense[(lower == upper) & finite_l] = 5
+        x, _f, flag, _info = daqp.solve(
+            np.ascontiguousarray(P),
+            np.ascontiguousarray(q),
+            np.ascontiguousarray(C),
+            np.ascontiguousarray(bu),
+            np.ascontiguousarray(bl),
+            sense,
+            **opts,
+        )
+        ok = flag in (1, 2) and np.all(np.isfinite(x))
+        return (np.asarray(x) if ok else None), int(flag)
+    eq = (lower == upper) & finite_l
+    G = np.vstack([C[~eq & finite_u], -C[~eq & finite_l]])
+    h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])
+    A = C[eq] if np.any(eq) else None
+    b = lower[eq] if np.any(eq) else None
+    problem = qpsolvers.Problem(P, q, G if G.shape[0] else None, h if h.shape[0] else None, A, b)
+    solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
+    x = solution.x
+    if not solution.found or x is None or not np.all(np.isfinite(x)):
+        return None, solution.extras.get("status", "not found") if solution.extras else "not found"
+    return np.asarray(x), "found"

@@ -1,0 +1,1 @@
+"""Closed-loop scenarios (a kinematic loop for now; MuJoCo worlds come next)."""

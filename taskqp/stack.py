@@ -1,0 +1,140 @@
+"""Stack: tasks in strict priority levels, index 0 the highest; tasks can be switched on and off."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .exceptions import InvalidInput
+from .task import Rows, Task
+
+if TYPE_CHECKING:
+    from .robot import Robot
+
+
+@dataclass
+class LevelRows:
+    """The rows of one priority level, stacked over its enabled tasks.
+
+    Attributes:
+        index: Priority level (0 = highest).
+        tasks: The enabled tasks of the level.
+        rows: Their rows, stacked.
+        slices: The rows of each task in ``rows``.
+    """
+
+    index: int
+    tasks: list[Task]
+    rows: Rows
+    slices: list[slice] = field(default_factory=list)
+
+    @property
+    def has_inequality(self) -> bool:
+        """Whether any row of the level is an inequality."""
+        return bool(np.any(~self.rows.is_equality))
+
+
+class Stack:
+    """Tasks in strict priority levels.
+
+    Args:
+        levels: A sequence of levels, each a task or a sequence of tasks; index 0 has the
+            highest priority.
+
+    Tasks can be disabled and enabled between control steps (the paper activates its
+    sub-tasks at 0, 2 and 4 s); a level whose tasks are all disabled is kept, empty, so
+    level indices stay stable in reports.
+    """
+
+    def __init__(self, levels: Sequence[Task | Sequence[Task]]):
+        self.levels: list[list[Task]] = []
+        for k, level in enumerate(levels):
+            tasks = [level] if isinstance(level, Task) else list(level)
+            for t in tasks:
+                if not isinstance(t, Task):
+                    raise InvalidInput(f"level {k}: expected Task objects, got {type(t).__name__}")
+            self.levels.append(tasks)
+        self._disabled: set[int] = set()
+
+    def __len__(self) -> int:
+        return len(self.levels)
+
+    def __iter__(self) -> Iterator[list[Task]]:
+        return iter(self.levels)
+
+    @property
+    def tasks(self) -> list[Task]:
+        """All tasks, highest priority first."""
+        return [t for level in self.levels for t in level]
+
+    def _check(self, task: Task) -> None:
+        if not any(task is t for t in self.tasks):
+            raise InvalidInput(f"task {task.name!r} is not in the stack")
+
+    def enable(self, task: Task) -> None:
+        """Switch a task on."""
+        self._check(task)
+        self._disabled.discard(id(task))
+
+    def disable(self, task: Task) -> None:
+        """Switch a task off: it contributes no rows until enabled again."""
+        self._check(task)
+        self._disabled.add(id(task))
+
+    def is_enabled(self, task: Task) -> bool:
+        """Whether a task contributes rows."""
+        return id(task) not in self._disabled
+
+    def level_of(self, task: Task) -> int:
+        """Priority level of a task."""
+        for k, level in enumerate(self.levels):
+            if any(task is t for t in level):
+                return k
+        raise InvalidInput(f"task {task.name!r} is not in the stack")
+
+    def build(self, robot: Robot) -> list[LevelRows]:
+        """Linearize every enabled task at the robot's state, level by level."""
+        nv = robot.nv
+        out = []
+        for k, level in enumerate(self.levels):
+            tasks = [t for t in level if id(t) not in self._disabled]
+            parts = [t.linearize(robot) for t in tasks]
+            slices = []
+            start = 0
+            for p in parts:
+                slices.append(slice(start, start + p.size))
+                start += p.size
+            if parts:
+                rows = Rows(
+                    np.vstack([p.A for p in parts]) if len(parts) > 1 else parts[0].A,
+                    np.concatenate([p.lower for p in parts]),
+                    np.concatenate([p.upper for p in parts]),
+                    np.concatenate([p.weight for p in parts]),
+                )
+            else:
+                rows = Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
+            out.append(LevelRows(k, tasks, rows, slices))
+        return out
+
+
+def stack_rows(levels: Sequence[LevelRows]) -> Rows:
+    """All rows of several levels in one block."""
+    parts = [lv.rows for lv in levels]
+    nv = parts[0].A.shape[1] if parts else 0
+    if not parts:
+        return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
+    return Rows(
+        np.vstack([p.A for p in parts]),
+        np.concatenate([p.lower for p in parts]),
+        np.concatenate([p.upper for p in parts]),
+        np.concatenate([p.weight for p in parts]),
+    )
+
+
+def level_violation(level: LevelRows, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Per-row violation of a level at ``q̇``."""
+    return level.rows.violation(qdot)

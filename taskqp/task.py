@@ -1,0 +1,103 @@
+"""Task base class: a task linearizes the robot state into rows ``A q̇ ∈ [lower, upper]``."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ._validation import check_positive
+
+if TYPE_CHECKING:
+    from .robot import Robot
+
+
+@dataclass
+class Rows:
+    """Linear rows on the joint velocity: ``lower ≤ A q̇ ≤ upper`` (equality where equal).
+
+    Attributes:
+        A: ``(m, nv)`` matrix.
+        lower: ``(m,)`` lower bounds, ``-inf`` where unbounded.
+        upper: ``(m,)`` upper bounds, ``+inf`` where unbounded.
+        weight: ``(m,)`` non-negative weights of the rows within their level.
+    """
+
+    A: NDArray[np.float64]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    weight: NDArray[np.float64]
+
+    @property
+    def size(self) -> int:
+        """Number of rows."""
+        return int(self.A.shape[0])
+
+    @property
+    def is_equality(self) -> NDArray[np.bool_]:
+        """Rows whose bounds coincide."""
+        return np.asarray(self.lower == self.upper)
+
+    def violation(self, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Signed distance of ``A q̇`` to the box ``[lower, upper]`` (0 where satisfied)."""
+        value = self.A @ qdot
+        return value - np.clip(value, self.lower, self.upper)
+
+
+class Task(ABC):
+    """A task: an error ``e(q)`` with Jacobian ``J = ∂e/∂q``, or an inequality on ``q̇``.
+
+    An equality task asks for the reference behaviour ``ė* = −λ e`` (paper eq. 9), that is
+    the rows ``J q̇ = −λ e``. Inequality tasks override :meth:`linearize`.
+
+    Args:
+        gain: ``λ ≥ 0`` [1/s].
+        weight: Weight ``≥ 0`` of the task's rows within their priority level.
+        name: Name shown in reports (the class name by default).
+    """
+
+    inequality: ClassVar[bool] = False
+
+    def __init__(self, gain: float = 1.0, weight: float = 1.0, name: str | None = None):
+        self.gain = check_positive("gain", gain, allow_zero=True)
+        self.weight = check_positive("weight", weight, allow_zero=True)
+        self.name = name or type(self).__name__
+
+    @abstractmethod
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """Task error ``e(q)``, shape ``(m,)``."""
+
+    @abstractmethod
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """Task Jacobian ``∂e/∂q``, shape ``(m, nv)``."""
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ e`` at the robot's current state."""
+        e = self.error(robot)
+        target = -self.gain * e
+        return Rows(self.jacobian(robot), target, target.copy(), np.full(e.shape, self.weight))
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, gain={self.gain}, weight={self.weight})"
+
+
+class InequalityTask(Task):
+    """A task whose rows bound ``q̇`` from one or both sides rather than fixing it."""
+
+    inequality: ClassVar[bool] = True
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """Violation of the constraint at the current state (0 where it holds)."""
+        rows = self.linearize(robot)
+        return rows.violation(np.zeros(robot.nv))
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """The constrained rows ``A``."""
+        return self.linearize(robot).A
+
+    @abstractmethod
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``lower ≤ A q̇ ≤ upper``."""

@@ -1,0 +1,29 @@
+"""Task types: each turns the robot state into rows ``A q̇ ∈ [lower, upper]``."""
+
+from ..task import InequalityTask, Rows, Task
+from .collision_avoidance import CollisionAvoidance
+from .frame_orientation import FrameOrientation
+from .frame_pose import FramePose
+from .frame_position import FramePosition
+from .joint_limits import JointLimits
+from .joint_velocity import JointVelocity
+from .plane_to_plane import PlaneToPlane
+from .point_to_plane import PointToPlane
+from .posture import Posture
+from .velocity_limits import VelocityLimits
+
+__all__ = [
+    "CollisionAvoidance",
+    "FrameOrientation",
+    "FramePose",
+    "FramePosition",
+    "InequalityTask",
+    "JointLimits",
+    "JointVelocity",
+    "PlaneToPlane",
+    "PointToPlane",
+    "Posture",
+    "Rows",
+    "Task",
+    "VelocityLimits",
+]

@@ -1,0 +1,63 @@
+"""Joint position limits as an inequality task, in velocity-damper form."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..task import InequalityTask, Rows
+from .damper import check_damper, damper_bound
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+
+class JointLimits(InequalityTask):
+    r"""Keep every joint within its limits.
+
+    With ``d⁻ = q − q_min`` and ``d⁺ = q_max − q`` (per joint), the rows
+
+    .. math::
+
+        −ξ\,\frac{d^- − d_s}{d_i − d_s} \;≤\; \dot q \;≤\; ξ\,\frac{d^+ − d_s}{d_i − d_s}
+
+    are applied on the side whose distance is below ``d_i`` (the other side is free).
+    Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
+    start slightly outside the limits is tolerated.
+
+    Args:
+        robot: The robot.
+        gain: ``ξ`` [rad/s] (velocity at ``d_i``).
+        influence: ``d_i`` [rad], distance at which the damper starts acting.
+        security: ``d_s`` [rad], distance kept from the limit.
+        weight: Weight of the slack within the level.
+        name: Name in reports.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        gain: float = 0.5,
+        influence: float = 0.15,
+        security: float = 0.01,
+        weight: float = 1.0,
+        name: str | None = None,
+    ):
+        xi, d_i, d_s = check_damper(gain, influence, security)
+        super().__init__(xi, weight, name)
+        self.influence = d_i
+        self.security = d_s
+        self._lower = robot.lower
+        self._upper = robot.upper
+        self._bounded = np.isfinite(self._lower) & np.isfinite(self._upper)
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
+        q = robot.q
+        idx = np.flatnonzero(self._bounded)
+        lower = damper_bound(q[idx] - self._lower[idx], self.gain, self.influence, self.security)
+        upper = -damper_bound(self._upper[idx] - q[idx], self.gain, self.influence, self.security)
+        A = np.zeros((idx.size, robot.nv))
+        A[np.arange(idx.size), idx] = 1.0
+        return Rows(A, lower, upper, np.full(idx.size, self.weight))

@@ -1,0 +1,124 @@
+"""Signed distance from a point of the robot to a plane (paper eq. 1–6, orientation corrected)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import as_points
+from ..exceptions import InvalidInput
+from ..geometry.plane import Plane
+from ..task import Task
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+
+def _finite(name: str, value: float) -> float:
+    number = float(value)
+    if not np.isfinite(number):
+        raise InvalidInput(f"{name}: expected a finite distance [m], got {value!r}")
+    return number
+
+
+class PointToPlane(Task):
+    r"""Distance from a point fixed in a frame to a plane, driven to a target distance.
+
+    With the point ``M`` in the task frame ``F``, the plane ``n·x + d = 0`` (normal to the
+    free side) and the twist ``(v, ω)`` of ``F`` in ``F``:
+
+    .. math::
+
+        e = δ − d^*,\quad δ = n·M + d,\qquad
+        \dot δ = [\,n_F^T,\ (M × n_F)^T\,]\,(v, ω),\qquad
+        J = [\,n_F^T,\ (M × n_F)^T\,]\,{}^F\!J_F(q)
+
+    (DESIGN §1; the paper's eq. 6 is the same row with the normal flipped).
+
+    Args:
+        frame: Frame the point is attached to (e.g. ``"sensor"`` or ``"part"``).
+        point: The point ``M`` [m] in ``frame`` coordinates, shape ``(3,)``.
+        plane: The plane, in the world unless ``plane_frame`` names a robot frame.
+        target: Desired signed distance ``d*`` [m].
+        gain: ``λ`` [1/s] of ``ė* = −λ e`` (paper eq. 9).
+        weight: Weight within the level.
+        plane_frame: ``"world"`` or the robot frame the plane is measured in. A measured
+            plane is taken as fixed in the world at the pose the frame has the first time
+            the task is evaluated after :meth:`set_plane` (or after construction).
+        name: Name in reports.
+    """
+
+    def __init__(
+        self,
+        frame: str,
+        point: ArrayLike,
+        plane: Plane,
+        target: float = 0.0,
+        gain: float = 1.0,
+        weight: float = 1.0,
+        plane_frame: str = "world",
+        name: str | None = None,
+    ):
+        super().__init__(gain, weight, name)
+        self.frame = str(frame)
+        self.points = as_points("point", point)
+        if self.points.shape[0] != 1 and type(self) is PointToPlane:
+            raise InvalidInput(f"point: expected one point (3,), got {self.points.shape}")
+        self.target = _finite("target", target)
+        self.plane_frame = str(plane_frame)
+        self._world_plane: Plane | None = None
+        self.set_plane(plane)
+
+    @property
+    def point(self) -> NDArray[np.float64]:
+        """The (first) point, frame coordinates [m]."""
+        return self.points[0].copy()
+
+    def set_plane(self, plane: Plane, robot: Robot | None = None) -> None:
+        """Replace the plane (a new measurement).
+
+        Args:
+            plane: The plane in ``plane_frame`` coordinates.
+            robot: If given and the plane is measured in a robot frame, anchor it in the
+                world at the robot's current pose now; otherwise at the next evaluation.
+        """
+        if not isinstance(plane, Plane):
+            raise InvalidInput(f"plane: expected a taskqp.Plane, got {type(plane).__name__}")
+        self.plane = plane
+        self._world_plane = plane if self.plane_frame == "world" else None
+        if robot is not None:
+            self.world_plane(robot)
+
+    def world_plane(self, robot: Robot) -> Plane:
+        """The plane in world coordinates (anchoring a measured plane if not done yet)."""
+        if self._world_plane is None:
+            self._world_plane = self.plane.transformed(robot.frame_placement(self.plane_frame))
+        return self._world_plane
+
+    def distance(self, robot: Robot) -> NDArray[np.float64]:
+        """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
+        plane = self.world_plane(robot)
+        T = robot.frame_placement(self.frame)
+        world_points = self.points @ T.rotation.T + T.translation
+        return world_points @ plane.normal + plane.offset
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """``δ − d*`` [m], shape ``(k,)``."""
+        return self.distance(robot) - self.target
+
+    def interaction_matrix(self, robot: Robot) -> NDArray[np.float64]:
+        """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
+        plane = self.world_plane(robot)
+        n_f = robot.frame_placement(self.frame).rotation.T @ plane.normal
+        L = np.empty((self.points.shape[0], 6))
+        L[:, :3] = n_f
+        L[:, 3:] = np.cross(self.points, n_f)
+        return L
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
+        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
+        return self.interaction_matrix(robot) @ J

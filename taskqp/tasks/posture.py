@@ -1,0 +1,58 @@
+"""Joint posture: all joints toward a reference configuration."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import as_vector
+from ..task import Task
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+
+class Posture(Task):
+    r"""Drive the configuration to a reference ``q*``.
+
+    .. math::
+
+        e = q \ominus q^* \ (\text{pin.difference}(q^*, q)),\qquad
+        J = \partial (q \ominus q^*) / \partial q \ (= I \text{ for revolute joints})
+
+    Args:
+        robot: The robot (sets the dimension).
+        target: Reference configuration ``(nq,)`` [rad] (the robot's home if None).
+        gain: ``λ`` [1/s].
+        weight: Weight within the level.
+        name: Name in reports.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        target: ArrayLike | None = None,
+        gain: float = 1.0,
+        weight: float = 1.0,
+        name: str | None = None,
+    ):
+        super().__init__(gain, weight, name)
+        self._nq = robot.nq
+        self.target = as_vector("target", robot.home if target is None else target, robot.nq)
+
+    def set_target(self, target: ArrayLike) -> None:
+        """Replace the reference configuration (copied)."""
+        self.target = as_vector("target", target, self._nq)
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """``q ⊖ q*`` [rad], shape ``(nv,)``."""
+        return np.array(pin.difference(robot.model, self.target, robot.q))
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """``∂(q ⊖ q*)/∂q``, shape ``(nv, nv)``."""
+        return np.array(
+            pin.dDifference(robot.model, self.target, robot.q, pin.ArgumentPosition.ARG1)
+        )
