@@ -20,6 +20,7 @@ _REFERENCES = {
     "world": pin.ReferenceFrame.WORLD,
     "local_world_aligned": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
 }
+GJK_TOLERANCE = 1e-10
 Reference = Union[str, "pin.ReferenceFrame"]
 
 
@@ -59,7 +60,7 @@ class Robot:
 
     The robot holds ``q``; :meth:`update` sets it and recomputes frame placements and
     Jacobians, which every task then reads. Obstacles added with :meth:`add_box` or
-    :meth:`add_plane` are paired with every robot geometry.
+    :meth:`add_plane` are paired with every robot geometry that moves.
     """
 
     def __init__(
@@ -90,8 +91,7 @@ class Robot:
         self._q = self.home.copy()
         if self_collision:
             self._add_self_pairs()
-        self.collision_data = pin.GeometryData(self.collision_model)
-        self._geometry_stale = True
+        self._new_collision_data()
         self.update(self._q)
 
     # ----------------------------------------------------------------- state
@@ -248,9 +248,20 @@ class Robot:
             ib = self.collision_model.getGeometryId(b)
             self.collision_model.removeCollisionPair(pin.CollisionPair(ia, ib))
         self.excluded_pairs.extend(removed)
-        self.collision_data = pin.GeometryData(self.collision_model)
+        self._new_collision_data()
         self.update(saved)
         return removed
+
+    def _new_collision_data(self) -> None:
+        """Fresh coal data after the pairs changed, with a tight GJK tolerance.
+
+        The default tolerance (1e-6) leaves witness points and distances noisy at the
+        1e-8 m level, enough to blur the distance derivative on flat features.
+        """
+        self.collision_data = pin.GeometryData(self.collision_model)
+        for request in self.collision_data.distanceRequests:
+            request.gjk_tolerance = GJK_TOLERANCE
+        self._geometry_stale = True
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
         if self.collision_model.existGeometryName(name):
@@ -258,10 +269,10 @@ class Robot:
         obj = pin.GeometryObject(name, 0, 0, placement, shape)
         gid = self.collision_model.addGeometryObject(obj)
         for i in self._robot_geometries:
-            self.collision_model.addCollisionPair(pin.CollisionPair(i, gid))
+            if self.collision_model.geometryObjects[i].parentJoint != 0:  # both fixed: no pair
+                self.collision_model.addCollisionPair(pin.CollisionPair(i, gid))
         self._obstacles.append(gid)
-        self.collision_data = pin.GeometryData(self.collision_model)
-        self._geometry_stale = True
+        self._new_collision_data()
         return int(gid)
 
     def add_box(self, name: str, size: ArrayLike, placement: pin.SE3 | None = None) -> int:

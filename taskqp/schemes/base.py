@@ -81,7 +81,7 @@ class SchemeConfig:
     """Numerical settings of the schemes.
 
     Attributes:
-        regularization: ``ε`` of ``½ε‖y‖²`` added to each level's QP [—].
+        regularization: ``ε`` of ``½ε‖q̇‖²`` added to each level's QP [—].
         rank_tol: Singular values below ``rank_tol · max(1, σ_max)`` count as zero.
         feasibility_tol: A row violated by more than this counts as not met.
         damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).

@@ -2,7 +2,7 @@
 
 Level ``k`` solves (DESIGN §2; Kanoun, Lamiraux & Wieber 2011)::
 
-    min ½‖w_k‖² + ½ε‖y‖²   s.t.  A_k (q̇_p + Z y) − w_k ∈ [l_k, u_k],
+    min ½‖w_k‖² + ½ε‖q̇‖²   s.t.  A_k (q̇_p + Z y) − w_k ∈ [l_k, u_k],
                                  every higher level held at its optimum,
 
 with ``q̇ = q̇_p + Z y``. A level's equality rows are then fixed at the values they reached
@@ -11,8 +11,8 @@ the slack they needed, so no lower level can raise a higher level's residual. An
 infeasible level is solved in the least-squares sense and reported.
 
 Each level first tries the closed-form least-squares step on its equality rows (a
-pseudo-inverse on the remaining null space); if that step meets every inequality in play
-it is the exact optimum and no QP is needed. Otherwise the level's QP goes to the chosen
+pseudo-inverse on the remaining null space, the smallest ``‖q̇‖`` among its solutions); if
+that step meets every inequality in play it is the exact optimum and no QP is needed. Otherwise the level's QP goes to the chosen
 back-end. ``solver="daqp_native"`` instead hands the whole stack to DAQP's own
 hierarchical mode in one call.
 """
@@ -71,6 +71,8 @@ def solve_cascade(
         r_eq = (rows.lower[eq] - A_eq @ qdot) * sw
         r = Z.shape[1]
         y, null = _lstsq_step(AZ_eq, r_eq, config.rank_tol)
+        # tie-break: the smallest ‖q̇‖, not the smallest step (they differ after a QP level)
+        y -= null @ (null.T @ (Z.T @ qdot))
         candidate = qdot + Z @ y
         A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
         HA = np.vstack(held_A) if held_A else np.zeros((0, nv))
@@ -90,7 +92,7 @@ def solve_cascade(
             P[:r, :r] = AZ_eq.T @ AZ_eq + config.regularization * np.eye(r)
             P[r:, r:] = np.diag(w_in)
             q = np.zeros(r + m_in)
-            q[:r] = -AZ_eq.T @ r_eq
+            q[:r] = -AZ_eq.T @ r_eq + config.regularization * (Z.T @ qdot)
             C = np.zeros((m_in + HA.shape[0], r + m_in))
             C[:m_in, :r] = A_in @ Z
             C[:m_in, r:] = -np.eye(m_in)

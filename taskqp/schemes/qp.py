@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
@@ -15,7 +17,8 @@ DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
     "osqp": {
         "eps_abs": 1e-9,
         "eps_rel": 1e-9,
-        "polish": True,
+        "polishing": True,
+        "raise_error": False,
         "max_iter": 100000,
         "verbose": False,
     },
@@ -79,7 +82,9 @@ def solve_qp(
     A = C[eq] if np.any(eq) else None
     b = lower[eq] if np.any(eq) else None
     problem = qpsolvers.Problem(P, q, G if G.shape[0] else None, h if h.shape[0] else None, A, b)
-    solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
+    with warnings.catch_warnings():  # qpsolvers converts dense matrices for OSQP and says so
+        warnings.simplefilter("ignore", qpsolvers.warnings.SparseConversionWarning)
+        solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
     x = solution.x
     if not solution.found or x is None or not np.all(np.isfinite(x)):
         return None, solution.extras.get("status", "not found") if solution.extras else "not found"

@@ -26,7 +26,7 @@ class CollisionAvoidance(InequalityTask):
         \dot d = n^T (J_{p_2} − J_{p_1})\,\dot q \;≥\; −ξ\,\frac{d − d_s}{d_i − d_s}
 
     Pairs of adjacent links are not in the robot's pair list; obstacles are paired with
-    every robot geometry when they are added.
+    every moving robot geometry when they are added.
 
     Args:
         robot: The robot, with its obstacles already added.

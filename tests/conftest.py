@@ -1,0 +1,30 @@
+"""Shared fixtures: robots (loaded once per session) and the installed back-ends."""
+
+from __future__ import annotations
+
+import pytest
+
+import taskqp as tq
+
+
+@pytest.fixture(scope="session")
+def lwr4() -> tq.Robot:
+    return tq.robots.load("lwr4")
+
+
+@pytest.fixture(scope="session")
+def panda() -> tq.Robot:
+    return tq.robots.load("panda")
+
+
+@pytest.fixture(scope="session")
+def iiwa14() -> tq.Robot:
+    return tq.robots.load("iiwa14")
+
+
+@pytest.fixture(params=["lwr4", "panda"])
+def arm(request: pytest.FixtureRequest) -> tq.Robot:
+    """Each arm of the Jacobian tests, reset to its home configuration."""
+    robot: tq.Robot = request.getfixturevalue(request.param)
+    robot.update(robot.home)
+    return robot

@@ -1,0 +1,102 @@
+"""CollisionAvoidance: distance Jacobians, damper rows, no contact in closed loop, pair choice."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from _helpers import SEEDS, random_q
+
+import taskqp as tq
+
+
+@pytest.fixture
+def walled() -> tq.Robot:
+    """A fresh LWR4+ with a box obstacle in front of it and a floor plane."""
+    robot = tq.robots.load("lwr4")
+    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6])))
+    robot.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
+    return robot
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_distance_jacobian_matches_finite_differences(walled: tq.Robot, seed: int) -> None:
+    """nᵀ(J_p2 − J_p1) equals finite differences of every pair's coal distance."""
+    task = tq.tasks.CollisionAvoidance(walled, influence=10.0)
+    q = random_q(walled, seed, margin=0.3)
+    walled.update(q)
+    dists = task.distances(walled)
+    h = 1e-6
+    checked = 0
+    for d in dists:
+        if d.distance < 1e-3:
+            continue  # touching: the distance is not differentiable there
+        row = task.distance_jacobian(walled, d)
+        fd = np.zeros(walled.nv)
+        for i in range(walled.nv):
+            dq = np.zeros(walled.nv)
+            dq[i] = h
+            walled.update(pin.integrate(walled.model, q, dq))
+            plus = walled.distances([d.pair])[0].distance
+            walled.update(pin.integrate(walled.model, q, -dq))
+            minus = walled.distances([d.pair])[0].distance
+            fd[i] = (plus - minus) / (2 * h)
+        walled.update(q)
+        np.testing.assert_allclose(row, fd, atol=2e-5, err_msg=str(d.names))
+        checked += 1
+    assert checked > 10
+
+
+def test_rows_only_for_near_pairs(walled: tq.Robot) -> None:
+    """Pairs beyond d_i give no row; the bound of a near pair is the damper's."""
+    walled.update(walled.home)
+    task = tq.tasks.CollisionAvoidance(walled, pairs="environment", influence=0.5, security=0.01)
+    near = [d for d in task.distances(walled) if d.distance < 0.5]
+    rows = task.linearize(walled)
+    assert rows.size == len(near) > 0
+    expected = -0.3 * (np.array([d.distance for d in near]) - 0.01) / (0.5 - 0.01)
+    np.testing.assert_allclose(rows.lower, np.minimum(expected, 0.3))
+    assert np.all(np.isposinf(rows.upper))
+
+
+def test_arm_stops_before_the_wall(walled: tq.Robot) -> None:
+    """A position target behind the wall: collision avoidance on top keeps d ≥ d_s."""
+    walled.update(walled.home)
+    avoid = tq.tasks.CollisionAvoidance(
+        walled, pairs="environment", influence=0.08, security=0.01, gain=0.3
+    )
+    reach = tq.tasks.FramePosition("flange", [1.0, 0.0, 0.6], gain=3.0)
+    limits = [tq.tasks.JointLimits(walled), tq.tasks.VelocityLimits(walled), avoid]
+    stack = tq.Stack([limits, [reach]])
+    closest = np.inf
+    for _ in range(300):
+        res = tq.solve(walled, stack)
+        walled.update(walled.integrate(res.qdot, 0.01))
+        closest = min(closest, min(d.distance for d in avoid.distances(walled)))
+    assert closest >= 0.01 - 2e-3
+    assert closest < 0.03  # the arm did press toward the wall
+    # without the task the same motion goes through the wall
+    walled.update(walled.home)
+    free = tq.Stack([limits[:2], [reach]])
+    for _ in range(300):
+        walled.update(walled.integrate(tq.solve(walled, free).qdot, 0.01))
+    assert min(d.distance for d in avoid.distances(walled)) < 0.0
+
+
+def test_pair_selection(walled: tq.Robot) -> None:
+    """'self' and 'environment' split the pairs; excluded names and unknown pairs are handled."""
+    every = tq.tasks.CollisionAvoidance(walled).pairs
+    env = tq.tasks.CollisionAvoidance(walled, pairs="environment").pairs
+    own = tq.tasks.CollisionAvoidance(walled, pairs="self").pairs
+    assert sorted(env + own) == sorted(every) and env and own
+    no_part = tq.tasks.CollisionAvoidance(walled, exclude=["part_box0"]).pairs
+    names = walled.collision_model.geometryObjects
+    for k in no_part:
+        cp = walled.collision_model.collisionPairs[k]
+        assert "part_box0" not in (names[cp.first].name, names[cp.second].name)
+    with pytest.raises(tq.InvalidInput, match="unknown geometries"):
+        tq.tasks.CollisionAvoidance(walled, exclude=["nope"])
+    with pytest.raises(tq.InvalidInput, match="not collision pairs"):
+        tq.tasks.CollisionAvoidance(walled, pairs=[("link1_capsule0", "link2_capsule0")])
+    with pytest.raises(tq.InvalidInput, match="security"):
+        tq.tasks.CollisionAvoidance(walled, influence=0.01, security=0.05)

@@ -1,0 +1,136 @@
+"""HQP: agreement with the projector, infeasible levels, inequalities, native vs cascade."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _helpers import HQP_SOLVERS, QP_SOLVERS, RowsTask, equality, random_q
+
+import taskqp as tq
+
+NV = 7
+
+
+def _feasible_equality_stack(seed: int) -> tq.Stack:
+    """Random full-rank equality levels whose sizes add up to at most nv (always feasible)."""
+    rng = np.random.default_rng(seed)
+    sizes = rng.integers(1, 4, size=rng.integers(2, 5))
+    while sizes.sum() > NV:
+        sizes = sizes[:-1]
+    return tq.Stack(
+        [
+            [equality(rng.normal(size=(m, NV)), rng.normal(size=m), f"L{k}")]
+            for k, m in enumerate(sizes)
+        ]
+    )
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+@pytest.mark.parametrize("seed", range(15))
+def test_equals_projector_on_feasible_equality_stacks(
+    lwr4: tq.Robot, solver: str, seed: int
+) -> None:
+    """On feasible equality-only stacks HQP and the projector give the same q̇ (≤ 1e-6)."""
+    stack = _feasible_equality_stack(seed)
+    hqp = tq.solve(lwr4, stack, scheme="hqp", solver=solver)
+    ref = tq.solve(lwr4, stack, scheme="projector")
+    np.testing.assert_allclose(hqp.qdot, ref.qdot, atol=1e-6)
+    assert all(lv.status == "optimal" for lv in hqp.levels)
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+@pytest.mark.parametrize("seed", range(5))
+def test_equals_projector_on_the_paper_stack(lwr4: tq.Robot, solver: str, seed: int) -> None:
+    """Plane-to-plane levels 3 + 2 + 1 and a joint motion: same q̇ under both schemes."""
+    lwr4.update(random_q(lwr4, seed, margin=0.4))
+    rng = np.random.default_rng(seed)
+    part = lwr4.part  # type: ignore[attr-defined]
+    levels = []
+    for face, k in (("+z", 3), ("+x", 2), ("-y", 1)):
+        plane = tq.Plane(*rng.normal(size=3), rng.uniform(-1, 1))
+        levels.append([tq.tasks.PlaneToPlane("part", part.face_points(face, k), plane, 0.01)])
+    levels.append([tq.tasks.JointVelocity(lwr4, "A3", 0.3)])
+    stack = tq.Stack(levels)
+    hqp = tq.solve(lwr4, stack, scheme="hqp", solver=solver)
+    ref = tq.solve(lwr4, stack, scheme="projector")
+    np.testing.assert_allclose(hqp.qdot, ref.qdot, atol=1e-6)
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_infeasible_level_is_solved_in_least_squares_and_named(lwr4: tq.Robot, solver: str) -> None:
+    """A level that contradicts a higher one is reported infeasible; q̇ stays finite."""
+    e0 = np.eye(NV)[0]
+    stack = tq.Stack(
+        [
+            [equality(e0, [1.0], "hold")],
+            [equality(np.vstack([e0, np.eye(NV)[1]]), [2.0, 0.5], "conflict")],
+        ]
+    )
+    res = tq.solve(lwr4, stack, solver=solver)
+    assert res.qdot[0] == pytest.approx(1.0, abs=1e-6)
+    assert res.qdot[1] == pytest.approx(0.5, abs=1e-6)  # the compatible part is still met
+    assert res.levels[0].status == "optimal"
+    assert res.levels[1].status == "infeasible" and res.infeasible_levels == [1]
+    assert res.levels[1].residual == pytest.approx(1.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_inequality_at_a_lower_level_is_respected(lwr4: tq.Robot, solver: str) -> None:
+    """x0 + x1 = 1 (level 0), x0 ≤ 0.2 (level 1), x = 5 (level 2): q̇ = (0.2, 0.8, 5, ...)."""
+    e = np.eye(NV)
+    stack = tq.Stack(
+        [
+            [equality(e[0] + e[1], [1.0])],
+            [RowsTask(e[0], [-np.inf], [0.2])],
+            [equality(e, np.full(NV, 5.0))],
+        ]
+    )
+    res = tq.solve(lwr4, stack, solver=solver)
+    np.testing.assert_allclose(res.qdot, [0.2, 0.8, 5, 5, 5, 5, 5], atol=1e-6)
+    assert [lv.status for lv in res.levels] == ["optimal", "optimal", "infeasible"]
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+@pytest.mark.parametrize("seed", range(8))
+def test_native_and_cascade_agree(lwr4: tq.Robot, solver: str, seed: int) -> None:
+    """DAQP's hierarchical mode and the cascade on each back-end give the same q̇.
+
+    The rows have unit norm: DAQP scales rows to unit norm internally, which changes the
+    least-squares compromise of an infeasible level otherwise (documented in hqp.py).
+    """
+    rng = np.random.default_rng(seed)
+    box = rng.uniform(0.1, 0.5, NV)
+    levels = [[RowsTask(np.eye(NV), -box, box, "box")]]
+    for k in range(3):
+        m = int(rng.integers(1, 4))
+        A = rng.normal(size=(m, NV))
+        A /= np.linalg.norm(A, axis=1, keepdims=True)
+        levels.append([equality(A, rng.normal(size=m), f"L{k}")])
+    stack = tq.Stack(levels)
+    native = tq.solve(lwr4, stack, solver=tq.schemes.NATIVE)
+    cascade = tq.solve(lwr4, stack, solver=solver)
+    np.testing.assert_allclose(native.residuals, cascade.residuals, atol=1e-5)
+    np.testing.assert_allclose(native.qdot, cascade.qdot, atol=1e-5)
+    assert np.all(np.abs(cascade.qdot) <= box + 1e-7)
+
+
+def test_empty_and_disabled_levels_are_reported(lwr4: tq.Robot) -> None:
+    """A level with every task disabled is kept, empty, so indices stay stable."""
+    a = equality(np.eye(NV)[0], [0.3], "a")
+    b = equality(np.eye(NV)[1], [0.4], "b")
+    stack = tq.Stack([[a], [b]])
+    stack.disable(a)
+    res = tq.solve(lwr4, stack)
+    assert [lv.status for lv in res.levels] == ["empty", "optimal"]
+    assert res.qdot[0] == 0.0 and res.qdot[1] == pytest.approx(0.4)
+
+
+def test_unknown_scheme_and_solver(lwr4: tq.Robot) -> None:
+    """Unknown names raise errors that list the valid ones."""
+    stack = tq.Stack([[equality(np.eye(NV)[0], [0.0])]])
+    with pytest.raises(tq.UnknownScheme, match="hqp, projector, weighted"):
+        tq.solve(lwr4, stack, scheme="magic")
+    with pytest.raises(tq.UnknownSolver, match="daqp"):
+        tq.solve(lwr4, stack, solver="cplex")
+    with pytest.raises(tq.UnknownSolver):
+        tq.solve(lwr4, stack, scheme="weighted", solver=tq.schemes.NATIVE)

@@ -1,0 +1,74 @@
+"""JointLimits: damper bounds, limits never crossed, recovery from a start outside, validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _helpers import HQP_SOLVERS, closed_loop
+
+import taskqp as tq
+
+
+def test_rows_are_the_joint_distances_jacobian(lwr4: tq.Robot) -> None:
+    """A = ∂(q − q_min)/∂q = I; far from the limits both bounds are infinite."""
+    lwr4.update(np.zeros(7))
+    rows = tq.tasks.JointLimits(lwr4).linearize(lwr4)
+    np.testing.assert_array_equal(rows.A, np.eye(7))
+    assert np.all(np.isneginf(rows.lower)) and np.all(np.isposinf(rows.upper))
+
+
+def test_damper_bound_values(lwr4: tq.Robot) -> None:
+    """Inside d_i the lower bound is −ξ (d − d_s)/(d_i − d_s); at d_s it is zero."""
+    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, security=0.02)
+    q = np.zeros(7)
+    q[1] = lwr4.lower[1] + 0.11  # d = 0.11
+    q[3] = lwr4.upper[3] - 0.02  # at the security distance of the upper limit
+    lwr4.update(q)
+    rows = task.linearize(lwr4)
+    assert rows.lower[1] == pytest.approx(-0.5 * (0.11 - 0.02) / (0.2 - 0.02))
+    assert rows.upper[3] == pytest.approx(0.0, abs=1e-12)
+    assert np.isposinf(rows.upper[1]) and np.isneginf(rows.lower[3])
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_limit_is_never_crossed(lwr4: tq.Robot, solver: str) -> None:
+    """A lower-priority push toward the limit stops before q_max − d_s (HQP)."""
+    q = lwr4.home.copy()
+    q[2] = lwr4.upper[2] - 0.3
+    lwr4.update(q)
+    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, security=0.01)
+    push = tq.tasks.JointVelocity(lwr4, "A3", 1.0)
+    highest = -np.inf
+    for _ in range(150):
+        result = tq.solve(lwr4, tq.Stack([[limits], [push]]), solver=solver)
+        lwr4.update(lwr4.integrate(result.qdot, 0.01))
+        highest = max(highest, lwr4.q[2])
+    assert highest <= lwr4.upper[2] - 0.01 + 1e-6
+    assert lwr4.q[2] > lwr4.upper[2] - 0.02  # it did get close: the check is not vacuous
+
+
+@pytest.mark.parametrize("scheme", ["hqp", "weighted"])
+def test_start_outside_returns_inside(lwr4: tq.Robot, scheme: str) -> None:
+    """Starting 0.02 rad beyond a limit, the joint comes back within the limits."""
+    q = lwr4.home.copy()
+    q[0] = lwr4.upper[0] + 0.02
+    lwr4.update(q)
+    limits = tq.tasks.JointLimits(lwr4)
+    closed_loop(lwr4, tq.Stack([[limits, tq.tasks.VelocityLimits(lwr4)]]), 100, 0.01, scheme=scheme)
+    assert lwr4.q[0] <= lwr4.upper[0]
+
+
+def test_projector_refuses_inequalities(lwr4: tq.Robot) -> None:
+    """The projector raises InequalityNotSupported naming the task and its level."""
+    stack = tq.Stack([[tq.tasks.Posture(lwr4)], [tq.tasks.JointLimits(lwr4)]])
+    with pytest.raises(tq.InequalityNotSupported) as info:
+        tq.solve(lwr4, stack, scheme="projector")
+    assert info.value.level == 1 and info.value.task == "JointLimits"
+
+
+def test_bad_parameters(lwr4: tq.Robot) -> None:
+    """Negative gain, influence ≤ security are refused with the expected value."""
+    with pytest.raises(tq.InvalidGain, match="gain"):
+        tq.tasks.JointLimits(lwr4, gain=-1.0)
+    with pytest.raises(tq.InvalidInput, match="security"):
+        tq.tasks.JointLimits(lwr4, influence=0.01, security=0.02)

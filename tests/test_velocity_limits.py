@@ -1,0 +1,45 @@
+"""VelocityLimits: bounds, never exceeded under an aggressive task, validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from _helpers import HQP_SOLVERS
+
+import taskqp as tq
+
+
+def test_rows_bound_each_joint(lwr4: tq.Robot) -> None:
+    """Rows are I with bounds ±s·v_max."""
+    rows = tq.tasks.VelocityLimits(lwr4, scale=0.5).linearize(lwr4)
+    np.testing.assert_array_equal(rows.A, np.eye(7))
+    np.testing.assert_allclose(rows.upper, 0.5 * lwr4.velocity_limits)
+    np.testing.assert_allclose(rows.lower, -0.5 * lwr4.velocity_limits)
+
+
+@pytest.mark.parametrize("scheme_solver", [("hqp", s) for s in HQP_SOLVERS] + [("weighted", None)])
+def test_limits_hold_under_a_fast_task(lwr4: tq.Robot, scheme_solver: tuple) -> None:
+    """A pose task with a large gain never drives a joint past its velocity limit."""
+    scheme, solver = scheme_solver
+    lwr4.update(lwr4.home)
+    target = lwr4.frame_placement("flange") * pin.SE3(np.eye(3), np.array([0.3, -0.2, 0.1]))
+    limits = tq.tasks.VelocityLimits(lwr4, scale=0.3)
+    pose = tq.tasks.FramePose("flange", target, gain=50.0)
+    saturated = False
+    for _ in range(20):
+        res = tq.solve(lwr4, tq.Stack([[limits], [pose]]), scheme=scheme, solver=solver)
+        assert np.all(np.abs(res.qdot) <= limits.limits + 1e-7)
+        saturated |= bool(np.any(np.abs(res.qdot) > limits.limits - 1e-6))
+        lwr4.update(lwr4.integrate(res.qdot, 0.01))
+    assert saturated  # the limits were active: the bound check is not vacuous
+
+
+def test_bad_parameters(lwr4: tq.Robot) -> None:
+    """Non-positive limits, a scale outside (0, 1] or a wrong shape are refused."""
+    with pytest.raises(tq.InvalidInput, match="> 0"):
+        tq.tasks.VelocityLimits(lwr4, limits=np.zeros(7))
+    with pytest.raises(tq.InvalidInput, match=r"\(0, 1\]"):
+        tq.tasks.VelocityLimits(lwr4, scale=2.0)
+    with pytest.raises(tq.InvalidShape):
+        tq.tasks.VelocityLimits(lwr4, limits=np.ones(3))
