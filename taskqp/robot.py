@@ -138,6 +138,10 @@ class Robot:
         """A configuration drawn uniformly within the joint limits shrunk by ``margin`` [rad]."""
         lower = np.maximum(self.lower, -np.pi) + margin
         upper = np.minimum(self.upper, np.pi) - margin
+        if margin < 0 or np.any(lower > upper):
+            raise InvalidInput(
+                f"margin: expected 0 ≤ margin ≤ half the smallest joint range, got {margin}"
+            )
         return rng.uniform(lower, upper)
 
     # ---------------------------------------------------------------- limits
@@ -232,21 +236,34 @@ class Robot:
                 self.collision_model.addCollisionPair(pin.CollisionPair(i, j))
 
     def exclude_pairs_in_contact(self, q: ArrayLike, margin: float = 0.0) -> list[tuple[str, str]]:
-        """Remove self pairs closer than ``margin`` [m] at ``q`` (geometry that overlaps by design).
+        """Remove the self pairs of links closer than ``margin`` [m] at ``q`` (overlap by design).
+
+        Every pair between two links found touching is removed, whichever of their
+        geometries touched.
 
         Returns:
             The names of the removed pairs (also appended to ``excluded_pairs``).
         """
         saved = self.q
         self.update(q)
-        removed = []
+        geoms = self.collision_model.geometryObjects
+        obstacles = set(self._obstacles)
+        touching: set[frozenset[int]] = set()  # pairs of links (frames), not of geometries
         for d in self.distances():
-            if d.joints[0] != 0 and d.joints[1] != 0 and d.distance < margin:
-                removed.append(d.names)
-        for a, b in removed:
-            ia = self.collision_model.getGeometryId(a)
-            ib = self.collision_model.getGeometryId(b)
-            self.collision_model.removeCollisionPair(pin.CollisionPair(ia, ib))
+            cp = self.collision_model.collisionPairs[d.pair]
+            if cp.first in obstacles or cp.second in obstacles or d.distance >= margin:
+                continue
+            touching.add(frozenset((geoms[cp.first].parentFrame, geoms[cp.second].parentFrame)))
+        # a link made of several geometries (a URDF capsule: cylinder + spheres) overlaps its
+        # neighbour through other pieces at other configurations: drop every pair of the links
+        removed = []
+        for k in reversed(range(len(self.collision_model.collisionPairs))):
+            cp = self.collision_model.collisionPairs[k]
+            frames = frozenset((geoms[cp.first].parentFrame, geoms[cp.second].parentFrame))
+            if frames in touching:
+                removed.append((geoms[cp.first].name, geoms[cp.second].name))
+                self.collision_model.removeCollisionPair(cp)
+        removed.reverse()
         self.excluded_pairs.extend(removed)
         self._new_collision_data()
         self.update(saved)

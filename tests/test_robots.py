@@ -93,6 +93,22 @@ def test_load_from_urdf_path_matches_description(lwr4: tq.Robot, tmp_path: Path)
         np.testing.assert_allclose(actual.rotation, expected.rotation, atol=1e-12)
 
 
+def test_urdf_robot_self_collision_agrees_with_description(lwr4: tq.Robot, tmp_path: Path) -> None:
+    """The lwr4 loaded from its URDF is self-collision free wherever the table-built lwr4 is."""
+    path = tmp_path / "lwr4.urdf"
+    path.write_text(lwr4.urdf)  # type: ignore[attr-defined]
+    loaded = tq.robots.load(path)
+    compared = 0
+    for q in [lwr4.home] + [random_q(lwr4, seed) for seed in range(20)]:
+        lwr4.update(q)
+        loaded.update(q)
+        if all(d.distance > 0 for d in lwr4.distances()):
+            compared += 1
+            colliding = [(d.names, d.distance) for d in loaded.distances() if d.distance <= 0]
+            assert not colliding, (q, colliding)
+    assert compared >= 10
+
+
 # -------------------------------------------------------------------- Pinocchio vs MuJoCo
 @pytest.mark.parametrize("name", ["lwr4", "iiwa14"])
 def test_mujoco_sites_match_pinocchio_frames(name: str, request: pytest.FixtureRequest) -> None:

@@ -21,7 +21,8 @@ class LevelReport:
         residual: Norm of the rows' violation at the returned ``q̇`` [task units / s].
         violation: Per-row violation (``A q̇`` minus its projection on the bounds).
         status: ``"optimal"`` (residual within tolerance), ``"infeasible"`` (solved in the
-            least-squares sense), ``"empty"`` (no enabled task) or ``"solver_failed"``.
+            least-squares sense), ``"empty"`` (no enabled task), ``"solver_failed"`` (the
+            back-end found no solution) or ``"skipped"`` (below a failed level).
         raw_status: The back-end's own status where relevant.
     """
 
@@ -67,8 +68,9 @@ class SolveResult:
 
     @property
     def infeasible_levels(self) -> list[int]:
-        """Indices of levels solved only in the least-squares sense (or failed)."""
-        return [lv.index for lv in self.levels if lv.status in ("infeasible", "solver_failed")]
+        """Indices of levels not met: least-squares only, failed or skipped."""
+        bad = ("infeasible", "solver_failed", "skipped")
+        return [lv.index for lv in self.levels if lv.status in bad]
 
     @property
     def residuals(self) -> NDArray[np.float64]:

@@ -8,12 +8,14 @@ Level ``k`` solves (DESIGN §2; Kanoun, Lamiraux & Wieber 2011)::
 with ``q̇ = q̇_p + Z y``. A level's equality rows are then fixed at the values they reached
 (their null space becomes the new ``Z``) and its inequality rows keep their box shifted by
 the slack they needed, so no lower level can raise a higher level's residual. An
-infeasible level is solved in the least-squares sense and reported.
+infeasible level is solved in the least-squares sense and reported. If a back-end fails
+on a level, the levels above keep their solution, that level is reported
+``"solver_failed"`` and the levels below ``"skipped"``.
 
 Each level first tries the closed-form least-squares step on its equality rows (a
 pseudo-inverse on the remaining null space, the smallest ``‖q̇‖`` among its solutions); if
-that step meets every inequality in play it is the exact optimum and no QP is needed. Otherwise the level's QP goes to the chosen
-back-end. ``solver="daqp_native"`` instead hands the whole stack to DAQP's own
+that step meets every inequality in play it is the exact optimum and no QP is needed.
+Otherwise the level's QP goes to the chosen back-end. ``solver="daqp_native"`` instead hands the whole stack to DAQP's own
 hierarchical mode in one call.
 """
 
@@ -45,6 +47,35 @@ def _lstsq_step(
     return y, Vt[rank:].T
 
 
+def _keep_held(
+    start: NDArray[np.float64],
+    end: NDArray[np.float64],
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    tol: float,
+) -> NDArray[np.float64]:
+    """Shorten the step ``start → end`` so that the held rows stay within their bounds.
+
+    ``start`` meets them; a back-end's tolerance (OSQP's 1e-7, say) can leave ``end``
+    outside by more than ``tol``, which would raise a higher level's residual. The rows are
+    linear, so the largest feasible fraction of the step is a ratio test.
+    """
+    if A.shape[0] == 0:
+        return end
+    v0, v1 = A @ start, A @ end
+    dv = v1 - v0
+    alpha = 1.0
+    over = v1 > upper + tol  # a violation within tolerance is not worth a shorter step
+    if np.any(over):
+        alpha = min(alpha, float(np.min((upper[over] - v0[over]) / dv[over])))
+    under = v1 < lower - tol
+    if np.any(under):
+        alpha = min(alpha, float(np.min((lower[under] - v0[under]) / dv[under])))
+    alpha = max(alpha, 0.0)
+    return start + alpha * (end - start)
+
+
 def solve_cascade(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], list[LevelReport]]:
@@ -54,13 +85,13 @@ def solve_cascade(
     held_A: list[NDArray[np.float64]] = []
     held_l: list[NDArray[np.float64]] = []
     held_u: list[NDArray[np.float64]] = []
-    reports = []
+    raws: dict[int, object] = {}
+    failed: dict[int, object] = {}
     tol = config.feasibility_tol
     for level in levels:
         rows = level.rows
         raw: object = None
         if rows.size == 0:
-            reports.append(report(level, qdot, tol))
             continue
         keep = rows.weight > 0.0
         eq = rows.is_equality & keep
@@ -97,32 +128,34 @@ def solve_cascade(
             C[:m_in, :r] = A_in @ Z
             C[:m_in, r:] = -np.eye(m_in)
             C[m_in:, :r] = HA @ Z
-            base = np.concatenate([A_in @ qdot, HA @ qdot])
-            lower = np.concatenate([l_in, Hl - _HELD_SLACK]) - base
-            upper = np.concatenate([u_in, Hu + _HELD_SLACK]) - base
+            held_value = HA @ qdot  # y = 0 must stay feasible despite the solvers' tolerance
+            held_lo = np.minimum(Hl, held_value) - _HELD_SLACK
+            held_up = np.maximum(Hu, held_value) + _HELD_SLACK
+            base = np.concatenate([A_in @ qdot, held_value])
+            lower = np.concatenate([l_in, held_lo]) - base
+            upper = np.concatenate([u_in, held_up]) - base
             x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options)
-            if x is None:
-                reports.append(
-                    LevelReport(
-                        level.index,
-                        [t.name for t in level.tasks],
-                        rows.size,
-                        float(np.linalg.norm(rows.violation(qdot))),
-                        rows.violation(qdot),
-                        "solver_failed",
-                        raw,
-                    )
-                )
-                continue
-            candidate = qdot + Z @ x[:r]
+            if x is None:  # keep the higher levels' q̇ and solve nothing below: lower levels
+                failed[level.index] = raw  # would otherwise move freely over this level
+                break
+            candidate = _keep_held(qdot, qdot + Z @ x[:r], HA, held_lo, held_up, tol)
         qdot = candidate
-        reports.append(report(level, qdot, tol, raw))
+        raws[level.index] = raw
         if A_in.shape[0]:
             shift = A_in @ qdot - np.clip(A_in @ qdot, l_in, u_in)
             held_A.append(A_in)
             held_l.append(l_in + shift)
             held_u.append(u_in + shift)
         Z = Z @ null
+    reports = []  # every level judged at the q̇ the robot gets, not at its own step
+    stop = min(failed, default=None)
+    for level in levels:
+        rep = report(level, qdot, tol, failed.get(level.index, raws.get(level.index)))
+        if stop is not None and level.index == stop:
+            rep.status = "solver_failed"
+        elif stop is not None and level.index > stop and rep.status != "empty":
+            rep.status = "skipped"
+        reports.append(rep)
     return qdot, reports
 
 

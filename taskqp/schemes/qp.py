@@ -14,16 +14,24 @@ _INF = 1e30
 
 # Tight defaults: the cascade holds each level's optimum, so loose solves leak into priority.
 DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
+    # measured on random mixed stacks: tighter settings make these back-ends fail more often
     "osqp": {
-        "eps_abs": 1e-9,
-        "eps_rel": 1e-9,
+        "eps_abs": 1e-7,
+        "eps_rel": 1e-7,
         "polishing": True,
-        "raise_error": False,
         "max_iter": 100000,
         "verbose": False,
+        "raise_error": False,
     },
-    "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0, "verbose": False},
-    "daqp": {"primal_tol": 1e-10},
+    "proxqp": {  # without the duality-gap test it may stop far from the optimum, and say solved
+        "eps_abs": 1e-9,
+        "eps_rel": 0.0,
+        "check_duality_gap": True,
+        "eps_duality_gap_abs": 1e-9,
+        "eps_duality_gap_rel": 0.0,
+        "verbose": False,
+    },
+    "daqp": {"primal_tol": 1e-10, "eps_prox": 1e-4, "eta_prox": 1e-10},
 }
 
 
@@ -76,15 +84,39 @@ def solve_qp(
         )
         ok = flag in (1, 2) and np.all(np.isfinite(x))
         return (np.asarray(x) if ok else None), int(flag)
+    if (
+        solver == "proxqp"
+    ):  # two-sided rows natively (one-sided pairs confuse its infeasibility test)
+        from proxsuite import proxqp
+
+        eq = (lower == upper) & finite_l
+        C_in, l_in, u_in = C[~eq], lower[~eq], upper[~eq]
+        result = proxqp.dense.solve(
+            P,
+            q,
+            C[eq] if np.any(eq) else None,
+            lower[eq] if np.any(eq) else None,
+            C_in if C_in.shape[0] else None,
+            np.where(np.isfinite(l_in), l_in, -_INF) if C_in.shape[0] else None,
+            np.where(np.isfinite(u_in), u_in, _INF) if C_in.shape[0] else None,
+            **opts,
+        )
+        ok = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
+        x = np.asarray(result.x)
+        return (x if ok and np.all(np.isfinite(x)) else None), str(result.info.status)
     eq = (lower == upper) & finite_l
     G = np.vstack([C[~eq & finite_u], -C[~eq & finite_l]])
     h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])
     A = C[eq] if np.any(eq) else None
     b = lower[eq] if np.any(eq) else None
     problem = qpsolvers.Problem(P, q, G if G.shape[0] else None, h if h.shape[0] else None, A, b)
-    with warnings.catch_warnings():  # qpsolvers converts dense matrices for OSQP and says so
-        warnings.simplefilter("ignore", qpsolvers.warnings.SparseConversionWarning)
-        solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
+    try:
+        with warnings.catch_warnings():  # qpsolvers converts dense matrices for OSQP and says so
+            warnings.simplefilter("ignore", qpsolvers.warnings.SparseConversionWarning)
+            warnings.simplefilter("ignore", UserWarning)  # "OSQP exited with status ..."
+            solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
+    except (qpsolvers.QPError, ValueError) as exc:  # e.g. quadprog: "P is not positive definite"
+        return None, f"{type(exc).__name__}: {exc}"
     x = solution.x
     if not solution.found or x is None or not np.all(np.isfinite(x)):
         return None, solution.extras.get("status", "not found") if solution.extras else "not found"

@@ -1,0 +1,59 @@
+"""Weighted scheme: least squares, weights, hard inequalities, every back-end."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _helpers import QP_SOLVERS, RowsTask, equality
+
+import taskqp as tq
+
+NV = 7
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+def test_single_level_is_regularized_least_squares(lwr4: tq.Robot, solver: str) -> None:
+    """One feasible level: the weighted scheme meets it like the projector does."""
+    rng = np.random.default_rng(0)
+    J, e = rng.normal(size=(4, NV)), rng.normal(size=4)
+    res = tq.solve(lwr4, tq.Stack([[equality(J, e)]]), scheme="weighted", solver=solver)
+    np.testing.assert_allclose(J @ res.qdot, e, atol=1e-5)
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+def test_inequalities_are_hard(lwr4: tq.Robot, solver: str) -> None:
+    """Box rows hold exactly while an equality pulls outside them."""
+    box = RowsTask(np.eye(NV), -0.1 * np.ones(NV), 0.1 * np.ones(NV), "box")
+    pull = equality(np.eye(NV), np.ones(NV), "pull")
+    res = tq.solve(lwr4, tq.Stack([[box], [pull]]), scheme="weighted", solver=solver)
+    np.testing.assert_allclose(res.qdot, 0.1, atol=1e-6)
+
+
+def test_priority_is_only_approximate(lwr4: tq.Robot) -> None:
+    """Conflicting levels: the higher one has a small but non-zero residual (unlike HQP)."""
+    e0 = np.eye(NV)[0]
+    stack = tq.Stack([[equality(e0, [1.0])], [equality(e0, [2.0])]])
+    weighted = tq.solve(lwr4, stack, scheme="weighted")
+    hqp = tq.solve(lwr4, stack, scheme="hqp")
+    assert 0 < weighted.levels[0].residual < 1e-2
+    assert hqp.levels[0].residual < 1e-9
+
+
+def test_zero_weight_task_is_no_task(lwr4: tq.Robot) -> None:
+    """A task of weight 0 changes nothing."""
+    lwr4.update(lwr4.home)
+    pose = tq.tasks.FramePosition("flange", [0.4, 0.1, 0.5], gain=2.0)
+    posture = tq.tasks.Posture(lwr4, np.zeros(7), weight=0.0)
+    with_zero = tq.solve(lwr4, tq.Stack([[pose, posture]]), scheme="weighted")
+    without = tq.solve(lwr4, tq.Stack([[pose]]), scheme="weighted")
+    np.testing.assert_allclose(with_zero.qdot, without.qdot, atol=1e-9)
+
+
+def test_infeasible_hard_constraints_stop_the_robot(lwr4: tq.Robot) -> None:
+    """Contradictory inequalities: q̇ = 0 and every level says solver_failed, no NaN."""
+    e0 = np.eye(NV)[0]
+    a = RowsTask(e0, [1.0], [np.inf], "up")
+    b = RowsTask(e0, [-np.inf], [-1.0], "down")
+    res = tq.solve(lwr4, tq.Stack([[a], [b]]), scheme="weighted")
+    np.testing.assert_array_equal(res.qdot, 0.0)
+    assert all(lv.status == "solver_failed" for lv in res.levels)
