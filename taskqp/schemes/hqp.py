@@ -15,8 +15,8 @@ on a level, the levels above keep their solution, that level is reported
 Each level first tries the closed-form least-squares step on its equality rows (a
 pseudo-inverse on the remaining null space, the smallest ``‖q̇‖`` among its solutions); if
 that step meets every inequality in play it is the exact optimum and no QP is needed.
-Otherwise the level's QP goes to the chosen back-end. ``solver="daqp_native"`` instead hands the whole stack to DAQP's own
-hierarchical mode in one call.
+Otherwise the level's QP goes to the chosen back-end. ``solver="daqp_native"`` instead
+hands the whole stack to DAQP's own hierarchical mode in one call.
 """
 
 from __future__ import annotations
