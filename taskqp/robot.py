@@ -86,6 +86,10 @@ class Robot:
         self._obstacles: list[int] = []
         self.excluded_pairs: list[tuple[str, str]] = []
         self._frame_names = [f.name for f in model.frames]
+        # first frame of each name, as model.getFrameId returns
+        self._frame_ids: dict[str, int] = {}
+        for i, frame_name in enumerate(self._frame_names):
+            self._frame_ids.setdefault(frame_name, i)
         self._joint_names = [model.names[j] for j in range(1, model.njoints)]
         self.home = as_vector("home", home, model.nq) if home is not None else pin.neutral(model)
         self._q = self.home.copy()
@@ -173,9 +177,10 @@ class Robot:
 
     def frame_id(self, name: str) -> int:
         """Index of a frame. Raises :class:`InvalidFrame` with the valid names."""
-        if not isinstance(name, str) or not self.model.existFrame(name):
-            raise InvalidFrame(str(name), self._frame_names)
-        return int(self.model.getFrameId(name))
+        try:
+            return self._frame_ids[name]
+        except (KeyError, TypeError):
+            raise InvalidFrame(str(name), self._frame_names) from None
 
     def joint_velocity_index(self, joint: str | int) -> int:
         """Index in ``q̇`` of a one-degree-of-freedom joint given by name or by that index."""

@@ -99,18 +99,21 @@ class Stack:
     def build(self, robot: Robot) -> list[LevelRows]:
         """Linearize every enabled task at the robot's state, level by level."""
         nv = robot.nv
+        disabled = self._disabled
         out = []
         for k, level in enumerate(self.levels):
-            tasks = [t for t in level if id(t) not in self._disabled]
+            tasks = [t for t in level if id(t) not in disabled]
             parts = [t.linearize(robot) for t in tasks]
             slices = []
             start = 0
             for p in parts:
                 slices.append(slice(start, start + p.size))
                 start += p.size
-            if parts:
+            if len(parts) == 1:
+                rows = parts[0]
+            elif parts:
                 rows = Rows(
-                    np.vstack([p.A for p in parts]) if len(parts) > 1 else parts[0].A,
+                    np.vstack([p.A for p in parts]),
                     np.concatenate([p.lower for p in parts]),
                     np.concatenate([p.upper for p in parts]),
                     np.concatenate([p.weight for p in parts]),

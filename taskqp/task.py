@@ -44,7 +44,7 @@ class Rows:
     def violation(self, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Signed distance of ``A q̇`` to the box ``[lower, upper]`` (0 where satisfied)."""
         value = self.A @ qdot
-        return value - np.clip(value, self.lower, self.upper)
+        return value - np.minimum(np.maximum(value, self.lower), self.upper)
 
 
 class Task(ABC):

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..stack import LevelRows
+from ..stack import LevelRows, stack_rows
+from ..task import Rows
 
 
 @dataclass
@@ -88,15 +90,62 @@ class SchemeConfig:
         feasibility_tol: A row violated by more than this counts as not met.
         damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).
         level_weights: Weights of the levels in the weighted scheme (default ``1e-3**k``).
+        weighted_regularization: ``ε`` of ``½ε‖q̇‖²`` in the weighted scheme's single QP [—].
         solver_options: Keyword arguments passed to the QP back-end.
     """
 
     regularization: float = 1e-9
+    weighted_regularization: float = 1e-6
     rank_tol: float = 1e-9
     feasibility_tol: float = 1e-7
     damping: float = 0.0
     level_weights: tuple[float, ...] | None = None
     solver_options: dict[str, object] = field(default_factory=dict)
+
+
+def reports_at(
+    levels: Sequence[LevelRows],
+    qdot: NDArray[np.float64],
+    tol: float,
+    raw_status: object = None,
+    stacked: Rows | None = None,
+) -> list[LevelReport]:
+    """The reports of every level at ``q̇``, computed in one pass over the stacked rows.
+
+    Args:
+        levels: The levels.
+        qdot: The joint velocity to judge.
+        tol: Feasibility tolerance.
+        raw_status: The back-end status to record.
+        stacked: ``stack_rows(levels)`` if the caller has it already.
+    """
+    sizes = [lv.rows.size for lv in levels]
+    if sum(sizes) == 0:
+        return [report(lv, qdot, tol, raw_status) for lv in levels]
+    rows = stacked if stacked is not None else stack_rows(levels)
+    value = rows.A @ qdot
+    violation = value - np.minimum(np.maximum(value, rows.lower), rows.upper)
+    counts = [m for m in sizes if m]
+    starts = np.cumsum([0, *counts[:-1]])
+    worst = np.maximum.reduceat(np.abs(violation), starts).tolist()
+    norms = np.sqrt(np.add.reduceat(violation * violation, starts)).tolist()
+    out = []
+    start = 0
+    j = 0
+    for lv, m in zip(levels, sizes, strict=True):
+        names = [t.name for t in lv.tasks]
+        if m == 0:
+            out.append(LevelReport(lv.index, names, 0, 0.0, np.zeros(0), "empty", raw_status))
+            continue
+        status = "optimal" if worst[j] <= tol else "infeasible"
+        out.append(
+            LevelReport(
+                lv.index, names, m, norms[j], violation[start : start + m], status, raw_status
+            )
+        )
+        start += m
+        j += 1
+    return out
 
 
 def report(
@@ -107,6 +156,6 @@ def report(
     if level.rows.size == 0:
         return LevelReport(level.index, names, 0, 0.0, np.zeros(0), "empty", raw_status)
     violation = level.rows.violation(qdot)
-    residual = float(np.linalg.norm(violation))
-    status = "optimal" if np.all(np.abs(violation) <= tol) else "infeasible"
+    residual = float(np.sqrt(violation @ violation))
+    status = "optimal" if float(np.max(np.abs(violation))) <= tol else "infeasible"
     return LevelReport(level.index, names, level.rows.size, residual, violation, status, raw_status)

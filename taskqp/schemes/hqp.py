@@ -26,11 +26,14 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..stack import LevelRows
-from .base import LevelReport, SchemeConfig, report
+from ..stack import LevelRows, stack_rows
+from .base import LevelReport, SchemeConfig, reports_at
 from .qp import solve_qp
 
 NATIVE = "daqp_native"
+# A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
+# then needs its proximal iterations, run to a tight tolerance.
+_CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
 _HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
 
 
@@ -134,7 +137,8 @@ def solve_cascade(
             base = np.concatenate([A_in @ qdot, held_value])
             lower = np.concatenate([l_in, held_lo]) - base
             upper = np.concatenate([u_in, held_up]) - base
-            x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options)
+            options = {**_CASCADE_OPTIONS.get(solver, {}), **config.solver_options}
+            x, raw = solve_qp(P, q, C, lower, upper, solver, options)
             if x is None:  # keep the higher levels' q̇ and solve nothing below: lower levels
                 failed[level.index] = raw  # would otherwise move freely over this level
                 break
@@ -149,8 +153,8 @@ def solve_cascade(
         Z = Z @ null
     reports = []  # every level judged at the q̇ the robot gets, not at its own step
     stop = min(failed, default=None)
-    for level in levels:
-        rep = report(level, qdot, tol, failed.get(level.index, raws.get(level.index)))
+    for level, rep in zip(levels, reports_at(levels, qdot, tol), strict=True):
+        rep.raw_status = failed.get(level.index, raws.get(level.index))
         if stop is not None and level.index == stop:
             rep.status = "solver_failed"
         elif stop is not None and level.index > stop and rep.status != "empty":
@@ -173,39 +177,36 @@ def solve_native(
     """
     import daqp
 
-    blocks_A, blocks_u, blocks_l, sense, breaks = [], [], [], [], []
-    count = 0
-    for level in levels:
-        rows = level.rows
-        keep = (rows.weight > 0.0) & (np.linalg.norm(rows.A, axis=1) > 1e-12) if rows.size else []
-        keep = np.asarray(keep, dtype=bool)
-        keep &= np.isfinite(rows.lower) | np.isfinite(rows.upper) if rows.size else keep
-        if not np.any(keep):
-            continue
-        A = rows.A[keep]
-        lo = np.where(np.isfinite(rows.lower[keep]), rows.lower[keep], -1e30)
-        up = np.where(np.isfinite(rows.upper[keep]), rows.upper[keep], 1e30)
-        blocks_A.append(A)
-        blocks_l.append(lo)
-        blocks_u.append(up)
-        sense.append(np.where(rows.lower[keep] == rows.upper[keep], 5, 0))
-        count += A.shape[0]
-        breaks.append(count)
-    if not blocks_A:
+    sizes = [lv.rows.size for lv in levels]
+    if sum(sizes) == 0:
         qdot = np.zeros(nv)
-        return qdot, [report(lv, qdot, config.feasibility_tol) for lv in levels], 1
-    opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
-    x, _f, flag, _info = daqp.solve(
-        None,
-        None,
-        np.ascontiguousarray(np.vstack(blocks_A)),
-        np.concatenate(blocks_u),
-        np.concatenate(blocks_l),
-        np.concatenate(sense).astype(np.intc),
-        np.array(breaks, dtype=np.intc),
-        **opts,
+        return qdot, reports_at(levels, qdot, config.feasibility_tol), 1
+    rows = stack_rows(levels)
+    # rows DAQP cannot take: zero weight (no task), zero norm (DAQP scales rows to unit
+    # norm), or no finite bound
+    keep = (
+        (rows.weight > 0.0)
+        & (np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24)
+        & (np.isfinite(rows.lower) | np.isfinite(rows.upper))
     )
+    ends = np.cumsum(sizes)
+    kept_ends = np.cumsum(keep)[ends - 1] if keep.size else ends
+    breaks = np.unique(kept_ends[kept_ends > 0]).astype(np.intc)
+    if breaks.size == 0:
+        qdot = np.zeros(nv)
+        return qdot, reports_at(levels, qdot, config.feasibility_tol), 1
+    lower = rows.lower[keep]
+    upper = rows.upper[keep]
+    sense = np.where(lower == upper, 5, 0).astype(np.intc)
+    blocks = (
+        np.ascontiguousarray(rows.A[keep]),
+        np.where(np.isfinite(upper), upper, 1e30),
+        np.where(np.isfinite(lower), lower, -1e30),
+    )
+    opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
+    x, _f, flag, _info = daqp.solve(None, None, *blocks, sense, breaks, **opts)
     if flag not in (1, 2) or not np.all(np.isfinite(x)):
         return None, [], int(flag)
     qdot = np.asarray(x, dtype=float)
-    return qdot, [report(lv, qdot, config.feasibility_tol, int(flag)) for lv in levels], int(flag)
+    reports = reports_at(levels, qdot, config.feasibility_tol, int(flag), stacked=rows)
+    return qdot, reports, int(flag)

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import InequalityNotSupported
 from ..stack import LevelRows
-from .base import LevelReport, SchemeConfig, report
+from .base import LevelReport, SchemeConfig, reports_at
 
 
 def pseudo_inverse(
@@ -48,7 +48,6 @@ def solve_projector(
     check_equality_only(levels)
     qdot = np.zeros(nv)
     P = np.eye(nv)
-    reports = []
     for level in levels:
         rows = level.rows
         if rows.size:
@@ -59,5 +58,4 @@ def solve_projector(
             JP_pinv = pseudo_inverse(JP, config.rank_tol, config.damping)
             qdot = qdot + JP_pinv @ (target - J @ qdot)
             P = P - JP_pinv @ JP
-        reports.append(report(level, qdot, config.feasibility_tol))
-    return qdot, reports
+    return qdot, reports_at(levels, qdot, config.feasibility_tol)

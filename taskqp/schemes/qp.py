@@ -31,7 +31,7 @@ DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
         "eps_duality_gap_rel": 0.0,
         "verbose": False,
     },
-    "daqp": {"primal_tol": 1e-10, "eps_prox": 1e-4, "eta_prox": 1e-10},
+    "daqp": {"primal_tol": 1e-10},
 }
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..stack import LevelRows
-from .base import LevelReport, SchemeConfig, report
+from .base import LevelReport, SchemeConfig, report, reports_at
 from .qp import solve_qp
 
 
@@ -24,7 +24,7 @@ def solve_weighted(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], list[LevelReport]]:
     """Solve the single weighted QP; on failure return ``q̇ = 0`` and say so per level."""
-    P = config.regularization * np.eye(nv)
+    P = config.weighted_regularization * np.eye(nv)
     q = np.zeros(nv)
     C_parts, l_parts, u_parts = [], [], []
     weights = config.level_weights
@@ -56,4 +56,4 @@ def solve_weighted(
                 rep.status = "solver_failed"
             failed.append(rep)
         return qdot, failed
-    return x, [report(level, x, tol, raw) for level in levels]
+    return x, reports_at(levels, x, tol, raw)

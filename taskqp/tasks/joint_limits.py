@@ -50,14 +50,20 @@ class JointLimits(InequalityTask):
         self.security = d_s
         self._lower = robot.lower
         self._upper = robot.upper
-        self._bounded = np.isfinite(self._lower) & np.isfinite(self._upper)
+        self._index = np.flatnonzero(np.isfinite(self._lower) & np.isfinite(self._upper))
+        self._A = np.zeros((self._index.size, robot.nv))
+        self._A[np.arange(self._index.size), self._index] = 1.0
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
-        q = robot.q
-        idx = np.flatnonzero(self._bounded)
-        lower = damper_bound(q[idx] - self._lower[idx], self.gain, self.influence, self.security)
-        upper = -damper_bound(self._upper[idx] - q[idx], self.gain, self.influence, self.security)
-        A = np.zeros((idx.size, robot.nv))
-        A[np.arange(idx.size), idx] = 1.0
-        return Rows(A, lower, upper, np.full(idx.size, self.weight))
+        idx = self._index
+        q = robot.q[idx]
+        # both sides in one call: distances to the lower limits, then to the upper ones
+        bounds = damper_bound(
+            np.concatenate([q - self._lower[idx], self._upper[idx] - q]),
+            self.gain,
+            self.influence,
+            self.security,
+        )
+        n = idx.size
+        return Rows(self._A.copy(), bounds[:n], -bounds[n:], np.full(n, self.weight))

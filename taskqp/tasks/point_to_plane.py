@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from .._validation import as_points
 from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
-from ..task import Task
+from ..task import Rows, Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -68,6 +68,7 @@ class PointToPlane(Task):
         if self.points.shape[0] != 1 and type(self) is PointToPlane:
             raise InvalidInput(f"point: expected one point (3,), got {self.points.shape}")
         self.target = _finite("target", target)
+        self._homogeneous = np.hstack([np.ones((self.points.shape[0], 1)), self.points])
         self.plane_frame = str(plane_frame)
         self._world_plane: Plane | None = None
         self.set_plane(plane)
@@ -102,8 +103,9 @@ class PointToPlane(Task):
         """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
         plane = self.world_plane(robot)
         T = robot.frame_placement(self.frame)
-        world_points = self.points @ T.rotation.T + T.translation
-        return world_points @ plane.normal + plane.offset
+        # n·(R M + p) + d = (Rᵀn)·M + n·p + d
+        n_f = T.rotation.T @ plane.normal
+        return self.points @ n_f + (float(plane.normal @ T.translation) + plane.offset)
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``δ − d*`` [m], shape ``(k,)``."""
@@ -113,12 +115,39 @@ class PointToPlane(Task):
         """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
         plane = self.world_plane(robot)
         n_f = robot.frame_placement(self.frame).rotation.T @ plane.normal
-        L = np.empty((self.points.shape[0], 6))
+        M = self.points
+        L = np.empty((M.shape[0], 6))
         L[:, :3] = n_f
-        L[:, 3:] = np.cross(self.points, n_f)
+        # M × n, written out: np.cross costs more than the rest of the task
+        L[:, 3] = M[:, 1] * n_f[2] - M[:, 2] * n_f[1]
+        L[:, 4] = M[:, 2] * n_f[0] - M[:, 0] * n_f[2]
+        L[:, 5] = M[:, 0] * n_f[1] - M[:, 1] * n_f[0]
         return L
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
         J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
         return self.interaction_matrix(robot) @ J
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
+        plane = self._world_plane or self.world_plane(robot)
+        fid = robot.frame_id(self.frame)
+        T = robot.data.oMf[fid]
+        n = plane.normal
+        n_f = n @ T.rotation  # Rᵀ n
+        # L = [n_Fᵀ, (M × n_F)ᵀ] = [1, M] · [[n_Fᵀ, 0], [0, [n_F]×]] in one product
+        nx, ny, nz = n_f
+        B = np.array(
+            [
+                [nx, ny, nz, 0.0, 0.0, 0.0],
+                [0.0, 0.0, 0.0, 0.0, -nz, ny],
+                [0.0, 0.0, 0.0, nz, 0.0, -nx],
+                [0.0, 0.0, 0.0, -ny, nx, 0.0],
+            ]
+        )
+        L = self._homogeneous @ B
+        delta = self.points @ n_f + (n @ T.translation + plane.offset)
+        target = self.gain * (self.target - delta)
+        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
+        return Rows(L @ J, target, target.copy(), np.full(target.size, self.weight))

@@ -1,0 +1,92 @@
+"""The paper's structure: a room corner of three orthogonal planes (a shelf and two walls).
+
+The controller believes the corner is at its nominal pose; the true corner differs by a
+calibration error (translation up to 10 cm, rotation up to ±10° in the paper, §4). Targets
+are defined in the believed frame; only a sensor, or here the kinematic loop, sees the truth.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .._validation import check_positive
+from ..geometry.plane import Plane
+
+# Believed corner: the shelf top at z = 0.30 m, wall 1 at x = 0.65 m, wall 2 at y = 0.30 m, in
+# front of and to the left of the LWR4+ base; normals point back toward the robot (free side).
+NOMINAL_CORNER = pin.SE3(np.eye(3), np.array([0.65, 0.30, 0.30]))
+# Plane normals in the corner frame: shelf up, wall 1 toward −x, wall 2 toward −y.
+CORNER_NORMALS = {
+    "shelf": np.array([0.0, 0.0, 1.0]),
+    "wall1": np.array([-1.0, 0.0, 0.0]),
+    "wall2": np.array([0.0, -1.0, 0.0]),
+}
+# The part face that mates with each plane, and how many distances each sub-task uses
+# (paper Fig. 3b: 3 + 2 + 1) and its target [m] (paper §4: 1, 2 and 7 cm).
+MATES = {"shelf": ("+z", 3, 0.01), "wall1": ("+x", 2, 0.02), "wall2": ("-y", 1, 0.07)}
+
+
+@dataclass(frozen=True)
+class Corner:
+    """The corner's believed and true placements and its three planes."""
+
+    believed: pin.SE3
+    true: pin.SE3
+
+    def planes(self, which: str = "true") -> dict[str, Plane]:
+        """The three planes (world frame) of the believed or the true corner."""
+        T = self.true if which == "true" else self.believed
+        out = {}
+        for name, normal in CORNER_NORMALS.items():
+            out[name] = Plane.from_point_normal(T.translation, T.rotation @ normal)
+        return out
+
+    @property
+    def error(self) -> tuple[float, float]:
+        """Calibration error: translation [m] and rotation [deg] of true w.r.t. believed."""
+        delta = self.believed.actInv(self.true)
+        angle = float(np.linalg.norm(pin.log3(delta.rotation)))
+        return float(np.linalg.norm(delta.translation)), float(np.degrees(angle))
+
+
+def calibration_error(translation: float, rotation_deg: float, seed: int | None = 0) -> pin.SE3:
+    """A rigid error of exactly ``translation`` [m] and ``rotation_deg`` [deg], random axes.
+
+    The rotation is about the corner point; ``seed`` draws the directions.
+    """
+    t = check_positive("calib_trans", translation, allow_zero=True)
+    r = check_positive("calib_rot", rotation_deg, allow_zero=True)
+    rng = np.random.default_rng(seed)
+    direction = rng.normal(size=3)
+    direction /= np.linalg.norm(direction)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    return pin.SE3(pin.exp3(np.radians(r) * axis), t * direction)
+
+
+def make_corner(
+    translation: float = 0.10, rotation_deg: float = 10.0, seed: int | None = 0
+) -> Corner:
+    """The nominal corner and a true corner offset from it by a calibration error."""
+    return Corner(
+        NOMINAL_CORNER, NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed)
+    )
+
+
+def part_target(corner_frame: pin.SE3, half: NDArray[np.float64], standoff: float = 0.0) -> pin.SE3:
+    """Placement of the part frame that puts its faces at 1, 2 and 7 cm of the corner planes.
+
+    The part's +z face faces the shelf, +x wall 1, −y wall 2 (flange pointing down).
+    ``standoff`` [m] is added to every distance (an approach pose that stays clear of a
+    structure whose true pose is off by up to that much).
+    """
+    rotation = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])
+    d_shelf, d_wall1, d_wall2 = (MATES[k][2] + standoff for k in ("shelf", "wall1", "wall2"))
+    centre = np.array(
+        [-(d_wall1 + half[0]), -(d_wall2 + half[1]), d_shelf + half[2]]
+    )  # in the corner frame: inside the free region
+    return corner_frame * pin.SE3(rotation, centre)

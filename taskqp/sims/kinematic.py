@@ -1,0 +1,252 @@
+"""Kinematic closed loop of the paper's experiment against known planes (no sensor yet).
+
+``q`` is integrated from the commanded ``q̇`` at the control rate (1 kHz, the LWR4+ FRI
+rate). The part is first brought to the pose the controller believes right (from the
+believed corner), then the three plane-to-plane sub-tasks are activated at 0, 2 and 4 s
+against the true planes, in strict priority under joint and velocity limits (paper §4).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import check_positive
+from ..exceptions import InvalidInput
+from ..robot import Robot
+from ..schemes import SchemeConfig, solve
+from ..stack import Stack
+from ..tasks import FramePose, JointLimits, JointVelocity, PlaneToPlane, VelocityLimits
+from .corner import MATES, Corner, make_corner, part_target
+
+SUBTASKS = ("shelf", "wall1", "wall2")
+
+
+@dataclass
+class KinematicConfig:
+    """Settings of the kinematic run.
+
+    Attributes:
+        scheme: ``"hqp"``, ``"projector"`` or ``"weighted"``.
+        solver: QP back-end (the scheme's default if None).
+        duration: Simulated time after the approach [s].
+        dt: Control period [s].
+        gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
+        activation: Activation time of each sub-task [s] (paper: 0, 2, 4 s).
+        calib_trans: Calibration error, translation [m].
+        calib_rot: Calibration error, rotation [deg].
+        seed: Draws the directions of the calibration error.
+        redundancy: Add the paper's 4th sub-task, a positive speed on one joint.
+        joint: Joint of that sub-task.
+        joint_speed: Its speed [rad/s].
+        standoff: Approach pose distance added to every target [m] (default: the
+            calibration translation plus 3 cm).
+    """
+
+    scheme: str = "hqp"
+    solver: str | None = None
+    duration: float = 6.0
+    dt: float = 1e-3
+    gain: float = 5.0
+    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
+    calib_trans: float = 0.10
+    calib_rot: float = 10.0
+    seed: int = 0
+    redundancy: bool = False
+    joint: str = "A3"
+    joint_speed: float = 0.3
+    standoff: float = -1.0
+
+    def __post_init__(self) -> None:
+        if self.standoff < 0:
+            self.standoff = self.calib_trans + 0.03
+        check_positive("duration", self.duration)
+        check_positive("dt", self.dt)
+        if len(self.activation) != 3:
+            raise InvalidInput(f"activation: expected 3 times [s], got {self.activation!r}")
+
+
+@dataclass
+class KinematicResult:
+    """What the run recorded.
+
+    Attributes:
+        times: ``(N,)`` times [s] from the activation of the first sub-task.
+        q: ``(N, nv)`` configurations [rad].
+        qdot: ``(N, nv)`` commanded joint velocities [rad/s].
+        distances: Per sub-task, ``(N, k)`` true point-to-plane distances [m].
+        targets: Per sub-task, its target distance [m].
+        activation: Per sub-task, its activation time [s].
+        part_path: ``(N, 3)`` position of the part [m].
+        step_times: ``(N,)`` wall time of each control step [s].
+        corner: The believed and true corner.
+        scheme: Scheme used.
+        solver: Back-end used.
+    """
+
+    times: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+    distances: dict[str, NDArray[np.float64]]
+    targets: dict[str, float]
+    activation: dict[str, float]
+    part_path: NDArray[np.float64]
+    step_times: NDArray[np.float64]
+    corner: Corner
+    scheme: str
+    solver: str
+    infeasible: list[int] = field(default_factory=list)
+
+    def final_errors(self) -> dict[str, NDArray[np.float64]]:
+        """Final distance minus target [m], per sub-task and point."""
+        return {k: d[-1] - self.targets[k] for k, d in self.distances.items()}
+
+    def decoupling(self) -> float:
+        """Largest change of the shelf distances after the later sub-tasks start [m].
+
+        Measured from the activation of wall 1 to the end: under strict priority the lower
+        sub-tasks cannot move the higher one (paper Fig. 4c).
+        """
+        start = int(np.searchsorted(self.times, self.activation["wall1"]))
+        shelf = self.distances["shelf"][start:]
+        return float(np.max(np.abs(shelf - shelf[0]))) if shelf.size else 0.0
+
+    def convergence_time(self, name: str, tol: float = 5e-4) -> float:
+        """Time after activation when a sub-task's error last leaves ``tol`` [s] (nan: never in)."""
+        err = np.max(np.abs(self.distances[name] - self.targets[name]), axis=1)
+        outside = np.flatnonzero(err > tol)
+        if outside.size == 0:
+            return 0.0
+        if outside[-1] == err.size - 1:
+            return float("nan")
+        return float(self.times[outside[-1] + 1] - self.activation[name])
+
+
+def approach(
+    robot: Robot, corner: Corner, standoff: float, steps: int = 400, dt: float = 0.02
+) -> None:
+    """Bring the part to its approach pose, defined in the believed corner (model-based).
+
+    The approach pose is the believed target backed off by ``standoff`` [m] from each plane,
+    so that a calibration error of up to that size does not put the part in the structure.
+    """
+    part = robot.part  # type: ignore[attr-defined]
+    target = part_target(corner.believed, np.asarray(part.half), standoff)
+    pose = FramePose(part.frame, target, gain=5.0)
+    stack = Stack([[JointLimits(robot), VelocityLimits(robot)], [pose]])
+    for _ in range(steps):
+        robot.update(robot.integrate(solve(robot, stack).qdot, dt))
+
+
+def paper_stack(
+    robot: Robot, corner: Corner, config: KinematicConfig
+) -> tuple[Stack, dict[str, PlaneToPlane], JointVelocity | None]:
+    """Level 0: joint and velocity limits; levels 1–3: shelf, wall 1, wall 2; level 4 optional.
+
+    The planes are the true ones (the kinematic loop measures them perfectly).
+    """
+    part = robot.part  # type: ignore[attr-defined]
+    planes = corner.planes("true")
+    subtasks = {}
+    for name in SUBTASKS:
+        face, k, target = MATES[name]
+        subtasks[name] = PlaneToPlane(
+            part.frame, part.face_points(face, k), planes[name], target, config.gain, name=name
+        )
+    levels: list[list] = []
+    if config.scheme != "projector":
+        levels.append([JointLimits(robot), VelocityLimits(robot)])
+    levels += [[subtasks[name]] for name in SUBTASKS]
+    extra = None
+    if config.redundancy:
+        extra = JointVelocity(robot, config.joint, config.joint_speed, name="joint motion")
+        levels.append([extra])
+    return Stack(levels), subtasks, extra
+
+
+def run_kinematic(
+    config: KinematicConfig | None = None,
+    robot: Robot | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> KinematicResult:
+    """Run the paper's first (or, with ``redundancy``, second) experiment kinematically.
+
+    Args:
+        config: Settings.
+        robot: An LWR4+ with its tool (loaded if None).
+        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
+    """
+    from .. import robots
+
+    cfg = config or KinematicConfig()
+    robot = robot or robots.load("lwr4")
+    if getattr(robot, "part", None) is None:
+        raise InvalidInput(f"robot {robot.name!r}: expected a robot holding a part (lwr4)")
+    corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    robot.update(robot.home)
+    approach(robot, corner, cfg.standoff)
+    stack, subtasks, extra = paper_stack(robot, corner, cfg)
+    activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
+    for task in subtasks.values():
+        stack.disable(task)
+    steps = round(cfg.duration / cfg.dt) + 1
+    nv = robot.nv
+    times = np.arange(steps, dtype=float) * cfg.dt
+    q_log = np.zeros((steps, nv))
+    qdot_log = np.zeros((steps, nv))
+    path = np.zeros((steps, 3))
+    step_times = np.zeros(steps)
+    dist = {name: np.zeros((steps, t.points.shape[0])) for name, t in subtasks.items()}
+    infeasible: set[int] = set()
+    solver_used = ""
+    settings = SchemeConfig()
+    part_frame = robot.part.frame  # type: ignore[attr-defined]
+    next_report = 0.0
+    for i, t in enumerate(times):
+        for name, task in subtasks.items():
+            if t >= activation[name] - 1e-12:
+                stack.enable(task)
+        start = time.perf_counter()
+        result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
+        step_times[i] = time.perf_counter() - start
+        solver_used = result.solver
+        infeasible.update(result.infeasible_levels)
+        q_log[i] = robot.q
+        qdot_log[i] = result.qdot
+        path[i] = robot.frame_placement(part_frame).translation
+        for name, task in subtasks.items():
+            dist[name][i] = task.distance(robot)
+        robot.update(robot.integrate(result.qdot, cfg.dt))
+        if progress is not None and t >= next_report:
+            progress(float(t), cfg.duration)
+            next_report += 0.5
+    del extra
+    return KinematicResult(
+        times=times,
+        q=q_log,
+        qdot=qdot_log,
+        distances=dist,
+        targets={name: MATES[name][2] for name in SUBTASKS},
+        activation=activation,
+        part_path=path,
+        step_times=step_times,
+        corner=corner,
+        scheme=cfg.scheme,
+        solver=solver_used,
+        infeasible=sorted(infeasible),
+    )
+
+
+def print_progress(t: float, duration: float) -> None:
+    """A one-line progress bar on standard error."""
+    width = 30
+    done = int(width * min(t / duration, 1.0))
+    sys.stderr.write(f"\r  [{'#' * done}{'.' * (width - done)}] t = {t:4.1f} / {duration:.1f} s")
+    if t + 0.5 > duration:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
