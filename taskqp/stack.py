@@ -124,12 +124,13 @@ class Stack:
         return out
 
 
-def stack_rows(levels: Sequence[LevelRows]) -> Rows:
+def stack_rows(levels: Sequence[LevelRows], nv: int | None = None) -> Rows:
     """All rows of several levels in one block."""
     parts = [lv.rows for lv in levels]
-    nv = parts[0].A.shape[1] if parts else 0
+    if len(parts) == 1:
+        return parts[0]
     if not parts:
-        return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
+        return Rows(np.zeros((0, nv or 0)), np.zeros(0), np.zeros(0), np.zeros(0))
     return Rows(
         np.vstack([p.A for p in parts]),
         np.concatenate([p.lower for p in parts]),

@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     from ..stack import Stack
 
 SCHEMES = ("hqp", "projector", "weighted")
+_DEFAULT_CONFIG = SchemeConfig()
 
 
 def available_solvers(scheme: str = "hqp") -> list[str]:
@@ -80,7 +81,7 @@ def solve(
     """
     if scheme not in SCHEMES:
         raise UnknownScheme(scheme, SCHEMES)
-    cfg = config or SchemeConfig()
+    cfg = config or _DEFAULT_CONFIG
     if scheme == "projector":
         used = "numpy"
     else:
@@ -96,24 +97,25 @@ def solve(
     t1 = time.perf_counter()
     nv = robot.nv
     if scheme == "projector":
-        qdot, reports = solve_projector(levels, nv, cfg)
+        qdot, outcome = solve_projector(levels, nv, cfg)
     elif scheme == "weighted":
-        qdot, reports = solve_weighted(levels, nv, used, cfg)
+        qdot, outcome = solve_weighted(levels, nv, used, cfg)
     elif used == NATIVE:
-        native, reports, flag = solve_native(levels, nv, cfg)
+        native, outcome = solve_native(levels, nv, cfg)
         if native is None:  # DAQP's hierarchical mode gave up: the cascade takes over
-            qdot, reports = solve_cascade(levels, nv, "daqp", cfg)
-            for rep in reports:
-                rep.raw_status = (f"{NATIVE} exit flag {flag}", rep.raw_status)
+            flag = outcome.raw
+            qdot, outcome = solve_cascade(levels, nv, "daqp", cfg)
+            outcome.raw = {lv.index: f"{NATIVE} exit flag {flag}" for lv in levels}
             used = f"{NATIVE}->daqp"
         else:
             qdot = native
     else:
-        qdot, reports = solve_cascade(levels, nv, used, cfg)
+        qdot, outcome = solve_cascade(levels, nv, used, cfg)
     t2 = time.perf_counter()
-    if not np.all(np.isfinite(qdot)):  # defensive: no back-end may leak a NaN
+    if not np.isfinite(qdot).all():  # defensive: no back-end may leak a NaN
         raise SolverFailed(used, None, "non-finite solution")
-    return SolveResult(qdot, reports, scheme, used, Timings(t1 - t0, t2 - t1))
+    timings = Timings(t1 - t0, t2 - t1)
+    return SolveResult(qdot, scheme, used, timings, levels, outcome, cfg.feasibility_tol)
 
 
 __all__ = [

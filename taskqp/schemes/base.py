@@ -51,22 +51,66 @@ class Timings:
 
 
 @dataclass
+class Outcome:
+    """What a scheme returns besides ``q̇``: back-end statuses and statuses it imposes.
+
+    Attributes:
+        raw: The back-end's raw status, per level index (or one for every level).
+        status: Statuses that override the one judged from the residual
+            (``"solver_failed"``, ``"skipped"``), per level index.
+        stacked: The stacked rows of every level, if the scheme built them.
+    """
+
+    raw: dict[int, object] | object = None
+    status: dict[int, str] = field(default_factory=dict)
+    stacked: Rows | None = None
+
+
 class SolveResult:
     """The joint velocity a scheme computed, with a report per level.
 
     Attributes:
         qdot: Joint velocity ``(nv,)`` [rad/s]; always finite.
-        levels: One :class:`LevelReport` per level, highest priority first.
         scheme: The scheme name.
         solver: The back-end used (``"numpy"`` for the projector).
         timings: Build and solve times.
+
+    The per-level reports (:attr:`levels`) are computed when first asked for, at ``qdot``:
+    a control loop that only reads ``qdot`` does not pay for them.
     """
 
-    qdot: NDArray[np.float64]
-    levels: list[LevelReport]
-    scheme: str
-    solver: str
-    timings: Timings = field(default_factory=Timings)
+    def __init__(
+        self,
+        qdot: NDArray[np.float64],
+        scheme: str,
+        solver: str,
+        timings: Timings,
+        rows: Sequence[LevelRows],
+        outcome: Outcome,
+        tol: float,
+    ):
+        self.qdot = qdot
+        self.scheme = scheme
+        self.solver = solver
+        self.timings = timings
+        self._rows = rows
+        self._outcome = outcome
+        self._tol = tol
+        self._levels: list[LevelReport] | None = None
+
+    @property
+    def levels(self) -> list[LevelReport]:
+        """One :class:`LevelReport` per level, highest priority first."""
+        if self._levels is None:
+            out = self._outcome
+            reports = reports_at(self._rows, self.qdot, self._tol, stacked=out.stacked)
+            for rep in reports:
+                rep.raw_status = out.raw.get(rep.index) if isinstance(out.raw, dict) else out.raw
+                forced = out.status.get(rep.index)
+                if forced is not None and rep.status != "empty":
+                    rep.status = forced
+            self._levels = reports
+        return self._levels
 
     @property
     def infeasible_levels(self) -> list[int]:
@@ -78,6 +122,12 @@ class SolveResult:
     def residuals(self) -> NDArray[np.float64]:
         """Residual norm per level."""
         return np.array([lv.residual for lv in self.levels])
+
+    def __repr__(self) -> str:
+        return (
+            f"SolveResult(scheme={self.scheme!r}, solver={self.solver!r}, "
+            f"qdot={np.array2string(self.qdot, precision=4)})"
+        )
 
 
 @dataclass

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..stack import LevelRows, stack_rows
-from .base import LevelReport, SchemeConfig, reports_at
+from .base import Outcome, SchemeConfig
 from .qp import solve_qp
 
 NATIVE = "daqp_native"
@@ -81,7 +81,7 @@ def _keep_held(
 
 def solve_cascade(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
-) -> tuple[NDArray[np.float64], list[LevelReport]]:
+) -> tuple[NDArray[np.float64], Outcome]:
     """The generic cascade: one QP per level (when needed) on a ``qpsolvers`` back-end."""
     qdot = np.zeros(nv)
     Z = np.eye(nv)
@@ -151,21 +151,17 @@ def solve_cascade(
             held_l.append(l_in + shift)
             held_u.append(u_in + shift)
         Z = Z @ null
-    reports = []  # every level judged at the q̇ the robot gets, not at its own step
     stop = min(failed, default=None)
-    for level, rep in zip(levels, reports_at(levels, qdot, tol), strict=True):
-        rep.raw_status = failed.get(level.index, raws.get(level.index))
-        if stop is not None and level.index == stop:
-            rep.status = "solver_failed"
-        elif stop is not None and level.index > stop and rep.status != "empty":
-            rep.status = "skipped"
-        reports.append(rep)
-    return qdot, reports
+    status: dict[int, str] = {}
+    if stop is not None:
+        status = {lv.index: "skipped" for lv in levels if lv.index > stop}
+        status[stop] = "solver_failed"
+    return qdot, Outcome({**raws, **failed}, status)
 
 
 def solve_native(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
-) -> tuple[NDArray[np.float64] | None, list[LevelReport], int]:
+) -> tuple[NDArray[np.float64] | None, Outcome]:
     """DAQP's hierarchical mode: the whole stack in one call.
 
     DAQP scales each row to unit norm internally, so within an infeasible level the
@@ -173,15 +169,14 @@ def solve_native(
     feasible levels the result is the same as the cascade's.
 
     Returns:
-        ``(q̇ or None, reports, exit flag)``.
+        ``(q̇, outcome)``; ``q̇`` is None if DAQP failed (its exit flag in ``outcome.raw``).
     """
     import daqp
 
     sizes = [lv.rows.size for lv in levels]
     if sum(sizes) == 0:
-        qdot = np.zeros(nv)
-        return qdot, reports_at(levels, qdot, config.feasibility_tol), 1
-    rows = stack_rows(levels)
+        return np.zeros(nv), Outcome(1)
+    rows = stack_rows(levels, nv)
     # rows DAQP cannot take: zero weight (no task), zero norm (DAQP scales rows to unit
     # norm), or no finite bound
     keep = (
@@ -193,8 +188,7 @@ def solve_native(
     kept_ends = np.cumsum(keep)[ends - 1] if keep.size else ends
     breaks = np.unique(kept_ends[kept_ends > 0]).astype(np.intc)
     if breaks.size == 0:
-        qdot = np.zeros(nv)
-        return qdot, reports_at(levels, qdot, config.feasibility_tol), 1
+        return np.zeros(nv), Outcome(1, stacked=rows)
     lower = rows.lower[keep]
     upper = rows.upper[keep]
     sense = np.where(lower == upper, 5, 0).astype(np.intc)
@@ -206,7 +200,5 @@ def solve_native(
     opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
     x, _f, flag, _info = daqp.solve(None, None, *blocks, sense, breaks, **opts)
     if flag not in (1, 2) or not np.all(np.isfinite(x)):
-        return None, [], int(flag)
-    qdot = np.asarray(x, dtype=float)
-    reports = reports_at(levels, qdot, config.feasibility_tol, int(flag), stacked=rows)
-    return qdot, reports, int(flag)
+        return None, Outcome(int(flag))
+    return np.asarray(x, dtype=float), Outcome(int(flag), stacked=rows)

@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import InequalityNotSupported
 from ..stack import LevelRows
-from .base import LevelReport, SchemeConfig, reports_at
+from .base import Outcome, SchemeConfig
 
 
 def pseudo_inverse(
@@ -43,7 +43,7 @@ def check_equality_only(levels: Sequence[LevelRows]) -> None:
 
 def solve_projector(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
-) -> tuple[NDArray[np.float64], list[LevelReport]]:
+) -> tuple[NDArray[np.float64], Outcome]:
     """Run the recursion over the levels, highest priority first."""
     check_equality_only(levels)
     qdot = np.zeros(nv)
@@ -58,4 +58,4 @@ def solve_projector(
             JP_pinv = pseudo_inverse(JP, config.rank_tol, config.damping)
             qdot = qdot + JP_pinv @ (target - J @ qdot)
             P = P - JP_pinv @ JP
-    return qdot, reports_at(levels, qdot, config.feasibility_tol)
+    return qdot, Outcome()

@@ -15,45 +15,33 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..stack import LevelRows
-from .base import LevelReport, SchemeConfig, report, reports_at
+from ..stack import LevelRows, stack_rows
+from .base import Outcome, SchemeConfig
 from .qp import solve_qp
 
 
 def solve_weighted(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
-) -> tuple[NDArray[np.float64], list[LevelReport]]:
+) -> tuple[NDArray[np.float64], Outcome]:
     """Solve the single weighted QP; on failure return ``q̇ = 0`` and say so per level."""
-    P = config.weighted_regularization * np.eye(nv)
-    q = np.zeros(nv)
-    C_parts, l_parts, u_parts = [], [], []
+    rows = stack_rows(levels, nv)
     weights = config.level_weights
-    for level in levels:
-        rows = level.rows
-        if rows.size == 0:
-            continue
-        c = weights[level.index] if weights is not None else 1e-3**level.index
-        eq = rows.is_equality
-        w = c * rows.weight[eq]
-        A = rows.A[eq]
-        P += (A.T * w) @ A
-        q -= (A.T * w) @ rows.lower[eq]
-        if np.any(~eq):
-            C_parts.append(rows.A[~eq])
-            l_parts.append(rows.lower[~eq])
-            u_parts.append(rows.upper[~eq])
-    C = np.vstack(C_parts) if C_parts else np.zeros((0, nv))
-    lower = np.concatenate(l_parts) if l_parts else np.zeros(0)
-    upper = np.concatenate(u_parts) if u_parts else np.zeros(0)
-    x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options)
-    tol = config.feasibility_tol
+    scale = np.concatenate(
+        [
+            np.full(lv.rows.size, weights[lv.index] if weights is not None else 1e-3**lv.index)
+            for lv in levels
+        ]
+    )
+    eq = rows.lower == rows.upper
+    A = rows.A[eq]
+    Aw = A.T * (scale[eq] * rows.weight[eq])
+    P = Aw @ A
+    P[np.diag_indices(nv)] += config.weighted_regularization
+    q = -(Aw @ rows.lower[eq])
+    ineq = ~eq
+    x, raw = solve_qp(
+        P, q, rows.A[ineq], rows.lower[ineq], rows.upper[ineq], solver, config.solver_options
+    )
     if x is None:
-        qdot = np.zeros(nv)
-        failed = []
-        for level in levels:
-            rep = report(level, qdot, tol, raw)
-            if rep.status != "empty":
-                rep.status = "solver_failed"
-            failed.append(rep)
-        return qdot, failed
-    return x, reports_at(levels, x, tol, raw)
+        return np.zeros(nv), Outcome(raw, {lv.index: "solver_failed" for lv in levels}, rows)
+    return x, Outcome(raw, stacked=rows)

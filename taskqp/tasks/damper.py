@@ -27,6 +27,7 @@ def damper_bound(
     Below ``d_s`` (a start already too close) the bound turns positive and pushes back out,
     at most at ``ξ``.
     """
-    bound = -gain * (distance - security) / (influence - security)
-    bound = np.minimum(bound, gain)
-    return np.where(distance < influence, bound, -np.inf)
+    bound = (security - distance) * (gain / (influence - security))
+    np.minimum(bound, gain, out=bound)
+    bound[distance >= influence] = -np.inf
+    return bound

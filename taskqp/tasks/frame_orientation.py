@@ -10,6 +10,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..exceptions import InvalidInput
 from ..task import Task
+from .frame_pose import is_rotation
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -21,7 +22,7 @@ def _as_rotation(value: ArrayLike) -> NDArray[np.float64]:
         raise InvalidInput(f"target: expected a 3×3 rotation matrix, got shape {R.shape}")
     if not np.all(np.isfinite(R)):
         raise InvalidInput("target: expected finite values, got NaN or inf")
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
+    if not is_rotation(R):
         raise InvalidInput("target: expected a rotation matrix (orthonormal, det = +1)")
     return R
 

@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
-from ..task import Task
+from ..task import Rows, Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -24,12 +24,23 @@ def _as_se3(name: str, value: pin.SE3 | NDArray[np.float64]) -> pin.SE3:
         if M.shape != (4, 4):
             raise InvalidInput(f"{name}: expected a pin.SE3 or a 4×4 matrix, got shape {M.shape}")
         T = pin.SE3(M)
-    if not np.all(np.isfinite(T.homogeneous)):
+    H = T.homogeneous
+    if not np.isfinite(H).all():
         raise InvalidInput(f"{name}: expected finite values, got NaN or inf")
-    R = T.rotation
-    if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
+    if not is_rotation(H[:3, :3]):
         raise InvalidInput(f"{name}: expected a rotation matrix (orthonormal, det = +1)")
     return T
+
+
+def is_rotation(R: NDArray[np.float64], tol: float = 1e-6) -> bool:
+    """Whether ``R`` is orthonormal with determinant +1 (cheap enough for every control step)."""
+    if np.abs(R.T @ R - _EYE3).max() > tol:
+        return False
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
+
+
+_EYE3 = np.eye(3)
 
 
 class FramePose(Task):
@@ -78,3 +89,11 @@ class FramePose(Task):
         """``Jlog6 · J_F``, shape ``(6, nv)``."""
         T = self._target.actInv(robot.frame_placement(self.frame))
         return pin.Jlog6(T) @ robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ e``, from one frame look-up."""
+        fid = robot.frame_id(self.frame)
+        T = self._target.actInv(robot.data.oMf[fid])
+        target = -self.gain * pin.log6(T).vector
+        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
+        return Rows(pin.Jlog6(T) @ J, target, target.copy(), np.full(6, self.weight))

@@ -51,19 +51,15 @@ class JointLimits(InequalityTask):
         self._lower = robot.lower
         self._upper = robot.upper
         self._index = np.flatnonzero(np.isfinite(self._lower) & np.isfinite(self._upper))
+        self._lo = self._lower[self._index]
+        self._hi = self._upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), self._index] = 1.0
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
-        idx = self._index
-        q = robot.q[idx]
-        # both sides in one call: distances to the lower limits, then to the upper ones
-        bounds = damper_bound(
-            np.concatenate([q - self._lower[idx], self._upper[idx] - q]),
-            self.gain,
-            self.influence,
-            self.security,
-        )
-        n = idx.size
-        return Rows(self._A.copy(), bounds[:n], -bounds[n:], np.full(n, self.weight))
+        q = robot.q[self._index]
+        args = (self.gain, self.influence, self.security)
+        lower = damper_bound(q - self._lo, *args)
+        upper = -damper_bound(self._hi - q, *args)
+        return Rows(self._A.copy(), lower, upper, np.full(q.size, self.weight))

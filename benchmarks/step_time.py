@@ -1,0 +1,172 @@
+"""Time one full control step (update + linearize + solve), side by side, in one run.
+
+1. The paper stack on the LWR4+ (level 0 joint and velocity limits; levels 1–3 shelf,
+   wall 1, wall 2 with 3 + 2 + 1 distances; level 4 a speed on joint A3), replayed on the
+   same 2000 states of a closed loop, under ``hqp`` (DAQP's native mode and the cascade on
+   every installed back-end), ``projector`` (no limits level: equality tasks only) and
+   ``weighted``.
+2. The common Panda stack (frame pose + joint and velocity limits + posture at low weight,
+   weighted) against placo on the same stack and the same moving target.
+
+Usage: ``python benchmarks/step_time.py [--steps N]``. Prints median and p95 [µs] and the
+ratio to the first row of each table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+import taskqp as tq
+from taskqp.robots.build import example_robot_data_dir
+from taskqp.robots.panda import HOME as PANDA_HOME
+from taskqp.sims.corner import make_corner
+from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
+
+
+def timed(step: Callable[[int], None], count: int, warmup: int = 200) -> np.ndarray:
+    """Wall time of ``step(i)`` for i in range(count), after ``warmup`` untimed calls."""
+    for i in range(warmup):
+        step(i % count)
+    out = np.empty(count)
+    for i in range(count):
+        start = time.perf_counter()
+        step(i)
+        out[i] = time.perf_counter() - start
+    return out
+
+
+def row(name: str, samples: np.ndarray, reference: float | None) -> str:
+    median = np.median(samples) * 1e6
+    p95 = np.percentile(samples, 95) * 1e6
+    ratio = "" if reference is None else f"{median / reference:6.2f}"
+    return f"| {name:<34} | {median:9.1f} | {p95:9.1f} | {ratio:>6} |"
+
+
+HEADER = "| {:<34} | {:>9} | {:>9} | {:>6} |\n|{}|{}|{}|{}|".format(
+    "variant", "median µs", "p95 µs", "ratio", "-" * 36, "-" * 11, "-" * 11, "-" * 8
+)
+
+
+def paper(steps: int) -> None:
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.10, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    config = KinematicConfig(redundancy=True)
+    stack, subtasks, _ = paper_stack(robot, corner, config)
+    # the states: a closed loop at 1 kHz under HQP (native)
+    states = np.empty((steps, robot.nv))
+    for i in range(steps):
+        states[i] = robot.q
+        robot.update(robot.integrate(tq.solve(robot, stack).qdot, 1e-3))
+    projector_stack = tq.Stack(stack.levels[1:])
+    variants: list[tuple[str, tq.Stack, str, str | None]] = [
+        ("hqp daqp_native", stack, "hqp", tq.schemes.NATIVE)
+    ]
+    for solver in tq.available_solvers("hqp"):
+        if solver != tq.schemes.NATIVE:
+            variants.append((f"hqp cascade {solver}", stack, "hqp", solver))
+    variants.append(("projector (no limits)", projector_stack, "projector", None))
+    variants.append(("weighted daqp", stack, "weighted", "daqp"))
+    print(f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose)")
+    print(HEADER)
+    reference = None
+    for name, st, scheme, solver in variants:
+
+        def step(i: int, st: tq.Stack = st, scheme: str = scheme, solver=solver) -> None:
+            robot.update(states[i])
+            tq.solve(robot, st, scheme=scheme, solver=solver)
+
+        samples = timed(step, steps)
+        print(row(name, samples, reference))
+        if reference is None:
+            reference = float(np.median(samples) * 1e6)
+
+
+def panda(steps: int) -> None:
+    robot = tq.robots.load("panda")
+    q0 = np.array(PANDA_HOME)
+    robot.update(q0)
+    T0 = robot.frame_placement("panda_hand")
+    dt = 1e-3
+
+    def target(i: int) -> pin.SE3:
+        phase = 2 * np.pi * i / 1000.0
+        offset = 0.1 * np.array([np.cos(phase) - 1.0, np.sin(phase), 0.5 * np.sin(phase)])
+        return pin.SE3(T0.rotation, T0.translation + offset)
+
+    # gain 1/dt: the whole pose error is asked for in one step, as placo's solve does
+    pose = tq.tasks.FramePose("panda_hand", T0, gain=1.0 / dt)
+    posture = tq.tasks.Posture(robot, q0, gain=1.0 / dt, weight=1e-3)
+    stack = tq.Stack([[tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot), pose, posture]])
+
+    def ours(i: int) -> None:  # update (after the integration) + linearize + solve
+        pose.set_target(target(i))
+        res = tq.solve(robot, stack, scheme="weighted", solver="daqp")
+        robot.update(robot.integrate(res.qdot, dt))
+
+    robot.update(q0)
+    ours_samples = timed(ours, steps)
+    ours_error = np.linalg.norm(
+        robot.frame_placement("panda_hand").translation - target(steps - 1).translation
+    )
+
+    import placo  # the peer, on the same URDF
+
+    share = example_robot_data_dir()
+    os.environ.setdefault("ROS_PACKAGE_PATH", str(share))
+    urdf = share / "example-robot-data/robots/panda_description/urdf/panda.urdf"
+    wrapper = placo.RobotWrapper(str(urdf), placo.Flags.ignore_collisions)
+    solver = placo.KinematicsSolver(wrapper)
+    solver.mask_fbase(True)
+    solver.dt = dt
+    solver.enable_joint_limits(True)
+    solver.enable_velocity_limits(True)
+    names = [f"panda_joint{k}" for k in range(1, 8)]
+    for name, value in zip(names, q0, strict=True):
+        wrapper.set_joint(name, value)
+    for finger in ("panda_finger_joint1", "panda_finger_joint2"):
+        wrapper.set_joint(finger, 0.04)
+    wrapper.update_kinematics()
+    frame_task = solver.add_frame_task("panda_hand", T0.homogeneous)
+    frame_task.configure("hand", "soft", 1.0, 1.0)
+    joints_task = solver.add_joints_task()
+    joints_task.set_joints(dict(zip(names, q0, strict=True)))
+    joints_task.configure("posture", "soft", 1e-3)
+    solver.add_regularization_task(1e-6)
+
+    def theirs(i: int) -> None:
+        frame_task.T_world_frame = target(i).homogeneous
+        solver.solve(True)
+        wrapper.update_kinematics()
+
+    placo_samples = timed(theirs, steps)
+    placo_error = np.linalg.norm(
+        wrapper.get_T_world_frame("panda_hand")[:3, 3] - target(steps - 1).translation
+    )
+    print(f"\nCommon stack, Panda, {steps} steps at 1 kHz tracking a moving pose")
+    print(HEADER)
+    reference = float(np.median(ours_samples) * 1e6)
+    print(row("taskqp weighted daqp", ours_samples, None))
+    print(row("placo 0.10.2 KinematicsSolver", placo_samples, reference))
+    print(
+        f"final position error: taskqp {ours_error * 1e3:.2f} mm, placo {placo_error * 1e3:.2f} mm"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=2000)
+    args = parser.parse_args()
+    print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
+    paper(args.steps)
+    panda(args.steps)
+
+
+if __name__ == "__main__":
+    main()

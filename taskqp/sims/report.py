@@ -1,0 +1,146 @@
+"""Results of a run on disk: a JSON summary and PNG plots in the spirit of the paper's Fig. 4."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .kinematic import SUBTASKS, KinematicResult
+
+
+def summary(result: KinematicResult) -> dict[str, Any]:
+    """The figures of a run, as plain data."""
+    errors = result.final_errors()
+    trans, rot = result.corner.error
+    return {
+        "scheme": result.scheme,
+        "solver": result.solver,
+        "calibration_error": {"translation_m": trans, "rotation_deg": rot},
+        "subtasks": {
+            name: {
+                "target_m": result.targets[name],
+                "activation_s": result.activation[name],
+                "final_distances_m": result.distances[name][-1].tolist(),
+                "max_abs_error_mm": float(np.max(np.abs(errors[name])) * 1e3),
+                "convergence_time_s": result.convergence_time(name),
+            }
+            for name in SUBTASKS
+        },
+        "shelf_motion_after_wall1_activation_mm": result.decoupling() * 1e3,
+        "levels_not_met_at_some_step": result.infeasible,
+        "step_time_us": {
+            "median": float(np.median(result.step_times) * 1e6),
+            "p95": float(np.percentile(result.step_times, 95) * 1e6),
+        },
+        "duration_s": float(result.times[-1]),
+        "steps": int(result.times.size),
+    }
+
+
+def table(result: KinematicResult) -> str:
+    """A short text table of the final distances."""
+    errors = result.final_errors()
+    lines = [
+        f"{'sub-task':<8} {'target':>8} {'final distances [mm]':<30} "
+        f"{'max |err|':>10} {'conv.':>7}",
+        f"{'':<8} {'[mm]':>8} {'':<30} {'[mm]':>10} {'[s]':>7}",
+    ]
+    for name in SUBTASKS:
+        finals = ", ".join(f"{d * 1e3:.3f}" for d in result.distances[name][-1])
+        conv = result.convergence_time(name)
+        lines.append(
+            f"{name:<8} {result.targets[name] * 1e3:8.1f} {finals:<30} "
+            f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv:7.2f}"
+        )
+    trans, rot = result.corner.error
+    lines.append(
+        f"calibration error {trans * 100:.1f} cm / {rot:.1f} deg; shelf moved "
+        f"{result.decoupling() * 1e3:.4f} mm after wall 1 started; "
+        f"step {np.median(result.step_times) * 1e6:.0f} us median ({result.scheme}, "
+        f"{result.solver})"
+    )
+    return "\n".join(lines)
+
+
+def write(result: KinematicResult, out: Path, plots: bool = True) -> list[Path]:
+    """Write ``summary.json``, ``trajectory.npz`` and (optionally) PNG plots into ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    path = out / "summary.json"
+    path.write_text(json.dumps(summary(result), indent=2) + "\n")
+    written.append(path)
+    path = out / "trajectory.npz"
+    arrays = {
+        "times": result.times,
+        "q": result.q,
+        "qdot": result.qdot,
+        "part_path": result.part_path,
+        **{f"distance_{k}": v for k, v in result.distances.items()},
+    }
+    np.savez_compressed(path, allow_pickle=False, **arrays)
+    written.append(path)
+    if plots:
+        written += _plots(result, out)
+    return written
+
+
+def _plots(result: KinematicResult, out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    t = result.times
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    for ax, name in zip(axes, SUBTASKS, strict=True):
+        d = result.distances[name] * 1e3
+        for j in range(d.shape[1]):
+            ax.plot(t, d[:, j], label=f"point {j + 1}")
+        ax.axhline(result.targets[name] * 1e3, color="k", ls="--", lw=0.8, label="target")
+        for other in SUBTASKS:
+            ax.axvline(result.activation[other], color="grey", ls=":", lw=0.8)
+        ax.set_ylabel(f"{name} [mm]")
+        ax.legend(loc="upper right", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].set_title(
+        f"Distances to the true planes ({result.scheme}); dotted: sub-task activations"
+    )
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    files.append(out / "distances.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    fig = plt.figure(figsize=(6, 5))
+    ax3 = fig.add_subplot(projection="3d")
+    p = result.part_path
+    ax3.plot(p[:, 0], p[:, 1], p[:, 2])
+    ax3.scatter(*p[0], color="g", label="start")
+    ax3.scatter(*p[-1], color="r", label="end")
+    ax3.set_xlabel("x [m]")
+    ax3.set_ylabel("y [m]")
+    ax3.set_zlabel("z [m]")
+    ax3.set_title("Cartesian path of the part")
+    ax3.legend()
+    fig.tight_layout()
+    files.append(out / "part_path.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for j in range(result.q.shape[1]):
+        ax.plot(t, np.degrees(result.q[:, j]), label=f"A{j + 1}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("joint angle [deg]")
+    ax.set_title("Joint trajectories")
+    ax.legend(ncol=7, fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    files.append(out / "joints.png")
+    fig.savefig(files[-1], dpi=120)
+    plt.close(fig)
+    return files
