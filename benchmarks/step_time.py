@@ -58,7 +58,7 @@ def paper(steps: int) -> None:
     corner = make_corner(0.10, 10.0, 0)
     approach(robot, corner, standoff=0.13)
     config = KinematicConfig(redundancy=True)
-    stack, subtasks, _ = paper_stack(robot, corner, config)
+    stack, _subtasks, _ = paper_stack(robot, corner, config)
     # the states: a closed loop at 1 kHz under HQP (native)
     states = np.empty((steps, robot.nv))
     for i in range(steps):
@@ -68,19 +68,19 @@ def paper(steps: int) -> None:
     variants: list[tuple[str, tq.Stack, str, str | None]] = [
         ("hqp daqp_native", stack, "hqp", tq.schemes.NATIVE)
     ]
-    for solver in tq.available_solvers("hqp"):
-        if solver != tq.schemes.NATIVE:
-            variants.append((f"hqp cascade {solver}", stack, "hqp", solver))
+    for name in tq.available_solvers("hqp"):
+        if name != tq.schemes.NATIVE:
+            variants.append((f"hqp cascade {name}", stack, "hqp", name))
     variants.append(("projector (no limits)", projector_stack, "projector", None))
     variants.append(("weighted daqp", stack, "weighted", "daqp"))
     print(f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose)")
     print(HEADER)
     reference = None
-    for name, st, scheme, solver in variants:
+    for name, st, scheme, backend in variants:
 
-        def step(i: int, st: tq.Stack = st, scheme: str = scheme, solver=solver) -> None:
+        def step(i: int, st: tq.Stack = st, scheme: str = scheme, backend=backend) -> None:
             robot.update(states[i])
-            tq.solve(robot, st, scheme=scheme, solver=solver)
+            tq.solve(robot, st, scheme=scheme, solver=backend)
 
         samples = timed(step, steps)
         print(row(name, samples, reference))
