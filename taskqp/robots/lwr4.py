@@ -106,7 +106,7 @@ def description() -> ArmDescription:
         joints=tuple(joints),
         base_capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, 0.11), 0.08),),
         frames=frames,
-        home=(0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0),
+        home=(0.0, -0.6, 0.0, 1.4, 0.0, -1.1, 0.0),  # in front of the base, flange down
         part=PartGeometry("part", PART_HALF),
         source="KUKA LWR4+ published kinematics and datasheet limits",
     )

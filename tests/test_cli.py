@@ -1,0 +1,50 @@
+"""The taskqp command: help, demo output and files, error exit codes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from taskqp.cli import main
+
+
+def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
+    """``taskqp --help`` names the demo and the other commands."""
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    for command in ("demo", "solvers", "robots"):
+        assert command in out
+
+
+def test_demo_prints_distances_and_writes_results(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The demo prints the final distances and writes a JSON summary and plots."""
+    code = main(["demo", "--duration", "6", "--quiet", "--out", str(tmp_path)])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "shelf" in out and "wall1" in out and "wall2" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for name, target in (("shelf", 0.01), ("wall1", 0.02), ("wall2", 0.07)):
+        task = summary["subtasks"][name]
+        assert task["target_m"] == target
+        assert task["max_abs_error_mm"] < 0.5
+    for png in ("distances.png", "part_path.png", "joints.png"):
+        assert (tmp_path / png).stat().st_size > 10_000
+
+
+def test_bad_argument_exits_with_the_named_error(capsys: pytest.CaptureFixture[str]) -> None:
+    """A negative duration ends with exit code 2 and the parameter's name."""
+    assert main(["demo", "--duration", "-1", "--quiet", "--no-plots"]) == 2
+    assert "duration" in capsys.readouterr().err
+
+
+def test_solvers_lists_backends(capsys: pytest.CaptureFixture[str]) -> None:
+    """``taskqp solvers`` lists DAQP's native mode for hqp and numpy for the projector."""
+    assert main(["solvers"]) == 0
+    out = capsys.readouterr().out
+    assert "daqp_native" in out and "numpy" in out

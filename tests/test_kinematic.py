@@ -1,0 +1,64 @@
+"""The paper's experiment in the kinematic loop: convergence, priority, redundancy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import taskqp as tq
+from taskqp.sims.corner import make_corner
+from taskqp.sims.kinematic import KinematicConfig, run_kinematic
+
+FAST = {"dt": 5e-3, "duration": 6.0}
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("scheme", ["hqp", "projector"])
+def test_every_distance_reaches_its_target(scheme: str, seed: int) -> None:
+    """From a 10 cm / 10° calibration error, every final distance is within 0.5 mm."""
+    result = run_kinematic(KinematicConfig(scheme=scheme, seed=seed, **FAST))
+    for name, err in result.final_errors().items():
+        assert np.max(np.abs(err)) < 5e-4, name
+    trans, rot = result.corner.error
+    assert trans == pytest.approx(0.10) and rot == pytest.approx(10.0)
+
+
+def test_lower_subtasks_do_not_move_the_shelf() -> None:
+    """After wall 1 starts, the shelf distances move by less than 0.1 mm (paper Fig. 4c).
+
+    At the 1 kHz control rate: the drift is a discretization effect while the wall motion
+    saturates the joint speeds (0.03 mm here, 0.15 mm at 200 Hz).
+    """
+    result = run_kinematic(KinematicConfig(seed=0, dt=1e-3, duration=6.0))
+    assert result.decoupling() < 1e-4
+    # and the wall sub-tasks did move a lot meanwhile
+    wall1 = result.distances["wall1"]
+    assert np.max(np.abs(wall1[0] - wall1[-1])) > 0.05
+
+
+def test_limits_hold_during_the_run() -> None:
+    """Joint positions and commanded speeds stay within the LWR4+ limits."""
+    robot = tq.robots.load("lwr4")
+    result = run_kinematic(KinematicConfig(seed=2, **FAST), robot=robot)
+    assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
+    assert np.all(np.abs(result.qdot) <= robot.velocity_limits + 1e-6)  # solver tolerance
+
+
+def test_redundancy_moves_the_joint_and_keeps_the_part() -> None:
+    """The 4th sub-task moves A3 until it conflicts; the positioning stays (paper Fig. 5)."""
+    robot = tq.robots.load("lwr4")
+    base = run_kinematic(KinematicConfig(seed=1, **FAST))
+    extra = run_kinematic(KinematicConfig(seed=1, redundancy=True, **FAST), robot=robot)
+    assert abs(extra.q[-1, 2] - base.q[-1, 2]) > 0.3
+    for name, err in extra.final_errors().items():
+        assert np.max(np.abs(err)) < 5e-4, name
+
+
+def test_calibration_error_is_exact() -> None:
+    """The true corner is off the believed one by exactly the asked error, any seed."""
+    for seed in range(5):
+        corner = make_corner(0.07, 4.0, seed)
+        trans, rot = corner.error
+        assert trans == pytest.approx(0.07) and rot == pytest.approx(4.0)
+    with pytest.raises(tq.InvalidGain):
+        make_corner(-0.1, 1.0)

@@ -1,0 +1,51 @@
+"""Stack: levels, enabling and disabling tasks, validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _helpers import equality
+
+import taskqp as tq
+
+
+def test_levels_accept_tasks_or_lists() -> None:
+    """A bare task is a level of one; order is priority."""
+    a, b, c = (equality(np.eye(7)[i], [0.1 * i], f"t{i}") for i in range(3))
+    stack = tq.Stack([a, [b, c]])
+    assert len(stack) == 2 and stack.levels[0] == [a] and stack.tasks == [a, b, c]
+    assert stack.level_of(c) == 1
+
+
+def test_disabled_task_contributes_no_rows(lwr4: tq.Robot) -> None:
+    """Disabling removes a task's rows; enabling brings them back; the level index stays."""
+    a = equality(np.eye(7)[0], [0.1], "a")
+    b = equality(np.eye(7)[1], [0.2], "b")
+    stack = tq.Stack([[a, b]])
+    stack.disable(a)
+    levels = stack.build(lwr4)
+    assert levels[0].rows.size == 1 and levels[0].tasks == [b]
+    assert not stack.is_enabled(a)
+    stack.enable(a)
+    assert stack.build(lwr4)[0].rows.size == 2
+
+
+def test_activation_changes_the_motion(lwr4: tq.Robot) -> None:
+    """A disabled task leaves q̇ as if absent (the paper's delayed sub-tasks)."""
+    a = equality(np.eye(7)[0], [0.1], "a")
+    b = equality(np.eye(7)[1], [0.2], "b")
+    stack = tq.Stack([[a], [b]])
+    stack.disable(b)
+    assert tq.solve(lwr4, stack).qdot[1] == 0.0
+    stack.enable(b)
+    assert tq.solve(lwr4, stack).qdot[1] == pytest.approx(0.2)
+
+
+def test_bad_levels_and_unknown_tasks() -> None:
+    """Non-task entries and tasks not in the stack raise InvalidInput."""
+    with pytest.raises(tq.InvalidInput, match="Task"):
+        tq.Stack([[1.0]])  # type: ignore[list-item]
+    stack = tq.Stack([[equality(np.eye(7)[0], [0.0])]])
+    other = equality(np.eye(7)[1], [0.0], "other")
+    with pytest.raises(tq.InvalidInput, match="not in the stack"):
+        stack.disable(other)
