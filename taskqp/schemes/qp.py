@@ -62,34 +62,34 @@ def solve_qp(
         ``(x, status)``: ``x`` is None when the back-end found no solution; ``status`` is
         the back-end's raw status (an exit flag or a string).
     """
-    opts = {**DEFAULT_OPTIONS.get(solver, {}), **(options or {})}
-    finite_l = np.isfinite(lower)
-    finite_u = np.isfinite(upper)
+    opts = (
+        {**DEFAULT_OPTIONS.get(solver, {}), **options}
+        if options
+        else DEFAULT_OPTIONS.get(solver, {})
+    )
     if solver == "daqp":
         import daqp  # the fast path: two-sided bounds natively, no conversion
 
-        n = C.shape[0]
-        bu = np.where(finite_u, upper, _INF)
-        bl = np.where(finite_l, lower, -_INF)
-        sense = np.zeros(n, dtype=np.intc)
-        sense[(lower == upper) & finite_l] = 5
+        bu = np.minimum(upper, _INF)  # +inf → 1e30, DAQP's "unbounded"
+        bl = np.maximum(lower, -_INF)
+        sense = (lower == upper).astype(np.intc) * 5  # equal finite bounds: equality
         x, _f, flag, _info = daqp.solve(
             np.ascontiguousarray(P),
             np.ascontiguousarray(q),
             np.ascontiguousarray(C),
-            np.ascontiguousarray(bu),
-            np.ascontiguousarray(bl),
+            bu,
+            bl,
             sense,
             **opts,
         )
-        ok = flag in (1, 2) and np.all(np.isfinite(x))
+        ok = flag in (1, 2) and np.isfinite(x).all()
         return (np.asarray(x) if ok else None), int(flag)
     if (
         solver == "proxqp"
     ):  # two-sided rows natively (one-sided pairs confuse its infeasibility test)
         from proxsuite import proxqp
 
-        eq = (lower == upper) & finite_l
+        eq = (lower == upper) & np.isfinite(lower)
         C_in, l_in, u_in = C[~eq], lower[~eq], upper[~eq]
         result = proxqp.dense.solve(
             P,
@@ -104,6 +104,8 @@ def solve_qp(
         ok = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
         x = np.asarray(result.x)
         return (x if ok and np.all(np.isfinite(x)) else None), str(result.info.status)
+    finite_l = np.isfinite(lower)
+    finite_u = np.isfinite(upper)
     eq = (lower == upper) & finite_l
     G = np.vstack([C[~eq & finite_u], -C[~eq & finite_l]])
     h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])

@@ -26,15 +26,18 @@ def solve_weighted(
     """Solve the single weighted QP; on failure return ``q̇ = 0`` and say so per level."""
     rows = stack_rows(levels, nv)
     weights = config.level_weights
-    scale = np.concatenate(
-        [
-            np.full(lv.rows.size, weights[lv.index] if weights is not None else 1e-3**lv.index)
-            for lv in levels
-        ]
-    )
     eq = rows.lower == rows.upper
+    w = rows.weight[eq]
+    if len(levels) > 1 or weights is not None:
+        scale = np.concatenate(
+            [
+                np.full(lv.rows.size, weights[lv.index] if weights is not None else 1e-3**lv.index)
+                for lv in levels
+            ]
+        )
+        w = w * scale[eq]
     A = rows.A[eq]
-    Aw = A.T * (scale[eq] * rows.weight[eq])
+    Aw = A.T * w
     P = Aw @ A
     P[np.diag_indices(nv)] += config.weighted_regularization
     q = -(Aw @ rows.lower[eq])

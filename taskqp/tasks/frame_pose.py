@@ -24,10 +24,10 @@ def _as_se3(name: str, value: pin.SE3 | NDArray[np.float64]) -> pin.SE3:
         if M.shape != (4, 4):
             raise InvalidInput(f"{name}: expected a pin.SE3 or a 4×4 matrix, got shape {M.shape}")
         T = pin.SE3(M)
-    H = T.homogeneous
-    if not np.isfinite(H).all():
+    R = T.rotation
+    if not (np.isfinite(T.translation).all() and np.isfinite(R).all()):
         raise InvalidInput(f"{name}: expected finite values, got NaN or inf")
-    if not is_rotation(H[:3, :3]):
+    if not is_rotation(R):
         raise InvalidInput(f"{name}: expected a rotation matrix (orthonormal, det = +1)")
     return T
 
