@@ -19,9 +19,22 @@ def walled() -> tq.Robot:
     return robot
 
 
+@pytest.fixture(scope="module")
+def walled_panda() -> tq.Robot:
+    """A fresh Panda (convex-hull link meshes) with a box obstacle and a floor."""
+    robot = tq.robots.load("panda")
+    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.7, 0.0, 0.5])))
+    robot.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
+    return robot
+
+
 @pytest.mark.parametrize("seed", SEEDS)
-def test_distance_jacobian_matches_finite_differences(walled: tq.Robot, seed: int) -> None:
+@pytest.mark.parametrize("which", ["lwr4", "panda"])
+def test_distance_jacobian_matches_finite_differences(
+    walled: tq.Robot, walled_panda: tq.Robot, which: str, seed: int
+) -> None:
     """nᵀ(J_p2 − J_p1) equals finite differences of every pair's coal distance."""
+    walled = walled if which == "lwr4" else walled_panda
     task = tq.tasks.CollisionAvoidance(walled, influence=10.0)
     q = random_q(walled, seed, margin=0.3)
     walled.update(q)

@@ -72,3 +72,21 @@ def test_bad_parameters(lwr4: tq.Robot) -> None:
         tq.tasks.JointLimits(lwr4, gain=-1.0)
     with pytest.raises(tq.InvalidInput, match="security"):
         tq.tasks.JointLimits(lwr4, influence=0.01, security=0.02)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_rows_match_finite_differences_of_the_limit_distances(arm: tq.Robot, seed: int) -> None:
+    """A equals the finite-difference Jacobian of the distances q − q_min (and q_max − q)."""
+    from _helpers import random_q
+
+    task = tq.tasks.JointLimits(arm)
+    q = random_q(arm, seed)
+    arm.update(q)
+    A = task.linearize(arm).A
+    h = 1e-6
+    fd = np.zeros_like(A)
+    for i in range(arm.nv):
+        dq = np.zeros(arm.nv)
+        dq[i] = h
+        fd[:, i] = ((q + dq - arm.lower) - (q - dq - arm.lower)) / (2 * h)
+    np.testing.assert_allclose(A, fd, atol=1e-9)

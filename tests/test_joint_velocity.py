@@ -50,3 +50,16 @@ def test_bad_input(lwr4: tq.Robot) -> None:
         tq.tasks.JointVelocity(lwr4, 7, 0.1)
     with pytest.raises(tq.InvalidInput, match="finite"):
         tq.tasks.JointVelocity(lwr4, "A1", np.nan)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_row_matches_finite_differences_of_the_joint(arm: tq.Robot, seed: int) -> None:
+    """The row equals the finite-difference gradient of the joint's position."""
+    from _helpers import random_q
+
+    q = random_q(arm, seed)
+    arm.update(q)
+    task = tq.tasks.JointVelocity(arm, arm.joint_names[3], 0.1)
+    h = 1e-6
+    fd = np.array([(q + h * e)[3] - (q - h * e)[3] for e in np.eye(arm.nv)]) / (2 * h)
+    np.testing.assert_allclose(task.jacobian(arm)[0], fd, atol=1e-9)

@@ -43,3 +43,21 @@ def test_bad_parameters(lwr4: tq.Robot) -> None:
         tq.tasks.VelocityLimits(lwr4, scale=2.0)
     with pytest.raises(tq.InvalidShape):
         tq.tasks.VelocityLimits(lwr4, limits=np.ones(3))
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_rows_are_the_joint_velocity_jacobian(arm: tq.Robot, seed: int) -> None:
+    """A is ∂q/∂q (finite differences of the integrated configuration) at random states."""
+    from _helpers import random_q
+
+    q = random_q(arm, seed)
+    arm.update(q)
+    A = tq.tasks.VelocityLimits(arm).linearize(arm).A
+    h = 1e-6
+    fd = np.column_stack(
+        [
+            (pin.integrate(arm.model, q, h * e) - pin.integrate(arm.model, q, -h * e)) / (2 * h)
+            for e in np.eye(arm.nv)
+        ]
+    )
+    np.testing.assert_allclose(A, fd, atol=1e-9)
