@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,26 +15,61 @@ if TYPE_CHECKING:
     from .robot import Robot
 
 
-@dataclass
 class LevelRows:
-    """The rows of one priority level, stacked over its enabled tasks.
+    """The rows of one priority level: one :class:`Rows` per enabled task.
 
     Attributes:
         index: Priority level (0 = highest).
         tasks: The enabled tasks of the level.
-        rows: Their rows, stacked.
-        slices: The rows of each task in ``rows``.
+        parts: Their rows, one block per task.
     """
 
-    index: int
-    tasks: list[Task]
-    rows: Rows
-    slices: list[slice] = field(default_factory=list)
+    def __init__(self, index: int, tasks: list[Task], parts: list[Rows], nv: int):
+        self.index = index
+        self.tasks = tasks
+        self.parts = parts
+        self._nv = nv
+        self._rows: Rows | None = None
+
+    @property
+    def rows(self) -> Rows:
+        """The level's rows stacked in one block (computed once, on first use)."""
+        if self._rows is None:
+            self._rows = _stack(self.parts, self._nv)
+        return self._rows
+
+    @property
+    def size(self) -> int:
+        """Number of rows."""
+        return sum(p.size for p in self.parts)
+
+    @property
+    def slices(self) -> list[slice]:
+        """The rows of each task in :attr:`rows`."""
+        out = []
+        start = 0
+        for p in self.parts:
+            out.append(slice(start, start + p.size))
+            start += p.size
+        return out
 
     @property
     def has_inequality(self) -> bool:
         """Whether any row of the level is an inequality."""
         return bool(np.any(~self.rows.is_equality))
+
+
+def _stack(parts: Sequence[Rows], nv: int) -> Rows:
+    if len(parts) == 1:
+        return parts[0]
+    if not parts:
+        return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
+    return Rows(
+        np.vstack([p.A for p in parts]),
+        np.concatenate([p.lower for p in parts]),
+        np.concatenate([p.upper for p in parts]),
+        np.concatenate([p.weight for p in parts]),
+    )
 
 
 class Stack:
@@ -103,40 +137,16 @@ class Stack:
         out = []
         for k, level in enumerate(self.levels):
             tasks = [t for t in level if id(t) not in disabled]
-            parts = [t.linearize(robot) for t in tasks]
-            slices = []
-            start = 0
-            for p in parts:
-                slices.append(slice(start, start + p.size))
-                start += p.size
-            if len(parts) == 1:
-                rows = parts[0]
-            elif parts:
-                rows = Rows(
-                    np.vstack([p.A for p in parts]),
-                    np.concatenate([p.lower for p in parts]),
-                    np.concatenate([p.upper for p in parts]),
-                    np.concatenate([p.weight for p in parts]),
-                )
-            else:
-                rows = Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
-            out.append(LevelRows(k, tasks, rows, slices))
+            out.append(LevelRows(k, tasks, [t.linearize(robot) for t in tasks], nv))
         return out
 
 
 def stack_rows(levels: Sequence[LevelRows], nv: int | None = None) -> Rows:
     """All rows of several levels in one block."""
-    parts = [lv.rows for lv in levels]
-    if len(parts) == 1:
-        return parts[0]
-    if not parts:
-        return Rows(np.zeros((0, nv or 0)), np.zeros(0), np.zeros(0), np.zeros(0))
-    return Rows(
-        np.vstack([p.A for p in parts]),
-        np.concatenate([p.lower for p in parts]),
-        np.concatenate([p.upper for p in parts]),
-        np.concatenate([p.weight for p in parts]),
-    )
+    if len(levels) == 1:
+        return levels[0].rows
+    width = nv if nv is not None else (levels[0]._nv if levels else 0)
+    return _stack([p for lv in levels for p in lv.parts], width)
 
 
 def level_violation(level: LevelRows, qdot: NDArray[np.float64]) -> NDArray[np.float64]:

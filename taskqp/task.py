@@ -24,12 +24,15 @@ class Rows:
         lower: ``(m,)`` lower bounds, ``-inf`` where unbounded.
         upper: ``(m,)`` upper bounds, ``+inf`` where unbounded.
         weight: ``(m,)`` non-negative weights of the rows within their level.
+        box: ``A`` is the identity: the rows bound each joint velocity (a scheme may pass
+            them to the back-end as variable bounds).
     """
 
     A: NDArray[np.float64]
     lower: NDArray[np.float64]
     upper: NDArray[np.float64]
     weight: NDArray[np.float64]
+    box: bool = False
 
     @property
     def size(self) -> int:

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
 import warnings
+from collections.abc import Iterator
 
 import numpy as np
 import qpsolvers
@@ -35,6 +39,24 @@ DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
 }
 
 
+@contextlib.contextmanager
+def _quiet_stdout(active: bool) -> Iterator[None]:
+    """Silence C-level writes to standard output (OSQP's polishing prints despite verbose=False)."""
+    if not active:
+        yield
+        return
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
+
+
 def installed_solvers() -> list[str]:
     """QP back-ends usable by the cascade and the weighted scheme."""
     return list(qpsolvers.available_solvers)
@@ -55,8 +77,12 @@ def solve_qp(
     upper: NDArray[np.float64],
     solver: str,
     options: dict[str, object] | None = None,
+    lb: NDArray[np.float64] | None = None,
+    ub: NDArray[np.float64] | None = None,
 ) -> tuple[NDArray[np.float64] | None, object]:
-    """Solve a dense QP with two-sided linear constraints.
+    """Solve a dense QP with two-sided linear constraints and optional variable bounds.
+
+    ``lb ≤ x ≤ ub`` (both or neither) are passed to the back-end as bounds, not as rows.
 
     Returns:
         ``(x, status)``: ``x`` is None when the back-end found no solution; ``status`` is
@@ -70,6 +96,9 @@ def solve_qp(
     if solver == "daqp":
         import daqp  # the fast path: two-sided bounds natively, no conversion
 
+        if lb is not None and ub is not None:  # DAQP: the first n bounds apply to x itself
+            upper = np.concatenate([ub, upper])
+            lower = np.concatenate([lb, lower])
         bu = np.minimum(upper, _INF)  # +inf → 1e30, DAQP's "unbounded"
         bl = np.maximum(lower, -_INF)
         sense = (lower == upper).astype(np.intc) * 5  # equal finite bounds: equality
@@ -99,6 +128,8 @@ def solve_qp(
             C_in if C_in.shape[0] else None,
             np.where(np.isfinite(l_in), l_in, -_INF) if C_in.shape[0] else None,
             np.where(np.isfinite(u_in), u_in, _INF) if C_in.shape[0] else None,
+            l_box=np.maximum(lb, -_INF) if lb is not None else None,
+            u_box=np.minimum(ub, _INF) if ub is not None else None,
             **opts,
         )
         ok = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -111,9 +142,19 @@ def solve_qp(
     h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])
     A = C[eq] if np.any(eq) else None
     b = lower[eq] if np.any(eq) else None
-    problem = qpsolvers.Problem(P, q, G if G.shape[0] else None, h if h.shape[0] else None, A, b)
+    problem = qpsolvers.Problem(
+        P,
+        q,
+        G if G.shape[0] else None,
+        h if h.shape[0] else None,
+        A,
+        b,
+        np.maximum(lb, -_INF) if lb is not None else None,
+        np.minimum(ub, _INF) if ub is not None else None,
+    )
     try:
-        with warnings.catch_warnings():  # qpsolvers converts dense matrices for OSQP and says so
+        with warnings.catch_warnings(), _quiet_stdout(solver == "osqp"):
+            # qpsolvers converts dense matrices for OSQP and says so
             warnings.simplefilter("ignore", qpsolvers.warnings.SparseConversionWarning)
             warnings.simplefilter("ignore", UserWarning)  # "OSQP exited with status ..."
             solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from ..stack import LevelRows, stack_rows
+from ..stack import LevelRows
 from .base import Outcome, SchemeConfig
 from .qp import solve_qp
 
@@ -23,28 +23,41 @@ from .qp import solve_qp
 def solve_weighted(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], Outcome]:
-    """Solve the single weighted QP; on failure return ``q̇ = 0`` and say so per level."""
-    rows = stack_rows(levels, nv)
+    """Solve the single weighted QP; on failure return ``q̇ = 0`` and say so per level.
+
+    Rows that bound each joint velocity (``Rows.box``) go to the back-end as variable bounds.
+    """
+    P = np.zeros((nv, nv))
+    P[np.diag_indices(nv)] = config.weighted_regularization
+    q = np.zeros(nv)
+    lb = ub = None
+    C_parts, l_parts, u_parts = [], [], []
     weights = config.level_weights
-    eq = rows.lower == rows.upper
-    w = rows.weight[eq]
-    if len(levels) > 1 or weights is not None:
-        scale = np.concatenate(
-            [
-                np.full(lv.rows.size, weights[lv.index] if weights is not None else 1e-3**lv.index)
-                for lv in levels
-            ]
-        )
-        w = w * scale[eq]
-    A = rows.A[eq]
-    Aw = A.T * w
-    P = Aw @ A
-    P[np.diag_indices(nv)] += config.weighted_regularization
-    q = -(Aw @ rows.lower[eq])
-    ineq = ~eq
-    x, raw = solve_qp(
-        P, q, rows.A[ineq], rows.lower[ineq], rows.upper[ineq], solver, config.solver_options
-    )
+    for level in levels:
+        c = weights[level.index] if weights is not None else 1e-3**level.index
+        for part in level.parts:
+            if part.box:
+                lb = part.lower if lb is None else np.maximum(lb, part.lower)
+                ub = part.upper if ub is None else np.minimum(ub, part.upper)
+                continue
+            eq = part.lower == part.upper
+            if eq.all():
+                A, b, w = part.A, part.lower, part.weight
+            else:
+                C_parts.append(part.A[~eq])
+                l_parts.append(part.lower[~eq])
+                u_parts.append(part.upper[~eq])
+                A, b, w = part.A[eq], part.lower[eq], part.weight[eq]
+            Aw = A.T * (c * w)
+            P += Aw @ A
+            q -= Aw @ b
+    if len(C_parts) == 1:
+        C, lower, upper = C_parts[0], l_parts[0], u_parts[0]
+    elif C_parts:
+        C, lower, upper = np.vstack(C_parts), np.concatenate(l_parts), np.concatenate(u_parts)
+    else:
+        C, lower, upper = np.zeros((0, nv)), np.zeros(0), np.zeros(0)
+    x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options, lb, ub)
     if x is None:
-        return np.zeros(nv), Outcome(raw, {lv.index: "solver_failed" for lv in levels}, rows)
-    return x, Outcome(raw, stacked=rows)
+        return np.zeros(nv), Outcome(raw, {lv.index: "solver_failed" for lv in levels})
+    return x, Outcome(raw)

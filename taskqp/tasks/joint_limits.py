@@ -6,6 +6,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
 from .damper import check_damper, damper_bound
 
@@ -44,6 +45,11 @@ class JointLimits(InequalityTask):
         weight: float = 1.0,
         name: str | None = None,
     ):
+        if robot.nq != robot.nv:
+            raise InvalidInput(
+                f"robot {robot.name!r}: JointLimits expects nq == nv (revolute and prismatic "
+                f"joints), got nq={robot.nq}, nv={robot.nv}"
+            )
         xi, d_i, d_s = check_damper(gain, influence, security)
         super().__init__(xi, weight, name)
         self.influence = d_i
@@ -55,6 +61,7 @@ class JointLimits(InequalityTask):
         self._hi = self._upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), self._index] = 1.0
+        self._box = self._index.size == robot.nv  # every joint bounded: A is the identity
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
@@ -62,4 +69,4 @@ class JointLimits(InequalityTask):
         args = (self.gain, self.influence, self.security)
         lower = damper_bound(q - self._lo, *args)
         upper = -damper_bound(self._hi - q, *args)
-        return Rows(self._A.copy(), lower, upper, np.full(q.size, self.weight))
+        return Rows(self._A.copy(), lower, upper, np.full(q.size, self.weight), box=self._box)

@@ -45,6 +45,5 @@ class VelocityLimits(InequalityTask):
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [−v, v]``."""
-        return Rows(
-            np.eye(robot.nv), -self.limits, self.limits.copy(), np.full(robot.nv, self.weight)
-        )
+        n = self.limits.size
+        return Rows(np.eye(n), -self.limits, self.limits.copy(), np.full(n, self.weight), box=True)
