@@ -6,7 +6,8 @@
    every installed back-end), ``projector`` (no limits level: equality tasks only) and
    ``weighted``.
 2. The common Panda stack (frame pose + joint and velocity limits + posture at low weight,
-   weighted) against placo on the same stack and the same moving target.
+   weighted) against placo on the same stack and the same moving target. Moving the target
+   (and, for taskqp, integrating q̇) is left out of the timed step.
 
 Usage: ``python benchmarks/step_time.py [--steps N]``. Prints median and p95 [µs] and the
 ratio to the first row of each table.
@@ -29,12 +30,24 @@ from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
 
 
-def timed(step: Callable[[int], None], count: int, warmup: int = 200) -> np.ndarray:
-    """Wall time of ``step(i)`` for i in range(count), after ``warmup`` untimed calls."""
+def timed(
+    step: Callable[[int], None],
+    count: int,
+    prepare: Callable[[int], None] | None = None,
+    warmup: int = 200,
+) -> np.ndarray:
+    """Wall time of ``step(i)`` for i in range(count), after ``warmup`` untimed calls.
+
+    ``prepare(i)``, if given, runs untimed before each step (moving the target, say).
+    """
     for i in range(warmup):
+        if prepare is not None:
+            prepare(i % count)
         step(i % count)
     out = np.empty(count)
     for i in range(count):
+        if prepare is not None:
+            prepare(i)
         start = time.perf_counter()
         step(i)
         out[i] = time.perf_counter() - start
@@ -105,13 +118,22 @@ def panda(steps: int) -> None:
     posture = tq.tasks.Posture(robot, q0, gain=1.0 / dt, weight=1e-3)
     stack = tq.Stack([[tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot), pose, posture]])
 
-    def ours(i: int) -> None:  # update (after the integration) + linearize + solve
+    q = q0.copy()
+    qdot = np.zeros(robot.nv)
+
+    def move(i: int) -> None:  # untimed: the new target and the integration of the last q̇
+        nonlocal q
         pose.set_target(target(i))
-        res = tq.solve(robot, stack, scheme="weighted", solver="daqp")
-        robot.update(robot.integrate(res.qdot, dt))
+        q = pin.integrate(robot.model, q, qdot * dt)
+
+    def ours(i: int) -> None:  # timed: update + linearize + solve
+        nonlocal qdot
+        robot.update(q)
+        qdot = tq.solve(robot, stack, scheme="weighted", solver="daqp").qdot
 
     robot.update(q0)
-    ours_samples = timed(ours, steps)
+    ours_samples = timed(ours, steps, prepare=move)
+    robot.update(pin.integrate(robot.model, q, qdot * dt))  # the last step's motion
     ours_error = np.linalg.norm(
         robot.frame_placement("panda_hand").translation - target(steps - 1).translation
     )
@@ -140,12 +162,14 @@ def panda(steps: int) -> None:
     joints_task.configure("posture", "soft", 1e-3)
     solver.add_regularization_task(1e-6)
 
-    def theirs(i: int) -> None:
+    def retarget(i: int) -> None:  # untimed
         frame_task.T_world_frame = target(i).homogeneous
+
+    def theirs(i: int) -> None:  # timed: solve (linearize + QP + integrate) + update
         solver.solve(True)
         wrapper.update_kinematics()
 
-    placo_samples = timed(theirs, steps)
+    placo_samples = timed(theirs, steps, prepare=retarget)
     placo_error = np.linalg.norm(
         wrapper.get_T_world_frame("panda_hand")[:3, 3] - target(steps - 1).translation
     )

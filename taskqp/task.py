@@ -66,8 +66,27 @@ class Task(ABC):
 
     def __init__(self, gain: float = 1.0, weight: float = 1.0, name: str | None = None):
         self.gain = check_positive("gain", gain, allow_zero=True)
-        self.weight = check_positive("weight", weight, allow_zero=True)
+        self.weight = weight
         self.name = name or type(self).__name__
+
+    @property
+    def weight(self) -> float:
+        """Weight ``≥ 0`` of the task's rows within their level."""
+        return self._weight
+
+    @weight.setter
+    def weight(self, value: float) -> None:
+        self._weight = check_positive("weight", value, allow_zero=True)
+        self._weight_rows: dict[int, NDArray[np.float64]] = {}
+
+    def row_weights(self, m: int) -> NDArray[np.float64]:
+        """``(m,)`` copies of the weight, read-only and reused between steps."""
+        rows = self._weight_rows.get(m)
+        if rows is None:
+            rows = np.full(m, self._weight)
+            rows.setflags(write=False)
+            self._weight_rows[m] = rows
+        return rows
 
     @abstractmethod
     def error(self, robot: Robot) -> NDArray[np.float64]:
@@ -81,7 +100,7 @@ class Task(ABC):
         """Rows ``J q̇ = −λ e`` at the robot's current state."""
         e = self.error(robot)
         target = -self.gain * e
-        return Rows(self.jacobian(robot), target, target.copy(), np.full(e.shape, self.weight))
+        return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(e.size))
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, gain={self.gain}, weight={self.weight})"

@@ -97,11 +97,15 @@ def solve_qp(
         import daqp  # the fast path: two-sided bounds natively, no conversion
 
         if lb is not None and ub is not None:  # DAQP: the first n bounds apply to x itself
-            upper = np.concatenate([ub, upper])
-            lower = np.concatenate([lb, lower])
+            if C.shape[0]:
+                upper = np.concatenate([ub, upper])
+                lower = np.concatenate([lb, lower])
+            else:
+                upper, lower = ub, lb
         bu = np.minimum(upper, _INF)  # +inf → 1e30, DAQP's "unbounded"
         bl = np.maximum(lower, -_INF)
-        sense = (lower == upper).astype(np.intc) * 5  # equal finite bounds: equality
+        sense = np.zeros(bu.size, dtype=np.intc)
+        sense[bl == bu] = 5  # equal bounds: an equality
         x, _f, flag, _info = daqp.solve(
             np.ascontiguousarray(P),
             np.ascontiguousarray(q),

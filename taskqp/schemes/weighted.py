@@ -27,28 +27,27 @@ def solve_weighted(
 
     Rows that bound each joint velocity (``Rows.box``) go to the back-end as variable bounds.
     """
-    P = np.zeros((nv, nv))
-    P[np.diag_indices(nv)] = config.weighted_regularization
+    P = np.eye(nv) * config.weighted_regularization
     q = np.zeros(nv)
     lb = ub = None
     C_parts, l_parts, u_parts = [], [], []
     weights = config.level_weights
     for level in levels:
         c = weights[level.index] if weights is not None else 1e-3**level.index
-        for part in level.parts:
+        for task, part in zip(level.tasks, level.parts, strict=True):
             if part.box:
                 lb = part.lower if lb is None else np.maximum(lb, part.lower)
                 ub = part.upper if ub is None else np.minimum(ub, part.upper)
                 continue
-            eq = part.lower == part.upper
-            if eq.all():
+            eq = None if not task.inequality else part.lower == part.upper
+            if eq is None or eq.all():  # an equality task's rows are all equalities
                 A, b, w = part.A, part.lower, part.weight
             else:
                 C_parts.append(part.A[~eq])
                 l_parts.append(part.lower[~eq])
                 u_parts.append(part.upper[~eq])
                 A, b, w = part.A[eq], part.lower[eq], part.weight[eq]
-            Aw = A.T * (c * w)
+            Aw = A.T * (w if c == 1.0 else c * w)
             P += Aw @ A
             q -= Aw @ b
     if len(C_parts) == 1:

@@ -113,4 +113,4 @@ class CollisionAvoidance(InequalityTask):
         A = np.array([self.distance_jacobian(robot, d) for d in near])
         dist = np.array([d.distance for d in near])
         lower = damper_bound(dist, self.gain, self.influence, self.security)
-        return Rows(A, lower, np.full(len(near), np.inf), np.full(len(near), self.weight))
+        return Rows(A, lower, np.full(len(near), np.inf), self.row_weights(len(near)))

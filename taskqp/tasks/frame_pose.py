@@ -34,13 +34,18 @@ def _as_se3(name: str, value: pin.SE3 | NDArray[np.float64]) -> pin.SE3:
 
 def is_rotation(R: NDArray[np.float64], tol: float = 1e-6) -> bool:
     """Whether ``R`` is orthonormal with determinant +1 (cheap enough for every control step)."""
-    if np.abs(R.T @ R - _EYE3).max() > tol:
-        return False
     (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    # columns of unit length and orthogonal, then det = +1
+    if (
+        abs(a * a + d * d + g * g - 1.0) > tol
+        or abs(b * b + e * e + h * h - 1.0) > tol
+        or abs(c * c + f * f + i * i - 1.0) > tol
+        or abs(a * b + d * e + g * h) > tol
+        or abs(a * c + d * f + g * i) > tol
+        or abs(b * c + e * f + h * i) > tol
+    ):
+        return False
     return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
-
-
-_EYE3 = np.eye(3)
 
 
 class FramePose(Task):
@@ -96,4 +101,4 @@ class FramePose(Task):
         T = self._target.actInv(robot.data.oMf[fid])
         target = -self.gain * pin.log6(T).vector
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return Rows(pin.Jlog6(T) @ J, target, target.copy(), np.full(6, self.weight))
+        return Rows(pin.Jlog6(T) @ J, target, target.copy(), self.row_weights(6))

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
-from .damper import check_damper, damper_bound
+from .damper import check_damper
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -65,8 +65,13 @@ class JointLimits(InequalityTask):
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
-        q = robot.q[self._index]
-        args = (self.gain, self.influence, self.security)
-        lower = damper_bound(q - self._lo, *args)
-        upper = -damper_bound(self._hi - q, *args)
-        return Rows(self._A.copy(), lower, upper, np.full(q.size, self.weight), box=self._box)
+        q = robot.q if self._box else robot.q[self._index]
+        # the damper of d = q − q_min and d = q_max − q, written as affine maps of q
+        k = self.gain / (self.influence - self.security)
+        lower = (self._lo + self.security - q) * k
+        np.minimum(lower, self.gain, out=lower)
+        lower[q >= self._lo + self.influence] = -np.inf
+        upper = (self._hi - self.security - q) * k
+        np.maximum(upper, -self.gain, out=upper)
+        upper[q <= self._hi - self.influence] = np.inf
+        return Rows(self._A.copy(), lower, upper, self.row_weights(q.size), box=self._box)

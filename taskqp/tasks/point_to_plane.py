@@ -150,4 +150,4 @@ class PointToPlane(Task):
         delta = self.points @ n_f + (n @ T.translation + plane.offset)
         target = self.gain * (self.target - delta)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return Rows(L @ J, target, target.copy(), np.full(target.size, self.weight))
+        return Rows(L @ J, target, target.copy(), self.row_weights(target.size))

@@ -46,4 +46,4 @@ class VelocityLimits(InequalityTask):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [−v, v]``."""
         n = self.limits.size
-        return Rows(np.eye(n), -self.limits, self.limits.copy(), np.full(n, self.weight), box=True)
+        return Rows(np.eye(n), -self.limits, self.limits.copy(), self.row_weights(n), box=True)
