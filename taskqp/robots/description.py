@@ -173,6 +173,44 @@ class ArmDescription:
         object.__setattr__(self, "links", tuple(j.link for j in self.joints))
 
 
+def vertical_chain(
+    origins_z: tuple[float, ...],
+    flange_z: float,
+    axes: tuple[tuple[int, int, int], ...],
+    limits_deg: tuple[float, ...],
+    velocity_deg: tuple[float, ...],
+    effort: tuple[float, ...],
+    mass: tuple[float, ...],
+    radii: tuple[float, ...],
+) -> tuple[ArmJoint, ...]:
+    """Joints ``A1…An`` of an arm whose joints all lie on one vertical line at ``q = 0``.
+
+    Joint ``i`` sits ``origins_z[i]`` [m] above joint ``i − 1`` (or the base); the last link
+    ends ``flange_z`` [m] after the last joint. Each link gets one capsule along its segment.
+    Limits are symmetric, ``±limits_deg`` [deg], and velocity limits are in [deg/s].
+    """
+    deg = np.pi / 180.0
+    n = len(origins_z)
+    joints = []
+    for i in range(n):
+        length = origins_z[i + 1] if i < n - 1 else flange_z
+        joints.append(
+            ArmJoint(
+                name=f"A{i + 1}",
+                link=f"link{i + 1}",
+                origin=(0.0, 0.0, origins_z[i]),
+                axis=(float(axes[i][0]), float(axes[i][1]), float(axes[i][2])),
+                lower=-limits_deg[i] * deg,
+                upper=limits_deg[i] * deg,
+                velocity=velocity_deg[i] * deg,
+                effort=effort[i],
+                mass=mass[i],
+                capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, length), radii[i]),),
+            )
+        )
+    return tuple(joints)
+
+
 def _fmt(values: object) -> str:
     return " ".join(f"{float(v):.9g}" for v in values)  # type: ignore[attr-defined]
 

@@ -8,11 +8,8 @@ limits ±170 ±120 ±170 ±120 ±170 ±120 ±175°; velocity 85 85 100 75 130 13
 
 from __future__ import annotations
 
-import math
+from .description import ArmDescription, Capsule, FixedFrame, vertical_chain
 
-from .description import ArmDescription, ArmJoint, Capsule, FixedFrame
-
-_DEG = math.pi / 180.0
 _LIMITS_DEG = (170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0)
 _VELOCITY_DEG = (85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0)
 _AXES = ((0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1))
@@ -25,27 +22,13 @@ _RADII = (0.08, 0.08, 0.07, 0.07, 0.065, 0.06, 0.05)
 
 def description() -> ArmDescription:
     """The iiwa 14 parameter table (flange frame, no tool)."""
-    joints = []
-    for i in range(7):
-        length = _ORIGINS_Z[i + 1] if i < 6 else _FLANGE_Z
-        joints.append(
-            ArmJoint(
-                name=f"A{i + 1}",
-                link=f"link{i + 1}",
-                origin=(0.0, 0.0, _ORIGINS_Z[i]),
-                axis=tuple(float(a) for a in _AXES[i]),  # type: ignore[arg-type]
-                lower=-_LIMITS_DEG[i] * _DEG,
-                upper=_LIMITS_DEG[i] * _DEG,
-                velocity=_VELOCITY_DEG[i] * _DEG,
-                effort=_EFFORT[i],
-                mass=_MASS[i],
-                capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, length), _RADII[i]),),
-            )
-        )
+    joints = vertical_chain(
+        _ORIGINS_Z, _FLANGE_Z, _AXES, _LIMITS_DEG, _VELOCITY_DEG, _EFFORT, _MASS, _RADII
+    )
     return ArmDescription(
         name="iiwa14",
         base_link="base",
-        joints=tuple(joints),
+        joints=joints,
         base_capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, 0.1575), 0.09),),
         frames=(FixedFrame("flange", "link7", (0.0, 0.0, _FLANGE_Z)),),
         home=(0.0, 0.6, 0.0, -1.4, 0.0, 1.1, 0.0),

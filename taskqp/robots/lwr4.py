@@ -9,20 +9,17 @@ the paper's Fig. 1: the part is held rigidly at a known pose in the flange frame
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .description import (
     ArmDescription,
-    ArmJoint,
     Box,
     Capsule,
     FixedFrame,
     PartGeometry,
+    vertical_chain,
 )
 
-_DEG = math.pi / 180.0
 _LIMITS_DEG = (170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 170.0)
 _VELOCITY_DEG = (110.0, 110.0, 128.0, 128.0, 204.0, 184.0, 184.0)
 _AXES = ((0, 0, 1), (0, -1, 0), (0, 0, 1), (0, 1, 0), (0, 0, 1), (0, -1, 0), (0, 0, 1))
@@ -53,23 +50,9 @@ def _look_rotation(direction: tuple[float, float, float]) -> tuple:
 
 def description() -> ArmDescription:
     """The LWR4+ parameter table, tool included."""
-    joints = []
-    for i in range(7):
-        length = _ORIGINS_Z[i + 1] if i < 6 else _FLANGE_Z
-        joints.append(
-            ArmJoint(
-                name=f"A{i + 1}",
-                link=f"link{i + 1}",
-                origin=(0.0, 0.0, _ORIGINS_Z[i]),
-                axis=tuple(float(a) for a in _AXES[i]),  # type: ignore[arg-type]
-                lower=-_LIMITS_DEG[i] * _DEG,
-                upper=_LIMITS_DEG[i] * _DEG,
-                velocity=_VELOCITY_DEG[i] * _DEG,
-                effort=_EFFORT[i],
-                mass=_MASS[i],
-                capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, length), _RADII[i]),),
-            )
-        )
+    joints = vertical_chain(
+        _ORIGINS_Z, _FLANGE_Z, _AXES, _LIMITS_DEG, _VELOCITY_DEG, _EFFORT, _MASS, _RADII
+    )
     hx, hy, hz = PART_HALF
     cx, cy, cz = PART_CENTER
     finger = (0.05, 0.008, 0.07)  # fingers clamp the part on its ±y faces
@@ -103,7 +86,7 @@ def description() -> ArmDescription:
     return ArmDescription(
         name="lwr4",
         base_link="base",
-        joints=tuple(joints),
+        joints=joints,
         base_capsules=(Capsule((0.0, 0.0, 0.0), (0.0, 0.0, 0.11), 0.08),),
         frames=frames,
         home=(0.0, -0.6, 0.0, 1.4, 0.0, -1.1, 0.0),  # in front of the base, flange down
