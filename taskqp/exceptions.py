@@ -47,11 +47,13 @@ class InvalidGain(InvalidInput):
     Attributes:
         name: Name of the parameter.
         value: Value received.
+        expected: The condition it had to meet (e.g. ``"> 0"``).
     """
 
     def __init__(self, name: str, value: float, expected: str = "> 0"):
         self.name = name
         self.value = value
+        self.expected = expected
         super().__init__(f"{name}: expected a finite value {expected}, got {value!r}")
 
 
@@ -62,9 +64,9 @@ class InvalidPlane(InvalidInput):
         coefficients: The (a, b, c, d) received.
     """
 
-    def __init__(self, coefficients: Sequence[float]):
-        self.coefficients = tuple(float(c) for c in coefficients)
-        a, b, c, d = self.coefficients
+    def __init__(self, coefficients: Sequence[object]):
+        self.coefficients = tuple(coefficients)
+        a, b, c, d = (repr(v) if not isinstance(v, (int, float)) else v for v in coefficients)
         super().__init__(
             f"plane (a, b, c, d) = ({a}, {b}, {c}, {d}): "
             "expected a finite, non-zero normal (a, b, c)"
@@ -125,7 +127,12 @@ class UnknownRobot(TaskQPError, KeyError):
 
 
 class UnknownScheme(TaskQPError, ValueError):
-    """A scheme name is not one of taskqp's schemes."""
+    """A scheme name is not one of taskqp's schemes.
+
+    Attributes:
+        name: The name asked for.
+        known: The scheme names.
+    """
 
     def __init__(self, name: str, known: Sequence[str]):
         self.name = name
@@ -134,7 +141,12 @@ class UnknownScheme(TaskQPError, ValueError):
 
 
 class UnknownSolver(TaskQPError, ValueError):
-    """A QP back-end is not installed or not known."""
+    """A QP back-end is not installed or not known.
+
+    Attributes:
+        name: The name asked for.
+        available: The back-ends the scheme can use here.
+    """
 
     def __init__(self, name: str, available: Sequence[str]):
         self.name = name

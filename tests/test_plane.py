@@ -74,3 +74,9 @@ def test_points_are_validated() -> None:
         plane.signed_distance(np.zeros((2, 2)))
     with pytest.raises(tq.NonFiniteValue):
         plane.signed_distance([0.0, math.nan, 0.0])
+
+
+def test_non_numeric_coefficients_are_named() -> None:
+    """A coefficient that is not a number is refused with the values in the message."""
+    with pytest.raises(tq.InvalidPlane, match="'x'"):
+        tq.Plane("x", 0, 1, 0)  # type: ignore[arg-type]

@@ -57,3 +57,11 @@ def test_infeasible_hard_constraints_stop_the_robot(lwr4: tq.Robot) -> None:
     res = tq.solve(lwr4, tq.Stack([[a], [b]]), scheme="weighted")
     np.testing.assert_array_equal(res.qdot, 0.0)
     assert all(lv.status == "solver_failed" for lv in res.levels)
+
+
+def test_level_weights_must_cover_every_level(lwr4: tq.Robot) -> None:
+    """Too few level weights raise InvalidInput naming the expected count."""
+    stack = tq.Stack([[equality(np.eye(NV)[0], [1.0])], [equality(np.eye(NV)[1], [1.0])]])
+    config = tq.schemes.SchemeConfig(level_weights=(1.0,))
+    with pytest.raises(tq.InvalidInput, match=r"one weight per level \(2\)"):
+        tq.solve(lwr4, stack, scheme="weighted", config=config)

@@ -38,7 +38,7 @@ class Plane:
         try:
             values = [float(x) for x in coefficients]
         except (TypeError, ValueError) as exc:
-            raise InvalidPlane((math.nan,) * 4) from exc
+            raise InvalidPlane(coefficients) from exc
         if not all(math.isfinite(x) for x in values):
             raise InvalidPlane(values)
         norm = math.sqrt(values[0] ** 2 + values[1] ** 2 + values[2] ** 2)

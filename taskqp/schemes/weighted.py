@@ -6,6 +6,8 @@
 
 with level weights ``c_k`` (default ``1e-3**k``) and task weights ``w_i``. Priorities hold
 only approximately: a lower level trades against a higher one in proportion to ``c_k``.
+Rows that bound each joint velocity (``Rows.box``: joint and velocity limits) go to the
+back-end as variable bounds; a task of weight 0 is left out.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from ..exceptions import InvalidInput
 from ..stack import LevelRows
 from .base import Outcome, SchemeConfig
 from .qp import solve_qp
@@ -32,9 +35,15 @@ def solve_weighted(
     lb = ub = None
     C_parts, l_parts, u_parts = [], [], []
     weights = config.level_weights
+    if weights is not None and len(weights) < len(levels):
+        raise InvalidInput(
+            f"level_weights: expected one weight per level ({len(levels)}), got {len(weights)}"
+        )
     for level in levels:
         c = weights[level.index] if weights is not None else 1e-3**level.index
         for task, part in zip(level.tasks, level.parts, strict=True):
+            if task.weight == 0.0:  # weight 0: the task is off, as in the other schemes
+                continue
             if part.box:
                 lb = part.lower if lb is None else np.maximum(lb, part.lower)
                 ub = part.upper if ub is None else np.minimum(ub, part.upper)
