@@ -3,9 +3,10 @@
 Kinematics from the published offsets (base→A2 0.3105 m, A2→A4 0.40 m, A4→A6 0.39 m,
 A6→flange 0.078 m; axes z, −y, z, y, z, −y, z; A3 and A5 turn about the vertical line
 between their neighbours, so where they sit on it does not change the kinematics), limits
-±170/±120° and velocity limits 110, 110, 128, 128, 204, 184, 184 °/s (KUKA LWR4+ datasheet). Link capsules are an
-approximation of the link shells (diameter ≈ 0.13 m). The tool (gripper, part, sensor) follows
-the paper's Fig. 1: the part is held rigidly at a known pose in the flange frame.
+±170/±120° and velocity limits 110, 110, 128, 128, 204, 184, 184 °/s (KUKA LWR4+
+datasheet). Link capsules are an approximation of the link shells (diameter ≈ 0.13 m). The
+tool (gripper, part, sensor) follows the paper's Fig. 1: the part is held rigidly at a known
+pose in the flange frame.
 """
 
 from __future__ import annotations
