@@ -6,7 +6,6 @@ from collections.abc import Iterator, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
 from .exceptions import InvalidInput
 from .task import Rows, Task
@@ -52,11 +51,6 @@ class LevelRows:
             out.append(slice(start, start + p.size))
             start += p.size
         return out
-
-    @property
-    def has_inequality(self) -> bool:
-        """Whether any row of the level is an inequality."""
-        return bool(np.any(~self.rows.is_equality))
 
 
 def _stack(parts: Sequence[Rows], nv: int) -> Rows:
@@ -147,8 +141,3 @@ def stack_rows(levels: Sequence[LevelRows], nv: int | None = None) -> Rows:
         return levels[0].rows
     width = nv if nv is not None else (levels[0]._nv if levels else 0)
     return _stack([p for lv in levels for p in lv.parts], width)
-
-
-def level_violation(level: LevelRows, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Per-row violation of a level at ``q̇``."""
-    return level.rows.violation(qdot)

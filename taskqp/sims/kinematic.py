@@ -190,7 +190,7 @@ def run_kinematic(
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
     approach(robot, corner, cfg.standoff)
-    stack, subtasks, extra = paper_stack(robot, corner, cfg)
+    stack, subtasks, _joint_motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():
         stack.disable(task)
@@ -225,7 +225,6 @@ def run_kinematic(
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
-    del extra
     return KinematicResult(
         times=times,
         q=q_log,

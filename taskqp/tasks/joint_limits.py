@@ -8,7 +8,7 @@ import numpy as np
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
-from .damper import check_damper
+from .damper import check_damper, damper_bound
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -66,12 +66,7 @@ class JointLimits(InequalityTask):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
         q = robot.q if self._box else robot.q[self._index]
-        # the damper of d = q − q_min and d = q_max − q, written as affine maps of q
-        k = self.gain / (self.influence - self.security)
-        lower = (self._lo + self.security - q) * k
-        np.minimum(lower, self.gain, out=lower)
-        lower[q >= self._lo + self.influence] = -np.inf
-        upper = (self._hi - self.security - q) * k
-        np.maximum(upper, -self.gain, out=upper)
-        upper[q <= self._hi - self.influence] = np.inf
+        args = (self.gain, self.influence, self.security)
+        lower = damper_bound(q - self._lo, *args)  # on d = q − q_min
+        upper = -damper_bound(self._hi - q, *args)  # on d = q_max − q
         return Rows(self._A.copy(), lower, upper, self.row_weights(q.size), box=self._box)
