@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector
-from ..task import Task
+from ..task import Rows, Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -56,3 +56,10 @@ class Posture(Task):
         return np.array(
             pin.dDifference(robot.model, self.target, robot.q, pin.ArgumentPosition.ARG1)
         )
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
+        q = robot.q
+        target = -self.gain * pin.difference(robot.model, self.target, q)
+        J = pin.dDifference(robot.model, self.target, q, pin.ArgumentPosition.ARG1)
+        return Rows(J, target, target.copy(), self.row_weights(target.size))

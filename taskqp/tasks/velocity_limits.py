@@ -42,8 +42,13 @@ class VelocityLimits(InequalityTask):
         if s > 1.0:
             raise InvalidInput(f"scale: expected a value in (0, 1], got {s}")
         self.limits = s * v
+        # the rows never change: built once, read-only
+        self._A = np.eye(v.size)
+        self._lower = -self.limits
+        self._upper = self.limits.copy()
+        for array in (self._A, self._lower, self._upper):
+            array.setflags(write=False)
 
     def linearize(self, robot: Robot) -> Rows:
-        """Rows ``I q̇ ∈ [−v, v]``."""
-        n = self.limits.size
-        return Rows(np.eye(n), -self.limits, self.limits.copy(), self.row_weights(n), box=True)
+        """Rows ``I q̇ ∈ [−v, v]`` (read-only arrays, shared between steps)."""
+        return Rows(self._A, self._lower, self._upper, self.row_weights(self._A.shape[0]), box=True)
