@@ -31,7 +31,7 @@ from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
 
 
 def timed(
-    step: Callable[[int], None],
+    step: Callable[[int], object],
     count: int,
     prepare: Callable[[int], None] | None = None,
     warmup: int = 200,
@@ -173,23 +173,102 @@ def panda(steps: int) -> None:
     placo_error = np.linalg.norm(
         wrapper.get_T_world_frame("panda_hand")[:3, 3] - target(steps - 1).translation
     )
+    floor_samples = hand_written(robot, q0, target, steps, dt)
     print(f"\nCommon stack, Panda, {steps} steps at 1 kHz tracking a moving pose")
     print(HEADER)
     reference = float(np.median(ours_samples) * 1e6)
     print(row("taskqp weighted daqp", ours_samples, None))
     print(row("placo 0.10.2 KinematicsSolver", placo_samples, reference))
+    print(row("hand-written pinocchio + daqp", floor_samples, reference))
     print(
         f"final position error: taskqp {ours_error * 1e3:.2f} mm, placo {placo_error * 1e3:.2f} mm"
     )
 
 
+def hand_written(
+    robot: tq.Robot, q0: np.ndarray, target: Callable[[int], pin.SE3], steps: int, dt: float
+) -> np.ndarray:
+    """The same step written out by hand: the floor of pinocchio + DAQP calls from Python.
+
+    Frame pose (gain 1/dt), posture at 1e-3, velocity limits and a joint-limit bound
+    ``(q_lim − q)/dt`` as variable bounds, one ``daqp.solve``.
+    """
+    import daqp
+
+    model, data = robot.model, robot.data
+    fid = robot.frame_id("panda_hand")
+    lower, upper, vmax = robot.lower, robot.upper, robot.velocity_limits
+    eye = np.eye(robot.nv)
+    no_rows = np.zeros((0, robot.nv))
+    sense = np.zeros(robot.nv, dtype=np.intc)
+    q = q0.copy()
+    qdot = np.zeros(robot.nv)
+    goal = target(0)
+
+    def move(i: int) -> None:
+        nonlocal q, goal
+        goal = target(i)
+        q = pin.integrate(model, q, qdot * dt)
+
+    def step(i: int) -> None:
+        nonlocal qdot
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        T = goal.actInv(data.oMf[fid])
+        J = pin.Jlog6(T) @ pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL)
+        H = J.T @ J + 1e-3 * eye
+        f = (J.T @ pin.log6(T).vector + 1e-3 * (q - q0)) / dt
+        ub = np.minimum(vmax, (upper - q) / dt)
+        lb = np.maximum(-vmax, (lower - q) / dt)
+        qdot = daqp.solve(H, f, no_rows, ub, lb, sense)[0]
+
+    return timed(step, steps, prepare=move)
+
+
+def breakdown(steps: int) -> None:
+    """Median time of each call of the Panda step, in isolation, at a fixed state."""
+    robot = tq.robots.load("panda")
+    q0 = np.array(PANDA_HOME)
+    robot.update(q0)
+    dt = 1e-3
+    goal = robot.frame_placement("panda_hand") * pin.SE3(np.eye(3), np.array([0.01, 0, 0]))
+    limits = tq.tasks.JointLimits(robot)
+    speeds = tq.tasks.VelocityLimits(robot)
+    pose = tq.tasks.FramePose("panda_hand", goal, gain=1.0 / dt)
+    posture = tq.tasks.Posture(robot, q0, gain=1.0 / dt, weight=1e-3)
+    stack = tq.Stack([[limits, speeds, pose, posture]])
+    levels = stack.build(robot)
+    config = tq.schemes.SchemeConfig()
+    from taskqp.schemes.weighted import solve_weighted
+
+    calls: list[tuple[str, Callable[[int], object]]] = [
+        ("robot.update", lambda i: robot.update(q0)),
+        ("JointLimits.linearize", lambda i: limits.linearize(robot)),
+        ("VelocityLimits.linearize", lambda i: speeds.linearize(robot)),
+        ("FramePose.linearize", lambda i: pose.linearize(robot)),
+        ("Posture.linearize", lambda i: posture.linearize(robot)),
+        ("Stack.build", lambda i: stack.build(robot)),
+        ("weighted assembly + DAQP", lambda i: solve_weighted(levels, robot.nv, "daqp", config)),
+        ("tq.solve in all", lambda i: tq.solve(robot, stack, scheme="weighted", solver="daqp")),
+    ]
+    print(f"\nPanda step, each call alone, {steps} calls")
+    print(HEADER)
+    for name, call in calls:
+        print(row(name, timed(call, steps), None))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument(
+        "--breakdown", action="store_true", help="also time each part of the Panda step"
+    )
     args = parser.parse_args()
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
     paper(args.steps)
     panda(args.steps)
+    if args.breakdown:
+        breakdown(args.steps)
 
 
 if __name__ == "__main__":
