@@ -1,0 +1,252 @@
+"""Plane extraction from point clouds: RANSAC, a least-squares refit, orientation, tracking.
+
+The clouds come from a depth sensor, in its frame. A plane is found by RANSAC on triplets
+of points, refitted by SVD on its inliers (the normal is the singular vector of the
+smallest singular value of the centred inliers), and oriented so that the sensor origin is
+on its positive (free) side (DESIGN §1). Several planes are found one after the other, each
+on the points the previous ones left. :class:`PlaneTracker` matches the planes of a frame
+to the expected ones by normal direction (RANSAC's order changes between frames) and
+reports a plane with too few inliers as lost instead of inventing one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import check_positive
+from ..exceptions import InvalidInput, InvalidShape, NonFiniteValue
+from .plane import Plane
+
+
+class DegenerateCloud(InvalidInput):
+    """A point cloud that defines no plane: empty, too few points, or collinear.
+
+    Attributes:
+        reason: What is wrong with it.
+        count: Number of points received.
+    """
+
+    def __init__(self, reason: str, count: int):
+        self.reason = reason
+        self.count = count
+        super().__init__(f"point cloud of {count} points: {reason}")
+
+
+@dataclass(frozen=True)
+class PlaneFit:
+    """A plane fitted to points.
+
+    Attributes:
+        plane: The plane (normal toward the sensor origin when extracted).
+        inliers: Indices of the points within the threshold, into the cloud given.
+        rms: Root-mean-square distance of the inliers to the plane [m].
+    """
+
+    plane: Plane
+    inliers: NDArray[np.intp]
+    rms: float
+
+    @property
+    def count(self) -> int:
+        """Number of inliers."""
+        return int(self.inliers.size)
+
+
+def _cloud(points: ArrayLike, minimum: int = 3) -> NDArray[np.float64]:
+    P = np.asarray(points, dtype=float)
+    if P.ndim != 2 or P.shape[1] != 3:
+        raise InvalidShape("points", ("k", 3), P.shape)
+    if not np.isfinite(P).all():
+        raise NonFiniteValue("points")
+    if P.shape[0] < minimum:
+        raise DegenerateCloud(f"expected at least {minimum} points", P.shape[0])
+    return P
+
+
+def fit_plane(points: ArrayLike, collinear_tol: float = 1e-9) -> PlaneFit:
+    """Least-squares plane through points (total least squares, by SVD).
+
+    Raises:
+        DegenerateCloud: Fewer than 3 points, or all on one line.
+        NonFiniteValue: A coordinate is NaN or infinite.
+    """
+    P = _cloud(points)
+    centre = P.mean(axis=0)
+    _, s, Vt = np.linalg.svd(P - centre, full_matrices=False)
+    if s[1] <= collinear_tol * max(1.0, s[0]):
+        raise DegenerateCloud("the points are collinear", P.shape[0])
+    plane = Plane.from_point_normal(centre, Vt[2])
+    rms = float(s[2] / np.sqrt(P.shape[0]))
+    return PlaneFit(plane, np.arange(P.shape[0]), rms)
+
+
+def ransac_plane(
+    points: ArrayLike,
+    threshold: float = 0.005,
+    iterations: int = 100,
+    rng: np.random.Generator | None = None,
+) -> PlaneFit:
+    """The plane with the most inliers among random triplets, refitted on its inliers.
+
+    Args:
+        points: ``(k, 3)`` cloud [m].
+        threshold: Inlier distance [m].
+        iterations: Number of triplets tried.
+        rng: Random generator (seeded default if None: results are reproducible).
+
+    Raises:
+        DegenerateCloud: No triplet of the cloud spans a plane.
+    """
+    P = _cloud(points)
+    t = check_positive("threshold", threshold)
+    rng = rng if rng is not None else np.random.default_rng(0)
+    n = P.shape[0]
+    best_count = -1
+    best_normal = np.zeros(3)
+    best_offset = 0.0
+    triplets = rng.integers(0, n, size=(iterations, 3))
+    for i, j, k in triplets:
+        normal = np.cross(P[j] - P[i], P[k] - P[i])
+        norm = np.linalg.norm(normal)
+        if norm < 1e-12:
+            continue
+        normal /= norm
+        offset = -float(normal @ P[i])
+        count = int(np.count_nonzero(np.abs(P @ normal + offset) < t))
+        if count > best_count:
+            best_count, best_normal, best_offset = count, normal, offset
+    if best_count < 3:
+        # every triplet was degenerate; a fit on the whole cloud says why
+        return fit_plane(P)
+    inliers = np.flatnonzero(np.abs(P @ best_normal + best_offset) < t)
+    refit = fit_plane(P[inliers]).plane
+    inliers = np.flatnonzero(np.abs(refit.signed_distance(P)) < t)
+    final = fit_plane(P[inliers])
+    return PlaneFit(final.plane, inliers, final.rms)
+
+
+def extract_planes(
+    points: ArrayLike,
+    max_planes: int = 3,
+    threshold: float = 0.005,
+    min_inliers: int = 30,
+    iterations: int = 100,
+    origin: ArrayLike = (0.0, 0.0, 0.0),
+    rng: np.random.Generator | None = None,
+) -> list[PlaneFit]:
+    """Up to ``max_planes`` planes, the largest first, each oriented toward ``origin``.
+
+    Args:
+        points: ``(k, 3)`` cloud [m], in the sensor frame.
+        max_planes: How many planes to look for.
+        threshold: Inlier distance [m].
+        min_inliers: A plane with fewer inliers is not reported (and the search stops).
+        iterations: RANSAC triplets per plane.
+        origin: The sensor origin in the cloud's frame: each normal points toward it.
+        rng: Random generator (seeded default if None).
+
+    Raises:
+        DegenerateCloud: The cloud is empty.
+        NonFiniteValue: A coordinate is NaN or infinite.
+    """
+    P = _cloud(points, minimum=1)
+    o = np.asarray(origin, dtype=float)
+    rng = rng if rng is not None else np.random.default_rng(0)
+    remaining = np.arange(P.shape[0])
+    found: list[PlaneFit] = []
+    for _ in range(max_planes):
+        if remaining.size < max(min_inliers, 3):
+            break
+        try:
+            fit = ransac_plane(P[remaining], threshold, iterations, rng)
+        except DegenerateCloud:
+            break
+        if fit.count < min_inliers:
+            break
+        found.append(PlaneFit(fit.plane.oriented_toward(o), remaining[fit.inliers], fit.rms))
+        remaining = np.delete(remaining, fit.inliers)
+    return found
+
+
+def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
+    return float(np.degrees(np.arccos(np.clip(a @ b, -1.0, 1.0))))
+
+
+@dataclass
+class TrackedPlane:
+    """A plane the tracker follows.
+
+    Attributes:
+        plane: Its latest estimate (the expected plane until first seen).
+        fit: The fit matched in the latest frame, or None if lost there.
+        lost_frames: Consecutive frames without a match.
+    """
+
+    plane: Plane
+    fit: PlaneFit | None = None
+    lost_frames: int = 0
+
+    @property
+    def lost(self) -> bool:
+        """Whether the latest frame had no match for this plane."""
+        return self.fit is None
+
+
+@dataclass
+class PlaneTracker:
+    """Matches extracted planes to named expected planes, frame after frame.
+
+    Matching is by normal direction: each expected plane takes the unmatched fit whose
+    normal is closest, if within ``max_angle`` [deg] and ``max_offset`` [m] of the current
+    estimate (the one it had in the previous frame, or the expected one). All planes must
+    be in the same frame (the world, for a moving sensor).
+
+    Args:
+        expected: Name → expected plane.
+        max_angle: Largest normal change accepted as the same plane [deg].
+        max_offset: Largest change of the plane's offset accepted [m].
+        min_inliers: A fit with fewer inliers does not count.
+    """
+
+    expected: Mapping[str, Plane]
+    max_angle: float = 25.0
+    max_offset: float = 0.15
+    min_inliers: int = 30
+    planes: dict[str, TrackedPlane] = field(init=False)
+
+    def __post_init__(self) -> None:
+        check_positive("max_angle", self.max_angle)
+        check_positive("max_offset", self.max_offset)
+        self.planes = {name: TrackedPlane(p) for name, p in self.expected.items()}
+
+    def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
+        """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
+        usable = [f for f in fits if f.count >= self.min_inliers]
+        pairs = []
+        for name, tracked in self.planes.items():
+            for j, fit in enumerate(usable):
+                angle = _angle(tracked.plane.normal, fit.plane.normal)
+                offset = abs(tracked.plane.offset - fit.plane.offset)
+                if angle <= self.max_angle and offset <= self.max_offset:
+                    pairs.append((angle, name, j))
+        pairs.sort()
+        taken_names: set[str] = set()
+        taken_fits: set[int] = set()
+        for _angle_deg, name, j in pairs:
+            if name in taken_names or j in taken_fits:
+                continue
+            taken_names.add(name)
+            taken_fits.add(j)
+            tracked = self.planes[name]
+            tracked.plane = usable[j].plane
+            tracked.fit = usable[j]
+            tracked.lost_frames = 0
+        for name, tracked in self.planes.items():
+            if name not in taken_names:
+                tracked.fit = None
+                tracked.lost_frames += 1
+        return self.planes

@@ -1,0 +1,113 @@
+"""Plane extraction: known planes at given noise, orientation, matching, lost planes, bad clouds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import taskqp as tq
+from taskqp.geometry import DegenerateCloud, PlaneTracker, extract_planes, fit_plane
+
+# a room corner seen from a sensor at the origin: shelf below, two walls ahead
+TRUTH = {
+    "shelf": tq.Plane(0.0, 0.0, 1.0, 0.4),  # z = -0.4, normal up toward the sensor
+    "wall1": tq.Plane(-1.0, 0.0, 0.0, 0.5),  # x = 0.5, normal toward -x
+    "wall2": tq.Plane(0.0, -1.0, 0.0, 0.6),  # y = 0.6, normal toward -y
+}
+
+
+def corner_cloud(rng: np.random.Generator, sigma: float, n: int = 600) -> np.ndarray:
+    """Points on the three visible faces of the corner, with Gaussian noise ``sigma`` [m]."""
+    shelf = np.column_stack(
+        [rng.uniform(-0.2, 0.5, n), rng.uniform(-0.2, 0.6, n), -0.4 * np.ones(n)]
+    )
+    wall1 = np.column_stack(
+        [0.5 * np.ones(n), rng.uniform(-0.2, 0.6, n), rng.uniform(-0.4, 0.3, n)]
+    )
+    wall2 = np.column_stack(
+        [rng.uniform(-0.2, 0.5, n), 0.6 * np.ones(n), rng.uniform(-0.4, 0.3, n)]
+    )
+    cloud = np.vstack([shelf, wall1, wall2])
+    return cloud + rng.normal(scale=sigma, size=cloud.shape)
+
+
+def _angle(a: tq.Plane, b: tq.Plane) -> float:
+    return float(np.degrees(np.arccos(np.clip(a.normal @ b.normal, -1, 1))))
+
+
+@pytest.mark.parametrize("sigma", [0.0, 0.001, 0.003])
+def test_known_scene_gives_known_planes(sigma: float) -> None:
+    """Three planes come out within 1° and 2 mm of the truth at up to 3 mm noise."""
+    rng = np.random.default_rng(1)
+    fits = extract_planes(corner_cloud(rng, sigma), threshold=max(3 * sigma, 0.002), rng=rng)
+    assert len(fits) == 3
+    tracker = PlaneTracker(TRUTH)
+    tracked = tracker.update(fits)
+    for name, truth in TRUTH.items():
+        plane = tracked[name].plane
+        assert not tracked[name].lost
+        assert _angle(plane, truth) < 1.0
+        assert abs(plane.offset - truth.offset) < 2e-3
+
+
+def test_orientation_puts_the_sensor_on_the_free_side() -> None:
+    """Whatever the order of the points, every normal points toward the origin."""
+    rng = np.random.default_rng(2)
+    cloud = corner_cloud(rng, 0.001)
+    for seed in range(5):
+        shuffled = cloud[np.random.default_rng(seed).permutation(cloud.shape[0])]
+        for fit in extract_planes(shuffled, threshold=0.003, rng=np.random.default_rng(seed)):
+            assert fit.plane.signed_distance([0.0, 0.0, 0.0])[0] > 0
+
+
+def test_matching_follows_normals_not_order() -> None:
+    """Reordering the fits of a frame changes no assignment."""
+    rng = np.random.default_rng(3)
+    fits = extract_planes(corner_cloud(rng, 0.001), threshold=0.003, rng=rng)
+    reference = {n: t.plane for n, t in PlaneTracker(TRUTH).update(fits).items()}
+    for order in ([2, 0, 1], [1, 2, 0], [0, 2, 1]):
+        tracked = PlaneTracker(TRUTH).update([fits[i] for i in order])
+        for name, plane in reference.items():
+            assert tracked[name].plane == plane
+
+
+def test_lost_plane_is_reported_and_kept() -> None:
+    """A plane missing from a frame is lost, keeps its last estimate, and is found again."""
+    rng = np.random.default_rng(4)
+    cloud = corner_cloud(rng, 0.001)
+    tracker = PlaneTracker(TRUTH)
+    tracker.update(extract_planes(cloud, threshold=0.003, rng=rng))
+    before = tracker.planes["wall2"].plane
+    without = cloud[np.abs(cloud[:, 1] - 0.6) > 0.01]  # wall 2 occluded
+    tracked = tracker.update(extract_planes(without, threshold=0.003, rng=rng))
+    assert tracked["wall2"].lost and tracked["wall2"].lost_frames == 1
+    assert tracked["wall2"].plane == before
+    assert not tracked["shelf"].lost and not tracked["wall1"].lost
+    tracked = tracker.update(extract_planes(cloud, threshold=0.003, rng=rng))
+    assert not tracked["wall2"].lost and tracked["wall2"].lost_frames == 0
+
+
+def test_a_plane_far_from_the_expected_one_is_not_taken() -> None:
+    """A fit 40° off every expected normal matches nothing (no chasing a wrong plane)."""
+    rng = np.random.default_rng(5)
+    n = 500
+    tilted = tq.Plane(np.sin(np.radians(40)), 0.0, np.cos(np.radians(40)), 0.4)
+    pts = rng.uniform(-0.3, 0.3, (n, 3))
+    pts -= np.outer(tilted.signed_distance(pts), tilted.normal)
+    tracked = PlaneTracker(TRUTH).update(extract_planes(pts, max_planes=1, threshold=0.002))
+    assert all(t.lost for t in tracked.values())
+
+
+def test_bad_clouds_give_named_errors() -> None:
+    """Empty, NaN, collinear or wrongly shaped clouds raise the named errors."""
+    with pytest.raises(DegenerateCloud, match="at least"):
+        extract_planes(np.zeros((0, 3)))
+    with pytest.raises(tq.NonFiniteValue):
+        extract_planes(np.array([[0.0, 0.0, np.nan]] * 10))
+    line = np.outer(np.linspace(0, 1, 50), [1.0, 2.0, 3.0])
+    with pytest.raises(DegenerateCloud, match="collinear"):
+        fit_plane(line)
+    with pytest.raises(tq.InvalidShape):
+        fit_plane(np.zeros((10, 2)))
+    assert extract_planes(line, min_inliers=10) == []  # collinear: no plane to report
+    assert issubclass(DegenerateCloud, tq.TaskQPError)
