@@ -2,9 +2,11 @@
 
 The clouds come from a depth sensor, in its frame. A plane is found by RANSAC on triplets
 of points, refitted by SVD on its inliers (the normal is the singular vector of the
-smallest singular value of the centred inliers), and oriented so that the sensor origin is
+smallest singular value of the centred inliers) over a band set by the noise (three
+robust standard deviations of the residuals), and oriented so that the sensor origin is
 on its positive (free) side (DESIGN §1). Several planes are found one after the other, each
-on the points the previous ones left. :class:`PlaneTracker` matches the planes of a frame
+on the points the previous ones left; finally each point goes to its closest plane and the
+planes are refitted on their own points. :class:`PlaneTracker` matches the planes of a frame
 to the expected ones by normal direction (RANSAC's order changes between frames) and
 reports a plane with too few inliers as lost instead of inventing one.
 """
@@ -122,11 +124,22 @@ def ransac_plane(
     if best_count < 3:
         # every triplet was degenerate; a fit on the whole cloud says why
         return fit_plane(P)
-    inliers = np.flatnonzero(np.abs(P @ best_normal + best_offset) < t)
-    refit = fit_plane(P[inliers]).plane
-    inliers = np.flatnonzero(np.abs(refit.signed_distance(P)) < t)
-    final = fit_plane(P[inliers])
-    return PlaneFit(final.plane, inliers, final.rms)
+    # Refit on a band set by the noise (3 robust σ of the residuals, between t/4 and t),
+    # a few times: near the edge where two planes meet, the other plane's points fall
+    # within the full threshold and would tilt a single least-squares refit.
+    distance = np.abs(P @ best_normal + best_offset)
+    band = t
+    fit = fit_plane(P[np.flatnonzero(distance < band)])
+    for _ in range(4):
+        distance = np.abs(fit.plane.signed_distance(P))
+        sigma = 1.4826 * float(np.median(distance[distance < band]))
+        band = min(max(3.0 * sigma, t / 4), t)
+        core = np.flatnonzero(distance < band)
+        if core.size < 3:
+            break
+        fit = fit_plane(P[core])
+    inliers = np.flatnonzero(np.abs(fit.plane.signed_distance(P)) < t)
+    return PlaneFit(fit.plane, inliers, fit.rms)
 
 
 def extract_planes(
@@ -169,7 +182,38 @@ def extract_planes(
             break
         found.append(PlaneFit(fit.plane.oriented_toward(o), remaining[fit.inliers], fit.rms))
         remaining = np.delete(remaining, fit.inliers)
-    return found
+    return _reassign(P, found, threshold, o)
+
+
+def _reassign(
+    P: NDArray[np.float64], fits: list[PlaneFit], threshold: float, origin: NDArray[np.float64]
+) -> list[PlaneFit]:
+    """Give each point to its closest plane and refit each plane on its own points.
+
+    The sequential search hands the first plane the strip of its neighbours that lies within
+    the threshold along their common edge, which tilts it; the closest plane is the right
+    owner of those points.
+    """
+    if len(fits) < 2:
+        return fits
+    for _ in range(2):
+        distance = np.abs(np.column_stack([f.plane.signed_distance(P) for f in fits]))
+        owner = np.argmin(distance, axis=1)
+        near = distance[np.arange(P.shape[0]), owner] < threshold
+        refitted = []
+        for k, old in enumerate(fits):
+            mine = np.flatnonzero(near & (owner == k))
+            if mine.size < 3:
+                refitted.append(old)
+                continue
+            try:
+                fit = fit_plane(P[mine])
+            except DegenerateCloud:
+                refitted.append(old)
+                continue
+            refitted.append(PlaneFit(fit.plane.oriented_toward(origin), mine, fit.rms))
+        fits = refitted
+    return fits
 
 
 def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:

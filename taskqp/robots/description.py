@@ -298,11 +298,15 @@ def _quat(rotation: NDArray[np.float64]) -> str:
     return _fmt((q.w, q.x, q.y, q.z))
 
 
+ROBOT_GROUP = 1  # MuJoCo geom group of the robot (the simulated depth sensor skips it)
+
+
 def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
     """The arm as an MJCF ``<body>`` tree (to insert in a ``<worldbody>``).
 
     Joints get ``prefix + name``; fixed frames become welded bodies holding a site of the
-    frame's name, so ``data.site(name)`` gives the same pose as Pinocchio's frame.
+    frame's name, so ``data.site(name)`` gives the same pose as Pinocchio's frame. Every
+    geom is in group ``ROBOT_GROUP``.
     """
     children: dict[str, list[FixedFrame]] = {}
     for f in desc.frames:
@@ -311,12 +315,12 @@ def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
     def geoms(capsules: tuple[Capsule, ...], boxes: tuple[Box, ...], rgba: str) -> list[str]:
         lines = [
             f'<geom type="capsule" fromto="{_fmt((*c.a, *c.b))}" size="{c.radius:.9g}" '
-            f'rgba="{rgba}"/>'
+            f'rgba="{rgba}" group="{ROBOT_GROUP}"/>'
             for c in capsules
         ]
         lines += [
             f'<geom type="box" pos="{_fmt(b.center)}" size="{_fmt(np.array(b.size) / 2)}" '
-            f'rgba="{rgba}"/>'
+            f'rgba="{rgba}" group="{ROBOT_GROUP}"/>'
             for b in boxes
         ]
         return lines

@@ -36,7 +36,7 @@ _RADII = (0.07, 0.07, 0.065, 0.065, 0.06, 0.06, 0.045)
 PART_HALF = (0.06, 0.03, 0.02)  # held part: 12 × 6 × 4 cm box
 PART_CENTER = (0.0, 0.0, 0.13)  # part centre [m] in the flange frame
 _SENSOR_POSITION = (-0.065, 0.065, 0.04)
-_SENSOR_LOOK = (0.45, -0.45, 0.77)  # optical axis (sensor z) in the flange frame
+_SENSOR_LOOK = (0.55, -0.57, 0.62)  # optical axis (sensor z): toward the corner ahead
 
 
 def _look_rotation(direction: tuple[float, float, float]) -> tuple:

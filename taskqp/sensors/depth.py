@@ -1,0 +1,225 @@
+"""A depth sensor simulated by ray casting in MuJoCo (``mj_multiRay``, no GL needed).
+
+Pinhole intrinsics, z forward along the optical axis, x to the right and y down in the
+image. Each capture casts one ray per pixel from the sensor site, clips the range, and
+applies a noise model:
+
+- ``"none"``: exact depths;
+- ``"kinect"``: axial σ(z) = 1.2 mm + 1.9 mm·(z − 0.4 m)² (Nguyen, Izadi & Lovell 2012,
+  z in metres) along the ray's depth, and a lateral jitter of 0.8 px in the image plane.
+
+Dropouts (no return) and outliers (a random depth in range) can be added at given rates on
+top of either.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from .._validation import check_positive
+from ..exceptions import InvalidInput
+
+NOISE_MODELS = ("none", "kinect")
+
+
+@dataclass(frozen=True)
+class Intrinsics:
+    """Pinhole intrinsics [px].
+
+    Attributes:
+        width: Image width [px].
+        height: Image height [px].
+        fx: Focal length along x [px].
+        fy: Focal length along y [px].
+        cx: Principal point x [px].
+        cy: Principal point y [px].
+    """
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    @classmethod
+    def from_fov(cls, width: int = 80, height: int = 60, fov_deg: float = 58.0) -> Intrinsics:
+        """Square pixels and a horizontal field of view ``fov_deg`` (Kinect: 58°)."""
+        if not (1 <= width <= 320 and 1 <= height <= 240):
+            raise InvalidInput(f"resolution: expected up to 320×240, got {width}×{height}")
+        fov = check_positive("fov_deg", fov_deg)
+        if fov >= 180.0:
+            raise InvalidInput(f"fov_deg: expected a value in (0, 180), got {fov}")
+        f = 0.5 * width / np.tan(np.radians(fov) / 2)
+        return cls(width, height, f, f, (width - 1) / 2, (height - 1) / 2)
+
+    def rays(self) -> NDArray[np.float64]:
+        """Unit ray directions ``(height·width, 3)`` in the sensor frame, row-major pixels."""
+        u, v = np.meshgrid(np.arange(self.width), np.arange(self.height))
+        d = np.column_stack(
+            [
+                ((u - self.cx) / self.fx).ravel(),
+                ((v - self.cy) / self.fy).ravel(),
+                np.ones(u.size),
+            ]
+        )
+        return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+@dataclass(frozen=True)
+class Noise:
+    """Noise model of the sensor.
+
+    Attributes:
+        kind: ``"none"`` or ``"kinect"``.
+        dropout: Fraction of rays with no return, in [0, 1).
+        outliers: Fraction of returns replaced by a random depth in range, in [0, 1).
+        lateral_px: Lateral jitter of the Kinect model [px].
+    """
+
+    kind: str = "none"
+    dropout: float = 0.0
+    outliers: float = 0.0
+    lateral_px: float = 0.8
+
+    def __post_init__(self) -> None:
+        if self.kind not in NOISE_MODELS:
+            raise InvalidInput(
+                f"noise: expected one of {', '.join(NOISE_MODELS)}, got {self.kind!r}"
+            )
+        for name in ("dropout", "outliers"):
+            rate = getattr(self, name)
+            if not 0.0 <= rate < 1.0:
+                raise InvalidInput(f"{name}: expected a rate in [0, 1), got {rate}")
+
+    @staticmethod
+    def axial_sigma(z: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Kinect axial standard deviation [m] at depth ``z`` [m] (Nguyen et al. 2012)."""
+        return 0.0012 + 0.0019 * (z - 0.4) ** 2
+
+
+@dataclass
+class DepthFrame:
+    """One capture.
+
+    Attributes:
+        points: ``(k, 3)`` points with a return, in the sensor frame [m].
+        depth: ``(height, width)`` depth image [m], NaN where there is no return.
+        pose: ``T_ws`` at capture, as a 4×4 matrix.
+        time: Simulation time of the capture [s].
+    """
+
+    points: NDArray[np.float64]
+    depth: NDArray[np.float64]
+    pose: NDArray[np.float64]
+    time: float
+
+
+class DepthSensor:
+    """Ray-cast depth sensor on a site of a MuJoCo model.
+
+    Args:
+        model: The MuJoCo model.
+        data: Its data (kinematics must be up to date: call ``mj_kinematics`` first).
+        site: Name of the site (z along the optical axis).
+        intrinsics: Pinhole intrinsics (80×60, 58° by default).
+        near: Closest depth returned [m].
+        far: Farthest depth returned [m].
+        noise: The noise model.
+        geomgroup: Geom groups the rays see (MuJoCo's 6 flags); by default groups 0 and 2
+            (structure and occluders), not 1 (the robot).
+        seed: Seed of the noise.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        site: str = "sensor",
+        intrinsics: Intrinsics | None = None,
+        near: float = 0.07,
+        far: float = 3.0,
+        noise: Noise | None = None,
+        geomgroup: tuple[int, ...] = (1, 0, 1, 0, 0, 0),
+        seed: int = 0,
+    ):
+        self.model = model
+        self.data = data
+        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
+        if self.site_id < 0:
+            names = [model.site(i).name for i in range(model.nsite)]
+            raise InvalidInput(f"site {site!r} not in the model; sites: {', '.join(names)}")
+        self.intrinsics = intrinsics or Intrinsics.from_fov()
+        self.near = check_positive("near", near)
+        self.far = check_positive("far", far)
+        if self.far <= self.near:
+            raise InvalidInput(f"far: expected a range > near ({self.near} m), got {self.far}")
+        self.noise = noise or Noise()
+        self.geomgroup = np.array(geomgroup, dtype=np.uint8)
+        self.rng = np.random.default_rng(seed)
+        self._rays = self.intrinsics.rays()
+        self._count = self._rays.shape[0]
+        self._geomid = np.zeros(self._count, dtype=np.int32)
+        self._dist = np.zeros(self._count)
+
+    def pose(self) -> NDArray[np.float64]:
+        """``T_ws`` of the sensor site, 4×4."""
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[self.site_id].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[self.site_id]
+        return T
+
+    def capture(self) -> DepthFrame:
+        """Cast every ray at the current kinematics and return the points with a return."""
+        T = self.pose()
+        R = T[:3, :3]
+        world_rays = np.ascontiguousarray(self._rays @ R.T)
+        mujoco.mj_multiRay(
+            self.model,
+            self.data,
+            np.ascontiguousarray(T[:3, 3]),
+            world_rays.ravel(),
+            self.geomgroup,
+            1,
+            -1,
+            self._geomid,
+            self._dist,
+            None,
+            self._count,
+            self.far / max(float(self._rays[:, 2].min()), 1e-6),
+        )
+        dist = self._dist.copy()
+        hit = self._geomid >= 0
+        z = np.where(hit, dist * self._rays[:, 2], np.nan)
+        z = self._apply_noise(z)
+        z[(z < self.near) | (z > self.far)] = np.nan
+        depth = z.reshape(self.intrinsics.height, self.intrinsics.width)
+        valid = np.isfinite(z)
+        points = self._points(z[valid], valid)
+        return DepthFrame(points, depth, T, float(self.data.time))
+
+    def _apply_noise(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+        noise = self.noise
+        z = z.copy()
+        valid = np.isfinite(z)
+        if noise.kind == "kinect":
+            z[valid] += self.rng.normal(size=int(valid.sum())) * Noise.axial_sigma(z[valid])
+        if noise.dropout > 0:
+            z[self.rng.random(z.size) < noise.dropout] = np.nan
+        if noise.outliers > 0:
+            wild = np.isfinite(z) & (self.rng.random(z.size) < noise.outliers)
+            z[wild] = self.rng.uniform(self.near, self.far, int(wild.sum()))
+        return z
+
+    def _points(self, z: NDArray[np.float64], valid: NDArray[np.bool_]) -> NDArray[np.float64]:
+        """Back-project depths: the pixel's ray scaled to depth z, plus lateral jitter."""
+        rays = self._rays[valid]
+        points = rays * (z / rays[:, 2])[:, None]
+        if self.noise.kind == "kinect" and self.noise.lateral_px > 0:
+            scale = self.noise.lateral_px * z / self.intrinsics.fx
+            points[:, :2] += self.rng.normal(size=(z.size, 2)) * scale[:, None]
+        return points

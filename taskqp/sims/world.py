@@ -1,0 +1,145 @@
+"""The MuJoCo world of the paper's experiment, generated from the robot's own table.
+
+The LWR4+ body tree comes from the same :class:`~taskqp.robots.ArmDescription` as the
+Pinocchio model (no second hand-written copy). The structure is the *true* corner: a shelf
+and two walls, boxes of a given thickness, static, in geom group 0 where the depth sensor
+sees them. The robot's geoms are in group 1 (the sensor does not see them), occluders in
+group 2.
+
+Joints are driven kinematically: each control step writes ``q`` and runs
+``mj_kinematics``, as a joint-position interface at the 1 kHz FRI rate would; the
+experiment is about kinematics and sensing, not dynamics.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from ..robots.description import ArmDescription, to_mjcf_body
+from .corner import Corner
+
+STRUCTURE_GROUP = 0
+OCCLUDER_GROUP = 2
+
+
+@dataclass(frozen=True)
+class Occluder:
+    """A box that hides part of the scene from the sensor (seen by it, not by the robot).
+
+    Attributes:
+        center: Centre in the world [m].
+        size: Full side lengths [m].
+    """
+
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+
+
+def _quat(rotation: NDArray[np.float64]) -> str:
+    q = pin.Quaternion(rotation)
+    return f"{q.w:.12g} {q.x:.12g} {q.y:.12g} {q.z:.12g}"
+
+
+def _vec(v: ArrayLike) -> str:
+    return " ".join(f"{float(x):.12g}" for x in np.asarray(v, dtype=float))
+
+
+def structure_boxes(
+    thickness: float = 0.03, extent: float = 0.6, height: float = 0.5
+) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Centre and half sizes of the shelf and the two walls, in the corner frame [m].
+
+    The free region is ``x < 0, y < 0, z > 0``: the shelf's top is the plane ``z = 0``,
+    wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``.
+    """
+    t, L, H = thickness, extent, height
+    return {
+        "shelf": (
+            np.array([-(L - t) / 2, -(L - t) / 2, -t / 2]),
+            np.array([(L + t) / 2, (L + t) / 2, t / 2]),
+        ),
+        "wall1": (
+            np.array([t / 2, -(L - t) / 2, (H - t) / 2]),
+            np.array([t / 2, (L + t) / 2, (H + t) / 2]),
+        ),
+        "wall2": (np.array([-L / 2, t / 2, (H - t) / 2]), np.array([L / 2, t / 2, (H + t) / 2])),
+    }
+
+
+def world_mjcf(
+    desc: ArmDescription,
+    corner: Corner,
+    thickness: float = 0.03,
+    occluders: Sequence[Occluder] = (),
+) -> str:
+    """MJCF text of the robot, the true corner structure, a floor and optional occluders."""
+    T = corner.true
+    lines = [
+        f'<mujoco model="{desc.name}_corner">',
+        '<compiler angle="radian" autolimits="true"/>',
+        '<option timestep="0.001"/>',
+        "<worldbody>",
+        '<light pos="0.5 0 2" dir="0 0 -1"/>',
+        f'<geom name="floor" type="plane" size="3 3 0.1" rgba="0.85 0.85 0.85 1" '
+        f'group="{STRUCTURE_GROUP}"/>',
+        to_mjcf_body(desc),
+    ]
+    for name, (centre, half) in structure_boxes(thickness).items():
+        lines.append(
+            f'<geom name="{name}" type="box" pos="{_vec(T.act(centre))}" '
+            f'quat="{_quat(T.rotation)}" size="{_vec(half)}" rgba="0.75 0.6 0.45 1" '
+            f'group="{STRUCTURE_GROUP}"/>'
+        )
+    for k, occ in enumerate(occluders):
+        lines.append(
+            f'<geom name="occluder{k}" type="box" pos="{_vec(occ.center)}" '
+            f'size="{_vec(np.asarray(occ.size) / 2)}" rgba="0.2 0.2 0.8 0.6" '
+            f'group="{OCCLUDER_GROUP}" contype="0" conaffinity="0"/>'
+        )
+    lines += ["</worldbody>", "</mujoco>\n"]
+    return "\n".join(lines)
+
+
+class World:
+    """A compiled MuJoCo world with the robot driven kinematically.
+
+    Args:
+        desc: The robot's parameter table.
+        corner: Believed and true corner (the world holds the true one).
+        thickness: Thickness of the shelf and walls [m].
+        occluders: Boxes the sensor sees but the robot does not.
+    """
+
+    def __init__(
+        self,
+        desc: ArmDescription,
+        corner: Corner,
+        thickness: float = 0.03,
+        occluders: Sequence[Occluder] = (),
+    ):
+        self.xml = world_mjcf(desc, corner, thickness, occluders)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self.data = mujoco.MjData(self.model)
+        self.corner = corner
+        self._qadr = np.array([self.model.joint(j.name).qposadr[0] for j in desc.joints], dtype=int)
+
+    def set_q(self, q: ArrayLike, time: float | None = None) -> None:
+        """Write the joint configuration and update the kinematics."""
+        self.data.qpos[self._qadr] = np.asarray(q, dtype=float)
+        if time is not None:
+            self.data.time = time
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def site_pose(self, name: str) -> NDArray[np.float64]:
+        """``T_w_site`` as a 4×4 matrix."""
+        site = self.model.site(name)
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[site.id].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[site.id]
+        return T
