@@ -318,6 +318,14 @@ class Robot:
         shape = coal.Halfspace(np.asarray(plane.normal, float), -plane.offset)
         return self._add_obstacle(name, shape, pin.SE3.Identity())
 
+    def move_obstacle(self, name: str, placement: pin.SE3) -> None:
+        """Place an obstacle anew in the world (e.g. where a sensor now sees it)."""
+        if name not in self.obstacles:
+            raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
+        gid = self.collision_model.getGeometryId(name)
+        self.collision_model.geometryObjects[gid].placement = pin.SE3(placement)
+        self._geometry_stale = True
+
     @property
     def obstacles(self) -> list[str]:
         """Names of the obstacles added to the robot."""

@@ -57,7 +57,8 @@ def description() -> ArmDescription:
     )
     hx, hy, hz = PART_HALF
     cx, cy, cz = PART_CENTER
-    finger = (0.05, 0.008, 0.07)  # fingers clamp the part on its ±y faces
+    finger = (0.05, 0.008, 0.06)  # fingers clamp the part on its ±y faces, ending 5 mm
+    finger_z = cz + hz - 0.005 - finger[2] / 2  # short of its +z face (the one that mates)
     frames = (
         FixedFrame("flange", "link7", (0.0, 0.0, _FLANGE_Z)),
         FixedFrame(
@@ -65,8 +66,8 @@ def description() -> ArmDescription:
             "flange",
             boxes=(
                 Box((0.10, 0.08, 0.07), (0.0, 0.0, 0.035)),
-                Box(finger, (0.0, hy + finger[1] / 2, cz - 0.005)),
-                Box(finger, (0.0, -hy - finger[1] / 2, cz - 0.005)),
+                Box(finger, (0.0, hy + finger[1] / 2, finger_z)),
+                Box(finger, (0.0, -hy - finger[1] / 2, finger_z)),
             ),
         ),
         FixedFrame(

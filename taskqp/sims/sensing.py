@@ -1,0 +1,310 @@
+"""The paper's experiments with the depth sensor in the loop, in MuJoCo.
+
+The controller believes the corner is at its nominal pose; the MuJoCo world holds the true
+one. The part goes to the approach pose computed from the believed corner (model-based,
+backed off by the size of the calibration error); from then on the planes come from the
+sensor only:
+
+1. every sensor period (30 Hz by default) the depth sensor casts its rays, planes are
+   extracted (RANSAC + SVD refit, normals toward the sensor), taken to the world with the
+   sensor pose at capture (robot kinematics) and matched to the expected planes by normal;
+2. each plane-to-plane sub-task gets its plane; between frames the plane stays fixed in the
+   world and the distance is predicted from the kinematics; a lost plane holds its task
+   (zero desired rate) until it is seen again;
+3. when all three planes are seen, the structure's collision boxes move to the measured
+   corner, so that collision avoidance (top level, with the joint and velocity limits) acts
+   on what the sensor sees.
+
+Joints are integrated kinematically at the control rate (1 kHz by default).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .._validation import check_positive
+from ..exceptions import InvalidInput
+from ..geometry import PlaneFit, PlaneTracker, extract_planes
+from ..geometry.plane import Plane
+from ..robot import Robot
+from ..schemes import solve
+from ..sensors import DepthSensor, Intrinsics, Noise
+from ..stack import Stack
+from ..tasks import (
+    CollisionAvoidance,
+    JointLimits,
+    JointVelocity,
+    PlaneToPlane,
+    VelocityLimits,
+)
+from .corner import MATES, Corner, make_corner
+from .kinematic import SUBTASKS, KinematicResult, approach
+from .world import World, structure_boxes
+
+SCENARIOS = ("shelf", "redundancy")
+
+
+@dataclass
+class SensingConfig:
+    """Settings of a sensor-in-the-loop run.
+
+    Attributes:
+        scenario: ``"shelf"`` (paper Fig. 4) or ``"redundancy"`` (Fig. 5: a 4th sub-task,
+            a positive speed on joint A3).
+        scheme: ``"hqp"`` or ``"projector"`` (the projector runs without the top level of
+            limits and collision avoidance, which it cannot take).
+        solver: QP back-end (the scheme's default if None).
+        noise: ``"none"`` or ``"kinect"``.
+        dropout: Fraction of missing depth pixels.
+        outliers: Fraction of wild depth pixels.
+        resolution: Depth image ``(width, height)`` [px], up to 320×240.
+        calib_trans: Calibration error, translation [m].
+        calib_rot: Calibration error, rotation [deg].
+        seed: Draws the calibration error's directions and the sensor noise.
+        duration: Simulated time after the approach [s].
+        dt: Control period [s].
+        sensor_rate: Depth frames per second [Hz].
+        gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
+        activation: Activation times of the three sub-tasks [s].
+        joint_speed: Speed of the redundancy sub-task [rad/s].
+        threshold: RANSAC inlier distance [m].
+        min_inliers: Fewest points for a plane to count as seen.
+        collision: Collision avoidance against the measured structure (hqp only).
+        standoff: Approach distance added to the targets [m] (default: calib_trans + 3 cm).
+    """
+
+    scenario: str = "shelf"
+    scheme: str = "hqp"
+    solver: str | None = None
+    noise: str = "kinect"
+    dropout: float = 0.0
+    outliers: float = 0.0
+    resolution: tuple[int, int] = (80, 60)
+    calib_trans: float = 0.10
+    calib_rot: float = 10.0
+    seed: int = 0
+    duration: float = 6.0
+    dt: float = 1e-3
+    sensor_rate: float = 30.0
+    gain: float = 5.0
+    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
+    joint_speed: float = 0.3
+    threshold: float = 0.006
+    min_inliers: int = 40
+    collision: bool = True
+    standoff: float = -1.0
+
+    def __post_init__(self) -> None:
+        if self.scenario not in SCENARIOS:
+            raise InvalidInput(
+                f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.scenario!r}"
+            )
+        if self.scheme not in ("hqp", "projector"):
+            raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
+        check_positive("duration", self.duration)
+        check_positive("dt", self.dt)
+        check_positive("sensor_rate", self.sensor_rate)
+        if self.standoff < 0:
+            self.standoff = self.calib_trans + 0.03
+
+
+@dataclass
+class SensingResult(KinematicResult):
+    """A kinematic result plus what the sensor loop measured.
+
+    Attributes:
+        measured: Per sub-task, ``(N, k)`` distances the controller believed [m].
+        lost: Per sub-task, ``(N,)`` whether its plane was lost at that step.
+        frames: Number of depth frames captured.
+        time_split: Wall time spent in sensing, extraction and control [s].
+    """
+
+    measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    lost: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
+    frames: int = 0
+    time_split: dict[str, float] = field(default_factory=dict)
+
+
+def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
+    """The corner frame (origin at the planes' intersection) of three measured planes."""
+    N = np.vstack([shelf.normal, wall1.normal, wall2.normal])
+    origin = np.linalg.solve(N, -np.array([shelf.offset, wall1.offset, wall2.offset]))
+    axes = np.column_stack([-wall1.normal, -wall2.normal, shelf.normal])
+    U, _, Vt = np.linalg.svd(axes)
+    R = U @ Vt
+    if np.linalg.det(R) < 0:
+        U[:, -1] *= -1
+        R = U @ Vt
+    return pin.SE3(R, origin)
+
+
+def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
+    names = []
+    for name, (centre, half) in structure_boxes(thickness).items():
+        placement = corner_frame * pin.SE3(np.eye(3), centre)
+        robot.add_box(f"structure_{name}", 2 * half, placement)
+        names.append(f"structure_{name}")
+    return names
+
+
+def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
+    for name, (centre, _half) in structure_boxes(thickness).items():
+        robot.move_obstacle(f"structure_{name}", corner_frame * pin.SE3(np.eye(3), centre))
+
+
+def run_sensing(
+    config: SensingConfig | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> SensingResult:
+    """Run a scenario with the depth sensor in the loop.
+
+    Args:
+        config: Settings.
+        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
+    """
+    from .. import robots
+
+    cfg = config or SensingConfig()
+    robot = robots.load("lwr4")
+    part = robot.part  # type: ignore[attr-defined]
+    corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    thickness = 0.03
+    world = World(robot.description, corner, thickness)  # type: ignore[attr-defined]
+    approach(robot, corner, cfg.standoff)
+    width, height = cfg.resolution
+    sensor = DepthSensor(
+        world.model,
+        world.data,
+        intrinsics=Intrinsics.from_fov(width, height),
+        noise=Noise(cfg.noise, cfg.dropout, cfg.outliers),
+        seed=cfg.seed,
+    )
+    believed = corner.planes("believed")
+    true_planes = corner.planes("true")
+    tracker = PlaneTracker(believed, max_angle=20.0, max_offset=cfg.calib_trans + 0.08)
+    subtasks = {
+        name: PlaneToPlane(
+            part.frame,
+            part.face_points(MATES[name][0], MATES[name][1]),
+            believed[name],
+            MATES[name][2],
+            cfg.gain,
+            name=name,
+        )
+        for name in SUBTASKS
+    }
+    levels: list[list] = []
+    if cfg.scheme == "hqp":
+        top: list = [JointLimits(robot), VelocityLimits(robot)]
+        if cfg.collision:
+            _add_structure(robot, corner.believed, thickness)
+            top.append(
+                CollisionAvoidance(
+                    robot, pairs="environment", influence=0.03, security=0.004, gain=0.2
+                )
+            )
+        levels.append(top)
+    levels += [[subtasks[name]] for name in SUBTASKS]
+    if cfg.scenario == "redundancy":
+        levels.append([JointVelocity(robot, "A3", cfg.joint_speed, name="joint motion")])
+    stack = Stack(levels)
+    activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
+    for task in subtasks.values():
+        stack.disable(task)
+
+    steps = round(cfg.duration / cfg.dt) + 1
+    nv = robot.nv
+    times = np.arange(steps, dtype=float) * cfg.dt
+    log_q = np.zeros((steps, nv))
+    log_qdot = np.zeros((steps, nv))
+    path = np.zeros((steps, 3))
+    step_times = np.zeros(steps)
+    true_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+    meas_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+    lost = {n: np.zeros(steps, dtype=bool) for n in subtasks}
+    truth = {
+        n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
+    }
+    split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0}
+    period = 1.0 / cfg.sensor_rate
+    next_frame = 0.0
+    frames = 0
+    infeasible: set[int] = set()
+    solver_used = ""
+    next_report = 0.0
+    rng = np.random.default_rng(cfg.seed + 1)
+    for i, t in enumerate(times):
+        if t >= next_frame - 1e-12:
+            t0 = time.perf_counter()
+            world.set_q(robot.q, float(t))
+            frame = sensor.capture()
+            t1 = time.perf_counter()
+            T_ws = pin.SE3(frame.pose)
+            fits = []
+            if frame.points.shape[0] >= cfg.min_inliers:
+                fits = extract_planes(
+                    frame.points,
+                    max_planes=4,
+                    threshold=cfg.threshold,
+                    min_inliers=cfg.min_inliers,
+                    rng=rng,
+                )
+            world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
+            tracked = tracker.update(world_fits)
+            for name, task in subtasks.items():
+                if tracked[name].lost:
+                    task.gain = 0.0  # hold: do not chase a plane that is not there
+                else:
+                    task.gain = cfg.gain
+                    task.set_plane(tracked[name].plane)
+            if cfg.scheme == "hqp" and cfg.collision and not any(p.lost for p in tracked.values()):
+                seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
+                _move_structure(robot, seen, thickness)
+            split["sensing"] += t1 - t0
+            split["extraction"] += time.perf_counter() - t1
+            frames += 1
+            next_frame += period
+        for name, task in subtasks.items():
+            if t >= activation[name] - 1e-12:
+                stack.enable(task)
+            lost[name][i] = tracker.planes[name].lost
+        start = time.perf_counter()
+        result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
+        step_times[i] = time.perf_counter() - start
+        split["control"] += step_times[i]
+        solver_used = result.solver
+        infeasible.update(result.infeasible_levels)
+        log_q[i] = robot.q
+        log_qdot[i] = result.qdot
+        path[i] = robot.frame_placement(part.frame).translation
+        for name, task in subtasks.items():
+            meas_d[name][i] = task.distance(robot)
+            true_d[name][i] = truth[name].distance(robot)
+        robot.update(robot.integrate(result.qdot, cfg.dt))
+        if progress is not None and t >= next_report:
+            progress(float(t), cfg.duration)
+            next_report += 0.5
+    return SensingResult(
+        times=times,
+        q=log_q,
+        qdot=log_qdot,
+        distances=true_d,
+        targets={n: MATES[n][2] for n in SUBTASKS},
+        activation=activation,
+        part_path=path,
+        step_times=step_times,
+        corner=corner,
+        scheme=cfg.scheme,
+        solver=solver_used,
+        infeasible=sorted(infeasible),
+        measured=meas_d,
+        lost=lost,
+        frames=frames,
+        time_split=split,
+    )
