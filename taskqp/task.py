@@ -60,14 +60,30 @@ class Task(ABC):
         gain: ``λ ≥ 0`` [1/s].
         weight: Weight ``≥ 0`` of the task's rows within their priority level.
         name: Name shown in reports (the class name by default).
+        max_rate: If set, each row's ``|ė*|`` is capped at this rate [error units/s], so a
+            large error is closed at a bounded speed (and exponentially at the end).
     """
 
     inequality: ClassVar[bool] = False
 
-    def __init__(self, gain: float = 1.0, weight: float = 1.0, name: str | None = None):
+    def __init__(
+        self,
+        gain: float = 1.0,
+        weight: float = 1.0,
+        name: str | None = None,
+        max_rate: float | None = None,
+    ):
         self.gain = check_positive("gain", gain, allow_zero=True)
         self.weight = weight
         self.name = name or type(self).__name__
+        self.max_rate = None if max_rate is None else check_positive("max_rate", max_rate)
+
+    def desired_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``ė* = −λ e``, capped at ``max_rate`` if set."""
+        rate = -self.gain * e
+        if self.max_rate is not None:
+            np.clip(rate, -self.max_rate, self.max_rate, out=rate)
+        return rate
 
     @property
     def weight(self) -> float:
@@ -99,7 +115,7 @@ class Task(ABC):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ e`` at the robot's current state."""
         e = self.error(robot)
-        target = -self.gain * e
+        target = self.desired_rate(e)
         return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(e.size))
 
     def __repr__(self) -> str:

@@ -89,8 +89,9 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-9) -> PlaneFit:
 def ransac_plane(
     points: ArrayLike,
     threshold: float = 0.005,
-    iterations: int = 100,
+    iterations: int = 200,
     rng: np.random.Generator | None = None,
+    score_points: int = 800,
 ) -> PlaneFit:
     """The plane with the most inliers among random triplets, refitted on its inliers.
 
@@ -99,6 +100,7 @@ def ransac_plane(
         threshold: Inlier distance [m].
         iterations: Number of triplets tried.
         rng: Random generator (seeded default if None: results are reproducible).
+        score_points: Hypotheses are scored on at most this many points, drawn at random.
 
     Raises:
         DegenerateCloud: No triplet of the cloud spans a plane.
@@ -107,22 +109,28 @@ def ransac_plane(
     t = check_positive("threshold", threshold)
     rng = rng if rng is not None else np.random.default_rng(0)
     n = P.shape[0]
-    best_count = -1
-    best_normal = np.zeros(3)
-    best_offset = 0.0
+    # Half the triplets are drawn anywhere, half near their first point in the cloud's
+    # order (a depth image's pixels are row-major, so neighbours in order are neighbours in
+    # space): a plane that holds 10 % of the points then still gets hypotheses of its own.
     triplets = rng.integers(0, n, size=(iterations, 3))
-    for i, j, k in triplets:
-        normal = np.cross(P[j] - P[i], P[k] - P[i])
-        norm = np.linalg.norm(normal)
-        if norm < 1e-12:
-            continue
-        normal /= norm
-        offset = -float(normal @ P[i])
-        count = int(np.count_nonzero(np.abs(P @ normal + offset) < t))
-        if count > best_count:
-            best_count, best_normal, best_offset = count, normal, offset
-    if best_count < 3:
-        # every triplet was degenerate; a fit on the whole cloud says why
+    local = np.arange(iterations) % 2 == 1
+    window = max(8, min(n // 10, 400))
+    steps = rng.integers(-window, window + 1, size=(int(local.sum()), 2))
+    triplets[local, 1:] = np.clip(triplets[local, :1] + steps, 0, n - 1)
+    a, b, c = P[triplets[:, 0]], P[triplets[:, 1]], P[triplets[:, 2]]
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    ok = norms > 1e-12
+    if not ok.any():  # every triplet was degenerate; a fit on the whole cloud says why
+        return fit_plane(P)
+    normals = normals[ok] / norms[ok, None]
+    offsets = -np.einsum("ij,ij->i", normals, a[ok])
+    # score on a random subset of the points: the refit below uses them all
+    scored = P if n <= score_points else P[rng.choice(n, score_points, replace=False)]
+    counts = np.count_nonzero(np.abs(scored @ normals.T + offsets) < t, axis=0)
+    best = int(np.argmax(counts))
+    best_normal, best_offset = normals[best], float(offsets[best])
+    if counts[best] < 3:
         return fit_plane(P)
     # Refit on a band set by the noise (3 robust σ of the residuals, between t/4 and t),
     # a few times: near the edge where two planes meet, the other plane's points fall
@@ -147,7 +155,7 @@ def extract_planes(
     max_planes: int = 3,
     threshold: float = 0.005,
     min_inliers: int = 30,
-    iterations: int = 100,
+    iterations: int = 200,
     origin: ArrayLike = (0.0, 0.0, 0.0),
     rng: np.random.Generator | None = None,
 ) -> list[PlaneFit]:
@@ -245,27 +253,34 @@ class PlaneTracker:
     """Matches extracted planes to named expected planes, frame after frame.
 
     Matching is by normal direction: each expected plane takes the unmatched fit whose
-    normal is closest, if within ``max_angle`` [deg] and ``max_offset`` [m] of the current
-    estimate (the one it had in the previous frame, or the expected one). All planes must
-    be in the same frame (the world, for a moving sensor).
+    normal is closest, if within ``max_angle`` [deg] of the current estimate (the one it had
+    in the previous frame, or the expected one) and if the fit passes within ``max_offset``
+    [m] of the estimate's reference point. The reference point starts at ``reference`` (the
+    expected plane's point closest to it) and follows the plane. All planes must be in the
+    same frame (the world, for a moving sensor).
 
     Args:
         expected: Name → expected plane.
         max_angle: Largest normal change accepted as the same plane [deg].
-        max_offset: Largest change of the plane's offset accepted [m].
+        max_offset: Largest distance of a fit from the reference point [m].
         min_inliers: A fit with fewer inliers does not count.
+        reference: Where the planes are compared (e.g. the believed corner) [m]; a point far
+            from where the planes are seen would turn a small rotation into a large offset.
     """
 
     expected: Mapping[str, Plane]
     max_angle: float = 25.0
     max_offset: float = 0.15
     min_inliers: int = 30
+    reference: tuple[float, float, float] = (0.0, 0.0, 0.0)
     planes: dict[str, TrackedPlane] = field(init=False)
+    _points: dict[str, NDArray[np.float64]] = field(init=False)
 
     def __post_init__(self) -> None:
         check_positive("max_angle", self.max_angle)
         check_positive("max_offset", self.max_offset)
         self.planes = {name: TrackedPlane(p) for name, p in self.expected.items()}
+        self._points = {name: p.project(self.reference)[0] for name, p in self.expected.items()}
 
     def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
         """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
@@ -274,7 +289,7 @@ class PlaneTracker:
         for name, tracked in self.planes.items():
             for j, fit in enumerate(usable):
                 angle = _angle(tracked.plane.normal, fit.plane.normal)
-                offset = abs(tracked.plane.offset - fit.plane.offset)
+                offset = abs(float(fit.plane.signed_distance(self._points[name])[0]))
                 if angle <= self.max_angle and offset <= self.max_offset:
                     pairs.append((angle, name, j))
         pairs.sort()
@@ -287,6 +302,7 @@ class PlaneTracker:
             taken_fits.add(j)
             tracked = self.planes[name]
             tracked.plane = usable[j].plane
+            self._points[name] = tracked.plane.project(self._points[name])[0]
             tracked.fit = usable[j]
             tracked.lost_frames = 0
         for name, tracked in self.planes.items():

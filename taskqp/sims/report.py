@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from .kinematic import SUBTASKS, KinematicResult
+from .sensing import SensingResult
 
 
 def summary(result: KinematicResult) -> dict[str, Any]:
@@ -37,6 +38,24 @@ def summary(result: KinematicResult) -> dict[str, Any]:
         },
         "duration_s": float(result.times[-1]),
         "steps": int(result.times.size),
+    } | _sensing_summary(result)
+
+
+def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
+    if not isinstance(result, SensingResult):
+        return {"source": "known planes (kinematic loop)"}
+    wall = sum(result.time_split.values())
+    measured_errors = {
+        name: float(np.max(np.abs(d[-1] - result.targets[name])) * 1e3)
+        for name, d in result.measured.items()
+    }
+    return {
+        "source": "depth sensor in the loop (MuJoCo)",
+        "depth_frames": result.frames,
+        "frames_with_plane_lost": {n: int(v.sum()) for n, v in result.lost.items()},
+        "final_measured_max_abs_error_mm": measured_errors,
+        "wall_time_s": result.time_split,
+        "real_time_factor": float(result.times[-1] / wall) if wall > 0 else float("nan"),
     }
 
 
@@ -54,6 +73,16 @@ def table(result: KinematicResult) -> str:
         lines.append(
             f"{name:<8} {result.targets[name] * 1e3:8.1f} {finals:<30} "
             f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv:7.2f}"
+        )
+    if isinstance(result, SensingResult):
+        wall = sum(result.time_split.values())
+        lost = sum(int(v.sum()) for v in result.lost.values())
+        lines.append(
+            f"{result.frames} depth frames, {lost} sub-task steps with a plane lost; "
+            f"{result.times[-1] / wall:.2f}x real time (sensing "
+            f"{result.time_split['sensing']:.2f} s, extraction "
+            f"{result.time_split['extraction']:.2f} s, "
+            f"control {result.time_split['control']:.2f} s)"
         )
     trans, rot = result.corner.error
     lines.append(
@@ -73,13 +102,16 @@ def write(result: KinematicResult, out: Path, plots: bool = True) -> list[Path]:
     path.write_text(json.dumps(summary(result), indent=2) + "\n")
     written.append(path)
     path = out / "trajectory.npz"
-    arrays = {
+    arrays: dict[str, np.ndarray] = {
         "times": result.times,
         "q": result.q,
         "qdot": result.qdot,
         "part_path": result.part_path,
         **{f"distance_{k}": v for k, v in result.distances.items()},
     }
+    if isinstance(result, SensingResult):
+        arrays |= {f"measured_{k}": v for k, v in result.measured.items()}
+        arrays |= {f"lost_{k}": v for k, v in result.lost.items()}
     np.savez_compressed(path, allow_pickle=False, **arrays)
     written.append(path)
     if plots:
@@ -99,15 +131,33 @@ def _plots(result: KinematicResult, out: Path) -> list[Path]:
     for ax, name in zip(axes, SUBTASKS, strict=True):
         d = result.distances[name] * 1e3
         for j in range(d.shape[1]):
-            ax.plot(t, d[:, j], label=f"point {j + 1}")
+            ax.plot(t, d[:, j], label=f"point {j + 1} (true)")
+        if isinstance(result, SensingResult):
+            m = result.measured[name] * 1e3
+            for j in range(m.shape[1]):
+                ax.plot(
+                    t, m[:, j], ls="--", lw=0.8, color=f"C{j}", label=f"point {j + 1} (measured)"
+                )
+            if result.lost[name].any():
+                ax.fill_between(
+                    t,
+                    0,
+                    1,
+                    where=result.lost[name],
+                    transform=ax.get_xaxis_transform(),
+                    color="red",
+                    alpha=0.1,
+                    label="plane lost",
+                )
         ax.axhline(result.targets[name] * 1e3, color="k", ls="--", lw=0.8, label="target")
         for other in SUBTASKS:
             ax.axvline(result.activation[other], color="grey", ls=":", lw=0.8)
         ax.set_ylabel(f"{name} [mm]")
         ax.legend(loc="upper right", fontsize=8)
         ax.grid(alpha=0.3)
+    source = "sensor" if isinstance(result, SensingResult) else "known planes"
     axes[0].set_title(
-        f"Distances to the true planes ({result.scheme}); dotted: sub-task activations"
+        f"Part-to-plane distances ({result.scheme}, {source}); dotted: sub-task activations"
     )
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()

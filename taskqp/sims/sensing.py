@@ -11,9 +11,12 @@ sensor only:
 2. each plane-to-plane sub-task gets its plane; between frames the plane stays fixed in the
    world and the distance is predicted from the kinematics; a lost plane holds its task
    (zero desired rate) until it is seen again;
-3. when all three planes are seen, the structure's collision boxes move to the measured
+3. below the sub-tasks, a gaze task keeps the sensor's optical axis on the (measured)
+   corner, so that the three planes stay in view, and a posture task takes what is left;
+4. when all three planes are seen, the structure's collision boxes move to the measured
    corner, so that collision avoidance (top level, with the joint and velocity limits) acts
-   on what the sensor sees.
+   on what the sensor sees; it keeps the links and the gripper clear, not the held part,
+   whose approach the plane tasks prescribe.
 
 Joints are integrated kinematically at the control rate (1 kHz by default).
 """
@@ -38,9 +41,11 @@ from ..sensors import DepthSensor, Intrinsics, Noise
 from ..stack import Stack
 from ..tasks import (
     CollisionAvoidance,
+    Gaze,
     JointLimits,
     JointVelocity,
     PlaneToPlane,
+    Posture,
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner
@@ -64,6 +69,8 @@ class SensingConfig:
         dropout: Fraction of missing depth pixels.
         outliers: Fraction of wild depth pixels.
         resolution: Depth image ``(width, height)`` [px], up to 320×240.
+        fov: Horizontal field of view [deg] (87°, a short-range depth camera's: at 15–30 cm
+            the sensor must see the three planes around the part).
         calib_trans: Calibration error, translation [m].
         calib_rot: Calibration error, rotation [deg].
         seed: Draws the calibration error's directions and the sensor noise.
@@ -71,6 +78,8 @@ class SensingConfig:
         dt: Control period [s].
         sensor_rate: Depth frames per second [Hz].
         gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
+        max_rate: Cap on each distance's rate [m/s]: a large error is closed at a bounded
+            speed, which keeps the joints below their limits and the higher sub-tasks still.
         activation: Activation times of the three sub-tasks [s].
         joint_speed: Speed of the redundancy sub-task [rad/s].
         threshold: RANSAC inlier distance [m].
@@ -86,6 +95,7 @@ class SensingConfig:
     dropout: float = 0.0
     outliers: float = 0.0
     resolution: tuple[int, int] = (80, 60)
+    fov: float = 87.0
     calib_trans: float = 0.10
     calib_rot: float = 10.0
     seed: int = 0
@@ -93,6 +103,7 @@ class SensingConfig:
     dt: float = 1e-3
     sensor_rate: float = 30.0
     gain: float = 5.0
+    max_rate: float | None = 0.3
     activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
     joint_speed: float = 0.3
     threshold: float = 0.006
@@ -132,16 +143,17 @@ class SensingResult(KinematicResult):
 
 
 def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
-    """The corner frame (origin at the planes' intersection) of three measured planes."""
+    """The corner frame of three measured planes.
+
+    The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
+    top is the measured shelf), and x points toward wall 1.
+    """
     N = np.vstack([shelf.normal, wall1.normal, wall2.normal])
     origin = np.linalg.solve(N, -np.array([shelf.offset, wall1.offset, wall2.offset]))
-    axes = np.column_stack([-wall1.normal, -wall2.normal, shelf.normal])
-    U, _, Vt = np.linalg.svd(axes)
-    R = U @ Vt
-    if np.linalg.det(R) < 0:
-        U[:, -1] *= -1
-        R = U @ Vt
-    return pin.SE3(R, origin)
+    z = shelf.normal
+    x = -wall1.normal - (-wall1.normal @ z) * z
+    x /= np.linalg.norm(x)
+    return pin.SE3(np.column_stack([x, np.cross(z, x), z]), origin)
 
 
 def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
@@ -181,13 +193,19 @@ def run_sensing(
     sensor = DepthSensor(
         world.model,
         world.data,
-        intrinsics=Intrinsics.from_fov(width, height),
+        intrinsics=Intrinsics.from_fov(width, height, cfg.fov),
         noise=Noise(cfg.noise, cfg.dropout, cfg.outliers),
         seed=cfg.seed,
     )
     believed = corner.planes("believed")
     true_planes = corner.planes("true")
-    tracker = PlaneTracker(believed, max_angle=20.0, max_offset=cfg.calib_trans + 0.08)
+    tracker = PlaneTracker(
+        believed,
+        max_angle=cfg.calib_rot + 10.0,
+        max_offset=cfg.calib_trans + 0.05,
+        min_inliers=cfg.min_inliers,
+        reference=tuple(corner.believed.translation),
+    )
     subtasks = {
         name: PlaneToPlane(
             part.frame,
@@ -196,24 +214,42 @@ def run_sensing(
             MATES[name][2],
             cfg.gain,
             name=name,
+            max_rate=cfg.max_rate,
         )
         for name in SUBTASKS
     }
     levels: list[list] = []
+    avoidance: CollisionAvoidance | None = None
     if cfg.scheme == "hqp":
         top: list = [JointLimits(robot), VelocityLimits(robot)]
         if cfg.collision:
             _add_structure(robot, corner.believed, thickness)
-            top.append(
-                CollisionAvoidance(
-                    robot, pairs="environment", influence=0.03, security=0.004, gain=0.2
-                )
+            # The held part is left out: its approach to the structure is what the plane
+            # tasks prescribe (to 1 cm); the links and the gripper are kept clear of it.
+            # Off until the sensor has seen the three planes: the believed pose is wrong.
+            avoidance = CollisionAvoidance(
+                robot,
+                pairs="environment",
+                exclude=[g for g in robot.geometry_names if g.startswith("part_")],
+                influence=0.02,
+                security=0.003,
+                gain=0.3,
             )
+            top.append(avoidance)
         levels.append(top)
     levels += [[subtasks[name]] for name in SUBTASKS]
     if cfg.scenario == "redundancy":
         levels.append([JointVelocity(robot, "A3", cfg.joint_speed, name="joint motion")])
+    # below the sub-tasks: the sensor keeps looking at the corner (all three planes in view),
+    # and the configuration stays near the approach one with whatever freedom is left
+    gaze = Gaze("sensor", corner.believed.translation, gain=2.0, name="gaze")
+    gaze.max_rate = 0.3  # turn the view gently [1/s]
+    # in the same level, a tighter speed box: the view is worth slow joint motion only
+    levels.append([gaze, VelocityLimits(robot, scale=0.15, name="gentle")])
+    levels.append([Posture(robot, robot.q, gain=1.0, name="posture")])
     stack = Stack(levels)
+    if avoidance is not None:
+        stack.disable(avoidance)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():
         stack.disable(task)
@@ -248,9 +284,9 @@ def run_sensing(
             T_ws = pin.SE3(frame.pose)
             fits = []
             if frame.points.shape[0] >= cfg.min_inliers:
-                fits = extract_planes(
+                fits = extract_planes(  # more than three: the floor and box edges show too
                     frame.points,
-                    max_planes=4,
+                    max_planes=6,
                     threshold=cfg.threshold,
                     min_inliers=cfg.min_inliers,
                     rng=rng,
@@ -263,9 +299,12 @@ def run_sensing(
                 else:
                     task.gain = cfg.gain
                     task.set_plane(tracked[name].plane)
-            if cfg.scheme == "hqp" and cfg.collision and not any(p.lost for p in tracked.values()):
+            if not any(p.lost for p in tracked.values()):
                 seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
-                _move_structure(robot, seen, thickness)
+                gaze.set_target(seen.translation)
+                if avoidance is not None:
+                    _move_structure(robot, seen, thickness)
+                    stack.enable(avoidance)
             split["sensing"] += t1 - t0
             split["extraction"] += time.perf_counter() - t1
             frames += 1

@@ -51,24 +51,28 @@ def _vec(v: ArrayLike) -> str:
 
 
 def structure_boxes(
-    thickness: float = 0.03, extent: float = 0.6, height: float = 0.5
+    thickness: float = 0.03, depth: float = 0.35, width: float = 0.5, height: float = 0.5
 ) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
     """Centre and half sizes of the shelf and the two walls, in the corner frame [m].
 
     The free region is ``x < 0, y < 0, z > 0``: the shelf's top is the plane ``z = 0``,
-    wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``.
+    wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``. The shelf reaches ``depth``
+    from wall 1 (toward the robot) and ``width`` from wall 2; the walls rise ``height``.
     """
-    t, L, H = thickness, extent, height
+    t, D, W, H = thickness, depth, width, height
     return {
         "shelf": (
-            np.array([-(L - t) / 2, -(L - t) / 2, -t / 2]),
-            np.array([(L + t) / 2, (L + t) / 2, t / 2]),
+            np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
+            np.array([(D + t) / 2, (W + t) / 2, t / 2]),
         ),
         "wall1": (
-            np.array([t / 2, -(L - t) / 2, (H - t) / 2]),
-            np.array([t / 2, (L + t) / 2, (H + t) / 2]),
+            np.array([t / 2, -(W - t) / 2, (H - t) / 2]),
+            np.array([t / 2, (W + t) / 2, (H + t) / 2]),
         ),
-        "wall2": (np.array([-L / 2, t / 2, (H - t) / 2]), np.array([L / 2, t / 2, (H + t) / 2])),
+        "wall2": (
+            np.array([-D / 2, t / 2, (H - t) / 2]),
+            np.array([D / 2, t / 2, (H + t) / 2]),
+        ),
     }
 
 

@@ -5,6 +5,7 @@ from .collision_avoidance import CollisionAvoidance
 from .frame_orientation import FrameOrientation
 from .frame_pose import FramePose
 from .frame_position import FramePosition
+from .gaze import Gaze
 from .joint_limits import JointLimits
 from .joint_velocity import JointVelocity
 from .plane_to_plane import PlaneToPlane
@@ -17,6 +18,7 @@ __all__ = [
     "FrameOrientation",
     "FramePose",
     "FramePosition",
+    "Gaze",
     "InequalityTask",
     "JointLimits",
     "JointVelocity",

@@ -99,6 +99,6 @@ class FramePose(Task):
         """Rows ``J q̇ = −λ e``, from one frame look-up."""
         fid = robot.frame_id(self.frame)
         T = self._target.actInv(robot.data.oMf[fid])
-        target = -self.gain * pin.log6(T).vector
+        target = self.desired_rate(pin.log6(T).vector)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
         return Rows(pin.Jlog6(T) @ J, target, target.copy(), self.row_weights(6))

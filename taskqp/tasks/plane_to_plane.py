@@ -35,6 +35,7 @@ class PlaneToPlane(PointToPlane):
         weight: Weight within the level.
         plane_frame: ``"world"`` or the robot frame the plane is measured in.
         name: Name in reports.
+        max_rate: Cap on each distance's ``|δ̇*|`` [m/s] (None: no cap).
     """
 
     def __init__(
@@ -47,6 +48,7 @@ class PlaneToPlane(PointToPlane):
         weight: float = 1.0,
         plane_frame: str = "world",
         name: str | None = None,
+        max_rate: float | None = None,
     ):
         pts = as_points("points", points)
         k = pts.shape[0]
@@ -56,4 +58,4 @@ class PlaneToPlane(PointToPlane):
             raise InvalidInput("points: expected distinct points, got repeated ones")
         if k == 3 and np.linalg.norm(np.cross(pts[1] - pts[0], pts[2] - pts[0])) < 1e-12:
             raise InvalidInput("points: expected 3 non-collinear points, got collinear ones")
-        super().__init__(frame, pts, plane, target, gain, weight, plane_frame, name)
+        super().__init__(frame, pts, plane, target, gain, weight, plane_frame, name, max_rate)

@@ -49,6 +49,7 @@ class PointToPlane(Task):
             plane is taken as fixed in the world at the pose the frame has the first time
             the task is evaluated after :meth:`set_plane` (or after construction).
         name: Name in reports.
+        max_rate: Cap on ``|δ̇*|`` [m/s] (None: no cap).
     """
 
     def __init__(
@@ -61,8 +62,9 @@ class PointToPlane(Task):
         weight: float = 1.0,
         plane_frame: str = "world",
         name: str | None = None,
+        max_rate: float | None = None,
     ):
-        super().__init__(gain, weight, name)
+        super().__init__(gain, weight, name, max_rate)
         self.frame = str(frame)
         self.points = as_points("point", point)
         if self.points.shape[0] != 1 and type(self) is PointToPlane:
@@ -148,6 +150,6 @@ class PointToPlane(Task):
         )
         L = self._homogeneous @ B
         delta = self.points @ n_f + (n @ T.translation + plane.offset)
-        target = self.gain * (self.target - delta)
+        target = self.desired_rate(delta - self.target)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
         return Rows(L @ J, target, target.copy(), self.row_weights(target.size))

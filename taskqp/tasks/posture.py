@@ -60,6 +60,6 @@ class Posture(Task):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
         q = robot.q
-        target = -self.gain * pin.difference(robot.model, self.target, q)
+        target = self.desired_rate(pin.difference(robot.model, self.target, q))
         J = pin.dDifference(robot.model, self.target, q, pin.ArgumentPosition.ARG1)
         return Rows(J, target, target.copy(), self.row_weights(target.size))

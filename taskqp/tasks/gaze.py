@@ -1,0 +1,88 @@
+"""Gaze: point an axis of a frame (a sensor's optical axis) at a point of the world."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from .._validation import as_vector
+from ..exceptions import InvalidInput
+from ..task import Rows, Task
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+
+class Gaze(Task):
+    r"""Turn an axis ``a`` of a frame toward a target point ``p`` (keeps a scene in view).
+
+    With ``w = R^T (p − o)`` the target in the frame and ``d = w / |w|``:
+
+    .. math::
+
+        e = a × d,\qquad
+        \dot e = [a]_× \frac{I − d d^T}{|w|}\,[\,−I,\ [w]_×\,]\,(v, ω),\qquad
+        J = [a]_× \frac{I − d d^T}{|w|}\,[\,−I,\ [w]_×\,]\,{}^F\!J_F(q)
+
+    (``ẇ = w × ω − v`` for the frame's LOCAL twist). The error is zero when the axis points
+    at the target; its three rows have rank 2 (a rotation about ``d`` changes nothing).
+
+    Args:
+        frame: The frame (e.g. ``"sensor"``).
+        target: The point to look at [m], world frame.
+        axis: The axis in the frame (the optical axis ``z`` by default).
+        gain: ``λ`` [1/s].
+        weight: Weight within the level.
+        name: Name in reports.
+    """
+
+    def __init__(
+        self,
+        frame: str,
+        target: ArrayLike,
+        axis: ArrayLike = (0.0, 0.0, 1.0),
+        gain: float = 1.0,
+        weight: float = 1.0,
+        name: str | None = None,
+    ):
+        super().__init__(gain, weight, name)
+        self.frame = str(frame)
+        self.target = as_vector("target", target, 3)
+        a = as_vector("axis", axis, 3)
+        norm = float(np.linalg.norm(a))
+        if norm < 1e-9:
+            raise InvalidInput(f"axis: expected a non-zero vector, got {a.tolist()}")
+        self.axis = a / norm
+
+    def set_target(self, target: ArrayLike) -> None:
+        """Replace the point to look at [m] (copied)."""
+        self.target = as_vector("target", target, 3)
+
+    def _w(self, robot: Robot) -> NDArray[np.float64]:
+        T = robot.data.oMf[robot.frame_id(self.frame)]
+        w = T.rotation.T @ (self.target - T.translation)
+        if float(np.linalg.norm(w)) < 1e-9:
+            raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
+        return np.asarray(w)
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
+        w = self._w(robot)
+        return np.cross(self.axis, w / np.linalg.norm(w))
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """``∂(a × d)/∂q``, shape ``(3, nv)``."""
+        w = self._w(robot)
+        r = float(np.linalg.norm(w))
+        d = w / r
+        L = np.hstack([-np.eye(3), pin.skew(w)])
+        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
+        return pin.skew(self.axis) @ ((np.eye(3) - np.outer(d, d)) / r) @ L @ J
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ e``."""
+        target = self.desired_rate(self.error(robot))
+        return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(3))

@@ -1,0 +1,51 @@
+"""Gaze: error, Jacobian, convergence, validation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _helpers import SEEDS, closed_loop, numeric_jacobian, random_q
+
+import taskqp as tq
+
+FRAMES = {"lwr4": "sensor", "panda": "panda_hand"}
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_jacobian_matches_finite_differences(arm: tq.Robot, seed: int) -> None:
+    """[a]×(I − ddᵀ)/|w| [−I, [w]×] J equals finite differences of a × d."""
+    task = tq.tasks.Gaze(FRAMES[arm.name], [0.6, 0.3, 0.2], axis=[0.2, -0.1, 1.0])
+    q = random_q(arm, seed)
+    arm.update(q)
+    np.testing.assert_allclose(task.jacobian(arm), numeric_jacobian(task, arm, q), atol=1e-6)
+
+
+def test_error_is_zero_when_looking_at_the_target(lwr4: tq.Robot) -> None:
+    """A target on the optical axis gives zero error; off the axis, |e| = sin(angle)."""
+    lwr4.update(random_q(lwr4, 1))
+    T = lwr4.frame_placement("sensor")
+    on_axis = T.act(np.array([0.0, 0.0, 0.5]))
+    np.testing.assert_allclose(tq.tasks.Gaze("sensor", on_axis).error(lwr4), 0.0, atol=1e-12)
+    off = T.act(np.array([0.5, 0.0, 0.5]))  # 45° off the axis
+    assert np.linalg.norm(tq.tasks.Gaze("sensor", off).error(lwr4)) == pytest.approx(
+        np.sin(np.pi / 4)
+    )
+
+
+@pytest.mark.parametrize("scheme", ["hqp", "projector"])
+def test_closed_loop_points_the_axis_at_the_target(lwr4: tq.Robot, scheme: str) -> None:
+    """ė* = −λe turns the optical axis onto a point 30° off it."""
+    lwr4.update(lwr4.home)
+    T = lwr4.frame_placement("sensor")
+    target = T.act(np.array([0.3, 0.1, 0.5]))
+    task = tq.tasks.Gaze("sensor", target, gain=5.0)
+    closed_loop(lwr4, tq.Stack([[task]]), steps=200, dt=0.02, scheme=scheme)
+    np.testing.assert_allclose(task.error(lwr4), 0.0, atol=1e-6)
+
+
+def test_bad_input() -> None:
+    """A zero axis or a malformed target is refused."""
+    with pytest.raises(tq.InvalidInput, match="non-zero"):
+        tq.tasks.Gaze("sensor", [1.0, 0.0, 0.0], axis=[0.0, 0.0, 0.0])
+    with pytest.raises(tq.InvalidShape):
+        tq.tasks.Gaze("sensor", [1.0, 0.0])
