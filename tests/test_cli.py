@@ -23,8 +23,8 @@ def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
 def test_demo_prints_distances_and_writes_results(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """The demo prints the final distances and writes a JSON summary and plots."""
-    code = main(["demo", "--duration", "6", "--quiet", "--out", str(tmp_path)])
+    """The demo (sensor in the loop) prints the final distances, writes a summary and plots."""
+    code = main(["demo", "--quiet", "--out", str(tmp_path)])
     assert code == 0
     out = capsys.readouterr().out
     assert "shelf" in out and "wall1" in out and "wall2" in out
@@ -35,6 +35,17 @@ def test_demo_prints_distances_and_writes_results(
         assert task["max_abs_error_mm"] < 0.5
     for png in ("distances.png", "part_path.png", "joints.png"):
         assert (tmp_path / png).stat().st_size > 10_000
+    assert summary["source"].startswith("depth sensor")
+    assert summary["depth_frames"] == pytest.approx(181, abs=2)
+
+
+def test_run_kinematic_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``taskqp run`` takes the scenario and the options; --kinematic uses known planes."""
+    args = ["run", "redundancy", "--kinematic", "--quiet", "--no-plots", "--out", str(tmp_path)]
+    assert main(args) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["source"].startswith("known planes")
+    assert "redundancy" in capsys.readouterr().out
 
 
 def test_bad_argument_exits_with_the_named_error(capsys: pytest.CaptureFixture[str]) -> None:

@@ -244,8 +244,10 @@ def run_sensing(
     # and the configuration stays near the approach one with whatever freedom is left
     gaze = Gaze("sensor", corner.believed.translation, gain=2.0, name="gaze")
     gaze.max_rate = 0.3  # turn the view gently [1/s]
-    # in the same level, a tighter speed box: the view is worth slow joint motion only
-    levels.append([gaze, VelocityLimits(robot, scale=0.15, name="gentle")])
+    # in the same level, a tighter speed box: the view is worth slow joint motion only (the
+    # projector takes equalities only: there the gaze level is the gaze alone)
+    gentle = [VelocityLimits(robot, scale=0.15, name="gentle")] if cfg.scheme == "hqp" else []
+    levels.append([gaze, *gentle])
     levels.append([Posture(robot, robot.q, gain=1.0, name="posture")])
     stack = Stack(levels)
     if avoidance is not None:

@@ -1,0 +1,97 @@
+"""The paper's experiments with the depth sensor in the loop (fast settings for CI)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import taskqp as tq
+from taskqp.sims import SensingConfig, run_sensing
+from taskqp.sims.world import structure_boxes
+
+FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0}
+# Kinect noise at the default 80×60 image: at 40×30 the shelf estimate is biased by ~2.5 mm
+NOISY = {**FAST, "resolution": (80, 60)}
+
+
+def closest_to_true_structure(result: tq.sims.SensingResult, every: int = 10) -> float:
+    """Smallest distance [m] from any robot geometry (part included) to the true structure."""
+    robot = tq.robots.load("lwr4")
+    for name, (centre, half) in structure_boxes().items():
+        robot.add_box(name, 2 * half, result.corner.true * pin.SE3(np.eye(3), centre))
+    closest = np.inf
+    for q in result.q[::every]:
+        robot.update(q)
+        dists = [d.distance for d in robot.distances() if d.names[1] in ("shelf", "wall1", "wall2")]
+        closest = min(closest, min(dists))
+    return float(closest)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_twenty_calibration_errors_converge_noise_free(seed: int) -> None:
+    """From 10 cm / 10° errors in 20 directions, every true distance ends within 0.5 mm."""
+    result = run_sensing(SensingConfig(noise="none", seed=seed, **FAST))
+    for name, err in result.final_errors().items():
+        assert np.max(np.abs(err)) < 5e-4, (name, err)
+    assert not any(lost[-1] for lost in result.lost.values())
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_kinect_noise_converges_within_two_millimetres(seed: int) -> None:
+    """With Kinect-like noise the true distances end within 2 mm, without contact or limits."""
+    robot = tq.robots.load("lwr4")
+    result = run_sensing(SensingConfig(noise="kinect", seed=seed, **NOISY))
+    for name, err in result.final_errors().items():
+        assert np.max(np.abs(err)) < 2e-3, (name, err)
+    assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
+    assert np.all(np.abs(result.qdot) <= robot.velocity_limits + 1e-6)
+    assert closest_to_true_structure(result) > 0.0
+
+
+def test_lower_subtasks_leave_the_shelf_still_noise_free() -> None:
+    """After wall 1 starts, the shelf distances move by less than 0.1 mm (paper Fig. 4c)."""
+    result = run_sensing(SensingConfig(noise="none", seed=0, **FAST))
+    assert result.decoupling() < 1e-4
+    assert np.ptp(result.distances["wall1"][:, 0]) > 0.05  # while wall 1 moved a lot
+
+
+def test_redundancy_moves_the_joint_and_keeps_the_positioning() -> None:
+    """The 4th sub-task turns A3 while it is compatible; the positioning stays (paper Fig. 5).
+
+    With the shelf alone (0–2 s) A3 turns at exactly the asked 0.3 rad/s; once the walls
+    constrain the part, the joint gives way, and every distance still reaches its target.
+    """
+    extra = run_sensing(SensingConfig(scenario="redundancy", noise="none", seed=1, **FAST))
+    free = (extra.times > 0.05) & (extra.times < 2.0)
+    np.testing.assert_allclose(extra.qdot[free, 2], 0.3, atol=1e-6)
+    late = extra.times > 4.5
+    assert np.max(np.abs(extra.qdot[late, 2] - 0.3)) > 0.1  # now incompatible, it yields
+    for name, err in extra.final_errors().items():
+        assert np.max(np.abs(err)) < 5e-4, name
+
+
+def test_projector_scheme_runs_the_experiment() -> None:
+    """The reference scheme (no limits level) also converges on the sensed planes."""
+    result = run_sensing(SensingConfig(scheme="projector", noise="none", seed=2, **FAST))
+    for name, err in result.final_errors().items():
+        assert np.max(np.abs(err)) < 5e-4, name
+
+
+def test_measured_distances_follow_the_true_ones() -> None:
+    """What the controller believes ends within 2 mm of the truth under Kinect noise."""
+    result = run_sensing(SensingConfig(noise="kinect", seed=4, **NOISY))
+    for name in result.distances:
+        gap = np.abs(result.measured[name][-1] - result.distances[name][-1])
+        assert np.max(gap) < 2e-3, name
+    assert result.frames == pytest.approx(6.0 * 30, abs=2)
+
+
+def test_bad_settings_are_named() -> None:
+    """Unknown scenarios, schemes or noise models raise InvalidInput."""
+    with pytest.raises(tq.InvalidInput, match="shelf, redundancy"):
+        SensingConfig(scenario="peg")
+    with pytest.raises(tq.InvalidInput, match="'hqp' or 'projector'"):
+        SensingConfig(scheme="weighted")
+    with pytest.raises(tq.InvalidInput, match="none, kinect"):
+        run_sensing(SensingConfig(noise="perfect", duration=0.01))
