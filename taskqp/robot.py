@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Union
@@ -284,6 +285,19 @@ class Robot:
         for request in self.collision_data.distanceRequests:
             request.gjk_tolerance = GJK_TOLERANCE
         self._geometry_stale = True
+        # what distances() needs of each pair and geometry, read once from the models
+        geoms = self.collision_model.geometryObjects
+        self._pairs = []
+        for cp in self.collision_model.collisionPairs:
+            a, b = geoms[cp.first], geoms[cp.second]
+            self._pairs.append(
+                (a.name, b.name, int(a.parentJoint), int(b.parentJoint), cp.first, cp.second)
+            )
+        self._bounds = []
+        for obj in geoms:
+            shape = obj.geometry
+            shape.computeLocalAABB()
+            self._bounds.append((np.array(shape.aabb_center), float(shape.aabb_radius)))
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
         if self.collision_model.existGeometryName(name):
@@ -336,40 +350,49 @@ class Robot:
         """Names of the robot's own collision geometries."""
         return [self.collision_model.geometryObjects[g].name for g in self._robot_geometries]
 
-    def distances(self, pairs: Iterable[int] | None = None) -> list[Distance]:
+    def distances(
+        self, pairs: Iterable[int] | None = None, max_distance: float | None = None
+    ) -> list[Distance]:
         """Signed distances, witness points and normals of collision pairs at the current ``q``.
 
         Args:
             pairs: Pair indices (all pairs if None).
+            max_distance: If given, pairs whose bounding spheres are farther apart than this
+                [m] are skipped (their distance is larger): a cheap broad phase.
         """
         if self._geometry_stale:
             pin.updateGeometryPlacements(
                 self.model, self.data, self.collision_model, self.collision_data
             )
             self._geometry_stale = False
-        geoms = self.collision_model.geometryObjects
+        indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
+        centres: dict[int, NDArray[np.float64]] = {}
+        if max_distance is not None:
+            oMg = self.collision_data.oMg
+            for k in indices:
+                for g in self._pairs[k][4:6]:
+                    if g not in centres and math.isfinite(self._bounds[g][1]):
+                        centres[g] = oMg[g].act(self._bounds[g][0])
         out = []
-        indices: Sequence[int] = (
-            range(len(self.collision_model.collisionPairs)) if pairs is None else list(pairs)
-        )
         for k in indices:
+            name1, name2, joint1, joint2, g1, g2 = self._pairs[k]
+            if max_distance is not None and g1 in centres and g2 in centres:
+                # unbounded shapes (half-spaces) have no centre and are never skipped
+                gap = float(np.linalg.norm(centres[g1] - centres[g2]))
+                if gap - self._bounds[g1][1] - self._bounds[g2][1] > max_distance:
+                    continue
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
-            cp = self.collision_model.collisionPairs[k]
-            g1, g2 = geoms[cp.first], geoms[cp.second]
-            p1 = np.array(result.getNearestPoint1())
-            p2 = np.array(result.getNearestPoint2())
             normal = np.array(result.normal)
-            norm = np.linalg.norm(normal)
-            normal = normal / norm if norm > 1e-12 else np.zeros(3)
+            norm = math.sqrt(float(normal @ normal))
             out.append(
                 Distance(
                     pair=k,
-                    names=(g1.name, g2.name),
+                    names=(name1, name2),
                     distance=float(result.min_distance),
-                    point1=p1,
-                    point2=p2,
-                    normal=normal,
-                    joints=(int(g1.parentJoint), int(g2.parentJoint)),
+                    point1=np.array(result.getNearestPoint1()),
+                    point2=np.array(result.getNearestPoint2()),
+                    normal=normal / norm if norm > 1e-12 else np.zeros(3),
+                    joints=(joint1, joint2),
                 )
             )
         return out

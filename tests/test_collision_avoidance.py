@@ -113,3 +113,16 @@ def test_pair_selection(walled: tq.Robot) -> None:
         tq.tasks.CollisionAvoidance(walled, pairs=[("link1_capsule0", "link2_capsule0")])
     with pytest.raises(tq.InvalidInput, match="security"):
         tq.tasks.CollisionAvoidance(walled, influence=0.01, security=0.05)
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_broad_phase_keeps_every_close_pair(walled: tq.Robot, seed: int) -> None:
+    """With max_distance, every pair closer than it is still returned, with the same distance."""
+    walled.update(random_q(walled, seed, margin=0.3))
+    every = {d.pair: d.distance for d in walled.distances()}
+    culled = {d.pair: d.distance for d in walled.distances(max_distance=0.1)}
+    close = {k for k, v in every.items() if v < 0.1}
+    assert close <= set(culled)
+    for k in culled:
+        assert culled[k] == pytest.approx(every[k], abs=1e-12)
+    assert len(culled) < len(every)  # the broad phase did skip far pairs

@@ -96,7 +96,7 @@ class CollisionAvoidance(InequalityTask):
         return chosen
 
     def distances(self, robot: Robot) -> list[Distance]:
-        """The selected pairs' distances at the current state."""
+        """The selected pairs' distances at the current state (all of them)."""
         return robot.distances(self.pairs)
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
@@ -107,7 +107,11 @@ class CollisionAvoidance(InequalityTask):
 
     def linearize(self, robot: Robot) -> Rows:
         """One row per pair closer than ``d_i``."""
-        near = [d for d in self.distances(robot) if d.distance < self.influence]
+        near = [
+            d
+            for d in robot.distances(self.pairs, max_distance=self.influence)
+            if d.distance < self.influence
+        ]
         if not near:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
         A = np.array([self.distance_jacobian(robot, d) for d in near])
