@@ -1,6 +1,6 @@
 """taskqp: sensor-based, strictly prioritized robot task control."""
 
-from . import robots, schemes, tasks
+from . import geometry, robots, schemes, sensors, sims, tasks
 from .exceptions import (
     InequalityNotSupported,
     InvalidFrame,
@@ -45,8 +45,11 @@ __all__ = [
     "UnknownSolver",
     "__version__",
     "available_solvers",
+    "geometry",
     "robots",
     "schemes",
+    "sensors",
+    "sims",
     "solve",
     "tasks",
 ]
