@@ -12,6 +12,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,7 +20,7 @@ from numpy.typing import NDArray
 from .._validation import check_positive
 from ..exceptions import InvalidInput
 from ..robot import Robot
-from ..schemes import SchemeConfig, solve
+from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
 from ..tasks import FramePose, JointLimits, JointVelocity, PlaneToPlane, VelocityLimits
 from .corner import MATES, Corner, make_corner, part_target
@@ -169,6 +170,58 @@ def paper_stack(
     return Stack(levels), subtasks, extra
 
 
+class StepLog:
+    """What a closed loop records at every control step, shared by the scenario loops."""
+
+    def __init__(self, steps: int, dt: float, nv: int, subtasks: dict[str, PlaneToPlane]):
+        self.times = np.arange(steps, dtype=float) * dt
+        self.q = np.zeros((steps, nv))
+        self.qdot = np.zeros((steps, nv))
+        self.part_path = np.zeros((steps, 3))
+        self.step_times = np.zeros(steps)
+        self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+        self.infeasible: set[int] = set()
+        self.solver = ""
+
+    def record(
+        self,
+        i: int,
+        robot: Robot,
+        result: SolveResult,
+        elapsed: float,
+        part_frame: str,
+        planes: dict[str, PlaneToPlane],
+    ) -> None:
+        """Log step ``i``: state, command, timing, and the distances of ``planes``' tasks."""
+        self.step_times[i] = elapsed
+        self.solver = result.solver
+        self.infeasible.update(result.infeasible_levels)
+        self.q[i] = robot.q
+        self.qdot[i] = result.qdot
+        self.part_path[i] = robot.frame_placement(part_frame).translation
+        for name, task in planes.items():
+            self.distances[name][i] = task.distance(robot)
+
+    def result_fields(
+        self, corner: Corner, scheme: str, activation: dict[str, float]
+    ) -> dict[str, Any]:
+        """The fields of :class:`KinematicResult` this log fills."""
+        return {
+            "times": self.times,
+            "q": self.q,
+            "qdot": self.qdot,
+            "distances": self.distances,
+            "targets": {name: MATES[name][2] for name in SUBTASKS},
+            "activation": activation,
+            "part_path": self.part_path,
+            "step_times": self.step_times,
+            "corner": corner,
+            "scheme": scheme,
+            "solver": self.solver,
+            "infeasible": sorted(self.infeasible),
+        }
+
+
 def run_kinematic(
     config: KinematicConfig | None = None,
     robot: Robot | None = None,
@@ -194,51 +247,22 @@ def run_kinematic(
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():
         stack.disable(task)
-    steps = round(cfg.duration / cfg.dt) + 1
-    nv = robot.nv
-    times = np.arange(steps, dtype=float) * cfg.dt
-    q_log = np.zeros((steps, nv))
-    qdot_log = np.zeros((steps, nv))
-    path = np.zeros((steps, 3))
-    step_times = np.zeros(steps)
-    dist = {name: np.zeros((steps, t.points.shape[0])) for name, t in subtasks.items()}
-    infeasible: set[int] = set()
-    solver_used = ""
+    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     settings = SchemeConfig()
     part_frame = robot.part.frame  # type: ignore[attr-defined]
     next_report = 0.0
-    for i, t in enumerate(times):
+    for i, t in enumerate(log.times):
         for name, task in subtasks.items():
             if t >= activation[name] - 1e-12:
                 stack.enable(task)
         start = time.perf_counter()
         result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
-        step_times[i] = time.perf_counter() - start
-        solver_used = result.solver
-        infeasible.update(result.infeasible_levels)
-        q_log[i] = robot.q
-        qdot_log[i] = result.qdot
-        path[i] = robot.frame_placement(part_frame).translation
-        for name, task in subtasks.items():
-            dist[name][i] = task.distance(robot)
+        log.record(i, robot, result, time.perf_counter() - start, part_frame, subtasks)
         robot.update(robot.integrate(result.qdot, cfg.dt))
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
-    return KinematicResult(
-        times=times,
-        q=q_log,
-        qdot=qdot_log,
-        distances=dist,
-        targets={name: MATES[name][2] for name in SUBTASKS},
-        activation=activation,
-        part_path=path,
-        step_times=step_times,
-        corner=corner,
-        scheme=cfg.scheme,
-        solver=solver_used,
-        infeasible=sorted(infeasible),
-    )
+    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation))
 
 
 def print_progress(t: float, duration: float) -> None:

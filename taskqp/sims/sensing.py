@@ -49,7 +49,7 @@ from ..tasks import (
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner
-from .kinematic import SUBTASKS, KinematicResult, approach
+from .kinematic import SUBTASKS, KinematicResult, StepLog, approach
 from .world import World, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
@@ -256,14 +256,8 @@ def run_sensing(
     for task in subtasks.values():
         stack.disable(task)
 
-    steps = round(cfg.duration / cfg.dt) + 1
-    nv = robot.nv
-    times = np.arange(steps, dtype=float) * cfg.dt
-    log_q = np.zeros((steps, nv))
-    log_qdot = np.zeros((steps, nv))
-    path = np.zeros((steps, 3))
-    step_times = np.zeros(steps)
-    true_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
+    steps = log.times.size
     meas_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
     lost = {n: np.zeros(steps, dtype=bool) for n in subtasks}
     truth = {
@@ -273,11 +267,9 @@ def run_sensing(
     period = 1.0 / cfg.sensor_rate
     next_frame = 0.0
     frames = 0
-    infeasible: set[int] = set()
-    solver_used = ""
     next_report = 0.0
     rng = np.random.default_rng(cfg.seed + 1)
-    for i, t in enumerate(times):
+    for i, t in enumerate(log.times):
         if t >= next_frame - 1e-12:
             t0 = time.perf_counter()
             world.set_q(robot.q, float(t))
@@ -317,33 +309,17 @@ def run_sensing(
             lost[name][i] = tracker.planes[name].lost
         start = time.perf_counter()
         result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
-        step_times[i] = time.perf_counter() - start
-        split["control"] += step_times[i]
-        solver_used = result.solver
-        infeasible.update(result.infeasible_levels)
-        log_q[i] = robot.q
-        log_qdot[i] = result.qdot
-        path[i] = robot.frame_placement(part.frame).translation
+        elapsed = time.perf_counter() - start
+        split["control"] += elapsed
+        log.record(i, robot, result, elapsed, part.frame, truth)  # true distances
         for name, task in subtasks.items():
-            meas_d[name][i] = task.distance(robot)
-            true_d[name][i] = truth[name].distance(robot)
+            meas_d[name][i] = task.distance(robot)  # what the controller believes
         robot.update(robot.integrate(result.qdot, cfg.dt))
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
     return SensingResult(
-        times=times,
-        q=log_q,
-        qdot=log_qdot,
-        distances=true_d,
-        targets={n: MATES[n][2] for n in SUBTASKS},
-        activation=activation,
-        part_path=path,
-        step_times=step_times,
-        corner=corner,
-        scheme=cfg.scheme,
-        solver=solver_used,
-        infeasible=sorted(infeasible),
+        **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,
         lost=lost,
         frames=frames,
