@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen rendering, if the machine has it
+
 import pytest
 
 import taskqp as tq

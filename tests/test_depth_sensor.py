@@ -91,3 +91,28 @@ def test_bad_parameters_are_named(scene) -> None:
         DepthSensor(model, data, site="cam", near=1.0, far=0.5)
     with pytest.raises(tq.InvalidInput, match="dropout"):
         Noise("none", dropout=1.5)
+
+
+def test_rendered_depth_matches_ray_casting() -> None:
+    """MuJoCo's offscreen depth (optional, needs OpenGL) equals the ray-cast depth."""
+    from taskqp.sims.corner import make_corner
+    from taskqp.sims.kinematic import approach
+    from taskqp.sims.world import World
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    world = World(robot.description, corner)  # type: ignore[attr-defined]
+    world.set_q(robot.q)
+    sensor = DepthSensor(world.model, world.data, intrinsics=Intrinsics.from_fov(80, 60, 87))
+    try:
+        rendered = sensor.render_depth()
+    except tq.InvalidInput as exc:
+        if "OpenGL" not in str(exc):
+            raise
+        pytest.skip(f"no OpenGL here: {exc}")
+    cast = sensor.capture().depth
+    both = np.isfinite(cast) & np.isfinite(rendered)
+    assert both.mean() > 0.99
+    gap = np.abs(cast - rendered)[both]
+    assert np.percentile(gap, 95) < 1e-5  # the rest sit on edges between two surfaces

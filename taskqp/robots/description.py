@@ -91,6 +91,8 @@ class FixedFrame:
         boxes: Collision boxes, in this frame.
         capsules: Collision capsules, in this frame.
         rgba: Colour in the MJCF.
+        camera: Also put a MuJoCo camera of the frame's name on it, looking along the
+            frame's z with its y down (the optical convention), for rendered depth images.
     """
 
     name: str
@@ -100,6 +102,7 @@ class FixedFrame:
     boxes: tuple[Box, ...] = ()
     capsules: tuple[Capsule, ...] = ()
     rgba: tuple[float, float, float, float] = (0.3, 0.3, 0.35, 1.0)
+    camera: bool = False
 
     def placement(self) -> pin.SE3:
         """``T_parent_frame``."""
@@ -333,6 +336,8 @@ def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
                 f'quat="{_quat(np.array(f.rotation, dtype=float))}">'
             )
             lines.append(f'<site name="{prefix}{f.name}" size="0.005"/>')
+            if f.camera:  # MuJoCo cameras look along −z with y up: turn π about x
+                lines.append(f'<camera name="{prefix}{f.name}" quat="0 1 0 0" fovy="45"/>')
             lines += geoms(f.capsules, f.boxes, _fmt(f.rgba))
             lines += fixed(f.name)
             lines.append("</body>")

@@ -84,6 +84,7 @@ def description() -> ArmDescription:
             _look_rotation(_SENSOR_LOOK),
             boxes=(Box((0.06, 0.03, 0.03), (0.0, 0.0, -0.015)),),
             rgba=(0.1, 0.1, 0.1, 1.0),
+            camera=True,
         ),
     )
     return ArmDescription(

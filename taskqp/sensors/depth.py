@@ -202,6 +202,47 @@ class DepthSensor:
         points = self._points(z[valid], valid)
         return DepthFrame(points, depth, T, float(self.data.time))
 
+    def render_depth(self, camera: str | None = None) -> NDArray[np.float64]:
+        """A depth image from MuJoCo's offscreen renderer, exact, to compare with capture().
+
+        Optional: it needs an OpenGL context (e.g. ``MUJOCO_GL=egl``); it sees the same geom
+        groups as the rays.
+
+        Args:
+            camera: Name of a camera on the sensor (the site's name by default), looking
+                along −z with y up as MuJoCo's cameras do.
+
+        Returns:
+            ``(height, width)`` depths [m] along the optical axis, NaN beyond ``far``.
+
+        Raises:
+            InvalidInput: No such camera, or no OpenGL context can be made here.
+        """
+        name = camera or self.model.site(self.site_id).name
+        cam = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+        if cam < 0:
+            raise InvalidInput(f"camera {name!r} not in the model")
+        K = self.intrinsics
+        self.model.cam_fovy[cam] = np.degrees(2 * np.arctan(K.height / 2 / K.fy))
+        try:
+            renderer = mujoco.Renderer(self.model, K.height, K.width)
+        except Exception as exc:  # the GL back-end's own error types vary
+            raise InvalidInput(
+                f"no OpenGL context for offscreen rendering ({exc}); set MUJOCO_GL=egl or "
+                "osmesa, or use capture(), which needs none"
+            ) from exc
+        try:
+            renderer.enable_depth_rendering()
+            option = mujoco.MjvOption()
+            option.geomgroup[:] = self.geomgroup
+            mujoco.mj_camlight(self.model, self.data)  # camera poses (mj_kinematics skips them)
+            renderer.update_scene(self.data, camera=cam, scene_option=option)
+            depth = np.array(renderer.render(), dtype=float)
+        finally:
+            renderer.close()
+        depth[(depth < self.near) | (depth > self.far)] = np.nan
+        return depth
+
     def _apply_noise(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
         noise = self.noise
         z = z.copy()
