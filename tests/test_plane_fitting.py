@@ -111,3 +111,26 @@ def test_bad_clouds_give_named_errors() -> None:
         fit_plane(np.zeros((10, 2)))
     assert extract_planes(line, min_inliers=10) == []  # collinear: no plane to report
     assert issubclass(DegenerateCloud, tq.TaskQPError)
+
+
+def test_smoothing_averages_frames_and_takes_the_first_match_whole() -> None:
+    """With α < 1 the estimate of a static plane scatters less than the raw fits."""
+    rng = np.random.default_rng(6)
+    expected = {"shelf": tq.Plane(0.0, 0.0, 1.0, 0.5)}  # believed 10 cm off the truth
+    raw = PlaneTracker(expected)
+    smooth = PlaneTracker(expected, smoothing=0.2)
+    offsets_raw, offsets_smooth = [], []
+    for k in range(40):
+        pts = np.column_stack([rng.uniform(-0.3, 0.3, (300, 2)), -0.4 + rng.normal(0, 0.003, 300)])
+        fits = extract_planes(pts, max_planes=1, threshold=0.01, rng=rng)
+        r = raw.update(fits)["shelf"].plane
+        s = smooth.update(fits)["shelf"].plane
+        if k == 0:
+            assert s == r  # the first match replaces the believed plane whole
+        else:
+            offsets_raw.append(r.offset)
+            offsets_smooth.append(s.offset)
+    assert np.std(offsets_smooth) < 0.6 * np.std(offsets_raw)
+    assert np.mean(offsets_smooth) == pytest.approx(0.4, abs=1e-3)
+    with pytest.raises(tq.InvalidInput, match="smoothing"):
+        PlaneTracker(expected, smoothing=0.0)

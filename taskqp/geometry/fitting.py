@@ -236,11 +236,13 @@ class TrackedPlane:
         plane: Its latest estimate (the expected plane until first seen).
         fit: The fit matched in the latest frame, or None if lost there.
         lost_frames: Consecutive frames without a match.
+        matches: Frames with a match so far.
     """
 
     plane: Plane
     fit: PlaneFit | None = None
     lost_frames: int = 0
+    matches: int = 0
 
     @property
     def lost(self) -> bool:
@@ -266,6 +268,10 @@ class PlaneTracker:
         min_inliers: A fit with fewer inliers does not count.
         reference: Where the planes are compared (e.g. the believed corner) [m]; a point far
             from where the planes are seen would turn a small rotation into a large offset.
+        smoothing: Weight ``α ∈ (0, 1]`` of a new match in the estimate (1: the latest fit
+            alone). For a static structure seen from a moving sensor, a plane in the world
+            does not move, so ``α < 1`` averages the noise of successive frames. The first
+            match replaces the expected plane whole.
     """
 
     expected: Mapping[str, Plane]
@@ -273,14 +279,29 @@ class PlaneTracker:
     max_offset: float = 0.15
     min_inliers: int = 30
     reference: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    smoothing: float = 1.0
     planes: dict[str, TrackedPlane] = field(init=False)
     _points: dict[str, NDArray[np.float64]] = field(init=False)
 
     def __post_init__(self) -> None:
         check_positive("max_angle", self.max_angle)
         check_positive("max_offset", self.max_offset)
+        if not 0.0 < self.smoothing <= 1.0:
+            raise InvalidInput(f"smoothing: expected a weight in (0, 1], got {self.smoothing}")
         self.planes = {name: TrackedPlane(p) for name, p in self.expected.items()}
         self._points = {name: p.project(self.reference)[0] for name, p in self.expected.items()}
+
+    def _blend(self, tracked: TrackedPlane, measured: Plane, name: str) -> Plane:
+        """``(1 − α)·estimate + α·measurement`` of the normal and of the reference point."""
+        a = self.smoothing
+        if tracked.matches == 0 or a >= 1.0:
+            return measured
+        old = tracked.plane
+        normal = (1.0 - a) * old.normal + a * measured.normal
+        point = self._points[name]
+        on_old = old.project(point)[0]
+        on_new = measured.project(point)[0]
+        return Plane.from_point_normal((1.0 - a) * on_old + a * on_new, normal)
 
     def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
         """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
@@ -301,8 +322,9 @@ class PlaneTracker:
             taken_names.add(name)
             taken_fits.add(j)
             tracked = self.planes[name]
-            tracked.plane = usable[j].plane
+            tracked.plane = self._blend(tracked, usable[j].plane, name)
             self._points[name] = tracked.plane.project(self._points[name])[0]
+            tracked.matches += 1
             tracked.fit = usable[j]
             tracked.lost_frames = 0
         for name, tracked in self.planes.items():

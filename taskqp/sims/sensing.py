@@ -84,6 +84,8 @@ class SensingConfig:
         joint_speed: Speed of the redundancy sub-task [rad/s].
         threshold: RANSAC inlier distance [m].
         min_inliers: Fewest points for a plane to count as seen.
+        plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
+            the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
         standoff: Approach distance added to the targets [m] (default: calib_trans + 3 cm).
     """
@@ -108,6 +110,7 @@ class SensingConfig:
     joint_speed: float = 0.3
     threshold: float = 0.006
     min_inliers: int = 40
+    plane_smoothing: float = 0.3
     collision: bool = True
     standoff: float = -1.0
 
@@ -205,6 +208,7 @@ def run_sensing(
         max_offset=cfg.calib_trans + 0.05,
         min_inliers=cfg.min_inliers,
         reference=tuple(corner.believed.translation),
+        smoothing=cfg.plane_smoothing,
     )
     subtasks = {
         name: PlaneToPlane(
