@@ -7,7 +7,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from .exceptions import TaskQPError
+from .exceptions import InvalidInput, TaskQPError
 
 
 def _execute(args: argparse.Namespace, title: str) -> int:
@@ -29,7 +29,12 @@ def _execute(args: argparse.Namespace, title: str) -> int:
         )
         result = run_kinematic(config, progress=progress)
     else:
-        width, height = (int(v) for v in args.resolution.lower().split("x"))
+        try:
+            width, height = (int(v) for v in args.resolution.lower().split("x"))
+        except ValueError:
+            raise InvalidInput(
+                f"resolution: expected WxH in pixels (e.g. 80x60), got {args.resolution!r}"
+            ) from None
         result = run_sensing(
             SensingConfig(
                 scenario=args.scenario,

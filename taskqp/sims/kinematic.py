@@ -29,11 +29,11 @@ SUBTASKS = ("shelf", "wall1", "wall2")
 
 
 @dataclass
-class KinematicConfig:
-    """Settings of the kinematic run.
+class ScenarioConfig:
+    """Settings shared by the paper's scenarios, with or without the sensor.
 
     Attributes:
-        scheme: ``"hqp"``, ``"projector"`` or ``"weighted"``.
+        scheme: The scheme (``"hqp"``, ``"projector"``; ``"weighted"`` without sensor).
         solver: QP back-end (the scheme's default if None).
         duration: Simulated time after the approach [s].
         dt: Control period [s].
@@ -42,10 +42,8 @@ class KinematicConfig:
         calib_trans: Calibration error, translation [m].
         calib_rot: Calibration error, rotation [deg].
         seed: Draws the directions of the calibration error.
-        redundancy: Add the paper's 4th sub-task, a positive speed on one joint.
-        joint: Joint of that sub-task.
-        joint_speed: Its speed [rad/s].
-        standoff: Approach pose distance added to every target [m] (default: the
+        joint_speed: Speed of the redundancy sub-task on A3 [rad/s].
+        standoff: Approach pose distance added to every target [m] (None: the
             calibration translation plus 3 cm).
     """
 
@@ -58,18 +56,34 @@ class KinematicConfig:
     calib_trans: float = 0.10
     calib_rot: float = 10.0
     seed: int = 0
-    redundancy: bool = False
-    joint: str = "A3"
     joint_speed: float = 0.3
-    standoff: float = -1.0
+    standoff: float | None = None
 
     def __post_init__(self) -> None:
-        if self.standoff < 0:
-            self.standoff = self.calib_trans + 0.03
+        if self.standoff is not None:
+            check_positive("standoff", self.standoff, allow_zero=True)
         check_positive("duration", self.duration)
         check_positive("dt", self.dt)
         if len(self.activation) != 3:
             raise InvalidInput(f"activation: expected 3 times [s], got {self.activation!r}")
+
+    @property
+    def approach_standoff(self) -> float:
+        """Approach distance added to every target [m] (calibration translation + 3 cm)."""
+        return self.calib_trans + 0.03 if self.standoff is None else self.standoff
+
+
+@dataclass
+class KinematicConfig(ScenarioConfig):
+    """Settings of the kinematic run (known planes, no sensor).
+
+    Attributes:
+        redundancy: Add the paper's 4th sub-task, a positive speed on one joint.
+        joint: Joint of that sub-task.
+    """
+
+    redundancy: bool = False
+    joint: str = "A3"
 
 
 @dataclass
@@ -242,7 +256,7 @@ def run_kinematic(
         raise InvalidInput(f"robot {robot.name!r}: expected a robot holding a part (lwr4)")
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
-    approach(robot, corner, cfg.standoff)
+    approach(robot, corner, cfg.approach_standoff)
     stack, subtasks, _joint_motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():

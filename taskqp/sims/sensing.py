@@ -49,83 +49,60 @@ from ..tasks import (
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner
-from .kinematic import SUBTASKS, KinematicResult, StepLog, approach
+from .kinematic import SUBTASKS, KinematicResult, ScenarioConfig, StepLog, approach
 from .world import World, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
 
 
 @dataclass
-class SensingConfig:
-    """Settings of a sensor-in-the-loop run.
+class SensingConfig(ScenarioConfig):
+    """Settings of a sensor-in-the-loop run (the shared ones: :class:`ScenarioConfig`).
 
     Attributes:
         scenario: ``"shelf"`` (paper Fig. 4) or ``"redundancy"`` (Fig. 5: a 4th sub-task,
             a positive speed on joint A3).
-        scheme: ``"hqp"`` or ``"projector"`` (the projector runs without the top level of
-            limits and collision avoidance, which it cannot take).
-        solver: QP back-end (the scheme's default if None).
         noise: ``"none"`` or ``"kinect"``.
         dropout: Fraction of missing depth pixels.
         outliers: Fraction of wild depth pixels.
         resolution: Depth image ``(width, height)`` [px], up to 320×240.
         fov: Horizontal field of view [deg] (87°, a short-range depth camera's: at 15–30 cm
             the sensor must see the three planes around the part).
-        calib_trans: Calibration error, translation [m].
-        calib_rot: Calibration error, rotation [deg].
-        seed: Draws the calibration error's directions and the sensor noise.
-        duration: Simulated time after the approach [s].
-        dt: Control period [s].
         sensor_rate: Depth frames per second [Hz].
-        gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
         max_rate: Cap on each distance's rate [m/s]: a large error is closed at a bounded
             speed, which keeps the joints below their limits and the higher sub-tasks still.
-        activation: Activation times of the three sub-tasks [s].
-        joint_speed: Speed of the redundancy sub-task [rad/s].
         threshold: RANSAC inlier distance [m].
         min_inliers: Fewest points for a plane to count as seen.
         plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
             the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
-        standoff: Approach distance added to the targets [m] (default: calib_trans + 3 cm).
+
+    ``scheme`` is ``"hqp"`` or ``"projector"``; the projector runs without the top level of
+    limits and collision avoidance, which it cannot take.
     """
 
     scenario: str = "shelf"
-    scheme: str = "hqp"
-    solver: str | None = None
     noise: str = "kinect"
     dropout: float = 0.0
     outliers: float = 0.0
     resolution: tuple[int, int] = (80, 60)
     fov: float = 87.0
-    calib_trans: float = 0.10
-    calib_rot: float = 10.0
-    seed: int = 0
-    duration: float = 6.0
-    dt: float = 1e-3
     sensor_rate: float = 30.0
-    gain: float = 5.0
     max_rate: float | None = 0.3
-    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
-    joint_speed: float = 0.3
     threshold: float = 0.006
     min_inliers: int = 40
     plane_smoothing: float = 0.3
     collision: bool = True
-    standoff: float = -1.0
 
     def __post_init__(self) -> None:
+        super().__post_init__()
         if self.scenario not in SCENARIOS:
             raise InvalidInput(
                 f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.scenario!r}"
             )
         if self.scheme not in ("hqp", "projector"):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
-        check_positive("duration", self.duration)
-        check_positive("dt", self.dt)
         check_positive("sensor_rate", self.sensor_rate)
-        if self.standoff < 0:
-            self.standoff = self.calib_trans + 0.03
 
 
 @dataclass
@@ -191,7 +168,7 @@ def run_sensing(
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     thickness = 0.03
     world = World(robot.description, corner, thickness)  # type: ignore[attr-defined]
-    approach(robot, corner, cfg.standoff)
+    approach(robot, corner, cfg.approach_standoff)
     width, height = cfg.resolution
     sensor = DepthSensor(
         world.model,
