@@ -298,6 +298,8 @@ class Robot:
             shape = obj.geometry
             shape.computeLocalAABB()
             self._bounds.append((np.array(shape.aabb_center), float(shape.aabb_radius)))
+        self._radii = np.array([r for _c, r in self._bounds])  # inf for half-spaces
+        self._pair_geoms = np.array([p[4:6] for p in self._pairs], dtype=int).reshape(-1, 2)
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
         if self.collision_model.existGeometryName(name):
@@ -366,21 +368,11 @@ class Robot:
             )
             self._geometry_stale = False
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
-        centres: dict[int, NDArray[np.float64]] = {}
-        if max_distance is not None:
-            oMg = self.collision_data.oMg
-            for k in indices:
-                for g in self._pairs[k][4:6]:
-                    if g not in centres and math.isfinite(self._bounds[g][1]):
-                        centres[g] = oMg[g].act(self._bounds[g][0])
+        if max_distance is not None and len(indices):
+            indices = self._broad_phase(np.asarray(indices, dtype=int), max_distance)
         out = []
         for k in indices:
-            name1, name2, joint1, joint2, g1, g2 = self._pairs[k]
-            if max_distance is not None and g1 in centres and g2 in centres:
-                # unbounded shapes (half-spaces) have no centre and are never skipped
-                gap = float(np.linalg.norm(centres[g1] - centres[g2]))
-                if gap - self._bounds[g1][1] - self._bounds[g2][1] > max_distance:
-                    continue
+            name1, name2, joint1, joint2, _g1, _g2 = self._pairs[k]
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
             normal = np.array(result.normal)
             norm = math.sqrt(float(normal @ normal))
@@ -396,6 +388,20 @@ class Robot:
                 )
             )
         return out
+
+    def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:
+        """The pairs whose bounding spheres are within ``max_distance`` [m] (or unbounded)."""
+        first, second = self._pair_geoms[indices, 0], self._pair_geoms[indices, 1]
+        used = np.unique(np.concatenate([first, second]))
+        oMg = self.collision_data.oMg
+        centres = np.zeros((len(self._bounds), 3))
+        for g in used.tolist():  # the boost vector takes Python ints, not numpy ones
+            if math.isfinite(self._radii[g]):
+                centres[g] = oMg[g].act(self._bounds[g][0])
+        gap = np.linalg.norm(centres[first] - centres[second], axis=1)
+        with np.errstate(invalid="ignore"):  # inf − inf for two half-spaces: keep the pair
+            clear = gap - self._radii[first] - self._radii[second] > max_distance
+        return indices[~clear].tolist()
 
     def __repr__(self) -> str:
         return (
