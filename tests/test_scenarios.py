@@ -95,3 +95,22 @@ def test_bad_settings_are_named() -> None:
         SensingConfig(scheme="weighted")
     with pytest.raises(tq.InvalidInput, match="none, kinect"):
         run_sensing(SensingConfig(noise="perfect", duration=0.01))
+
+
+def test_lost_planes_hold_their_tasks() -> None:
+    """With almost every depth pixel dropped, every plane is lost and its task holds still.
+
+    The tasks keep the rate they ask at zero, so the distances to their last estimates (here
+    the believed planes, never replaced) stay where they were, to the drift of the discrete
+    loop, instead of chasing planes that are not there.
+    """
+    config = SensingConfig(noise="none", dropout=0.997, seed=0, **{**FAST, "duration": 4.5})
+    result = run_sensing(config)
+    for name, lost in result.lost.items():
+        assert lost.all(), name
+    moved = False
+    for name, d in result.measured.items():
+        start = int(np.searchsorted(result.times, result.activation[name]))
+        assert np.max(np.abs(d[start:] - d[start])) < 5e-4, name
+        moved |= bool(np.ptp(result.distances[name]) > 1e-3)
+    assert moved  # the lower levels did move the robot: the hold is not a frozen arm
