@@ -51,3 +51,23 @@ def test_sensor_sees_the_true_planes_and_not_the_robot(world) -> None:
     for name in ("shelf", "wall1", "wall2"):
         on = world_points[hit == w.model.geom(name).id]
         np.testing.assert_allclose(planes[name].signed_distance(on), 0.0, atol=1e-9)
+
+
+def test_occluders_are_seen_by_the_sensor_only() -> None:
+    """An occluder in front of the sensor takes the rays it covers; the robot stays unseen."""
+    from taskqp.sims.world import Occluder
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    T = robot.frame_placement("sensor")
+    ahead = T.act(np.array([0.0, 0.0, 0.12]))  # 12 cm along the optical axis
+    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
+    w.set_q(robot.q)
+    sensor = DepthSensor(w.model, w.data)
+    frame = sensor.capture()
+    hit = sensor._geomid[np.isfinite(frame.depth.ravel())]
+    names = {w.model.geom(g).name for g in np.unique(hit)}
+    assert "occluder0" in names
+    assert names <= {"shelf", "wall1", "wall2", "floor", "occluder0"}
+    assert w.model.geom("occluder0").contype == 0  # nothing collides with it

@@ -50,7 +50,7 @@ from ..tasks import (
 )
 from .corner import MATES, Corner, make_corner
 from .kinematic import SUBTASKS, KinematicResult, ScenarioConfig, StepLog, approach
-from .world import World, structure_boxes
+from .world import Occluder, World, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
 
@@ -76,6 +76,7 @@ class SensingConfig(ScenarioConfig):
         plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
             the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
+        occluders: Boxes in the world that the sensor sees but the robot does not.
 
     ``scheme`` is ``"hqp"`` or ``"projector"``; the projector runs without the top level of
     limits and collision avoidance, which it cannot take.
@@ -93,6 +94,7 @@ class SensingConfig(ScenarioConfig):
     min_inliers: int = 40
     plane_smoothing: float = 0.3
     collision: bool = True
+    occluders: tuple[Occluder, ...] = ()
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -167,7 +169,7 @@ def run_sensing(
     part = robot.part  # type: ignore[attr-defined]
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     thickness = 0.03
-    world = World(robot.description, corner, thickness)  # type: ignore[attr-defined]
+    world = World(robot.description, corner, thickness, cfg.occluders)  # type: ignore[attr-defined]
     approach(robot, corner, cfg.approach_standoff)
     width, height = cfg.resolution
     sensor = DepthSensor(
