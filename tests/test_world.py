@@ -62,7 +62,8 @@ def test_occluders_are_seen_by_the_sensor_only() -> None:
     approach(robot, corner, standoff=0.13)
     T = robot.frame_placement("sensor")
     ahead = T.act(np.array([0.0, 0.0, 0.12]))  # 12 cm along the optical axis
-    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
+    box = [Occluder(tuple(ahead), (0.04, 0.04, 0.04))]
+    w = World(robot.description, corner, occluders=box)  # type: ignore[attr-defined]
     w.set_q(robot.q)
     sensor = DepthSensor(w.model, w.data)
     frame = sensor.capture()
