@@ -299,6 +299,12 @@ class Robot:
             shape.computeLocalAABB()
             self._bounds.append((np.array(shape.aabb_center), float(shape.aabb_radius)))
         self._radii = np.array([r for _c, r in self._bounds])  # inf for half-spaces
+        self._box_half = [
+            np.array(obj.geometry.halfSide) if isinstance(obj.geometry, coal.Box) else None
+            for obj in geoms
+        ]
+        self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
+        self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
         self._pair_geoms = np.array([p[4:6] for p in self._pairs], dtype=int).reshape(-1, 2)
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
@@ -390,17 +396,41 @@ class Robot:
         return out
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:
-        """The pairs whose bounding spheres are within ``max_distance`` [m] (or unbounded)."""
+        """The pairs that may be within ``max_distance`` [m]: a lower bound on each distance.
+
+        The bound is the gap between bounding spheres, or, when one geometry is a box, the
+        distance from the other's bounding sphere to the box itself (much tighter for the
+        large boxes of a structure). Unbounded shapes (half-spaces) are never skipped.
+        """
         first, second = self._pair_geoms[indices, 0], self._pair_geoms[indices, 1]
         used = np.unique(np.concatenate([first, second]))
         oMg = self.collision_data.oMg
-        centres = np.zeros((len(self._bounds), 3))
+        n = len(self._bounds)
+        centres = np.zeros((n, 3))
+        rotations = np.zeros((n, 3, 3))
+        origins = np.zeros((n, 3))
         for g in used.tolist():  # the boost vector takes Python ints, not numpy ones
             if math.isfinite(self._radii[g]):
-                centres[g] = oMg[g].act(self._bounds[g][0])
-        gap = np.linalg.norm(centres[first] - centres[second], axis=1)
+                placement = oMg[g]
+                centres[g] = placement.act(self._bounds[g][0])
+                if self._box_half[g] is not None:
+                    rotations[g] = placement.rotation
+                    origins[g] = placement.translation
         with np.errstate(invalid="ignore"):  # inf − inf for two half-spaces: keep the pair
-            clear = gap - self._radii[first] - self._radii[second] > max_distance
+            bound = (
+                np.linalg.norm(centres[first] - centres[second], axis=1)
+                - self._radii[first]
+                - self._radii[second]
+            )
+            for box, other in ((second, first), (first, second)):
+                is_box = self._is_box[box] & np.isfinite(self._radii[other])
+                if np.any(is_box):
+                    b, o = box[is_box], other[is_box]
+                    local = np.einsum("kji,kj->ki", rotations[b], centres[o] - origins[b])
+                    outside = np.maximum(np.abs(local) - self._halves[b], 0.0)
+                    to_box = np.linalg.norm(outside, axis=1) - self._radii[o]
+                    bound[is_box] = np.maximum(bound[is_box], to_box)
+            clear = bound > max_distance
         return indices[~clear].tolist()
 
     def __repr__(self) -> str:

@@ -49,3 +49,13 @@ def test_bad_input() -> None:
         tq.tasks.Gaze("sensor", [1.0, 0.0, 0.0], axis=[0.0, 0.0, 0.0])
     with pytest.raises(tq.InvalidShape):
         tq.tasks.Gaze("sensor", [1.0, 0.0])
+
+
+@pytest.mark.parametrize("seed", SEEDS[:5])
+def test_fast_rows_equal_error_and_jacobian(lwr4: tq.Robot, seed: int) -> None:
+    """Linearize gives exactly the rows J q̇ = −λ e of error() and jacobian()."""
+    task = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2], axis=[0.1, 0.2, 1.0], gain=3.0)
+    lwr4.update(random_q(lwr4, seed))
+    rows = task.linearize(lwr4)
+    np.testing.assert_allclose(rows.A, task.jacobian(lwr4), atol=1e-12)
+    np.testing.assert_allclose(rows.lower, -3.0 * task.error(lwr4), atol=1e-12)

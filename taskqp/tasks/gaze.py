@@ -56,6 +56,7 @@ class Gaze(Task):
         if norm < 1e-9:
             raise InvalidInput(f"axis: expected a non-zero vector, got {a.tolist()}")
         self.axis = a / norm
+        self._axis_skew = pin.skew(self.axis)
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the point to look at [m] (copied)."""
@@ -83,6 +84,18 @@ class Gaze(Task):
         return pin.skew(self.axis) @ ((np.eye(3) - np.outer(d, d)) / r) @ L @ J
 
     def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ e``."""
-        target = self.desired_rate(self.error(robot))
-        return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(3))
+        """Rows ``J q̇ = −λ e``, error and Jacobian from one frame look-up."""
+        fid = robot.frame_id(self.frame)
+        T = robot.data.oMf[fid]
+        w = T.rotation.T @ (self.target - T.translation)
+        r = float(np.sqrt(w @ w))
+        if r < 1e-9:
+            raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
+        d = w / r
+        S = self._axis_skew
+        # [a]× (I − d dᵀ)/r, then times [−I, [w]×]
+        M = (S - np.outer(S @ d, d)) / r
+        L = np.hstack([-M, M @ pin.skew(w)])
+        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
+        target = self.desired_rate(S @ d)
+        return Rows(L @ J, target, target.copy(), self.row_weights(3))
