@@ -69,8 +69,11 @@ def _cloud(points: ArrayLike, minimum: int = 3) -> NDArray[np.float64]:
     return P
 
 
-def fit_plane(points: ArrayLike, collinear_tol: float = 1e-9) -> PlaneFit:
-    """Least-squares plane through points (total least squares, by SVD).
+def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
+    """Least-squares plane through points: the normal is the direction of least scatter.
+
+    Total least squares, from the eigenvectors of the 3×3 scatter matrix; the points count as
+    collinear when the middle singular value is below ``collinear_tol`` times the largest.
 
     Raises:
         DegenerateCloud: Fewer than 3 points, or all on one line.
@@ -78,11 +81,14 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-9) -> PlaneFit:
     """
     P = _cloud(points)
     centre = P.mean(axis=0)
-    _, s, Vt = np.linalg.svd(P - centre, full_matrices=False)
-    if s[1] <= collinear_tol * max(1.0, s[0]):
+    Q = P - centre
+    # the scatter matrix's eigenvectors are the SVD's right singular vectors, at 3×3 cost
+    eigenvalues, vectors = np.linalg.eigh(Q.T @ Q)
+    s = np.sqrt(np.maximum(eigenvalues, 0.0))  # singular values, ascending
+    if s[1] <= collinear_tol * max(1.0, s[2]):
         raise DegenerateCloud("the points are collinear", P.shape[0])
-    plane = Plane.from_point_normal(centre, Vt[2])
-    rms = float(s[2] / np.sqrt(P.shape[0]))
+    plane = Plane.from_point_normal(centre, vectors[:, 0])
+    rms = float(s[0] / np.sqrt(P.shape[0]))
     return PlaneFit(plane, np.arange(P.shape[0]), rms)
 
 
@@ -137,13 +143,14 @@ def ransac_plane(
     # within the full threshold and would tilt a single least-squares refit.
     distance = np.abs(P @ best_normal + best_offset)
     band = t
-    fit = fit_plane(P[np.flatnonzero(distance < band)])
+    core = np.flatnonzero(distance < band)
+    fit = fit_plane(P[core])
     for _ in range(4):
         distance = np.abs(fit.plane.signed_distance(P))
         sigma = 1.4826 * float(np.median(distance[distance < band]))
         band = min(max(3.0 * sigma, t / 4), t)
-        core = np.flatnonzero(distance < band)
-        if core.size < 3:
+        previous, core = core, np.flatnonzero(distance < band)
+        if core.size < 3 or np.array_equal(core, previous):
             break
         fit = fit_plane(P[core])
     inliers = np.flatnonzero(np.abs(fit.plane.signed_distance(P)) < t)
