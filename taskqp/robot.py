@@ -288,11 +288,11 @@ class Robot:
         # what distances() needs of each pair and geometry, read once from the models
         geoms = self.collision_model.geometryObjects
         self._pairs = []
+        pair_geoms = []
         for cp in self.collision_model.collisionPairs:
             a, b = geoms[cp.first], geoms[cp.second]
-            self._pairs.append(
-                (a.name, b.name, int(a.parentJoint), int(b.parentJoint), cp.first, cp.second)
-            )
+            self._pairs.append((a.name, b.name, int(a.parentJoint), int(b.parentJoint)))
+            pair_geoms.append((cp.first, cp.second))
         self._bounds = []
         for obj in geoms:
             shape = obj.geometry
@@ -305,7 +305,7 @@ class Robot:
         ]
         self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
         self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
-        self._pair_geoms = np.array([p[4:6] for p in self._pairs], dtype=int).reshape(-1, 2)
+        self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
         if self.collision_model.existGeometryName(name):
@@ -378,7 +378,7 @@ class Robot:
             indices = self._broad_phase(np.asarray(indices, dtype=int), max_distance)
         out = []
         for k in indices:
-            name1, name2, joint1, joint2, _g1, _g2 = self._pairs[k]
+            name1, name2, joint1, joint2 = self._pairs[k]
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
             normal = np.array(result.normal)
             norm = math.sqrt(float(normal @ normal))

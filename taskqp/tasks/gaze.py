@@ -62,29 +62,8 @@ class Gaze(Task):
         """Replace the point to look at [m] (copied)."""
         self.target = as_vector("target", target, 3)
 
-    def _w(self, robot: Robot) -> NDArray[np.float64]:
-        T = robot.data.oMf[robot.frame_id(self.frame)]
-        w = T.rotation.T @ (self.target - T.translation)
-        if float(np.linalg.norm(w)) < 1e-9:
-            raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
-        return np.asarray(w)
-
-    def error(self, robot: Robot) -> NDArray[np.float64]:
-        """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
-        w = self._w(robot)
-        return np.cross(self.axis, w / np.linalg.norm(w))
-
-    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """``∂(a × d)/∂q``, shape ``(3, nv)``."""
-        w = self._w(robot)
-        r = float(np.linalg.norm(w))
-        d = w / r
-        L = np.hstack([-np.eye(3), pin.skew(w)])
-        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
-        return pin.skew(self.axis) @ ((np.eye(3) - np.outer(d, d)) / r) @ L @ J
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ e``, error and Jacobian from one frame look-up."""
+    def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(e, J)`` from one frame look-up."""
         fid = robot.frame_id(self.frame)
         T = robot.data.oMf[fid]
         w = T.rotation.T @ (self.target - T.translation)
@@ -97,5 +76,18 @@ class Gaze(Task):
         M = (S - np.outer(S @ d, d)) / r
         L = np.hstack([-M, M @ pin.skew(w)])
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        target = self.desired_rate(S @ d)
-        return Rows(L @ J, target, target.copy(), self.row_weights(3))
+        return S @ d, L @ J
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
+        return self._linearized(robot)[0]
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """``∂(a × d)/∂q``, shape ``(3, nv)``."""
+        return self._linearized(robot)[1]
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ e``."""
+        e, J = self._linearized(robot)
+        target = self.desired_rate(e)
+        return Rows(J, target, target.copy(), self.row_weights(3))

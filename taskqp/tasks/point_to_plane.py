@@ -101,44 +101,18 @@ class PointToPlane(Task):
             self._world_plane = self.plane.transformed(robot.frame_placement(self.plane_frame))
         return self._world_plane
 
-    def distance(self, robot: Robot) -> NDArray[np.float64]:
-        """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
-        plane = self.world_plane(robot)
-        T = robot.frame_placement(self.frame)
-        # n·(R M + p) + d = (Rᵀn)·M + n·p + d
-        n_f = T.rotation.T @ plane.normal
-        return self.points @ n_f + (float(plane.normal @ T.translation) + plane.offset)
-
-    def error(self, robot: Robot) -> NDArray[np.float64]:
-        """``δ − d*`` [m], shape ``(k,)``."""
-        return self.distance(robot) - self.target
-
-    def interaction_matrix(self, robot: Robot) -> NDArray[np.float64]:
-        """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
-        plane = self.world_plane(robot)
-        n_f = robot.frame_placement(self.frame).rotation.T @ plane.normal
-        M = self.points
-        L = np.empty((M.shape[0], 6))
-        L[:, :3] = n_f
-        # M × n, written out: np.cross costs more than the rest of the task
-        L[:, 3] = M[:, 1] * n_f[2] - M[:, 2] * n_f[1]
-        L[:, 4] = M[:, 2] * n_f[0] - M[:, 0] * n_f[2]
-        L[:, 5] = M[:, 0] * n_f[1] - M[:, 1] * n_f[0]
-        return L
-
-    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
-        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
-        return self.interaction_matrix(robot) @ J
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
+    def _measure(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
+        """``(n_F, δ, frame id)``: normal in the task frame and distances, one frame look-up."""
         plane = self._world_plane or self.world_plane(robot)
         fid = robot.frame_id(self.frame)
         T = robot.data.oMf[fid]
-        n = plane.normal
-        n_f = n @ T.rotation  # Rᵀ n
-        # L = [n_Fᵀ, (M × n_F)ᵀ] = [1, M] · [[n_Fᵀ, 0], [0, [n_F]×]] in one product
+        n_f = plane.normal @ T.rotation  # Rᵀ n
+        # n·(R M + p) + d = (Rᵀn)·M + n·p + d
+        delta = self.points @ n_f + (float(plane.normal @ T.translation) + plane.offset)
+        return n_f, delta, fid
+
+    def _interaction(self, n_f: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``L = [n_Fᵀ, (M × n_F)ᵀ] = [1, M] · [[n_Fᵀ, 0], [0, [n_F]×]]``, in one product."""
         nx, ny, nz = n_f
         B = np.array(
             [
@@ -148,8 +122,30 @@ class PointToPlane(Task):
                 [0.0, 0.0, 0.0, -ny, nx, 0.0],
             ]
         )
-        L = self._homogeneous @ B
-        delta = self.points @ n_f + (n @ T.translation + plane.offset)
+        return self._homogeneous @ B
+
+    def distance(self, robot: Robot) -> NDArray[np.float64]:
+        """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
+        return self._measure(robot)[1]
+
+    def error(self, robot: Robot) -> NDArray[np.float64]:
+        """``δ − d*`` [m], shape ``(k,)``."""
+        return self.distance(robot) - self.target
+
+    def interaction_matrix(self, robot: Robot) -> NDArray[np.float64]:
+        """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
+        return self._interaction(self._measure(robot)[0])
+
+    def jacobian(self, robot: Robot) -> NDArray[np.float64]:
+        """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
+        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
+        return self.interaction_matrix(robot) @ J
+
+    def linearize(self, robot: Robot) -> Rows:
+        """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
+        n_f, delta, fid = self._measure(robot)
         target = self.desired_rate(delta - self.target)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return Rows(L @ J, target, target.copy(), self.row_weights(target.size))
+        return Rows(
+            self._interaction(n_f) @ J, target, target.copy(), self.row_weights(target.size)
+        )
