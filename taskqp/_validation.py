@@ -10,6 +10,18 @@ from numpy.typing import ArrayLike, NDArray
 from .exceptions import InvalidGain, InvalidShape, NonFiniteValue
 
 
+def all_finite(array: NDArray[np.float64]) -> bool:
+    """Whether every entry is finite; cheap for the small vectors of a control step.
+
+    A sum of finite floats is finite unless it overflows, and any NaN or inf makes it
+    NaN or inf: a finite sum proves the array finite, and only a non-finite one pays for
+    the entry-wise test.
+    """
+    if array.size <= 64 and math.isfinite(sum(array.ravel().tolist())):
+        return True
+    return bool(np.isfinite(array).all())
+
+
 def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[np.float64]:
     """Return a finite float copy of a 1-D array, checking its length."""
     try:
@@ -19,7 +31,7 @@ def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[n
     expected = (size if size is not None else "n",)
     if array.ndim != 1 or (size is not None and array.shape[0] != size):
         raise InvalidShape(name, expected, array.shape)
-    if not np.all(np.isfinite(array)):
+    if not all_finite(array):
         raise NonFiniteValue(name)
     return array
 
@@ -31,7 +43,7 @@ def as_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
         array = array.reshape(1, -1)
     if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:
         raise InvalidShape(name, ("k", 3), array.shape)
-    if not np.all(np.isfinite(array)):
+    if not all_finite(array):
         raise NonFiniteValue(name)
     return array
 

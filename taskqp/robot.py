@@ -77,6 +77,8 @@ class Robot:
     ):
         self.model = model
         self.data = model.createData()
+        self._nq = int(model.nq)  # the model is fixed: read once
+        self._nv = int(model.nv)
         self.name = name
         self.source = source
         self.mjcf = mjcf
@@ -108,12 +110,12 @@ class Robot:
     @property
     def nq(self) -> int:
         """Dimension of the configuration."""
-        return int(self.model.nq)
+        return self._nq
 
     @property
     def nv(self) -> int:
         """Dimension of the velocity (number of degrees of freedom)."""
-        return int(self.model.nv)
+        return self._nv
 
     def update(self, q: ArrayLike | None = None) -> None:
         """Set ``q`` (if given) and recompute frame placements and joint Jacobians.

@@ -24,8 +24,9 @@ class Rows:
         lower: ``(m,)`` lower bounds, ``-inf`` where unbounded.
         upper: ``(m,)`` upper bounds, ``+inf`` where unbounded.
         weight: ``(m,)`` non-negative weights of the rows within their level.
-        box: ``A`` is the identity: the rows bound each joint velocity (a scheme may pass
-            them to the back-end as variable bounds).
+        box: ``A`` is the identity (joint and velocity limits, a posture of Euclidean
+            joints): a scheme may pass inequality rows to the back-end as variable bounds,
+            and add an equality task's cost on the diagonal.
     """
 
     A: NDArray[np.float64]

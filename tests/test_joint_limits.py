@@ -90,3 +90,37 @@ def test_rows_match_finite_differences_of_the_limit_distances(arm: tq.Robot, see
         dq[i] = h
         fd[:, i] = ((q + dq - arm.lower) - (q - dq - arm.lower)) / (2 * h)
     np.testing.assert_allclose(A, fd, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_rows_equal_the_damper_formula(lwr4: tq.Robot, seed: int) -> None:
+    """The affine form of the rows equals damper_bound on both sides, inside and outside."""
+    from taskqp.tasks.damper import damper_bound
+
+    rng = np.random.default_rng(seed)
+    task = tq.tasks.JointLimits(lwr4, gain=0.7, influence=0.3, security=0.02)
+    # near the limits, on both sides of them: every branch of the damper
+    side = rng.choice([-1.0, 1.0], size=7)
+    edge = np.where(side > 0, lwr4.upper, lwr4.lower)
+    q = edge - side * rng.uniform(-0.05, 0.4, size=7)
+    lwr4.update(q)
+    rows = task.linearize(lwr4)
+    np.testing.assert_allclose(rows.lower, damper_bound(q - lwr4.lower, 0.7, 0.3, 0.02))
+    np.testing.assert_allclose(rows.upper, -damper_bound(lwr4.upper - q, 0.7, 0.3, 0.02))
+    assert np.isfinite(rows.lower).any() or np.isfinite(rows.upper).any()
+
+
+def test_changed_settings_take_effect(lwr4: tq.Robot) -> None:
+    """Setting gain, influence or security after construction changes the next rows."""
+    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, security=0.02)
+    q = lwr4.home.copy()
+    q[1] = lwr4.lower[1] + 0.11
+    lwr4.update(q)
+    before = task.linearize(lwr4).lower[1]
+    task.gain = 1.0
+    assert task.linearize(lwr4).lower[1] == pytest.approx(2.0 * before)
+    task.influence = 0.1  # now d = 0.11 is outside the influence distance
+    assert np.isneginf(task.linearize(lwr4).lower[1])
+    task.influence = 0.01  # below security: refused when the rows are next built
+    with pytest.raises(tq.InvalidInput, match="security"):
+        task.linearize(lwr4)

@@ -38,3 +38,15 @@ def test_bad_target_raises(lwr4: tq.Robot) -> None:
     """A reference of the wrong size names the expected shape."""
     with pytest.raises(tq.InvalidShape, match=r"\(7,\)"):
         tq.tasks.Posture(lwr4, np.zeros(6))
+
+
+@pytest.mark.parametrize("seed", SEEDS[:3])
+def test_rows_equal_error_and_jacobian(arm: tq.Robot, seed: int) -> None:
+    """The rows (identity shortcut for revolute joints) are J q̇ = −λ (q ⊖ q*), flagged box."""
+    task = tq.tasks.Posture(arm, random_q(arm, seed + 50), gain=3.0)
+    arm.update(random_q(arm, seed))
+    rows = task.linearize(arm)
+    np.testing.assert_allclose(rows.A, task.jacobian(arm), atol=1e-12)
+    np.testing.assert_allclose(rows.lower, -3.0 * task.error(arm), atol=1e-12)
+    np.testing.assert_array_equal(rows.lower, rows.upper)
+    assert rows.box == (arm.nq == arm.nv)

@@ -65,3 +65,31 @@ def test_level_weights_must_cover_every_level(lwr4: tq.Robot) -> None:
     config = tq.schemes.SchemeConfig(level_weights=(1.0,))
     with pytest.raises(tq.InvalidInput, match=r"one weight per level \(2\)"):
         tq.solve(lwr4, stack, scheme="weighted", config=config)
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+def test_unconstrained_optimum_is_the_weighted_normal_equations(
+    lwr4: tq.Robot, solver: str
+) -> None:
+    """Without active bounds q̇ = −P⁻¹q of the cost Σ c_k w (a q̇ − b)² + ε‖q̇‖².
+
+    The stack mixes a general task, an identity one (a posture, whose cost goes on the
+    diagonal) and level weights; the reference sums every row's cost explicitly.
+    """
+    lwr4.update(lwr4.home)
+    frame = lwr4.frame_placement("part")
+    goal = frame.translation + np.array([0.02, -0.01, 0.03])
+    position = tq.tasks.FramePosition("part", goal, gain=2.0, weight=3.0)
+    posture = tq.tasks.Posture(lwr4, lwr4.home + 0.1, gain=1.5, weight=0.5)
+    extra = equality(np.random.default_rng(4).normal(size=(2, NV)), np.ones(2), "extra")
+    stack = tq.Stack([[position], [posture, extra]])
+    config = tq.schemes.SchemeConfig(level_weights=(1.0, 0.01))
+    res = tq.solve(lwr4, stack, scheme="weighted", solver=solver, config=config)
+    P = config.weighted_regularization * np.eye(NV)
+    q = np.zeros(NV)
+    for c, task in ((1.0, position), (0.01, posture), (0.01, extra)):
+        rows = task.linearize(lwr4)
+        for a, b, w in zip(rows.A, rows.lower, rows.weight, strict=True):
+            P += c * w * np.outer(a, a)
+            q -= c * w * b * a
+    np.testing.assert_allclose(res.qdot, np.linalg.solve(P, -q), rtol=1e-6, atol=1e-8)

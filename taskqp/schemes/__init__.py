@@ -10,8 +10,7 @@ from __future__ import annotations
 import time
 from typing import TYPE_CHECKING
 
-import numpy as np
-
+from .._validation import all_finite
 from ..exceptions import SolverFailed, UnknownScheme, UnknownSolver
 from .base import LevelReport, SchemeConfig, SolveResult, Timings
 from .hqp import NATIVE, solve_cascade, solve_native
@@ -112,7 +111,7 @@ def solve(
     else:
         qdot, outcome = solve_cascade(levels, nv, used, cfg)
     t2 = time.perf_counter()
-    if not np.isfinite(qdot).all():  # defensive: no back-end may leak a NaN
+    if not all_finite(qdot):  # defensive: no back-end may leak a NaN
         raise SolverFailed(used, None, "non-finite solution")
     timings = Timings(t1 - t0, t2 - t1)
     return SolveResult(qdot, scheme, used, timings, levels, outcome, cfg.feasibility_tol)

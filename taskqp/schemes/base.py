@@ -50,7 +50,6 @@ class Timings:
         return self.build + self.solve
 
 
-@dataclass
 class Outcome:
     """What a scheme returns besides ``q̇``: back-end statuses and statuses it imposes.
 
@@ -61,9 +60,17 @@ class Outcome:
         stacked: The stacked rows of every level, if the scheme built them.
     """
 
-    raw: dict[int, object] | object = None
-    status: dict[int, str] = field(default_factory=dict)
-    stacked: Rows | None = None
+    __slots__ = ("raw", "stacked", "status")
+
+    def __init__(
+        self,
+        raw: dict[int, object] | object = None,
+        status: dict[int, str] | None = None,
+        stacked: Rows | None = None,
+    ):
+        self.raw = raw
+        self.status = status if status is not None else {}
+        self.stacked = stacked
 
 
 class SolveResult:

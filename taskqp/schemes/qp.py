@@ -8,10 +8,12 @@ import sys
 import warnings
 from collections.abc import Iterator
 
+import daqp
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
+from .._validation import all_finite
 from ..exceptions import UnknownSolver
 
 _INF = 1e30
@@ -93,9 +95,7 @@ def solve_qp(
         if options
         else DEFAULT_OPTIONS.get(solver, {})
     )
-    if solver == "daqp":
-        import daqp  # the fast path: two-sided bounds natively, no conversion
-
+    if solver == "daqp":  # the fast path: two-sided bounds natively, no conversion
         if lb is not None and ub is not None:  # DAQP: the first n bounds apply to x itself
             if C.shape[0]:
                 upper = np.concatenate([ub, upper])
@@ -115,8 +115,8 @@ def solve_qp(
             sense,
             **opts,
         )
-        ok = flag in (1, 2) and np.isfinite(x).all()
-        return (np.asarray(x) if ok else None), int(flag)
+        ok = flag in (1, 2) and all_finite(x)
+        return (x if ok else None), int(flag)
     if (
         solver == "proxqp"
     ):  # two-sided rows natively (one-sided pairs confuse its infeasibility test)

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
-from .damper import check_damper, damper_bound
+from .damper import check_damper
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -61,12 +61,32 @@ class JointLimits(InequalityTask):
         self._hi = self._upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), self._index] = 1.0
+        self._A.setflags(write=False)  # shared between steps
         self._box = self._index.size == robot.nv  # every joint bounded: A is the identity
+        self._key: tuple[float, float, float] | None = None
+
+    def _prepare(self, key: tuple[float, float, float]) -> None:
+        """The damper bound is affine in q: ``−ξ(d − d_s)/(d_i − d_s) = offset − k q``."""
+        xi, d_i, d_s = check_damper(*key)
+        k = xi / (d_i - d_s)
+        self._k = k
+        self._lower_offset = k * (d_s + self._lo)  # from d = q − q_min
+        self._upper_offset = k * (self._hi - d_s)  # from d = q_max − q, negated
+        self._lower_free = self._lo + d_i  # beyond these a side is free
+        self._upper_free = self._hi - d_i
+        self._key = key
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
+        key = (self.gain, self.influence, self.security)
+        if key != self._key:  # set at the first step, and again if a setting changed
+            self._prepare(key)
         q = robot.q if self._box else robot.q[self._index]
-        args = (self.gain, self.influence, self.security)
-        lower = damper_bound(q - self._lo, *args)  # on d = q − q_min
-        upper = -damper_bound(self._hi - q, *args)  # on d = q_max − q
-        return Rows(self._A.copy(), lower, upper, self.row_weights(q.size), box=self._box)
+        kq = self._k * q
+        lower = self._lower_offset - kq
+        np.minimum(lower, key[0], out=lower)  # inside d_s: back out at most at ξ
+        lower[q >= self._lower_free] = -np.inf
+        upper = self._upper_offset - kq
+        np.maximum(upper, -key[0], out=upper)
+        upper[q <= self._upper_free] = np.inf
+        return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)

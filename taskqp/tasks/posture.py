@@ -41,6 +41,11 @@ class Posture(Task):
     ):
         super().__init__(gain, weight, name)
         self._nq = robot.nq
+        # nq == nv: every joint is Euclidean (revolute, prismatic), q ⊖ q* = q − q* and J = I
+        self._identity: NDArray[np.float64] | None = None
+        if robot.nq == robot.nv:
+            self._identity = np.eye(robot.nv)
+            self._identity.setflags(write=False)
         self.target = as_vector("target", robot.home if target is None else target, robot.nq)
 
     def set_target(self, target: ArrayLike) -> None:
@@ -60,6 +65,9 @@ class Posture(Task):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
         q = robot.q
+        if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
+            target = self.desired_rate(q - self.target)
+            return Rows(self._identity, target, target.copy(), self.row_weights(q.size), box=True)
         target = self.desired_rate(pin.difference(robot.model, self.target, q))
         J = pin.dDifference(robot.model, self.target, q, pin.ArgumentPosition.ARG1)
         return Rows(J, target, target.copy(), self.row_weights(target.size))
