@@ -2,7 +2,8 @@
 
 Runs the ``shelf`` scenario (Kinect noise, 10 cm / 10° calibration error, 6 s at 1 kHz
 control and 30 Hz sensing) at depth images of 80×60 and 160×120, and prints the simulated
-time over the wall time of the loop, split into ray casting, plane extraction and control.
+time over the wall time of the whole loop, split into ray casting, plane extraction,
+control and logging (recording the trajectory, integrating).
 
 Usage: ``python benchmarks/sim_speed.py [--duration S]``.
 """
@@ -20,7 +21,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=6.0)
     args = parser.parse_args()
-    head = ("image", "real-time x", "ray casting s", "extraction s", "control s", "ms/frame")
+    head = (
+        "image",
+        "real-time x",
+        "ray casting s",
+        "extraction s",
+        "control s",
+        "logging s",
+        "ms/frame",
+    )
     print(f"shelf scenario, Kinect noise, {args.duration:g} s simulated, 1 kHz control, 30 Hz")
     print("| " + " | ".join(f"{h:>13}" for h in head) + " |")
     print("|" + "|".join("-" * 15 for _ in head) + "|")
@@ -37,6 +46,7 @@ def main() -> None:
             f"{split['sensing']:.2f}",
             f"{split['extraction']:.2f}",
             f"{split['control']:.2f}",
+            f"{split['logging']:.2f}",
             f"{per_frame:.1f}",
         )
         print("| " + " | ".join(f"{c:>13}" for c in cells) + " |")

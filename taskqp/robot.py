@@ -48,6 +48,24 @@ class Distance:
     joints: tuple[int, int]
 
 
+SKIN = 0.05
+"""Margin [m] of the cached broad phase of :meth:`Robot.distances` (see there)."""
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """A broad phase's result and the configuration it was made at."""
+
+    q: NDArray[np.float64]
+    pairs: list[int]
+
+
+def _is_revolute(joint: pin.JointModel) -> bool:
+    """A one-angle revolute joint (bounded: nq = nv = 1)."""
+    name = joint.shortname()
+    return name.startswith("JointModelR") and not name.startswith("JointModelRUB")
+
+
 class Robot:
     """A kinematic tree with collision geometry and a current configuration.
 
@@ -308,6 +326,35 @@ class Robot:
         self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
         self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
         self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
+        self._reach = self._joint_reach()
+        self._candidates: dict[tuple[tuple[int, ...], float], _Candidates] = {}
+
+    def _joint_reach(self) -> NDArray[np.float64] | None:
+        """Per velocity index, a bound ``ρ_i`` on the distance of any robot point to joint i.
+
+        A point's displacement over a joint motion ``Δq`` is then at most ``Σ ρ_i |Δq_i|``
+        along the whole straight path (revolute joints: speed ``|q̇_i| ‖p − o_i‖``). The
+        bound sums the joint offsets down the chain, the geometry's placement and its
+        bounding sphere. None if a joint is not revolute (no such bound is kept).
+        """
+        model = self.model
+        if any(not _is_revolute(model.joints[j]) for j in range(1, model.njoints)):
+            return None
+        reach = np.zeros(self.nv)
+        for obj, (centre, radius) in zip(
+            self.collision_model.geometryObjects, self._bounds, strict=True
+        ):
+            j = int(obj.parentJoint)
+            if j == 0 or not math.isfinite(radius):
+                continue
+            extent = float(np.linalg.norm(obj.placement.translation) + np.linalg.norm(centre))
+            extent += radius
+            while j != 0:  # up the chain: joint j moves the geometry at most this far out
+                index = model.joints[j].idx_v
+                reach[index] = max(reach[index], extent)
+                extent += float(np.linalg.norm(model.jointPlacements[j].translation))
+                j = model.parents[j]
+        return reach
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
         if self.collision_model.existGeometryName(name):
@@ -349,6 +396,7 @@ class Robot:
         gid = self.collision_model.getGeometryId(name)
         self.collision_model.geometryObjects[gid].placement = pin.SE3(placement)
         self._geometry_stale = True
+        self._candidates.clear()  # the skin bounds the robot's motion, not the obstacles'
 
     @property
     def obstacles(self) -> list[str]:
@@ -367,8 +415,13 @@ class Robot:
 
         Args:
             pairs: Pair indices (all pairs if None).
-            max_distance: If given, pairs whose bounding spheres are farther apart than this
-                [m] are skipped (their distance is larger): a cheap broad phase.
+            max_distance: If given, only the pairs closer than this [m] are returned, and a
+                broad phase skips the pairs whose geometries' bounds are farther apart.
+
+        With ``max_distance``, the broad phase keeps the pairs within ``max_distance +
+        SKIN`` and reuses that list while the robot's motion since it was made (bounded
+        by ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
+        skin: the result is the same as a fresh broad phase, at a fraction of the cost.
         """
         if self._geometry_stale:
             pin.updateGeometryPlacements(
@@ -377,18 +430,21 @@ class Robot:
             self._geometry_stale = False
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
         if max_distance is not None and len(indices):
-            indices = self._broad_phase(np.asarray(indices, dtype=int), max_distance)
+            indices = self._near_candidates(indices, float(max_distance))
         out = []
         for k in indices:
-            name1, name2, joint1, joint2 = self._pairs[k]
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
+            distance = float(result.min_distance)
+            if max_distance is not None and distance >= max_distance:
+                continue
+            name1, name2, joint1, joint2 = self._pairs[k]
             normal = np.array(result.normal)
             norm = math.sqrt(float(normal @ normal))
             out.append(
                 Distance(
                     pair=k,
                     names=(name1, name2),
-                    distance=float(result.min_distance),
+                    distance=distance,
                     point1=np.array(result.getNearestPoint1()),
                     point2=np.array(result.getNearestPoint2()),
                     normal=normal / norm if norm > 1e-12 else np.zeros(3),
@@ -396,6 +452,20 @@ class Robot:
                 )
             )
         return out
+
+    def _near_candidates(self, indices: Sequence[int], max_distance: float) -> list[int]:
+        """The pairs that may be closer than ``max_distance``, from a cached broad phase."""
+        key = (tuple(indices), max_distance)
+        cached = self._candidates.get(key)
+        if cached is not None and self._reach is not None:
+            # both geometries of a pair may move: twice the largest point displacement
+            moved = 2.0 * float(self._reach @ np.abs(self._q - cached.q))
+            if moved < SKIN:
+                return cached.pairs
+        candidates = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
+        if self._reach is not None:
+            self._candidates[key] = _Candidates(self._q.copy(), candidates)
+        return candidates
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:
         """The pairs that may be within ``max_distance`` [m]: a lower bound on each distance.

@@ -130,7 +130,7 @@ class Stack:
         disabled = self._disabled
         out = []
         for k, level in enumerate(self.levels):
-            tasks = [t for t in level if id(t) not in disabled]
+            tasks = [t for t in level if id(t) not in disabled] if disabled else list(level)
             out.append(LevelRows(k, tasks, [t.linearize(robot) for t in tasks], nv))
         return out
 

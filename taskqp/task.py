@@ -82,8 +82,10 @@ class Task(ABC):
     def desired_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """``ė* = −λ e``, capped at ``max_rate`` if set."""
         rate = -self.gain * e
-        if self.max_rate is not None:
-            np.clip(rate, -self.max_rate, self.max_rate, out=rate)
+        cap = self.max_rate
+        if cap is not None:  # two in-place ufuncs: cheaper than np.clip on small arrays
+            np.minimum(rate, cap, out=rate)
+            np.maximum(rate, -cap, out=rate)
         return rate
 
     @property

@@ -134,3 +134,24 @@ def test_unknown_scheme_and_solver(lwr4: tq.Robot) -> None:
         tq.solve(lwr4, stack, solver="cplex")
     with pytest.raises(tq.UnknownSolver):
         tq.solve(lwr4, stack, scheme="weighted", solver=tq.schemes.NATIVE)
+
+
+@pytest.mark.parametrize("scheme", ["hqp", "weighted"])
+@pytest.mark.parametrize("seed", range(8))
+def test_infeasible_levels_agree_with_the_reports(lwr4: tq.Robot, scheme: str, seed: int) -> None:
+    """The fast infeasible_levels (read first) names the levels the full reports judge not met."""
+    rng = np.random.default_rng(seed)
+    levels = []
+    for k in range(4):
+        m = int(rng.integers(0, 5))
+        A = rng.normal(size=(m, NV))
+        lower = rng.normal(size=m) - (1.0 if k % 2 else 0.0)
+        upper = lower + (rng.uniform(0.0, 1.0, size=m) if k % 2 else 0.0)
+        levels.append([RowsTask(A, lower, upper, f"level{k}")])
+    levels.append([equality(np.eye(NV)[:2], [1e3, -1e3], "far")])  # never met by weighted
+    stack = tq.Stack(levels)
+    fast = tq.solve(lwr4, stack, scheme=scheme).infeasible_levels
+    result = tq.solve(lwr4, stack, scheme=scheme)
+    bad = ("infeasible", "solver_failed", "skipped")
+    assert fast == [lv.index for lv in result.levels if lv.status in bad]
+    assert result.infeasible_levels == fast

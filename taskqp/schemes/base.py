@@ -121,9 +121,32 @@ class SolveResult:
 
     @property
     def infeasible_levels(self) -> list[int]:
-        """Indices of levels not met: least-squares only, failed or skipped."""
+        """Indices of levels not met: least-squares only, failed or skipped.
+
+        Read at every step of a loop, so it judges the worst violation of each level
+        directly, without building the reports (the same statuses as :attr:`levels`).
+        """
         bad = ("infeasible", "solver_failed", "skipped")
-        return [lv.index for lv in self.levels if lv.status in bad]
+        if self._levels is not None:
+            return [lv.index for lv in self._levels if lv.status in bad]
+        forced = self._outcome.status
+        sizes = [lv.size for lv in self._rows]
+        out = [
+            lv.index for lv, m in zip(self._rows, sizes, strict=True) if m and lv.index in forced
+        ]
+        if sum(sizes) == 0:
+            return out
+        rows = self._outcome.stacked or stack_rows(self._rows)
+        value = rows.A @ self.qdot
+        violation = np.abs(value - np.minimum(np.maximum(value, rows.lower), rows.upper))
+        starts = np.cumsum([0, *sizes[:-1]])
+        kept = [k for k, m in enumerate(sizes) if m]
+        worst = np.maximum.reduceat(violation, starts[kept]).tolist()
+        for k, value_k in zip(kept, worst, strict=True):
+            index = self._rows[k].index
+            if value_k > self._tol and index not in forced:
+                out.append(index)
+        return sorted(out)
 
     @property
     def residuals(self) -> NDArray[np.float64]:

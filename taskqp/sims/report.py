@@ -82,7 +82,8 @@ def table(result: KinematicResult) -> str:
             f"{result.times[-1] / wall:.2f}x real time (sensing "
             f"{result.time_split['sensing']:.2f} s, extraction "
             f"{result.time_split['extraction']:.2f} s, "
-            f"control {result.time_split['control']:.2f} s)"
+            f"control {result.time_split['control']:.2f} s, "
+            f"logging {result.time_split.get('logging', 0.0):.2f} s)"
         )
     trans, rot = result.corner.error
     lines.append(

@@ -115,7 +115,9 @@ class SensingResult(KinematicResult):
         measured: Per sub-task, ``(N, k)`` distances the controller believed [m].
         lost: Per sub-task, ``(N,)`` whether its plane was lost at that step.
         frames: Number of depth frames captured.
-        time_split: Wall time spent in sensing, extraction and control [s].
+        time_split: Wall time of the loop [s], split into sensing (ray casting),
+            extraction, control (:func:`taskqp.solve`) and logging (the rest: recording,
+            progress, integration); the values sum to the loop's wall time.
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
@@ -246,7 +248,8 @@ def run_sensing(
     truth = {
         n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
     }
-    split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0}
+    split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
+    loop_start = time.perf_counter()
     period = 1.0 / cfg.sensor_rate
     next_frame = 0.0
     frames = 0
@@ -301,6 +304,8 @@ def run_sensing(
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
+    # the rest of the loop: recording, the measured distances, the integration
+    split["logging"] = time.perf_counter() - loop_start - sum(split.values())
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,

@@ -6,6 +6,7 @@ from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
@@ -101,9 +102,21 @@ class CollisionAvoidance(InequalityTask):
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
-        J1 = robot.point_jacobian(d.joints[0], d.point1)
-        J2 = robot.point_jacobian(d.joints[1], d.point2)
-        return d.normal @ (J2 - J1)
+        nx, ny, nz = d.normal.tolist()
+        row = np.zeros(robot.nv)
+        for sign, joint, point in ((-1.0, d.joints[0], d.point1), (1.0, d.joints[1], d.point2)):
+            if joint == 0:  # fixed in the world
+                continue
+            # n·(v + ω × r) = (n, r × n) · (v, ω), r from the joint to the point
+            ox, oy, oz = robot.data.oMi[joint].translation.tolist()
+            px, py, pz = point.tolist()
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            c = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
+            jac = pin.getJointJacobian(
+                robot.model, robot.data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
+            row += sign * np.dot(c, jac)
+        return row
 
     def linearize(self, robot: Robot) -> Rows:
         """One row per pair closer than ``d_i``."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -65,18 +66,17 @@ class Gaze(Task):
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(e, J)`` from one frame look-up."""
         fid = robot.frame_id(self.frame)
-        T = robot.data.oMf[fid]
-        w = T.rotation.T @ (self.target - T.translation)
-        r = float(np.sqrt(w @ w))
+        w = robot.data.oMf[fid].actInv(self.target)  # Rᵀ (target − p), in the frame
+        r = math.sqrt(float(w @ w))
         if r < 1e-9:
             raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
         d = w / r
         S = self._axis_skew
-        # [a]× (I − d dᵀ)/r, then times [−I, [w]×]
-        M = (S - np.outer(S @ d, d)) / r
-        L = np.hstack([-M, M @ pin.skew(w)])
-        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return S @ d, L @ J
+        # ẇ = −v + [w]× ω = K q̇; ḋ = (I − d dᵀ) ẇ / r; ė = [a]× ḋ
+        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
+        K = np.dot(pin.skew(w), J6[3:]) - J6[:3]
+        K -= d[:, None] * np.dot(d, K)
+        return np.dot(S, d), np.dot(S, K) * (1.0 / r)
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""

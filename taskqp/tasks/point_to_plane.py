@@ -71,6 +71,9 @@ class PointToPlane(Task):
             raise InvalidInput(f"point: expected one point (3,), got {self.points.shape}")
         self.target = _finite("target", target)
         self._homogeneous = np.hstack([np.ones((self.points.shape[0], 1)), self.points])
+        self._points_1 = np.hstack([self.points, np.ones((self.points.shape[0], 1))])
+        self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
+        self._B = np.zeros((4, 6))  # the interaction's factor, rewritten at each use
         self.plane_frame = str(plane_frame)
         self._world_plane: Plane | None = None
         self.set_plane(plane)
@@ -104,25 +107,22 @@ class PointToPlane(Task):
     def _measure(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
         """``(n_F, δ, frame id)``: normal in the task frame and distances, one frame look-up."""
         plane = self._world_plane or self.world_plane(robot)
+        if self._coefficients is None or self._coefficients[0] is not plane:
+            self._coefficients = (plane, np.append(plane.normal, plane.offset))
         fid = robot.frame_id(self.frame)
-        T = robot.data.oMf[fid]
-        n_f = plane.normal @ T.rotation  # Rᵀ n
-        # n·(R M + p) + d = (Rᵀn)·M + n·p + d
-        delta = self.points @ n_f + (float(plane.normal @ T.translation) + plane.offset)
-        return n_f, delta, fid
+        # (n, d)ᵀ T = (Rᵀn, n·p + d): the plane in the frame, so δ = (Rᵀn)·M + n·p + d
+        in_frame = np.dot(self._coefficients[1], robot.data.oMf[fid].homogeneous)
+        return in_frame[:3], np.dot(self._points_1, in_frame), fid
 
     def _interaction(self, n_f: NDArray[np.float64]) -> NDArray[np.float64]:
         """``L = [n_Fᵀ, (M × n_F)ᵀ] = [1, M] · [[n_Fᵀ, 0], [0, [n_F]×]]``, in one product."""
-        nx, ny, nz = n_f
-        B = np.array(
-            [
-                [nx, ny, nz, 0.0, 0.0, 0.0],
-                [0.0, 0.0, 0.0, 0.0, -nz, ny],
-                [0.0, 0.0, 0.0, nz, 0.0, -nx],
-                [0.0, 0.0, 0.0, -ny, nx, 0.0],
-            ]
-        )
-        return self._homogeneous @ B
+        nx, ny, nz = n_f.tolist()
+        B = self._B  # zeros but for these entries, all rewritten here
+        B[0, :3] = n_f
+        B[1, 4], B[1, 5] = -nz, ny
+        B[2, 3], B[2, 5] = nz, -nx
+        B[3, 3], B[3, 4] = -ny, nx
+        return np.dot(self._homogeneous, B)
 
     def distance(self, robot: Robot) -> NDArray[np.float64]:
         """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
@@ -147,5 +147,5 @@ class PointToPlane(Task):
         target = self.desired_rate(delta - self.target)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
         return Rows(
-            self._interaction(n_f) @ J, target, target.copy(), self.row_weights(target.size)
+            np.dot(self._interaction(n_f), J), target, target.copy(), self.row_weights(target.size)
         )
