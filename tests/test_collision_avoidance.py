@@ -126,3 +126,38 @@ def test_broad_phase_keeps_every_close_pair(walled: tq.Robot, seed: int) -> None
     for k in culled:
         assert culled[k] == pytest.approx(every[k], abs=1e-12)
     assert len(culled) < len(every)  # the broad phase did skip far pairs
+
+
+@pytest.mark.parametrize("which", ["lwr4", "panda"])
+def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
+    walled: tq.Robot, walled_panda: tq.Robot, which: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The cached candidates give exactly the pairs a brute-force pass finds close.
+
+    Along a random walk, and after an obstacle moves.
+    """
+    robot = walled if which == "lwr4" else walled_panda
+    calls = []
+    fresh = robot._broad_phase
+    monkeypatch.setattr(robot, "_broad_phase", lambda *a: calls.append(1) or fresh(*a))
+    wall = robot.collision_model.geometryObjects[robot.collision_model.getGeometryId("wall")]
+    home = pin.SE3(wall.placement)
+    rng = np.random.default_rng(3)
+    q = random_q(robot, 5, margin=0.3)
+    seen = 0
+    try:
+        for step in range(300):
+            q = np.clip(q + rng.normal(scale=0.003, size=robot.nv), robot.lower, robot.upper)
+            robot.update(q)
+            if step == 150:
+                robot.move_obstacle("wall", pin.SE3(np.eye(3), np.array([0.5, 0.1, 0.5])))
+            culled = {d.pair: d.distance for d in robot.distances(max_distance=0.15)}
+            brute = {d.pair: d.distance for d in robot.distances() if d.distance < 0.15}
+            assert culled.keys() == brute.keys()
+            seen += len(brute)
+            for k, value in culled.items():
+                assert value == pytest.approx(brute[k], abs=1e-12)
+    finally:
+        robot.move_obstacle("wall", home)
+    assert seen > 100  # close pairs were there to find (self pairs, the wall, the floor)
+    assert 2 <= len(calls) < 100  # rebuilt when the motion or the obstacle asked, not each step
