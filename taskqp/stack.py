@@ -59,7 +59,7 @@ def _stack(parts: Sequence[Rows], nv: int) -> Rows:
     if not parts:
         return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
     return Rows(
-        np.vstack([p.A for p in parts]),
+        np.concatenate([p.A for p in parts]),  # every A is (m, nv): no reshaping needed
         np.concatenate([p.lower for p in parts]),
         np.concatenate([p.upper for p in parts]),
         np.concatenate([p.weight for p in parts]),

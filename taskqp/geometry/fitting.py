@@ -13,6 +13,7 @@ reports a plane with too few inliers as lost instead of inventing one.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 
@@ -79,17 +80,31 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
         DegenerateCloud: Fewer than 3 points, or all on one line.
         NonFiniteValue: A coordinate is NaN or infinite.
     """
-    P = _cloud(points)
-    centre = P.mean(axis=0)
-    Q = P - centre
-    # the scatter matrix's eigenvectors are the SVD's right singular vectors, at 3×3 cost
-    eigenvalues, vectors = np.linalg.eigh(Q.T @ Q)
+    return _fit(_cloud(points), collinear_tol)
+
+
+def _fit(P: NDArray[np.float64], collinear_tol: float = 1e-6) -> PlaneFit:
+    """:func:`fit_plane` on a checked cloud.
+
+    The scatter matrix comes from the moments, ``PᵀP − k c cᵀ`` (two BLAS products, no
+    centred copy of the cloud); at the clouds' scale (points within a few metres, spread
+    over centimetres) the cancellation costs about 1e-14 rad on the normal.
+    """
+    k = P.shape[0]
+    centre = np.dot(np.ones(k), P) / k
+    scatter = np.dot(P.T, P) - k * np.outer(centre, centre)
+    eigenvalues, vectors = np.linalg.eigh(scatter)
     s = np.sqrt(np.maximum(eigenvalues, 0.0))  # singular values, ascending
     if s[1] <= collinear_tol * max(1.0, s[2]):
-        raise DegenerateCloud("the points are collinear", P.shape[0])
-    plane = Plane.from_point_normal(centre, vectors[:, 0])
-    rms = float(s[0] / np.sqrt(P.shape[0]))
-    return PlaneFit(plane, np.arange(P.shape[0]), rms)
+        raise DegenerateCloud("the points are collinear", k)
+    normal = vectors[:, 0]  # unit length, from eigh
+    plane = Plane.from_unit(normal, -float(normal @ centre))
+    return PlaneFit(plane, np.arange(k), float(s[0] / math.sqrt(k)))
+
+
+def _distance(P: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
+    """Signed distances of a checked cloud (no copy, no check: the inner loops' version)."""
+    return np.dot(P, plane.normal) + plane.offset
 
 
 def ransac_plane(
@@ -132,11 +147,16 @@ def ransac_plane(
     normals = normals[ok] / norms[ok, None]
     offsets = -np.einsum("ij,ij->i", normals, a[ok])
     # score on a random subset of the points: the refit below uses them all
-    scored = P if n <= score_points else P[rng.choice(n, score_points, replace=False)]
-    counts = np.count_nonzero(np.abs(scored @ normals.T + offsets) < t, axis=0)
-    best = int(np.argmax(counts))
+    scored = P if n <= score_points else P[rng.integers(0, n, size=score_points)]
+    # preemptive scoring: every hypothesis on the first quarter of the points, the best
+    # eighth of them on all the scored points (a plane's share shows on a quarter already)
+    first = scored[: max(3, scored.shape[0] // 4)]
+    votes = np.count_nonzero(np.abs(first @ normals.T + offsets) < t, axis=0)
+    top = np.argsort(-votes, kind="stable")[: max(8, normals.shape[0] // 8)]
+    counts = np.count_nonzero(np.abs(scored @ normals[top].T + offsets[top]) < t, axis=0)
+    best = int(top[np.argmax(counts)])
     best_normal, best_offset = normals[best], float(offsets[best])
-    if counts[best] < 3:
+    if counts.max() < 3:
         return fit_plane(P)
     # Refit on a band set by the noise (3 robust σ of the residuals, between t/4 and t),
     # a few times: near the edge where two planes meet, the other plane's points fall
@@ -144,16 +164,20 @@ def ransac_plane(
     distance = np.abs(P @ best_normal + best_offset)
     band = t
     core = np.flatnonzero(distance < band)
-    fit = fit_plane(P[core])
+    fit = _fit(P[core])
     for _ in range(4):
-        distance = np.abs(fit.plane.signed_distance(P))
-        sigma = 1.4826 * float(np.median(distance[distance < band]))
+        distance = np.abs(_distance(P, fit.plane))
+        within = distance[distance < band]
+        # the noise scale from at most ~500 residuals (evenly strided): a median is enough
+        sample = within[:: max(1, within.size // 500)]
+        middle = sample.size // 2  # the (upper) median: a partition, not a sort
+        sigma = 1.4826 * float(np.partition(sample, middle)[middle]) if sample.size else 0.0
         band = min(max(3.0 * sigma, t / 4), t)
         previous, core = core, np.flatnonzero(distance < band)
         if core.size < 3 or np.array_equal(core, previous):
             break
-        fit = fit_plane(P[core])
-    inliers = np.flatnonzero(np.abs(fit.plane.signed_distance(P)) < t)
+        fit = _fit(P[core])
+    inliers = np.flatnonzero(np.abs(_distance(P, fit.plane)) < t)
     return PlaneFit(fit.plane, inliers, fit.rms)
 
 
@@ -212,7 +236,7 @@ def _reassign(
     if len(fits) < 2:
         return fits
     for _ in range(2):
-        distance = np.abs(np.column_stack([f.plane.signed_distance(P) for f in fits]))
+        distance = np.abs(np.column_stack([_distance(P, f.plane) for f in fits]))
         owner = np.argmin(distance, axis=1)
         near = distance[np.arange(P.shape[0]), owner] < threshold
         refitted = []
@@ -222,7 +246,7 @@ def _reassign(
                 refitted.append(old)
                 continue
             try:
-                fit = fit_plane(P[mine])
+                fit = _fit(P[mine])
             except DegenerateCloud:
                 refitted.append(old)
                 continue

@@ -50,6 +50,19 @@ class Plane:
         object.__setattr__(self, "offset", values[3] / norm)
 
     @classmethod
+    def from_unit(cls, normal: NDArray[np.float64], offset: float) -> Plane:
+        """A plane from a unit normal and an offset known to be valid (the checks skipped).
+
+        For the inner loops of plane fitting; use the constructor for outside values.
+        """
+        plane = object.__new__(cls)
+        unit = np.array(normal, dtype=float)
+        unit.setflags(write=False)
+        object.__setattr__(plane, "normal", unit)
+        object.__setattr__(plane, "offset", float(offset))
+        return plane
+
+    @classmethod
     def from_point_normal(cls, point: ArrayLike, normal: ArrayLike) -> Plane:
         """Plane through ``point`` [m] with normal ``normal`` (normalized here)."""
         p = as_points("point", point)[0]

@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from .base import Outcome, SchemeConfig
 from .qp import solve_qp
@@ -173,32 +174,40 @@ def solve_native(
     """
     import daqp
 
-    sizes = [lv.rows.size for lv in levels]
+    sizes = [lv.size for lv in levels]  # from the parts: no per-level stacking
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
     rows = stack_rows(levels, nv)
     # rows DAQP cannot take: zero weight (no task), zero norm (DAQP scales rows to unit
     # norm), or no finite bound
+    finite_lower = np.isfinite(rows.lower)
+    finite_upper = np.isfinite(rows.upper)
     keep = (
         (rows.weight > 0.0)
         & (np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24)
-        & (np.isfinite(rows.lower) | np.isfinite(rows.upper))
+        & (finite_lower | finite_upper)
     )
-    ends = np.cumsum(sizes)
-    kept_ends = np.cumsum(keep)[ends - 1] if keep.size else ends
-    breaks = np.unique(kept_ends[kept_ends > 0]).astype(np.intc)
-    if breaks.size == 0:
+    # a level ends where its kept rows end: DAQP's break points, one per non-empty level
+    kept = np.cumsum(keep).tolist()
+    breaks_list: list[int] = []
+    end = 0
+    for m in sizes:
+        end += m
+        if m and kept[end - 1] > (breaks_list[-1] if breaks_list else 0):
+            breaks_list.append(kept[end - 1])
+    if not breaks_list:
         return np.zeros(nv), Outcome(1, stacked=rows)
+    breaks = np.array(breaks_list, dtype=np.intc)
     lower = rows.lower[keep]
     upper = rows.upper[keep]
-    sense = np.where(lower == upper, 5, 0).astype(np.intc)
+    sense = (lower == upper).astype(np.intc) * 5  # equal bounds: an equality
     blocks = (
         np.ascontiguousarray(rows.A[keep]),
-        np.where(np.isfinite(upper), upper, 1e30),
-        np.where(np.isfinite(lower), lower, -1e30),
+        np.where(finite_upper[keep], upper, 1e30),
+        np.where(finite_lower[keep], lower, -1e30),
     )
     opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
     x, _f, flag, _info = daqp.solve(None, None, *blocks, sense, breaks, **opts)
-    if flag not in (1, 2) or not np.all(np.isfinite(x)):
+    if flag not in (1, 2) or not all_finite(x):
         return None, Outcome(int(flag))
-    return np.asarray(x, dtype=float), Outcome(int(flag), stacked=rows)
+    return x, Outcome(int(flag), stacked=rows)
