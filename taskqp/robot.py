@@ -25,7 +25,7 @@ GJK_TOLERANCE = 1e-10
 Reference = Union[str, "pin.ReferenceFrame"]
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Distance:
     """The distance between the two geometries of a collision pair, world frame.
 
@@ -52,12 +52,19 @@ SKIN = 0.05
 """Margin [m] of the cached broad phase of :meth:`Robot.distances` (see there)."""
 
 
-@dataclass(frozen=True)
 class _Candidates:
-    """A broad phase's result and the configuration it was made at."""
+    """A broad phase's result and the configuration it was made at.
 
-    q: NDArray[np.float64]
-    pairs: list[int]
+    Per candidate pair, the last exact distance and the configuration it was computed at:
+    the narrow phase is skipped while that distance, less the motion bound since, stays
+    beyond ``max_distance``.
+    """
+
+    def __init__(self, q: NDArray[np.float64], pairs: list[int]):
+        self.q = q
+        self.pairs = pairs
+        self.last = np.full(len(pairs), -np.inf)  # a distance bound at self.at[j]
+        self.at = np.zeros((len(pairs), q.size))
 
 
 def _is_revolute(joint: pin.JointModel) -> bool:
@@ -421,7 +428,9 @@ class Robot:
         With ``max_distance``, the broad phase keeps the pairs within ``max_distance +
         SKIN`` and reuses that list while the robot's motion since it was made (bounded
         by ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
-        skin: the result is the same as a fresh broad phase, at a fraction of the cost.
+        skin; a kept pair is computed again only once that bound could have brought it
+        from its last distance to within ``max_distance``. The result is the same as a
+        fresh computation of every pair, at a fraction of the cost.
         """
         if self._geometry_stale:
             pin.updateGeometryPlacements(
@@ -429,43 +438,59 @@ class Robot:
             )
             self._geometry_stale = False
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
-        if max_distance is not None and len(indices):
-            indices = self._near_candidates(indices, float(max_distance))
+        if max_distance is not None:
+            return self._near(indices, float(max_distance)) if len(indices) else []
         out = []
         for k in indices:
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
-            distance = float(result.min_distance)
-            if max_distance is not None and distance >= max_distance:
-                continue
-            name1, name2, joint1, joint2 = self._pairs[k]
-            normal = np.array(result.normal)
-            norm = math.sqrt(float(normal @ normal))
-            out.append(
-                Distance(
-                    pair=k,
-                    names=(name1, name2),
-                    distance=distance,
-                    point1=np.array(result.getNearestPoint1()),
-                    point2=np.array(result.getNearestPoint2()),
-                    normal=normal / norm if norm > 1e-12 else np.zeros(3),
-                    joints=(joint1, joint2),
-                )
-            )
+            out.append(self._distance(k, float(result.min_distance), result))
         return out
 
-    def _near_candidates(self, indices: Sequence[int], max_distance: float) -> list[int]:
-        """The pairs that may be closer than ``max_distance``, from a cached broad phase."""
+    def _distance(self, k: int, distance: float, result: coal.DistanceResult) -> Distance:
+        name1, name2, joint1, joint2 = self._pairs[k]
+        view = result.normal  # a view into coal's result, which the next call overwrites
+        nx, ny, nz = view.tolist()
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        return Distance(
+            k,
+            (name1, name2),
+            distance,
+            result.getNearestPoint1(),  # copies
+            result.getNearestPoint2(),
+            view * (1.0 / norm) if norm > 1e-12 else np.zeros(3),
+            (joint1, joint2),
+        )
+
+    def _near(self, indices: Sequence[int], max_distance: float) -> list[Distance]:
+        """The pairs closer than ``max_distance``, from a cached broad phase.
+
+        A candidate whose last exact distance, less twice the motion bound since, is still
+        beyond ``max_distance`` is not computed again (it cannot have come closer).
+        """
+        reach = self._reach
+        if reach is None:  # no motion bound: a fresh broad phase each time
+            candidates = self._broad_phase(np.asarray(indices, dtype=int), max_distance)
+            return [d for d in self.distances(candidates) if d.distance < max_distance]
         key = (tuple(indices), max_distance)
         cached = self._candidates.get(key)
-        if cached is not None and self._reach is not None:
-            # both geometries of a pair may move: twice the largest point displacement
-            moved = 2.0 * float(self._reach @ np.abs(self._q - cached.q))
-            if moved < SKIN:
-                return cached.pairs
-        candidates = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
-        if self._reach is not None:
-            self._candidates[key] = _Candidates(self._q.copy(), candidates)
-        return candidates
+        q = self._q
+        if cached is None or 2.0 * float(reach @ np.abs(q - cached.q)) >= SKIN:
+            pairs = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
+            cached = self._candidates[key] = _Candidates(q.copy(), pairs)
+        if not cached.pairs:
+            return []
+        # both geometries of a pair may move: twice the largest point displacement
+        moved = 2.0 * np.dot(np.abs(cached.at - q), reach)
+        out = []
+        for j in np.flatnonzero(cached.last - moved < max_distance).tolist():
+            k = cached.pairs[j]
+            result = pin.computeDistance(self.collision_model, self.collision_data, k)
+            distance = float(result.min_distance)
+            cached.last[j] = distance
+            cached.at[j] = q
+            if distance < max_distance:
+                out.append(self._distance(k, distance, result))
+        return out
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:
         """The pairs that may be within ``max_distance`` [m]: a lower bound on each distance.

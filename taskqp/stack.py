@@ -21,6 +21,7 @@ class LevelRows:
         index: Priority level (0 = highest).
         tasks: The enabled tasks of the level.
         parts: Their rows, one block per task.
+        size: Number of rows.
     """
 
     def __init__(self, index: int, tasks: list[Task], parts: list[Rows], nv: int):
@@ -29,6 +30,7 @@ class LevelRows:
         self.parts = parts
         self._nv = nv
         self._rows: Rows | None = None
+        self.size: int = sum([p.A.shape[0] for p in parts])
 
     @property
     def rows(self) -> Rows:
@@ -36,11 +38,6 @@ class LevelRows:
         if self._rows is None:
             self._rows = _stack(self.parts, self._nv)
         return self._rows
-
-    @property
-    def size(self) -> int:
-        """Number of rows."""
-        return sum(p.size for p in self.parts)
 
     @property
     def slices(self) -> list[slice]:

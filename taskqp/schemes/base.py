@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -139,9 +140,9 @@ class SolveResult:
         rows = self._outcome.stacked or stack_rows(self._rows)
         value = rows.A @ self.qdot
         violation = np.abs(value - np.minimum(np.maximum(value, rows.lower), rows.upper))
-        starts = np.cumsum([0, *sizes[:-1]])
+        starts = list(itertools.accumulate(sizes, initial=0))
         kept = [k for k, m in enumerate(sizes) if m]
-        worst = np.maximum.reduceat(violation, starts[kept]).tolist()
+        worst = np.maximum.reduceat(violation, [starts[k] for k in kept]).tolist()
         for k, value_k in zip(kept, worst, strict=True):
             index = self._rows[k].index
             if value_k > self._tol and index not in forced:

@@ -197,24 +197,27 @@ class StepLog:
         self.infeasible: set[int] = set()
         self.solver = ""
 
-    def record(
-        self,
-        i: int,
-        robot: Robot,
-        result: SolveResult,
-        elapsed: float,
-        part_frame: str,
-        planes: dict[str, PlaneToPlane],
-    ) -> None:
-        """Log step ``i``: state, command, timing, and the distances of ``planes``' tasks."""
+    def record(self, i: int, robot: Robot, result: SolveResult, elapsed: float) -> None:
+        """Log step ``i``: state, command, timing, and the levels not met."""
         self.step_times[i] = elapsed
         self.solver = result.solver
         self.infeasible.update(result.infeasible_levels)
         self.q[i] = robot.q
         self.qdot[i] = result.qdot
-        self.part_path[i] = robot.frame_placement(part_frame).translation
-        for name, task in planes.items():
-            self.distances[name][i] = task.distance(robot)
+
+    def replay(self, robot: Robot, part_frame: str, planes: dict[str, PlaneToPlane]) -> None:
+        """After the loop: the part's path and ``planes``' distances at every logged ``q``.
+
+        Ground truth is no part of the controller: it is computed from the trajectory,
+        outside the timed loop. The robot is left where it was.
+        """
+        final = robot.q
+        for i, q in enumerate(self.q):
+            robot.update(q)
+            self.part_path[i] = robot.frame_placement(part_frame).translation
+            for name, task in planes.items():
+                self.distances[name][i] = task.distance(robot)
+        robot.update(final)
 
     def result_fields(
         self, corner: Corner, scheme: str, activation: dict[str, float]
@@ -271,11 +274,12 @@ def run_kinematic(
                 stack.enable(task)
         start = time.perf_counter()
         result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
-        log.record(i, robot, result, time.perf_counter() - start, part_frame, subtasks)
+        log.record(i, robot, result, time.perf_counter() - start)
         robot.update(robot.integrate(result.qdot, cfg.dt))
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
+    log.replay(robot, part_frame, subtasks)
     return KinematicResult(**log.result_fields(corner, cfg.scheme, activation))
 
 

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 
 from .._validation import check_positive
 from ..exceptions import InvalidInput
-from ..geometry import PlaneFit, PlaneTracker, extract_planes
+from ..geometry import PlaneTracker
 from ..geometry.plane import Plane
 from ..robot import Robot
 from ..schemes import solve
@@ -50,6 +50,7 @@ from ..tasks import (
 )
 from .corner import MATES, Corner, make_corner
 from .kinematic import SUBTASKS, KinematicResult, ScenarioConfig, StepLog, approach
+from .perception import PIPELINES, ParallelPerception, Percept, Perception
 from .world import Occluder, World, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
@@ -77,6 +78,10 @@ class SensingConfig(ScenarioConfig):
             the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
         occluders: Boxes in the world that the sensor sees but the robot does not.
+        pipeline: ``"sequential"`` (each frame's planes reach the controller at capture)
+            or ``"parallel"`` (capture and extraction in a worker process on another core,
+            the planes arriving one sensor period after capture; see
+            :mod:`taskqp.sims.perception`).
 
     ``scheme`` is ``"hqp"`` or ``"projector"``; the projector runs without the top level of
     limits and collision avoidance, which it cannot take.
@@ -95,9 +100,14 @@ class SensingConfig(ScenarioConfig):
     plane_smoothing: float = 0.3
     collision: bool = True
     occluders: tuple[Occluder, ...] = ()
+    pipeline: str = "sequential"
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.pipeline not in PIPELINES:
+            raise InvalidInput(
+                f"pipeline: expected one of {', '.join(PIPELINES)}, got {self.pipeline!r}"
+            )
         if self.scenario not in SCENARIOS:
             raise InvalidInput(
                 f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.scenario!r}"
@@ -115,15 +125,23 @@ class SensingResult(KinematicResult):
         measured: Per sub-task, ``(N, k)`` distances the controller believed [m].
         lost: Per sub-task, ``(N,)`` whether its plane was lost at that step.
         frames: Number of depth frames captured.
-        time_split: Wall time of the loop [s], split into sensing (ray casting),
-            extraction, control (:func:`taskqp.solve`) and logging (the rest: recording,
-            progress, integration); the values sum to the loop's wall time.
+        time_split: Wall time [s] of sensing (ray casting), extraction, control
+            (:func:`taskqp.solve`), logging (the rest of the loop: recording, progress,
+            integration) and, with the parallel pipeline, waiting for the worker. In
+            parallel, sensing and extraction run beside the loop and are not part of it.
+        wall_time: Wall time of the whole loop [s] (from before the worker starts).
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     lost: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
     frames: int = 0
     time_split: dict[str, float] = field(default_factory=dict)
+    wall_time: float = 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over the loop's wall time."""
+        return float(self.times[-1] / self.wall_time) if self.wall_time > 0 else float("nan")
 
 
 def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
@@ -250,66 +268,76 @@ def run_sensing(
     }
     split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
     loop_start = time.perf_counter()
+    rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
+    perception = Perception(world, sensor, cfg.threshold, cfg.min_inliers, rng)
+    worker = ParallelPerception(perception) if cfg.pipeline == "parallel" else None
+    if worker is not None:
+        split["waiting"] = 0.0
     period = 1.0 / cfg.sensor_rate
     next_frame = 0.0
     frames = 0
     next_report = 0.0
-    rng = np.random.default_rng(cfg.seed + 1)
-    for i, t in enumerate(log.times):
-        if t >= next_frame - 1e-12:
-            t0 = time.perf_counter()
-            world.set_q(robot.q, float(t))
-            frame = sensor.capture()
-            t1 = time.perf_counter()
-            T_ws = pin.SE3(frame.pose)
-            fits = []
-            if frame.points.shape[0] >= cfg.min_inliers:
-                fits = extract_planes(  # more than three: the floor and box edges show too
-                    frame.points,
-                    max_planes=6,
-                    threshold=cfg.threshold,
-                    min_inliers=cfg.min_inliers,
-                    rng=rng,
-                )
-            world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
-            tracked = tracker.update(world_fits)
+
+    def apply(percept: Percept) -> None:
+        """The planes of a frame reach the controller."""
+        split["sensing"] += percept.sensing
+        split["extraction"] += percept.extraction
+        tracked = tracker.update(percept.fits)
+        for name, task in subtasks.items():
+            if tracked[name].lost:
+                task.gain = 0.0  # hold: do not chase a plane that is not there
+            else:
+                task.gain = cfg.gain
+                task.set_plane(tracked[name].plane)
+        if not any(p.lost for p in tracked.values()):
+            seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
+            gaze.set_target(seen.translation)
+            if avoidance is not None:
+                _move_structure(robot, seen, thickness)
+                stack.enable(avoidance)
+
+    try:
+        for i, t in enumerate(log.times):
+            if t >= next_frame - 1e-12:
+                if worker is None:
+                    apply(perception(robot.q, float(t)))
+                else:  # the previous frame arrives as this one is taken
+                    if frames:
+                        t0 = time.perf_counter()
+                        percept = worker.collect()
+                        split["waiting"] += time.perf_counter() - t0
+                        apply(percept)
+                    worker.submit(robot.q, float(t))
+                frames += 1
+                next_frame += period
             for name, task in subtasks.items():
-                if tracked[name].lost:
-                    task.gain = 0.0  # hold: do not chase a plane that is not there
-                else:
-                    task.gain = cfg.gain
-                    task.set_plane(tracked[name].plane)
-            if not any(p.lost for p in tracked.values()):
-                seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
-                gaze.set_target(seen.translation)
-                if avoidance is not None:
-                    _move_structure(robot, seen, thickness)
-                    stack.enable(avoidance)
-            split["sensing"] += t1 - t0
-            split["extraction"] += time.perf_counter() - t1
-            frames += 1
-            next_frame += period
-        for name, task in subtasks.items():
-            if t >= activation[name] - 1e-12:
-                stack.enable(task)
-            lost[name][i] = tracker.planes[name].lost
-        start = time.perf_counter()
-        result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
-        elapsed = time.perf_counter() - start
-        split["control"] += elapsed
-        log.record(i, robot, result, elapsed, part.frame, truth)  # true distances
-        for name, task in subtasks.items():
-            meas_d[name][i] = task.distance(robot)  # what the controller believes
-        robot.update(robot.integrate(result.qdot, cfg.dt))
-        if progress is not None and t >= next_report:
-            progress(float(t), cfg.duration)
-            next_report += 0.5
+                if t >= activation[name] - 1e-12:
+                    stack.enable(task)
+                lost[name][i] = tracker.planes[name].lost
+            start = time.perf_counter()
+            result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
+            elapsed = time.perf_counter() - start
+            split["control"] += elapsed
+            log.record(i, robot, result, elapsed)
+            for name, task in subtasks.items():
+                meas_d[name][i] = task.distance(robot)  # what the controller believes
+            robot.update(robot.integrate(result.qdot, cfg.dt))
+            if progress is not None and t >= next_report:
+                progress(float(t), cfg.duration)
+                next_report += 0.5
+    finally:
+        if worker is not None:
+            worker.close()
+    wall = time.perf_counter() - loop_start
     # the rest of the loop: recording, the measured distances, the integration
-    split["logging"] = time.perf_counter() - loop_start - sum(split.values())
+    inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
+    split["logging"] = wall - sum(split[k] for k in inside)
+    log.replay(robot, part.frame, truth)  # the true distances, from the trajectory
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,
         lost=lost,
         frames=frames,
         time_split=split,
+        wall_time=wall,
     )

@@ -102,21 +102,7 @@ class CollisionAvoidance(InequalityTask):
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
-        nx, ny, nz = d.normal.tolist()
-        row = np.zeros(robot.nv)
-        for sign, joint, point in ((-1.0, d.joints[0], d.point1), (1.0, d.joints[1], d.point2)):
-            if joint == 0:  # fixed in the world
-                continue
-            # n·(v + ω × r) = (n, r × n) · (v, ω), r from the joint to the point
-            ox, oy, oz = robot.data.oMi[joint].translation.tolist()
-            px, py, pz = point.tolist()
-            rx, ry, rz = px - ox, py - oy, pz - oz
-            c = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-            jac = pin.getJointJacobian(
-                robot.model, robot.data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-            )
-            row += sign * np.dot(c, jac)
-        return row
+        return _distance_rows(robot, [d])[0]
 
     def linearize(self, robot: Robot) -> Rows:
         """One row per pair closer than ``d_i``."""
@@ -127,7 +113,32 @@ class CollisionAvoidance(InequalityTask):
         ]
         if not near:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
-        A = np.array([self.distance_jacobian(robot, d) for d in near])
+        A = _distance_rows(robot, near)
         dist = np.array([d.distance for d in near])
         lower = damper_bound(dist, self.gain, self.influence, self.security)
         return Rows(A, lower, np.full(len(near), np.inf), self.row_weights(len(near)))
+
+
+def _distance_rows(robot: Robot, near: list[Distance]) -> np.ndarray:
+    """``nᵀ (J_{p₂} − J_{p₁})`` of each distance, ``(m, nv)``.
+
+    A witness point ``p`` on the body of joint ``j`` moves at ``v_j + ω_j × r`` (``r`` from
+    the joint to ``p``), so ``n·ṗ = (n, r × n)·(v_j, ω_j)``: one 6-vector times the joint's
+    world-aligned Jacobian per moving side.
+    """
+    A = np.zeros((len(near), robot.nv))
+    model, data = robot.model, robot.data
+    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for i, d in enumerate(near):
+        nx, ny, nz = d.normal.tolist()
+        for sign, joint, point in ((-1.0, d.joints[0], d.point1), (1.0, d.joints[1], d.point2)):
+            if joint == 0:  # fixed in the world
+                continue
+            ox, oy, oz = data.oMi[joint].translation.tolist()
+            px, py, pz = point.tolist()
+            rx, ry, rz = px - ox, py - oy, pz - oz
+            c = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
+            if sign < 0.0:
+                c = -c
+            A[i] += np.dot(c, pin.getJointJacobian(model, data, joint, frame))
+    return A

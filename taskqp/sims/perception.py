@@ -1,0 +1,173 @@
+"""The sensor loop's perception: a depth frame, its planes, taken to the world.
+
+Two pipelines run the same :class:`Perception`:
+
+- ``"sequential"``: in the control loop, which waits for it; the planes of a frame reach
+  the controller at the instant of capture (no latency, one process);
+- ``"parallel"``: in a worker process, on the second core, while the controller runs; the
+  planes of a frame reach the controller one sensor period after capture, as from a
+  sensor driver that delivers each frame when the next one starts. The results are the
+  same whatever the machine's timing: the controller always waits for exactly the
+  previous frame.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import time
+import traceback
+from dataclasses import dataclass
+from multiprocessing.connection import Connection
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..exceptions import InvalidInput, TaskQPError
+from ..geometry import PlaneFit, extract_planes
+from ..sensors import DepthSensor
+from .world import World
+
+PIPELINES = ("sequential", "parallel")
+
+
+@dataclass
+class Percept:
+    """What one depth frame gave.
+
+    Attributes:
+        fits: The planes found, in the world frame (largest first).
+        sensing: Wall time of the capture (ray casting) [s].
+        extraction: Wall time of the plane extraction [s].
+    """
+
+    fits: list[PlaneFit]
+    sensing: float
+    extraction: float
+
+
+class Perception:
+    """Capture a frame at a configuration and extract its planes in the world.
+
+    Args:
+        world: The MuJoCo world (its robot is set to each frame's configuration).
+        sensor: The depth sensor of that world.
+        threshold: RANSAC inlier distance [m].
+        min_inliers: Fewest points for a plane.
+        rng: Random generator of the extraction.
+        max_planes: How many planes to look for (the floor and box edges show too).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        sensor: DepthSensor,
+        threshold: float,
+        min_inliers: int,
+        rng: np.random.Generator,
+        max_planes: int = 6,
+    ):
+        self.world = world
+        self.sensor = sensor
+        self.threshold = threshold
+        self.min_inliers = min_inliers
+        self.rng = rng
+        self.max_planes = max_planes
+
+    def __call__(self, q: NDArray[np.float64], t: float) -> Percept:
+        """The planes seen at configuration ``q`` and time ``t`` [s]."""
+        t0 = time.perf_counter()
+        self.world.set_q(q, float(t))
+        frame = self.sensor.capture()
+        t1 = time.perf_counter()
+        T_ws = pin.SE3(frame.pose)
+        fits = []
+        if frame.points.shape[0] >= self.min_inliers:
+            fits = extract_planes(
+                frame.points,
+                max_planes=self.max_planes,
+                threshold=self.threshold,
+                min_inliers=self.min_inliers,
+                rng=self.rng,
+            )
+        world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
+        return Percept(world_fits, t1 - t0, time.perf_counter() - t1)
+
+
+class ParallelPerception:
+    """A :class:`Perception` in a worker process: submit a frame, collect it later.
+
+    The worker is a fork of this process, so it starts with the world, the sensor and the
+    random generators as they are (this process must not use them afterwards). Use as a
+    context manager, or call :meth:`close`.
+
+    Raises:
+        InvalidInput: The platform cannot fork (the parallel pipeline needs Linux or
+            another POSIX system with ``fork``).
+    """
+
+    def __init__(self, perception: Perception):
+        if "fork" not in multiprocessing.get_all_start_methods():
+            raise InvalidInput(
+                "pipeline: 'parallel' needs the fork start method; use 'sequential' here"
+            )
+        context = multiprocessing.get_context("fork")
+        self._conn, child = context.Pipe()
+        self._process = context.Process(target=_serve, args=(perception, child), daemon=True)
+        self._process.start()
+        child.close()
+        self._pending = 0
+
+    def submit(self, q: NDArray[np.float64], t: float) -> None:
+        """Ask for the frame at configuration ``q`` and time ``t``."""
+        self._conn.send((np.array(q, dtype=float), float(t)))
+        self._pending += 1
+
+    def collect(self) -> Percept:
+        """The oldest submitted frame's result (waits for it).
+
+        Raises:
+            TaskQPError: The worker failed (its traceback in the message).
+        """
+        if self._pending == 0:
+            raise InvalidInput("collect: no frame was submitted")
+        message: Any = self._conn.recv()
+        self._pending -= 1
+        if isinstance(message, str):
+            raise TaskQPError(f"perception worker failed:\n{message}")
+        return message
+
+    def close(self) -> None:
+        """Stop the worker (the frames still pending are dropped)."""
+        if self._process.is_alive():
+            try:
+                self._conn.send(None)
+            except (BrokenPipeError, OSError):
+                pass
+            self._process.join(timeout=5.0)
+            if self._process.is_alive():
+                self._process.terminate()
+                self._process.join()
+        self._conn.close()
+
+    def __enter__(self) -> ParallelPerception:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _serve(perception: Perception, conn: Connection) -> None:
+    """The worker's loop: one result (or a traceback) per request, until ``None``."""
+    while True:
+        try:
+            request = conn.recv()
+        except EOFError:
+            return
+        if request is None:
+            return
+        try:
+            conn.send(perception(*request))
+        except Exception:
+            conn.send(traceback.format_exc())
