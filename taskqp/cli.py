@@ -48,6 +48,7 @@ def _execute(args: argparse.Namespace, title: str) -> int:
                 calib_rot=args.calib_rot,
                 seed=args.seed,
                 duration=args.duration,
+                pipeline=args.pipeline,
             ),
             progress=progress,
         )
@@ -83,6 +84,12 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")
     p.add_argument("--seed", type=int, default=0, help="draws the error's directions")
     p.add_argument("--duration", type=float, default=6.0, help="seconds [default 6]")
+    p.add_argument(
+        "--pipeline",
+        default="sequential",
+        choices=["sequential", "parallel"],
+        help="perception in the loop, or in a worker process (planes one frame late)",
+    )
     p.add_argument("--kinematic", action="store_true", help="known planes, no sensor")
     p.add_argument("--out", default=out, help=f"results folder (default {out})")
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")

@@ -44,7 +44,6 @@ def summary(result: KinematicResult) -> dict[str, Any]:
 def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
     if not isinstance(result, SensingResult):
         return {"source": "known planes (kinematic loop)"}
-    wall = sum(result.time_split.values())
     measured_errors = {
         name: float(np.max(np.abs(d[-1] - result.targets[name])) * 1e3)
         for name, d in result.measured.items()
@@ -54,8 +53,9 @@ def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
         "depth_frames": result.frames,
         "frames_with_plane_lost": {n: int(v.sum()) for n, v in result.lost.items()},
         "final_measured_max_abs_error_mm": measured_errors,
-        "wall_time_s": result.time_split,
-        "real_time_factor": float(result.times[-1] / wall) if wall > 0 else float("nan"),
+        "wall_time_s": result.wall_time,
+        "wall_time_split_s": result.time_split,
+        "real_time_factor": result.real_time_factor,
     }
 
 
@@ -75,15 +75,11 @@ def table(result: KinematicResult) -> str:
             f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv:7.2f}"
         )
     if isinstance(result, SensingResult):
-        wall = sum(result.time_split.values())
         lost = sum(int(v.sum()) for v in result.lost.values())
+        split = ", ".join(f"{k} {v:.2f} s" for k, v in result.time_split.items())
         lines.append(
             f"{result.frames} depth frames, {lost} sub-task steps with a plane lost; "
-            f"{result.times[-1] / wall:.2f}x real time (sensing "
-            f"{result.time_split['sensing']:.2f} s, extraction "
-            f"{result.time_split['extraction']:.2f} s, "
-            f"control {result.time_split['control']:.2f} s, "
-            f"logging {result.time_split.get('logging', 0.0):.2f} s)"
+            f"{result.real_time_factor:.2f}x real time ({split})"
         )
     trans, rot = result.corner.error
     lines.append(
