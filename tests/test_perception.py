@@ -56,3 +56,22 @@ def test_unknown_pipeline_is_named() -> None:
     """A pipeline other than sequential or parallel raises InvalidInput listing both."""
     with pytest.raises(tq.InvalidInput, match="sequential, parallel"):
         SensingConfig(pipeline="threads")
+
+
+def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
+    """After the loop, each step's believed distance uses the plane held at that step."""
+    from taskqp.sims.sensing import _replay_beliefs
+
+    robot = tq.robots.load("lwr4")
+    rng = np.random.default_rng(0)
+    points = [[0.0, 0.0, 0.0], [0.02, 0.0, 0.0], [0.0, 0.02, 0.0]]
+    planes = [tq.Plane(*rng.normal(size=3), rng.normal()) for _ in range(3)]
+    task = tq.tasks.PlaneToPlane("part", points, planes[0], 0.01)
+    q = np.array([robot.random_configuration(rng, margin=0.3) for _ in range(12)])
+    held = {"shelf": [(0, planes[0]), (4, planes[1]), (9, planes[2])]}
+    out = {"shelf": np.zeros((12, 3))}
+    _replay_beliefs(robot, q, {"shelf": task}, held, out)
+    for i in range(12):
+        task.set_plane(planes[0 if i < 4 else 1 if i < 9 else 2])
+        robot.update(q[i])
+        np.testing.assert_allclose(out["shelf"][i], task.distance(robot), atol=1e-15)

@@ -172,6 +172,32 @@ def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> No
         robot.move_obstacle(f"structure_{name}", corner_frame * pin.SE3(np.eye(3), centre))
 
 
+def _replay_beliefs(
+    robot: Robot,
+    q: NDArray[np.float64],
+    subtasks: dict[str, PlaneToPlane],
+    held: dict[str, list[tuple[int, Plane]]],
+    out: dict[str, NDArray[np.float64]],
+) -> None:
+    """The distances each sub-task believed at every step: its plane then, at ``q[i]``."""
+    final = robot.q
+    probes = {
+        name: PlaneToPlane(task.frame, task.points, held[name][0][1], task.target)
+        for name, task in subtasks.items()
+    }
+    # the step at which each sub-task's next plane takes over
+    changes = {name: iter(held[name][1:]) for name in subtasks}
+    upcoming = {name: next(changes[name], None) for name in subtasks}
+    for i in range(q.shape[0]):
+        robot.update(q[i])
+        for name, probe in probes.items():
+            while (change := upcoming[name]) is not None and change[0] <= i:
+                probe.set_plane(change[1])
+                upcoming[name] = next(changes[name], None)
+            out[name][i] = probe.distance(robot)
+    robot.update(final)
+
+
 def run_sensing(
     config: SensingConfig | None = None,
     progress: Callable[[float, float], None] | None = None,
@@ -278,8 +304,14 @@ def run_sensing(
     frames = 0
     next_report = 0.0
 
-    def apply(percept: Percept) -> None:
-        """The planes of a frame reach the controller."""
+    # what the controller believes, replayed after the loop: the plane each sub-task held
+    # from a step on, and whether it was lost
+    held: dict[str, list[tuple[int, Plane]]] = {n: [(0, t.plane)] for n, t in subtasks.items()}
+    lost_now = {n: tracker.planes[n].lost for n in subtasks}
+    pending = {n: activation[n] for n in subtasks}  # sub-tasks still to switch on [s]
+
+    def apply(percept: Percept, step: int) -> None:
+        """The planes of a frame reach the controller at ``step``."""
         split["sensing"] += percept.sensing
         split["extraction"] += percept.extraction
         tracked = tracker.update(percept.fits)
@@ -289,6 +321,8 @@ def run_sensing(
             else:
                 task.gain = cfg.gain
                 task.set_plane(tracked[name].plane)
+            lost_now[name] = tracked[name].lost
+            held[name].append((step, task.plane))  # the plane it holds from this step on
         if not any(p.lost for p in tracked.values()):
             seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
             gaze.set_target(seen.translation)
@@ -300,27 +334,27 @@ def run_sensing(
         for i, t in enumerate(log.times):
             if t >= next_frame - 1e-12:
                 if worker is None:
-                    apply(perception(robot.q, float(t)))
+                    apply(perception(robot.q, float(t)), i)
                 else:  # the previous frame arrives as this one is taken
                     if frames:
                         t0 = time.perf_counter()
                         percept = worker.collect()
                         split["waiting"] += time.perf_counter() - t0
-                        apply(percept)
+                        apply(percept, i)
                     worker.submit(robot.q, float(t))
                 frames += 1
                 next_frame += period
-            for name, task in subtasks.items():
-                if t >= activation[name] - 1e-12:
-                    stack.enable(task)
-                lost[name][i] = tracker.planes[name].lost
+            if pending:
+                for name in [n for n, start in pending.items() if t >= start - 1e-12]:
+                    stack.enable(subtasks[name])
+                    del pending[name]
+            for name in subtasks:
+                lost[name][i] = lost_now[name]
             start = time.perf_counter()
             result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
             elapsed = time.perf_counter() - start
             split["control"] += elapsed
             log.record(i, robot, result, elapsed)
-            for name, task in subtasks.items():
-                meas_d[name][i] = task.distance(robot)  # what the controller believes
             robot.update(robot.integrate(result.qdot, cfg.dt))
             if progress is not None and t >= next_report:
                 progress(float(t), cfg.duration)
@@ -333,6 +367,7 @@ def run_sensing(
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
     log.replay(robot, part.frame, truth)  # the true distances, from the trajectory
+    _replay_beliefs(robot, log.q, subtasks, held, meas_d)
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,
