@@ -60,11 +60,13 @@ class _Candidates:
     beyond ``max_distance``.
     """
 
-    def __init__(self, q: NDArray[np.float64], pairs: list[int]):
+    def __init__(self, q: NDArray[np.float64], travel: float, pairs: list[int]):
         self.q = q
+        self.travel = travel  # the obstacles' travel bound when it was made
         self.pairs = pairs
         self.last = np.full(len(pairs), -np.inf)  # a distance bound at self.at[j]
         self.at = np.zeros((len(pairs), q.size))
+        self.travel_at = np.zeros(len(pairs))
 
 
 def _is_revolute(joint: pin.JointModel) -> bool:
@@ -335,6 +337,7 @@ class Robot:
         self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
         self._reach = self._joint_reach()
         self._candidates: dict[tuple[tuple[int, ...], float], _Candidates] = {}
+        self._travel = 0.0  # bound on how far any obstacle point has moved, summed [m]
 
     def _joint_reach(self) -> NDArray[np.float64] | None:
         """Per velocity index, a bound ``ρ_i`` on the distance of any robot point to joint i.
@@ -401,9 +404,20 @@ class Robot:
         if name not in self.obstacles:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
         gid = self.collision_model.getGeometryId(name)
-        self.collision_model.geometryObjects[gid].placement = pin.SE3(placement)
+        obj = self.collision_model.geometryObjects[gid]
+        before = pin.SE3(obj.placement)
+        obj.placement = pin.SE3(placement)
         self._geometry_stale = True
-        self._candidates.clear()  # the skin bounds the robot's motion, not the obstacles'
+        centre, radius = self._bounds[gid]
+        if not math.isfinite(radius):  # a half-space: no bound on how far it moved
+            self._candidates.clear()
+            return
+        # a point within ‖c‖ + r of the origin moves by at most ‖Δt‖ + θ (‖c‖ + r)
+        change = before.actInv(obj.placement)
+        angle = float(np.linalg.norm(pin.log3(change.rotation)))
+        extent = float(np.linalg.norm(centre)) + radius
+        self._travel += float(np.linalg.norm(obj.placement.translation - before.translation))
+        self._travel += angle * extent
 
     @property
     def obstacles(self) -> list[str]:
@@ -429,8 +443,9 @@ class Robot:
         SKIN`` and reuses that list while the robot's motion since it was made (bounded
         by ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
         skin; a kept pair is computed again only once that bound could have brought it
-        from its last distance to within ``max_distance``. The result is the same as a
-        fresh computation of every pair, at a fraction of the cost.
+        from its last distance to within ``max_distance``. Obstacles moved with
+        :meth:`move_obstacle` add how far any of their points went to the bound. The
+        result is the same as a fresh computation of every pair, at a fraction of the cost.
         """
         if self._geometry_stale:
             pin.updateGeometryPlacements(
@@ -474,13 +489,18 @@ class Robot:
         key = (tuple(indices), max_distance)
         cached = self._candidates.get(key)
         q = self._q
-        if cached is None or 2.0 * float(reach @ np.abs(q - cached.q)) >= SKIN:
+        travel = self._travel
+        if (
+            cached is None
+            or 2.0 * float(reach @ np.abs(q - cached.q)) + (travel - cached.travel) >= SKIN
+        ):
             pairs = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
-            cached = self._candidates[key] = _Candidates(q.copy(), pairs)
+            cached = self._candidates[key] = _Candidates(q.copy(), travel, pairs)
         if not cached.pairs:
             return []
-        # both geometries of a pair may move: twice the largest point displacement
-        moved = 2.0 * np.dot(np.abs(cached.at - q), reach)
+        # both geometries of a pair may move (twice the largest robot point displacement),
+        # and the obstacles may have been moved since
+        moved = 2.0 * np.dot(np.abs(cached.at - q), reach) + (travel - cached.travel_at)
         out = []
         for j in np.flatnonzero(cached.last - moved < max_distance).tolist():
             k = cached.pairs[j]
@@ -488,6 +508,7 @@ class Robot:
             distance = float(result.min_distance)
             cached.last[j] = distance
             cached.at[j] = q
+            cached.travel_at[j] = travel
             if distance < max_distance:
                 out.append(self._distance(k, distance, result))
         return out

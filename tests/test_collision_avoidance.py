@@ -134,14 +134,14 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
 ) -> None:
     """The cached candidates give exactly the pairs a brute-force pass finds close.
 
-    Along a random walk, and after an obstacle moves.
+    Along a random walk, with an obstacle nudged every few steps and moved far once.
     """
     robot = walled if which == "lwr4" else walled_panda
     calls = []
     fresh = robot._broad_phase
     monkeypatch.setattr(robot, "_broad_phase", lambda *a: calls.append(1) or fresh(*a))
-    wall = robot.collision_model.geometryObjects[robot.collision_model.getGeometryId("wall")]
-    home = pin.SE3(wall.placement)
+    wall_id = robot.collision_model.getGeometryId("wall")
+    home = pin.SE3(robot.collision_model.geometryObjects[wall_id].placement)
     rng = np.random.default_rng(3)
     q = random_q(robot, 5, margin=0.3)
     seen = 0
@@ -151,6 +151,10 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
             robot.update(q)
             if step == 150:
                 robot.move_obstacle("wall", pin.SE3(np.eye(3), np.array([0.5, 0.1, 0.5])))
+            elif step % 7 == 0:  # small moves (a sensor's updates): bounded, not a rebuild
+                placement = robot.collision_model.geometryObjects[wall_id].placement
+                nudge = pin.exp6(pin.Motion(rng.normal(scale=2e-3, size=6)))
+                robot.move_obstacle("wall", placement * nudge)
             culled = {d.pair: d.distance for d in robot.distances(max_distance=0.15)}
             brute = {d.pair: d.distance for d in robot.distances() if d.distance < 0.15}
             assert culled.keys() == brute.keys()

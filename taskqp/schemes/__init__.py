@@ -24,6 +24,7 @@ if TYPE_CHECKING:
 
 SCHEMES = ("hqp", "projector", "weighted")
 _DEFAULT_CONFIG = SchemeConfig()
+_CHECKED: set[str] = set()  # back-ends found installed (the list does not change)
 
 
 def available_solvers(scheme: str = "hqp") -> list[str]:
@@ -89,8 +90,8 @@ def solve(
             if scheme != "hqp":
                 raise UnknownSolver(used, available_solvers(scheme))
             check_solver("daqp")
-        else:
-            check_solver(used)
+        elif used not in _CHECKED:
+            _CHECKED.add(check_solver(used))
     t0 = time.perf_counter()
     levels = stack.build(robot)
     t1 = time.perf_counter()

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import daqp
 import numpy as np
 from numpy.typing import NDArray
 
@@ -172,8 +173,6 @@ def solve_native(
     Returns:
         ``(q̇, outcome)``; ``q̇`` is None if DAQP failed (its exit flag in ``outcome.raw``).
     """
-    import daqp
-
     sizes = [lv.size for lv in levels]  # from the parts: no per-level stacking
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
@@ -188,13 +187,14 @@ def solve_native(
         & (finite_lower | finite_upper)
     )
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
-    kept = np.cumsum(keep).tolist()
+    flags = keep.tolist()
     breaks_list: list[int] = []
-    end = 0
+    start = total = 0
     for m in sizes:
-        end += m
-        if m and kept[end - 1] > (breaks_list[-1] if breaks_list else 0):
-            breaks_list.append(kept[end - 1])
+        total += sum(flags[start : start + m])
+        start += m
+        if m and total > (breaks_list[-1] if breaks_list else 0):
+            breaks_list.append(total)
     if not breaks_list:
         return np.zeros(nv), Outcome(1, stacked=rows)
     breaks = np.array(breaks_list, dtype=np.intc)

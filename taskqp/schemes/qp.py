@@ -39,6 +39,7 @@ DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
     },
     "daqp": {"primal_tol": 1e-10},
 }
+_NO_OPTIONS: dict[str, object] = {}
 
 
 @contextlib.contextmanager
@@ -90,11 +91,8 @@ def solve_qp(
         ``(x, status)``: ``x`` is None when the back-end found no solution; ``status`` is
         the back-end's raw status (an exit flag or a string).
     """
-    opts = (
-        {**DEFAULT_OPTIONS.get(solver, {}), **options}
-        if options
-        else DEFAULT_OPTIONS.get(solver, {})
-    )
+    defaults = DEFAULT_OPTIONS.get(solver, _NO_OPTIONS)
+    opts = {**defaults, **options} if options else defaults
     if solver == "daqp":  # the fast path: two-sided bounds natively, no conversion
         if lb is not None and ub is not None:  # DAQP: the first n bounds apply to x itself
             if C.shape[0]:

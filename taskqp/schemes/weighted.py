@@ -13,7 +13,6 @@ go to the back-end as variable bounds (inequalities) or onto the diagonal of the
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -27,11 +26,16 @@ from .qp import solve_qp
 _NO_BOUNDS = np.zeros(0)
 
 
-@functools.lru_cache(maxsize=16)
+_REGULARIZATION: dict[tuple[int, float], NDArray[np.float64]] = {}
+
+
 def _regularization(nv: int, epsilon: float) -> NDArray[np.float64]:
-    """``ε I`` (read-only: copied before use)."""
-    P = np.eye(nv) * epsilon
-    P.setflags(write=False)
+    """``ε I`` (read-only: copied before use), made once per size and ε."""
+    P = _REGULARIZATION.get((nv, epsilon))
+    if P is None:
+        P = np.eye(nv) * epsilon
+        P.setflags(write=False)
+        _REGULARIZATION[(nv, epsilon)] = P
     return P
 
 
