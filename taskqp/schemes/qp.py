@@ -100,8 +100,9 @@ def solve_qp(
                 lower = np.concatenate([lb, lower])
             else:
                 upper, lower = ub, lb
-        bu = np.minimum(upper, _INF)  # +inf → 1e30, DAQP's "unbounded"
-        bl = np.maximum(lower, -_INF)
+        # +inf → 1e30, DAQP's "unbounded" (copies: DAQP takes writable arrays only)
+        bu = np.minimum(upper, _INF) if not all_finite(upper) else upper.copy()
+        bl = np.maximum(lower, -_INF) if not all_finite(lower) else lower.copy()
         sense = np.zeros(bu.size, dtype=np.intc)
         sense[bl == bu] = 5  # equal bounds: an equality
         x, _f, flag, _info = daqp.solve(

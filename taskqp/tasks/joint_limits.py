@@ -74,6 +74,10 @@ class JointLimits(InequalityTask):
         self._upper_offset = k * (self._hi - d_s)  # from d = q_max − q, negated
         self._lower_free = self._lo + d_i  # beyond these a side is free
         self._upper_free = self._hi - d_i
+        # both sides free at once, the common case far from the limits: shared rows
+        self._free = (np.full(self._lo.size, -np.inf), np.full(self._lo.size, np.inf))
+        for array in self._free:
+            array.setflags(write=False)
         self._key = key
 
     def linearize(self, robot: Robot) -> Rows:
@@ -82,11 +86,16 @@ class JointLimits(InequalityTask):
         if key != self._key:  # set at the first step, and again if a setting changed
             self._prepare(key)
         q = robot.q if self._box else robot.q[self._index]
+        lower_free = q >= self._lower_free
+        upper_free = q <= self._upper_free
+        if lower_free.all() and upper_free.all():  # no joint within d_i of a limit
+            lower, upper = self._free
+            return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)
         kq = self._k * q
         lower = self._lower_offset - kq
         np.minimum(lower, key[0], out=lower)  # inside d_s: back out at most at ξ
-        lower[q >= self._lower_free] = -np.inf
+        lower[lower_free] = -np.inf
         upper = self._upper_offset - kq
         np.maximum(upper, -key[0], out=upper)
-        upper[q <= self._upper_free] = np.inf
+        upper[upper_free] = np.inf
         return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)
