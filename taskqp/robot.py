@@ -454,7 +454,7 @@ class Robot:
             self._geometry_stale = False
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
         if max_distance is not None:
-            return self._near(indices, float(max_distance)) if len(indices) else []
+            return [self._distance(*near) for near in self.near_pairs(indices, max_distance)]
         out = []
         for k in indices:
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
@@ -476,16 +476,33 @@ class Robot:
             (joint1, joint2),
         )
 
-    def _near(self, indices: Sequence[int], max_distance: float) -> list[Distance]:
-        """The pairs closer than ``max_distance``, from a cached broad phase.
+    def near_pairs(
+        self, indices: Sequence[int], max_distance: float
+    ) -> list[tuple[int, float, coal.DistanceResult]]:
+        """``(pair, distance, coal result)`` of the pairs closer than ``max_distance`` [m].
 
-        A candidate whose last exact distance, less twice the motion bound since, is still
-        beyond ``max_distance`` is not computed again (it cannot have come closer).
+        What :meth:`distances` builds its records from, for callers that read coal's
+        results directly (the collision task's rows). A result is valid until the pair's
+        distance is computed again. A candidate whose last exact distance, less twice the
+        motion bound since, is still beyond ``max_distance`` is not computed again (it
+        cannot have come closer).
         """
+        if self._geometry_stale:
+            pin.updateGeometryPlacements(
+                self.model, self.data, self.collision_model, self.collision_data
+            )
+            self._geometry_stale = False
+        if not len(indices):
+            return []
+        max_distance = float(max_distance)
+        out: list[tuple[int, float, coal.DistanceResult]] = []
         reach = self._reach
         if reach is None:  # no motion bound: a fresh broad phase each time
-            candidates = self._broad_phase(np.asarray(indices, dtype=int), max_distance)
-            return [d for d in self.distances(candidates) if d.distance < max_distance]
+            for k in self._broad_phase(np.asarray(indices, dtype=int), max_distance):
+                result = pin.computeDistance(self.collision_model, self.collision_data, k)
+                if result.min_distance < max_distance:
+                    out.append((k, float(result.min_distance), result))
+            return out
         key = (tuple(indices), max_distance)
         cached = self._candidates.get(key)
         q = self._q
@@ -501,7 +518,6 @@ class Robot:
         # both geometries of a pair may move (twice the largest robot point displacement),
         # and the obstacles may have been moved since
         moved = 2.0 * np.dot(np.abs(cached.at - q), reach) + (travel - cached.travel_at)
-        out = []
         for j in np.flatnonzero(cached.last - moved < max_distance).tolist():
             k = cached.pairs[j]
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
@@ -510,7 +526,7 @@ class Robot:
             cached.at[j] = q
             cached.travel_at[j] = travel
             if distance < max_distance:
-                out.append(self._distance(k, distance, result))
+                out.append((k, distance, result))
         return out
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:

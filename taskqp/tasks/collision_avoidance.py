@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import math
+from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -102,43 +103,58 @@ class CollisionAvoidance(InequalityTask):
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
-        return _distance_rows(robot, [d])[0]
+        return _distance_rows(robot, [(d.normal, d.point1, d.point2, *d.joints)])[0]
 
     def linearize(self, robot: Robot) -> Rows:
         """One row per pair closer than ``d_i``."""
-        near = [
-            d
-            for d in robot.distances(self.pairs, max_distance=self.influence)
-            if d.distance < self.influence
-        ]
+        near = robot.near_pairs(self.pairs, self.influence)
         if not near:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
-        A = _distance_rows(robot, near)
-        dist = np.array([d.distance for d in near])
+        pairs = robot._pairs
+        A = _distance_rows(
+            robot,
+            [
+                (r.normal, r.getNearestPoint1(), r.getNearestPoint2(), *pairs[k][2:])
+                for k, _d, r in near
+            ],
+        )
+        dist = np.array([distance for _k, distance, _result in near])
         lower = damper_bound(dist, self.gain, self.influence, self.security)
         return Rows(A, lower, np.full(len(near), np.inf), self.row_weights(len(near)))
 
 
-def _distance_rows(robot: Robot, near: list[Distance]) -> np.ndarray:
-    """``nᵀ (J_{p₂} − J_{p₁})`` of each distance, ``(m, nv)``.
+_Side = tuple[np.ndarray, np.ndarray, np.ndarray, int, int]
 
-    A witness point ``p`` on the body of joint ``j`` moves at ``v_j + ω_j × r`` (``r`` from
-    the joint to ``p``), so ``n·ṗ = (n, r × n)·(v_j, ω_j)``: one 6-vector times the joint's
-    world-aligned Jacobian per moving side.
+
+def _distance_rows(robot: Robot, near: Sequence[_Side]) -> np.ndarray:
+    """``nᵀ (J_{p₂} − J_{p₁})`` of each ``(normal, point1, point2, joint1, joint2)``.
+
+    With ``(v, ω)`` a joint's spatial velocity in the world (Pinocchio's WORLD Jacobian:
+    the velocity of the body point at the world origin), a witness point ``p`` of its body
+    moves at ``v + ω × p``, so ``n·ṗ = (n, p × n)·(v, ω)``. The rows of all sides moved by
+    one joint come from one product with that joint's Jacobian. Shape ``(m, nv)``.
     """
-    A = np.zeros((len(near), robot.nv))
-    model, data = robot.model, robot.data
-    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    for i, d in enumerate(near):
-        nx, ny, nz = d.normal.tolist()
-        for sign, joint, point in ((-1.0, d.joints[0], d.point1), (1.0, d.joints[1], d.point2)):
+    by_joint: dict[int, tuple[list[int], list[list[float]]]] = {}
+    for i, (normal, point1, point2, joint1, joint2) in enumerate(near):
+        nx, ny, nz = normal.tolist()
+        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
+        if norm <= 1e-12:  # touching exactly: no direction, no row
+            continue
+        nx, ny, nz = nx / norm, ny / norm, nz / norm
+        for sign, joint, point in ((-1.0, joint1, point1), (1.0, joint2, point2)):
             if joint == 0:  # fixed in the world
                 continue
-            ox, oy, oz = data.oMi[joint].translation.tolist()
             px, py, pz = point.tolist()
-            rx, ry, rz = px - ox, py - oy, pz - oz
-            c = np.array([nx, ny, nz, ry * nz - rz * ny, rz * nx - rx * nz, rx * ny - ry * nx])
-            if sign < 0.0:
-                c = -c
-            A[i] += np.dot(c, pin.getJointJacobian(model, data, joint, frame))
+            c = [nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx]
+            rows, coefficients = by_joint.setdefault(joint, ([], []))
+            rows.append(i)
+            coefficients.append(c if sign > 0.0 else [-x for x in c])
+    A = np.zeros((len(near), robot.nv))
+    model, data, world = robot.model, robot.data, pin.ReferenceFrame.WORLD
+    for joint, (rows, coefficients) in by_joint.items():
+        J = np.dot(coefficients, pin.getJointJacobian(model, data, joint, world))
+        if len(set(rows)) == len(rows):
+            A[rows] += J
+        else:  # a pair with both sides on one joint (only if added by hand): accumulate
+            np.add.at(A, rows, J)
     return A
