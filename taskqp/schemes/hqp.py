@@ -36,7 +36,11 @@ NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
 # then needs its proximal iterations, run to a tight tolerance.
 _CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
-_HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
+_HELD_SLACK = 1e-10
+_NATIVE_OPTIONS: dict[str, object] = {
+    "rho_soft": 1e-9,
+    "primal_tol": 1e-10,
+}  # held boxes are widened by this, against rounding
 
 
 def _lstsq_step(
@@ -177,15 +181,11 @@ def solve_native(
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
     rows = stack_rows(levels, nv)
-    # rows DAQP cannot take: zero weight (no task), zero norm (DAQP scales rows to unit
-    # norm), or no finite bound
-    finite_lower = np.isfinite(rows.lower)
-    finite_upper = np.isfinite(rows.upper)
-    keep = (
-        (rows.weight > 0.0)
-        & (np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24)
-        & (finite_lower | finite_upper)
-    )
+    # rows DAQP cannot take: no finite bound, zero weight (no task), zero norm (DAQP
+    # scales rows to unit norm); the bounds are finite or ±inf, never NaN (checked)
+    keep = (rows.lower > -np.inf) | (rows.upper < np.inf)
+    keep &= rows.weight > 0.0
+    keep &= np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
     flags = keep.tolist()
     breaks_list: list[int] = []
@@ -197,17 +197,19 @@ def solve_native(
             breaks_list.append(total)
     if not breaks_list:
         return np.zeros(nv), Outcome(1, stacked=rows)
-    breaks = np.array(breaks_list, dtype=np.intc)
-    lower = rows.lower[keep]
-    upper = rows.upper[keep]
-    sense = (lower == upper).astype(np.intc) * 5  # equal bounds: an equality
-    blocks = (
-        np.ascontiguousarray(rows.A[keep]),
-        np.where(finite_upper[keep], upper, 1e30),
-        np.where(finite_lower[keep], lower, -1e30),
+    if total == len(flags):  # every row kept: the stacked arrays as they are
+        A, lower, upper = rows.A, rows.lower, rows.upper
+    else:
+        A, lower, upper = rows.A[keep], rows.lower[keep], rows.upper[keep]
+    sense = (lower == upper).astype(np.intc)
+    sense *= 5  # equal bounds: an equality
+    # ±inf → ±1e30, DAQP's "unbounded" (new arrays: the stacked rows serve the reports)
+    bu, bl = np.minimum(upper, 1e30), np.maximum(lower, -1e30)
+    options = config.solver_options
+    opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
+    x, _f, flag, _info = daqp.solve(
+        None, None, A, bu, bl, sense, np.array(breaks_list, np.intc), **opts
     )
-    opts = {"rho_soft": 1e-9, "primal_tol": 1e-10, **config.solver_options}
-    x, _f, flag, _info = daqp.solve(None, None, *blocks, sense, breaks, **opts)
     if flag not in (1, 2) or not all_finite(x):
         return None, Outcome(int(flag))
     return x, Outcome(int(flag), stacked=rows)
