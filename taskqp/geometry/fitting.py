@@ -255,10 +255,6 @@ def _reassign(
     return fits
 
 
-def _angle(a: NDArray[np.float64], b: NDArray[np.float64]) -> float:
-    return float(np.degrees(np.arccos(np.clip(a @ b, -1.0, 1.0))))
-
-
 @dataclass
 class TrackedPlane:
     """A plane the tracker follows.
@@ -337,13 +333,20 @@ class PlaneTracker:
     def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
         """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
         usable = [f for f in fits if f.count >= self.min_inliers]
+        names = list(self.planes)
         pairs = []
-        for name, tracked in self.planes.items():
-            for j, fit in enumerate(usable):
-                angle = _angle(tracked.plane.normal, fit.plane.normal)
-                offset = abs(float(fit.plane.signed_distance(self._points[name])[0]))
-                if angle <= self.max_angle and offset <= self.max_offset:
-                    pairs.append((angle, name, j))
+        if usable:
+            # every (name, fit) at once: normal angles and offsets at the reference points
+            estimates = np.array([self.planes[n].plane.normal for n in names])
+            normals = np.array([f.plane.normal for f in usable])
+            offsets = np.array([f.plane.offset for f in usable])
+            cosines = np.clip(estimates @ normals.T, -1.0, 1.0)
+            angles = np.degrees(np.arccos(cosines))
+            points = np.array([self._points[n] for n in names])
+            gaps = np.abs(points @ normals.T + offsets)
+            ok = (angles <= self.max_angle) & (gaps <= self.max_offset)
+            for i, j in zip(*np.nonzero(ok), strict=True):
+                pairs.append((float(angles[i, j]), names[i], int(j)))
         pairs.sort()
         taken_names: set[str] = set()
         taken_fits: set[int] = set()

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -131,23 +130,26 @@ class SolveResult:
         if self._levels is not None:
             return [lv.index for lv in self._levels if lv.status in bad]
         forced = self._outcome.status
-        sizes = [lv.size for lv in self._rows]
-        out = [
-            lv.index for lv, m in zip(self._rows, sizes, strict=True) if m and lv.index in forced
-        ]
-        if sum(sizes) == 0:
-            return out
+        starts, indices = [], []
+        start = 0
+        for lv in self._rows:  # the non-empty levels and where their rows start
+            if lv.size:
+                starts.append(start)
+                indices.append(lv.index)
+                start += lv.size
+        if not starts:
+            return []
         rows = self._outcome.stacked or stack_rows(self._rows)
         value = rows.A @ self.qdot
-        violation = np.abs(value - np.minimum(np.maximum(value, rows.lower), rows.upper))
-        starts = list(itertools.accumulate(sizes, initial=0))
-        kept = [k for k, m in enumerate(sizes) if m]
-        worst = np.maximum.reduceat(violation, [starts[k] for k in kept]).tolist()
-        for k, value_k in zip(kept, worst, strict=True):
-            index = self._rows[k].index
-            if value_k > self._tol and index not in forced:
-                out.append(index)
-        return sorted(out)
+        # a row's violation is the larger of its two gaps (negative inside the bounds)
+        violation = np.maximum(rows.lower - value, value - rows.upper)
+        worst = np.maximum.reduceat(violation, starts).tolist()
+        tol = self._tol
+        return [
+            index
+            for index, gap in zip(indices, worst, strict=True)
+            if index in forced or gap > tol
+        ]
 
     @property
     def residuals(self) -> NDArray[np.float64]:
