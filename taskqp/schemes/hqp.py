@@ -199,6 +199,8 @@ def solve_native(
         return np.zeros(nv), Outcome(1, stacked=rows)
     if total == len(flags):  # every row kept: the stacked arrays as they are
         A, lower, upper = rows.A, rows.lower, rows.upper
+        if not A.flags.writeable:  # a task's shared rows (DAQP takes writable arrays)
+            A = A.copy()
     else:
         A, lower, upper = rows.A[keep], rows.lower[keep], rows.upper[keep]
     sense = (lower == upper).astype(np.intc)
