@@ -106,6 +106,14 @@ class Robot:
         self.data = model.createData()
         self._nq = int(model.nq)  # the model is fixed: read once
         self._nv = int(model.nv)
+        # per joint, 1 on the velocity columns of the joints that move it: joint j's WORLD
+        # Jacobian is data.J times this mask
+        self._support = np.zeros((model.njoints, self._nv))
+        for j in range(1, model.njoints):
+            for s in model.supports[j]:
+                if s > 0:
+                    joint = model.joints[s]
+                    self._support[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
         self.name = name
         self.source = source
         self.mjcf = mjcf
@@ -518,15 +526,18 @@ class Robot:
         # both geometries of a pair may move (twice the largest robot point displacement),
         # and the obstacles may have been moved since
         moved = 2.0 * np.dot(np.abs(cached.at - q), reach) + (travel - cached.travel_at)
-        for j in np.flatnonzero(cached.last - moved < max_distance).tolist():
+        computed = np.flatnonzero(cached.last - moved < max_distance)
+        distances = []
+        for j in computed.tolist():
             k = cached.pairs[j]
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
             distance = float(result.min_distance)
-            cached.last[j] = distance
-            cached.at[j] = q
-            cached.travel_at[j] = travel
+            distances.append(distance)
             if distance < max_distance:
                 out.append((k, distance, result))
+        cached.last[computed] = distances
+        cached.at[computed] = q
+        cached.travel_at[computed] = travel
         return out
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:

@@ -24,13 +24,15 @@ class LevelRows:
         size: Number of rows.
     """
 
+    __slots__ = ("_nv", "_rows", "index", "parts", "size", "tasks")
+
     def __init__(self, index: int, tasks: list[Task], parts: list[Rows], nv: int):
         self.index = index
         self.tasks = tasks
         self.parts = parts
         self._nv = nv
         self._rows: Rows | None = None
-        self.size: int = sum([p.A.shape[0] for p in parts])
+        self.size = sum([p.A.shape[0] for p in parts])
 
     @property
     def rows(self) -> Rows:

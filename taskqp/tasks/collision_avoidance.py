@@ -7,7 +7,6 @@ from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
@@ -131,30 +130,37 @@ def _distance_rows(robot: Robot, near: Sequence[_Side]) -> np.ndarray:
 
     With ``(v, ω)`` a joint's spatial velocity in the world (Pinocchio's WORLD Jacobian:
     the velocity of the body point at the world origin), a witness point ``p`` of its body
-    moves at ``v + ω × p``, so ``n·ṗ = (n, p × n)·(v, ω)``. The rows of all sides moved by
-    one joint come from one product with that joint's Jacobian. Shape ``(m, nv)``.
+    moves at ``v + ω × p``, so ``n·ṗ = (n, p × n)·(v, ω)``: one 6-vector per moving side,
+    all of them times the joints' Jacobians in one product. Shape ``(m, nv)``.
     """
-    by_joint: dict[int, tuple[list[int], list[list[float]]]] = {}
+    rows: list[int] = []  # per moving side: its distance, coefficients and joint
+    coefficients: list[list[float]] = []
+    joints: list[int] = []
     for i, (normal, point1, point2, joint1, joint2) in enumerate(near):
         nx, ny, nz = normal.tolist()
         norm = math.sqrt(nx * nx + ny * ny + nz * nz)
         if norm <= 1e-12:  # touching exactly: no direction, no row
             continue
-        nx, ny, nz = nx / norm, ny / norm, nz / norm
-        for sign, joint, point in ((-1.0, joint1, point1), (1.0, joint2, point2)):
+        for scale, joint, point in ((-1.0 / norm, joint1, point1), (1.0 / norm, joint2, point2)):
             if joint == 0:  # fixed in the world
                 continue
+            # the signed unit normal (−n for the first geometry, whose motion adds −n·ṗ₁)
+            sx, sy, sz = nx * scale, ny * scale, nz * scale
             px, py, pz = point.tolist()
-            c = [nx, ny, nz, py * nz - pz * ny, pz * nx - px * nz, px * ny - py * nx]
-            rows, coefficients = by_joint.setdefault(joint, ([], []))
             rows.append(i)
-            coefficients.append(c if sign > 0.0 else [-x for x in c])
-    A = np.zeros((len(near), robot.nv))
-    model, data, world = robot.model, robot.data, pin.ReferenceFrame.WORLD
-    for joint, (rows, coefficients) in by_joint.items():
-        J = np.dot(coefficients, pin.getJointJacobian(model, data, joint, world))
-        if len(set(rows)) == len(rows):
-            A[rows] += J
-        else:  # a pair with both sides on one joint (only if added by hand): accumulate
-            np.add.at(A, rows, J)
+            coefficients.append(
+                [sx, sy, sz, py * sz - pz * sy, pz * sx - px * sz, px * sy - py * sx]
+            )
+            joints.append(joint)
+    m = len(near)
+    if not rows:
+        return np.zeros((m, robot.nv))
+    # joint j's WORLD Jacobian is the world Jacobian of every joint (data.J, from
+    # computeJointJacobians) on the columns of j's support
+    sides = np.dot(coefficients, robot.data.J)
+    sides *= robot._support[joints]
+    if rows == list(range(m)):  # one moving side per distance (robot–environment pairs)
+        return sides
+    A = np.zeros((m, robot.nv))
+    np.add.at(A, rows, sides)
     return A
