@@ -9,8 +9,9 @@
    weighted) against placo on the same stack and the same moving target. Moving the target
    (and, for taskqp, integrating q̇) is left out of the timed step.
 
-Usage: ``python benchmarks/step_time.py [--steps N]``. Prints median and p95 [µs] and the
-ratio to the first row of each table.
+Usage: ``python benchmarks/step_time.py [--steps N] [--rounds R] [--breakdown]``. Prints
+median and p95 [µs] and the ratio to the first row of each table; the Panda table pools
+``R`` interleaved rounds and prints each round's median too.
 """
 
 from __future__ import annotations
@@ -101,7 +102,7 @@ def paper(steps: int) -> None:
             reference = float(np.median(samples) * 1e6)
 
 
-def panda(steps: int) -> None:
+def panda(steps: int, rounds: int) -> None:
     robot = tq.robots.load("panda")
     q0 = np.array(PANDA_HOME)
     robot.update(q0)
@@ -131,55 +132,74 @@ def panda(steps: int) -> None:
         robot.update(q)
         qdot = tq.solve(robot, stack, scheme="weighted", solver="daqp").qdot
 
-    robot.update(q0)
-    ours_samples = timed(ours, steps, prepare=move)
-    robot.update(pin.integrate(robot.model, q, qdot * dt))  # the last step's motion
-    ours_error = np.linalg.norm(
-        robot.frame_placement("panda_hand").translation - target(steps - 1).translation
-    )
+    def ours_round() -> tuple[np.ndarray, float]:
+        nonlocal q, qdot
+        q, qdot = q0.copy(), np.zeros(robot.nv)
+        robot.update(q0)
+        samples = timed(ours, steps, prepare=move)
+        robot.update(pin.integrate(robot.model, q, qdot * dt))  # the last step's motion
+        error = robot.frame_placement("panda_hand").translation - target(steps - 1).translation
+        return samples, float(np.linalg.norm(error))
 
     import placo  # the peer, on the same URDF
 
     share = example_robot_data_dir()
     os.environ.setdefault("ROS_PACKAGE_PATH", str(share))
     urdf = share / "example-robot-data/robots/panda_description/urdf/panda.urdf"
-    wrapper = placo.RobotWrapper(str(urdf), placo.Flags.ignore_collisions)
-    solver = placo.KinematicsSolver(wrapper)
-    solver.mask_fbase(True)
-    solver.dt = dt
-    solver.enable_joint_limits(True)
-    solver.enable_velocity_limits(True)
     names = [f"panda_joint{k}" for k in range(1, 8)]
-    for name, value in zip(names, q0, strict=True):
-        wrapper.set_joint(name, value)
-    for finger in ("panda_finger_joint1", "panda_finger_joint2"):
-        wrapper.set_joint(finger, 0.04)
-    wrapper.update_kinematics()
-    frame_task = solver.add_frame_task("panda_hand", T0.homogeneous)
-    frame_task.configure("hand", "soft", 1.0, 1.0)
-    joints_task = solver.add_joints_task()
-    joints_task.set_joints(dict(zip(names, q0, strict=True)))
-    joints_task.configure("posture", "soft", 1e-3)
-    solver.add_regularization_task(1e-6)
 
-    def retarget(i: int) -> None:  # untimed
-        frame_task.T_world_frame = target(i).homogeneous
-
-    def theirs(i: int) -> None:  # timed: solve (linearize + QP + integrate) + update
-        solver.solve(True)
+    def placo_round() -> tuple[np.ndarray, float]:
+        wrapper = placo.RobotWrapper(str(urdf), placo.Flags.ignore_collisions)
+        solver = placo.KinematicsSolver(wrapper)
+        solver.mask_fbase(True)
+        solver.dt = dt
+        solver.enable_joint_limits(True)
+        solver.enable_velocity_limits(True)
+        for name, value in zip(names, q0, strict=True):
+            wrapper.set_joint(name, value)
+        for finger in ("panda_finger_joint1", "panda_finger_joint2"):
+            wrapper.set_joint(finger, 0.04)
         wrapper.update_kinematics()
+        frame_task = solver.add_frame_task("panda_hand", T0.homogeneous)
+        frame_task.configure("hand", "soft", 1.0, 1.0)
+        joints_task = solver.add_joints_task()
+        joints_task.set_joints(dict(zip(names, q0, strict=True)))
+        joints_task.configure("posture", "soft", 1e-3)
+        solver.add_regularization_task(1e-6)
 
-    placo_samples = timed(theirs, steps, prepare=retarget)
-    placo_error = np.linalg.norm(
-        wrapper.get_T_world_frame("panda_hand")[:3, 3] - target(steps - 1).translation
+        def retarget(i: int) -> None:  # untimed
+            frame_task.T_world_frame = target(i).homogeneous
+
+        def theirs(i: int) -> None:  # timed: solve (linearize + QP + integrate) + update
+            solver.solve(True)
+            wrapper.update_kinematics()
+
+        samples = timed(theirs, steps, prepare=retarget)
+        error = wrapper.get_T_world_frame("panda_hand")[:3, 3] - target(steps - 1).translation
+        return samples, float(np.linalg.norm(error))
+
+    # rounds interleaved, so that the machine's drift falls on every variant alike
+    collected: dict[str, list[np.ndarray]] = {"ours": [], "placo": [], "floor": []}
+    for _ in range(rounds):
+        samples, ours_error = ours_round()
+        collected["ours"].append(samples)
+        samples, placo_error = placo_round()
+        collected["placo"].append(samples)
+        collected["floor"].append(hand_written(robot, q0, target, steps, dt))
+    ours_samples, placo_samples, floor_samples = (
+        np.concatenate(collected[k]) for k in ("ours", "placo", "floor")
     )
-    floor_samples = hand_written(robot, q0, target, steps, dt)
-    print(f"\nCommon stack, Panda, {steps} steps at 1 kHz tracking a moving pose")
+    medians = [np.median(x) * 1e6 for x in collected["ours"]]
+    print(
+        f"\nCommon stack, Panda, {rounds} interleaved rounds of {steps} steps at 1 kHz tracking "
+        "a moving pose"
+    )
     print(HEADER)
     reference = float(np.median(ours_samples) * 1e6)
     print(row("taskqp weighted daqp", ours_samples, None))
     print(row("placo 0.10.2 KinematicsSolver", placo_samples, reference))
     print(row("hand-written pinocchio + daqp", floor_samples, reference))
+    print(f"taskqp median per round: {', '.join(f'{m:.1f}' for m in medians)} µs")
     print(
         f"final position error: taskqp {ours_error * 1e3:.2f} mm, placo {placo_error * 1e3:.2f} mm"
     )
@@ -260,13 +280,14 @@ def breakdown(steps: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (Panda)")
     parser.add_argument(
         "--breakdown", action="store_true", help="also time each part of the Panda step"
     )
     args = parser.parse_args()
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
     paper(args.steps)
-    panda(args.steps)
+    panda(args.steps, args.rounds)
     if args.breakdown:
         breakdown(args.steps)
 

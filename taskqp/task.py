@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from .robot import Robot
 
 
-@dataclass
+@dataclass(slots=True)
 class Rows:
     """Linear rows on the joint velocity: ``lower ≤ A q̇ ≤ upper`` (equality where equal).
 

@@ -37,7 +37,7 @@ class LevelReport:
     raw_status: object = None
 
 
-@dataclass
+@dataclass(slots=True)
 class Timings:
     """Wall-clock times of one call to :func:`taskqp.solve` [s]."""
 
@@ -85,6 +85,8 @@ class SolveResult:
     The per-level reports (:attr:`levels`) are computed when first asked for, at ``qdot``:
     a control loop that only reads ``qdot`` does not pay for them.
     """
+
+    __slots__ = ("_levels", "_outcome", "_rows", "_tol", "qdot", "scheme", "solver", "timings")
 
     def __init__(
         self,
