@@ -18,7 +18,9 @@ sensor only:
    on what the sensor sees; it keeps the links and the gripper clear, not the held part,
    whose approach the plane tasks prescribe.
 
-Joints are integrated kinematically at the control rate (1 kHz by default).
+Joints are integrated kinematically at the control rate (1 kHz by default). The capture and
+the extraction run in the loop (``pipeline="sequential"``) or in a worker process beside it
+(``"parallel"``, the planes one sensor period late; :mod:`taskqp.sims.perception`).
 """
 
 from __future__ import annotations
