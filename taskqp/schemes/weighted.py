@@ -68,11 +68,12 @@ def solve_weighted(
                     ub = part.upper if ub is None else np.minimum(ub, part.upper)
                     continue
                 eq = part.lower == part.upper
-                if not eq.all():  # its equality rows, if any, are costs like a task's
+                flags = eq.tolist()
+                if not all(flags):  # its equality rows, if any, are costs like a task's
                     C_parts.append(A[~eq])
                     l_parts.append(part.lower[~eq])
                     u_parts.append(part.upper[~eq])
-                    if not eq.any():
+                    if not any(flags):
                         continue
                     A, b, w = A[eq], b[eq], w[eq]
             elif part.box:  # A = I: the cost ½ c w ‖q̇ − b‖² lies on the diagonal

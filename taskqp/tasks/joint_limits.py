@@ -88,7 +88,8 @@ class JointLimits(InequalityTask):
         q = robot.q if self._box else robot.q[self._index]
         lower_free = q >= self._lower_free
         upper_free = q <= self._upper_free
-        if lower_free.all() and upper_free.all():  # no joint within d_i of a limit
+        # no joint within d_i of a limit (tolist: cheaper than .all() on a few entries)
+        if all(lower_free.tolist()) and all(upper_free.tolist()):
             lower, upper = self._free
             return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)
         kq = self._k * q
