@@ -25,6 +25,7 @@ if TYPE_CHECKING:
 SCHEMES = ("hqp", "projector", "weighted")
 _DEFAULT_CONFIG = SchemeConfig()
 _CHECKED: set[str] = set()  # back-ends found installed (the list does not change)
+_DEFAULTS: dict[str, str] = {}  # the default back-end of each scheme, found once
 
 
 def available_solvers(scheme: str = "hqp") -> list[str]:
@@ -85,11 +86,14 @@ def solve(
     if scheme == "projector":
         used = "numpy"
     else:
-        used = solver or _default_solver(scheme)
+        used = (
+            solver or _DEFAULTS.get(scheme) or _DEFAULTS.setdefault(scheme, _default_solver(scheme))
+        )
         if used == NATIVE:
             if scheme != "hqp":
                 raise UnknownSolver(used, available_solvers(scheme))
-            check_solver("daqp")
+            if "daqp" not in _CHECKED:
+                _CHECKED.add(check_solver("daqp"))
         elif used not in _CHECKED:
             _CHECKED.add(check_solver(used))
     t0 = time.perf_counter()
