@@ -235,14 +235,15 @@ def _reassign(
     """
     if len(fits) < 2:
         return fits
-    for _ in range(2):
+    for round_ in range(2):
         distance = np.abs(np.column_stack([_distance(P, f.plane) for f in fits]))
         owner = np.argmin(distance, axis=1)
         near = distance[np.arange(P.shape[0]), owner] < threshold
         refitted = []
         for k, old in enumerate(fits):
             mine = np.flatnonzero(near & (owner == k))
-            if mine.size < 3:
+            # in the second round, an unchanged share means an unchanged fit: keep it
+            if mine.size < 3 or (round_ > 0 and np.array_equal(mine, old.inliers)):
                 refitted.append(old)
                 continue
             try:
