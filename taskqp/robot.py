@@ -12,8 +12,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import as_vector
-from .exceptions import InvalidFrame, InvalidInput, InvalidJoint
+from ._validation import all_finite, as_vector
+from .exceptions import InvalidFrame, InvalidInput, InvalidJoint, NonFiniteValue
 from .geometry.plane import Plane
 
 _REFERENCES = {
@@ -60,19 +60,22 @@ class _Candidates:
     beyond ``max_distance``.
     """
 
-    def __init__(self, q: NDArray[np.float64], travel: float, pairs: list[int]):
+    def __init__(self, q: NDArray[np.float64], travel: float, pairs: list[int], skin: float):
         self.q = q
         self.travel = travel  # the obstacles' travel bound when it was made
+        self.skin = skin  # the margin it was made with
         self.pairs = pairs
         self.last = np.full(len(pairs), -np.inf)  # a distance bound at self.at[j]
         self.at = np.zeros((len(pairs), q.size))
         self.travel_at = np.zeros(len(pairs))
 
 
+_REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+
+
 def _is_revolute(joint: pin.JointModel) -> bool:
-    """A one-angle revolute joint (bounded: nq = nv = 1)."""
-    name = joint.shortname()
-    return name.startswith("JointModelR") and not name.startswith("JointModelRUB")
+    """A one-angle revolute joint with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
+    return joint.nq == 1 and joint.nv == 1 and joint.shortname() in _REVOLUTE
 
 
 class Robot:
@@ -363,8 +366,10 @@ class Robot:
             self.collision_model.geometryObjects, self._bounds, strict=True
         ):
             j = int(obj.parentJoint)
-            if j == 0 or not math.isfinite(radius):
+            if j == 0:
                 continue
+            if not math.isfinite(radius):  # an unbounded shape on the robot: no bound at all
+                return None
             extent = float(np.linalg.norm(obj.placement.translation) + np.linalg.norm(centre))
             extent += radius
             while j != 0:  # up the chain: joint j moves the geometry at most this far out
@@ -411,6 +416,13 @@ class Robot:
         """Place an obstacle anew in the world (e.g. where a sensor now sees it)."""
         if name not in self.obstacles:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
+        if not isinstance(placement, pin.SE3):
+            raise InvalidInput(f"placement: expected a pin.SE3, got {type(placement).__name__}")
+        R, t = placement.rotation, placement.translation
+        if not (all_finite(R) and all_finite(t)):
+            raise NonFiniteValue("placement")
+        if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0.0:
+            raise InvalidInput("placement: expected a rotation matrix (orthonormal, det = +1)")
         gid = self.collision_model.getGeometryId(name)
         obj = self.collision_model.geometryObjects[gid]
         before = pin.SE3(obj.placement)
@@ -515,18 +527,20 @@ class Robot:
         cached = self._candidates.get(key)
         q = self._q
         travel = self._travel
-        if (
-            cached is None
-            or 2.0 * float(reach @ np.abs(q - cached.q)) + (travel - cached.travel) >= SKIN
+        # written so that a NaN anywhere rebuilds (and recomputes) rather than skips
+        if cached is None or not (
+            2.0 * float(reach @ np.abs(q - cached.q)) + (travel - cached.travel) < cached.skin
         ):
             pairs = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
-            cached = self._candidates[key] = _Candidates(q.copy(), travel, pairs)
+            if len(self._candidates) >= 32:  # callers with many pair lists: keep it small
+                self._candidates.clear()
+            cached = self._candidates[key] = _Candidates(q.copy(), travel, pairs, SKIN)
         if not cached.pairs:
             return []
         # both geometries of a pair may move (twice the largest robot point displacement),
         # and the obstacles may have been moved since
         moved = 2.0 * np.dot(np.abs(cached.at - q), reach) + (travel - cached.travel_at)
-        computed = np.flatnonzero(cached.last - moved < max_distance)
+        computed = np.flatnonzero(~(cached.last - moved >= max_distance))
         distances = []
         for j in computed.tolist():
             k = cached.pairs[j]

@@ -165,3 +165,59 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
         robot.move_obstacle("wall", home)
     assert seen > 100  # close pairs were there to find (self pairs, the wall, the floor)
     assert 2 <= len(calls) < 100  # rebuilt when the motion or the obstacle asked, not each step
+
+
+_ODD_JOINTS = """<robot name="odd">
+  <link name="base"/>
+  <link name="l1"><collision><origin xyz="0 0 0.2"/><geometry><box size="0.05 0.05 0.4"/>
+    </geometry></collision></link>
+  <link name="l2"><collision><origin xyz="0.2 0 0"/><geometry><cylinder radius="0.03"
+    length="0.4"/></geometry></collision></link>
+  <link name="l3"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0.6 0.8 0"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.4"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" effort="1"
+    velocity="1"/></joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <origin xyz="0.4 0 0"/><axis xyz="1 0 0"/><limit lower="0" upper="0.3" effort="1"
+    velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_joints_without_a_motion_bound_fall_back_to_a_fresh_broad_phase(tmp_path) -> None:
+    """A continuous joint on a tilted axis (nq = 2) and a prismatic one: exact distances.
+
+    The cached skin's bound holds for revolute joints only; here every call runs a fresh
+    broad phase, and the distances with max_distance still equal brute force.
+    """
+    path = tmp_path / "odd.urdf"
+    path.write_text(_ODD_JOINTS)
+    robot = tq.robots.load(path)
+    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.45, 0.0, 0.4])))
+    seen = 0
+    for _ in range(20):
+        q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+        robot.update(np.clip(q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit))
+        culled = {d.pair: d.distance for d in robot.distances(max_distance=0.2)}
+        brute = {d.pair: d.distance for d in robot.distances() if d.distance < 0.2}
+        assert culled.keys() == brute.keys()
+        seen += len(brute)
+    assert robot._reach is None and seen > 0
+
+
+def test_move_obstacle_refuses_a_bad_placement(walled: tq.Robot) -> None:
+    """A NaN placement or a matrix that is not a rotation raises, and changes nothing."""
+    before = {d.pair: d.distance for d in walled.distances(max_distance=0.3)}
+    bad = pin.SE3(np.eye(3), np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(tq.NonFiniteValue):
+        walled.move_obstacle("wall", bad)
+    sheared = pin.SE3.Identity()
+    sheared.rotation = np.diag([1.0, 2.0, 0.5])
+    with pytest.raises(tq.InvalidInput, match="rotation"):
+        walled.move_obstacle("wall", sheared)
+    after = {d.pair: d.distance for d in walled.distances(max_distance=0.3)}
+    assert after.keys() == before.keys()
+    for k, value in after.items():
+        assert value == pytest.approx(before[k], abs=1e-12)

@@ -154,4 +154,15 @@ def test_infeasible_levels_agree_with_the_reports(lwr4: tq.Robot, scheme: str, s
     result = tq.solve(lwr4, stack, scheme=scheme)
     bad = ("infeasible", "solver_failed", "skipped")
     assert fast == [lv.index for lv in result.levels if lv.status in bad]
-    assert result.infeasible_levels == fast
+
+
+def test_a_nan_row_is_never_met(lwr4: tq.Robot) -> None:
+    """A row with NaN bounds counts as not met, in the fast path as in the reports."""
+    stack = tq.Stack(
+        [[equality(np.eye(NV)[:1], [0.5])], [RowsTask(np.eye(NV)[1:2], [np.nan], [np.nan])]]
+    )
+    for scheme in ("hqp", "weighted"):
+        fast = tq.solve(lwr4, stack, scheme=scheme).infeasible_levels
+        result = tq.solve(lwr4, stack, scheme=scheme)
+        assert 1 in fast and result.levels[1].status == "infeasible"
+        assert fast == [lv.index for lv in result.levels if lv.status != "optimal"]

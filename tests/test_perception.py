@@ -75,3 +75,24 @@ def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
         task.set_plane(planes[0 if i < 4 else 1 if i < 9 else 2])
         robot.update(q[i])
         np.testing.assert_allclose(out["shelf"][i], task.distance(robot), atol=1e-15)
+
+
+class _Large:
+    """A perception whose frames are larger than a pipe's buffer."""
+
+    def __call__(self, q: np.ndarray, t: float) -> Percept:
+        return Percept([], 0.0, 0.0) if t < 0 else np.zeros(1_000_000)  # type: ignore[return-value]
+
+
+def test_closing_with_a_large_frame_pending_is_prompt() -> None:
+    """A frame left uncollected does not block the worker: close returns at once."""
+    import time
+
+    worker = ParallelPerception(_Large())  # type: ignore[arg-type]
+    worker.submit(np.zeros(7), 0.0)
+    worker.submit(np.zeros(7), 1.0)
+    assert worker.collect().shape == (1_000_000,)  # type: ignore[attr-defined]
+    start = time.perf_counter()
+    worker.close()
+    assert time.perf_counter() - start < 2.0
+    assert not worker._process.is_alive() and worker._process.exitcode == 0

@@ -7,6 +7,7 @@ import pytest
 
 import taskqp as tq
 from taskqp.geometry import DegenerateCloud, PlaneTracker, extract_planes, fit_plane
+from taskqp.geometry.fitting import ransac_plane
 
 # a room corner seen from a sensor at the origin: shelf below, two walls ahead
 TRUTH = {
@@ -134,3 +135,22 @@ def test_smoothing_averages_frames_and_takes_the_first_match_whole() -> None:
     assert np.mean(offsets_smooth) == pytest.approx(0.4, abs=1e-3)
     with pytest.raises(tq.InvalidInput, match="smoothing"):
         PlaneTracker(expected, smoothing=0.0)
+
+
+@pytest.mark.parametrize("distance", [0.0, 10.0, 100.0])
+def test_collinear_clouds_far_away_are_still_collinear(distance: float) -> None:
+    """The scatter is taken about a point of the cloud: no cancellation far from the origin."""
+    line = distance + np.outer(np.linspace(0.0, 1.0, 5000), [1.0, 2.0, 3.0])
+    with pytest.raises(DegenerateCloud, match="collinear"):
+        fit_plane(line)
+
+
+def test_largest_plane_first_in_an_ordered_cloud() -> None:
+    """Points in image order (a small plane's pixels first): RANSAC still finds the larger."""
+    rng = np.random.default_rng(1)
+    small = np.column_stack([rng.uniform(0, 0.3, (180, 2)), np.full(180, 0.5)])  # z = 0.5
+    large = np.column_stack([np.full(420, 0.4), rng.uniform(0, 0.3, (420, 2))])  # x = 0.4
+    cloud = np.vstack([small, large])
+    for seed in range(20):
+        fit = ransac_plane(cloud, threshold=0.005, rng=np.random.default_rng(seed))
+        assert fit.count >= 420 and abs(fit.plane.normal[0]) > 0.99

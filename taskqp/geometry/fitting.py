@@ -86,13 +86,17 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
 def _fit(P: NDArray[np.float64], collinear_tol: float = 1e-6) -> PlaneFit:
     """:func:`fit_plane` on a checked cloud.
 
-    The scatter matrix comes from the moments, ``PᵀP − k c cᵀ`` (two BLAS products, no
-    centred copy of the cloud); at the clouds' scale (points within a few metres, spread
-    over centimetres) the cancellation costs about 1e-14 rad on the normal.
+    The scatter matrix comes from the moments about the first point ``p₀``:
+    ``QᵀQ − k c cᵀ`` with ``Q = P − p₀`` and ``c`` the mean of ``Q`` (BLAS products; the
+    cancellation is at the scale of the cloud's spread, not of its distance).
     """
     k = P.shape[0]
-    centre = np.dot(np.ones(k), P) / k
-    scatter = np.dot(P.T, P) - k * np.outer(centre, centre)
+    # moments about one of the points, not the origin: no cancellation however far the
+    # cloud lies (a collinear cloud 100 m away is still found collinear)
+    Q = P - P[0]
+    offset = np.dot(np.ones(k), Q) / k
+    scatter = np.dot(Q.T, Q) - k * np.outer(offset, offset)
+    centre = P[0] + offset
     eigenvalues, vectors = np.linalg.eigh(scatter)
     s = np.sqrt(np.maximum(eigenvalues, 0.0))  # singular values, ascending
     if s[1] <= collinear_tol * max(1.0, s[2]):
@@ -148,9 +152,10 @@ def ransac_plane(
     offsets = -np.einsum("ij,ij->i", normals, a[ok])
     # score on a random subset of the points: the refit below uses them all
     scored = P if n <= score_points else P[rng.integers(0, n, size=score_points)]
-    # preemptive scoring: every hypothesis on the first quarter of the points, the best
-    # eighth of them on all the scored points (a plane's share shows on a quarter already)
-    first = scored[: max(3, scored.shape[0] // 4)]
+    # preemptive scoring: every hypothesis on a quarter of the points (every fourth: spread
+    # over the whole image, whose pixels come row by row), the best eighth of them on all the
+    # scored points (a plane's share shows on a quarter already)
+    first = scored[::4] if scored.shape[0] >= 12 else scored
     votes = np.count_nonzero(np.abs(first @ normals.T + offsets) < t, axis=0)
     top = np.argsort(-votes, kind="stable")[: max(8, normals.shape[0] // 8)]
     counts = np.count_nonzero(np.abs(scored @ normals[top].T + offsets[top]) < t, axis=0)

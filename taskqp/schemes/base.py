@@ -148,7 +148,9 @@ class SolveResult:
         worst = np.maximum.reduceat(violation, starts).tolist()
         tol = self._tol
         return [
-            index for index, gap in zip(indices, worst, strict=True) if index in forced or gap > tol
+            index
+            for index, gap in zip(indices, worst, strict=True)
+            if index in forced or not gap <= tol  # a NaN row is not met
         ]
 
     @property

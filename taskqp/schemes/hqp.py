@@ -23,7 +23,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import daqp
 import numpy as np
 from numpy.typing import NDArray
 
@@ -32,15 +31,17 @@ from ..stack import LevelRows, stack_rows
 from .base import Outcome, SchemeConfig
 from .qp import solve_qp
 
+try:  # a dependency, but the schemes run on any qpsolvers back-end without it
+    import daqp
+except ImportError:  # pragma: no cover - daqp ships with taskqp
+    daqp = None
+
 NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
 # then needs its proximal iterations, run to a tight tolerance.
 _CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
-_HELD_SLACK = 1e-10
-_NATIVE_OPTIONS: dict[str, object] = {
-    "rho_soft": 1e-9,
-    "primal_tol": 1e-10,
-}  # held boxes are widened by this, against rounding
+_HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
+_NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
 
 
 def _lstsq_step(
@@ -181,9 +182,9 @@ def solve_native(
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
     rows = stack_rows(levels, nv)
-    # rows DAQP cannot take: no finite bound, zero weight (no task), zero norm (DAQP
-    # scales rows to unit norm); the bounds are finite or ±inf, never NaN (checked)
-    keep = (rows.lower > -np.inf) | (rows.upper < np.inf)
+    # rows DAQP cannot take: no finite bound (a NaN bound counts as none), zero weight (no
+    # task), zero norm (DAQP scales rows to unit norm)
+    keep = np.isfinite(rows.lower) | np.isfinite(rows.upper)
     keep &= rows.weight > 0.0
     keep &= np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level

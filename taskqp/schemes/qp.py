@@ -8,13 +8,17 @@ import sys
 import warnings
 from collections.abc import Iterator
 
-import daqp
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
 from .._validation import all_finite
 from ..exceptions import UnknownSolver
+
+try:  # a dependency, but the schemes run on any qpsolvers back-end without it
+    import daqp
+except ImportError:  # pragma: no cover - daqp ships with taskqp
+    daqp = None
 
 _INF = 1e30
 

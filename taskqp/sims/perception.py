@@ -114,7 +114,9 @@ class ParallelPerception:
             )
         context = multiprocessing.get_context("fork")
         self._conn, child = context.Pipe()
-        self._process = context.Process(target=_serve, args=(perception, child), daemon=True)
+        self._process = context.Process(
+            target=_serve, args=(perception, child, self._conn), daemon=True
+        )
         self._process.start()
         child.close()
         self._pending = 0
@@ -124,15 +126,23 @@ class ParallelPerception:
         self._conn.send((np.array(q, dtype=float), float(t)))
         self._pending += 1
 
-    def collect(self) -> Percept:
-        """The oldest submitted frame's result (waits for it).
+    def collect(self, timeout: float = 60.0) -> Percept:
+        """The oldest submitted frame's result (waits for it, at most ``timeout`` [s]).
 
         Raises:
-            TaskQPError: The worker failed (its traceback in the message).
+            TaskQPError: The worker failed (its traceback in the message), died, or gave
+                no answer within ``timeout``.
         """
         if self._pending == 0:
             raise InvalidInput("collect: no frame was submitted")
-        message: Any = self._conn.recv()
+        if not self._conn.poll(timeout):
+            alive = "alive" if self._process.is_alive() else "dead"
+            raise TaskQPError(f"perception worker gave no frame within {timeout} s ({alive})")
+        try:
+            message: Any = self._conn.recv()
+        except EOFError:
+            code = self._process.exitcode
+            raise TaskQPError(f"perception worker ended (exit code {code})") from None
         self._pending -= 1
         if isinstance(message, str):
             raise TaskQPError(f"perception worker failed:\n{message}")
@@ -143,9 +153,14 @@ class ParallelPerception:
         if self._process.is_alive():
             try:
                 self._conn.send(None)
-            except (BrokenPipeError, OSError):
+                # drain what it still sends, or a large frame would block it in send
+                deadline = time.perf_counter() + 5.0
+                while self._process.is_alive() and time.perf_counter() < deadline:
+                    if self._conn.poll(0.05):
+                        self._conn.recv()
+            except (BrokenPipeError, EOFError, OSError):
                 pass
-            self._process.join(timeout=5.0)
+            self._process.join(timeout=1.0)
             if self._process.is_alive():
                 self._process.terminate()
                 self._process.join()
@@ -158,8 +173,13 @@ class ParallelPerception:
         self.close()
 
 
-def _serve(perception: Perception, conn: Connection) -> None:
-    """The worker's loop: one result (or a traceback) per request, until ``None``."""
+def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> None:
+    """The worker's loop: one result (or a traceback) per request, until ``None``.
+
+    The fork holds the parent's end of the pipe too; closing it here lets ``recv`` see the
+    end of the file when the parent dies, however it dies, so the worker never outlives it.
+    """
+    parent_end.close()
     while True:
         try:
             request = conn.recv()
