@@ -413,7 +413,12 @@ class Robot:
         return self._add_obstacle(name, shape, pin.SE3.Identity())
 
     def move_obstacle(self, name: str, placement: pin.SE3) -> None:
-        """Place an obstacle anew in the world (e.g. where a sensor now sees it)."""
+        """Place an obstacle anew in the world (e.g. where a sensor now sees it).
+
+        Raises:
+            InvalidInput: Unknown obstacle, or ``placement`` is not a rigid transform.
+            NonFiniteValue: ``placement`` holds NaN or inf.
+        """
         if name not in self.obstacles:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
         if not isinstance(placement, pin.SE3):
