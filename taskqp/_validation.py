@@ -57,3 +57,19 @@ def check_positive(name: str, value: float, allow_zero: bool = False) -> float:
     if not math.isfinite(number) or number < 0.0 or (number == 0.0 and not allow_zero):
         raise InvalidGain(name, number, ">= 0" if allow_zero else "> 0")
     return number
+
+
+def is_rotation(R: NDArray[np.float64], tol: float = 1e-6) -> bool:
+    """Whether ``R`` is orthonormal with determinant +1 (cheap enough for every control step)."""
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    # columns of unit length and orthogonal, then det = +1
+    if (
+        abs(a * a + d * d + g * g - 1.0) > tol
+        or abs(b * b + e * e + h * h - 1.0) > tol
+        or abs(c * c + f * f + i * i - 1.0) > tol
+        or abs(a * b + d * e + g * h) > tol
+        or abs(a * c + d * f + g * i) > tol
+        or abs(b * c + e * f + h * i) > tol
+    ):
+        return False
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0

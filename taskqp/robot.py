@@ -12,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import all_finite, as_vector
+from ._validation import all_finite, as_vector, is_rotation
 from .exceptions import InvalidFrame, InvalidInput, InvalidJoint, NonFiniteValue
 from .geometry.plane import Plane
 
@@ -426,7 +426,7 @@ class Robot:
         R, t = placement.rotation, placement.translation
         if not (all_finite(R) and all_finite(t)):
             raise NonFiniteValue("placement")
-        if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) <= 0.0:
+        if not is_rotation(R):
             raise InvalidInput("placement: expected a rotation matrix (orthonormal, det = +1)")
         gid = self.collision_model.getGeometryId(name)
         obj = self.collision_model.geometryObjects[gid]
@@ -472,19 +472,23 @@ class Robot:
         :meth:`move_obstacle` add how far any of their points went to the bound. The
         result is the same as a fresh computation of every pair, at a fraction of the cost.
         """
-        if self._geometry_stale:
-            pin.updateGeometryPlacements(
-                self.model, self.data, self.collision_model, self.collision_data
-            )
-            self._geometry_stale = False
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
         if max_distance is not None:
             return [self._distance(*near) for near in self.near_pairs(indices, max_distance)]
+        self._update_geometry()
         out = []
         for k in indices:
             result = pin.computeDistance(self.collision_model, self.collision_data, k)
             out.append(self._distance(k, float(result.min_distance), result))
         return out
+
+    def _update_geometry(self) -> None:
+        """Place the collision geometries at the current ``q`` (once per update)."""
+        if self._geometry_stale:
+            pin.updateGeometryPlacements(
+                self.model, self.data, self.collision_model, self.collision_data
+            )
+            self._geometry_stale = False
 
     def _distance(self, k: int, distance: float, result: coal.DistanceResult) -> Distance:
         name1, name2, joint1, joint2 = self._pairs[k]
@@ -512,11 +516,7 @@ class Robot:
         motion bound since, is still beyond ``max_distance`` is not computed again (it
         cannot have come closer).
         """
-        if self._geometry_stale:
-            pin.updateGeometryPlacements(
-                self.model, self.data, self.collision_model, self.collision_data
-            )
-            self._geometry_stale = False
+        self._update_geometry()
         if not len(indices):
             return []
         max_distance = float(max_distance)

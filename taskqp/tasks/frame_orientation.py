@@ -8,9 +8,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .._validation import is_rotation
 from ..exceptions import InvalidInput
 from ..task import Task
-from .frame_pose import is_rotation
 
 if TYPE_CHECKING:
     from ..robot import Robot

@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._validation import is_rotation
 from ..exceptions import InvalidInput
 from ..task import Rows, Task
 
@@ -30,22 +31,6 @@ def _as_se3(name: str, value: pin.SE3 | NDArray[np.float64]) -> pin.SE3:
     if not is_rotation(R):
         raise InvalidInput(f"{name}: expected a rotation matrix (orthonormal, det = +1)")
     return T
-
-
-def is_rotation(R: NDArray[np.float64], tol: float = 1e-6) -> bool:
-    """Whether ``R`` is orthonormal with determinant +1 (cheap enough for every control step)."""
-    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
-    # columns of unit length and orthogonal, then det = +1
-    if (
-        abs(a * a + d * d + g * g - 1.0) > tol
-        or abs(b * b + e * e + h * h - 1.0) > tol
-        or abs(c * c + f * f + i * i - 1.0) > tol
-        or abs(a * b + d * e + g * h) > tol
-        or abs(a * c + d * f + g * i) > tol
-        or abs(b * c + e * f + h * i) > tol
-    ):
-        return False
-    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.0
 
 
 class FramePose(Task):
