@@ -17,16 +17,16 @@ def _execute(args: argparse.Namespace, title: str) -> int:
 
     progress = None if args.quiet else print_progress
     print(title)
+    shared = {  # the fields of ScenarioConfig, common to both loops
+        "scheme": args.scheme,
+        "solver": args.solver,
+        "duration": args.duration,
+        "calib_trans": args.calib_trans,
+        "calib_rot": args.calib_rot,
+        "seed": args.seed,
+    }
     if args.kinematic:
-        config = KinematicConfig(
-            scheme=args.scheme,
-            solver=args.solver,
-            duration=args.duration,
-            calib_trans=args.calib_trans,
-            calib_rot=args.calib_rot,
-            seed=args.seed,
-            redundancy=args.scenario == "redundancy",
-        )
+        config = KinematicConfig(**shared, redundancy=args.scenario == "redundancy")
         result = run_kinematic(config, progress=progress)
     else:
         try:
@@ -37,17 +37,12 @@ def _execute(args: argparse.Namespace, title: str) -> int:
             ) from None
         result = run_sensing(
             SensingConfig(
+                **shared,
                 scenario=args.scenario,
-                scheme=args.scheme,
-                solver=args.solver,
                 noise=args.noise,
                 dropout=args.dropout,
                 outliers=args.outliers,
                 resolution=(width, height),
-                calib_trans=args.calib_trans,
-                calib_rot=args.calib_rot,
-                seed=args.seed,
-                duration=args.duration,
                 pipeline=args.pipeline,
             ),
             progress=progress,
