@@ -60,7 +60,7 @@ def test_unknown_pipeline_is_named() -> None:
 
 def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
     """After the loop, each step's believed distance uses the plane held at that step."""
-    from taskqp.sims.sensing import _replay_beliefs
+    from taskqp.sims.sensing import _beliefs
 
     robot = tq.robots.load("lwr4")
     rng = np.random.default_rng(0)
@@ -70,7 +70,10 @@ def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
     q = np.array([robot.random_configuration(rng, margin=0.3) for _ in range(12)])
     held = {"shelf": [(0, planes[0]), (4, planes[1]), (9, planes[2])]}
     out = {"shelf": np.zeros((12, 3))}
-    _replay_beliefs(robot, q, {"shelf": task}, held, out)
+    record = _beliefs({"shelf": task}, held, out)
+    for i in range(12):  # as StepLog.replay drives it
+        robot.update(q[i])
+        record(i, robot)
     for i in range(12):
         task.set_plane(planes[0 if i < 4 else 1 if i < 9 else 2])
         robot.update(q[i])

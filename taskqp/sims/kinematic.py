@@ -205,11 +205,18 @@ class StepLog:
         self.q[i] = robot.q
         self.qdot[i] = result.qdot
 
-    def replay(self, robot: Robot, part_frame: str, planes: dict[str, PlaneToPlane]) -> None:
+    def replay(
+        self,
+        robot: Robot,
+        part_frame: str,
+        planes: dict[str, PlaneToPlane],
+        each: Callable[[int, Robot], None] | None = None,
+    ) -> None:
         """After the loop: the part's path and ``planes``' distances at every logged ``q``.
 
         Ground truth is no part of the controller: it is computed from the trajectory,
-        outside the timed loop. The robot is left where it was.
+        outside the timed loop. ``each(i, robot)``, if given, runs at every step too, with
+        the robot at ``q[i]``. The robot is left where it was.
         """
         final = robot.q
         for i, q in enumerate(self.q):
@@ -217,6 +224,8 @@ class StepLog:
             self.part_path[i] = robot.frame_placement(part_frame).translation
             for name, task in planes.items():
                 self.distances[name][i] = task.distance(robot)
+            if each is not None:
+                each(i, robot)
         robot.update(final)
 
     def result_fields(

@@ -174,15 +174,15 @@ def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> No
         robot.move_obstacle(f"structure_{name}", corner_frame * pin.SE3(np.eye(3), centre))
 
 
-def _replay_beliefs(
-    robot: Robot,
-    q: NDArray[np.float64],
+def _beliefs(
     subtasks: dict[str, PlaneToPlane],
     held: dict[str, list[tuple[int, Plane]]],
     out: dict[str, NDArray[np.float64]],
-) -> None:
-    """The distances each sub-task believed at every step: its plane then, at ``q[i]``."""
-    final = robot.q
+) -> Callable[[int, Robot], None]:
+    """A replay step that records the distances each sub-task believed at step ``i``.
+
+    Its plane then (the last of ``held`` from a step ≤ ``i``), at the robot's state.
+    """
     probes = {
         name: PlaneToPlane(task.frame, task.points, held[name][0][1], task.target)
         for name, task in subtasks.items()
@@ -190,14 +190,15 @@ def _replay_beliefs(
     # the step at which each sub-task's next plane takes over
     changes = {name: iter(held[name][1:]) for name in subtasks}
     upcoming = {name: next(changes[name], None) for name in subtasks}
-    for i in range(q.shape[0]):
-        robot.update(q[i])
+
+    def record(i: int, robot: Robot) -> None:
         for name, probe in probes.items():
             while (change := upcoming[name]) is not None and change[0] <= i:
                 probe.set_plane(change[1])
                 upcoming[name] = next(changes[name], None)
             out[name][i] = probe.distance(robot)
-    robot.update(final)
+
+    return record
 
 
 def run_sensing(
@@ -368,8 +369,8 @@ def run_sensing(
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
-    log.replay(robot, part.frame, truth)  # the true distances, from the trajectory
-    _replay_beliefs(robot, log.q, subtasks, held, meas_d)
+    # the true and the believed distances, from the trajectory
+    log.replay(robot, part.frame, truth, each=_beliefs(subtasks, held, meas_d))
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,
