@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from .base import Outcome, SchemeConfig
-from .qp import solve_qp
+from .qp import daqp_bounds, solve_qp
 
 try:  # a dependency, but the schemes run on any qpsolvers back-end without it
     import daqp
@@ -204,10 +204,7 @@ def solve_native(
             A = A.copy()
     else:
         A, lower, upper = rows.A[keep], rows.lower[keep], rows.upper[keep]
-    sense = (lower == upper).astype(np.intc)
-    sense *= 5  # equal bounds: an equality
-    # ±inf → ±1e30, DAQP's "unbounded" (new arrays: the stacked rows serve the reports)
-    bu, bl = np.minimum(upper, 1e30), np.maximum(lower, -1e30)
+    bu, bl, sense = daqp_bounds(lower, upper)
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
     x, _f, flag, _info = daqp.solve(

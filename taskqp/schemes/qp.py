@@ -76,6 +76,21 @@ def check_solver(name: str) -> str:
     return name
 
 
+def daqp_bounds(
+    lower: NDArray[np.float64], upper: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intc]]:
+    """DAQP's ``(bupper, blower, sense)`` of two-sided bounds.
+
+    ±inf become ±1e30, DAQP's "unbounded"; equal bounds are equalities (sense 5). The
+    arrays are new ones (DAQP takes writable arrays only, and the callers' serve reports).
+    """
+    bu = np.minimum(upper, _INF) if not all_finite(upper) else upper.copy()
+    bl = np.maximum(lower, -_INF) if not all_finite(lower) else lower.copy()
+    sense = np.zeros(bu.size, dtype=np.intc)
+    sense[bl == bu] = 5
+    return bu, bl, sense
+
+
 def solve_qp(
     P: NDArray[np.float64],
     q: NDArray[np.float64],
@@ -104,11 +119,7 @@ def solve_qp(
                 lower = np.concatenate([lb, lower])
             else:
                 upper, lower = ub, lb
-        # +inf → 1e30, DAQP's "unbounded" (copies: DAQP takes writable arrays only)
-        bu = np.minimum(upper, _INF) if not all_finite(upper) else upper.copy()
-        bl = np.maximum(lower, -_INF) if not all_finite(lower) else lower.copy()
-        sense = np.zeros(bu.size, dtype=np.intc)
-        sense[bl == bu] = 5  # equal bounds: an equality
+        bu, bl, sense = daqp_bounds(lower, upper)
         x, _f, flag, _info = daqp.solve(
             np.ascontiguousarray(P),
             np.ascontiguousarray(q),
