@@ -5,7 +5,8 @@ For seeds 0…N−1 (each draws the directions of a 10 cm / 10° calibration err
 starts (paper Fig. 4c), and how many sub-tasks ever lost their plane.
 
 Usage: ``python benchmarks/scenario_seeds.py [--seeds N] [--noise none|kinect]
-[--scheme hqp|projector] [--dt S]``.
+[--scheme hqp|projector] [--dt S] [--resolution WxH] [--pipeline sequential|parallel]
+[--search-points N]`` (``--search-points 0``: search every point).
 """
 
 from __future__ import annotations
@@ -23,11 +24,24 @@ def main() -> None:
     parser.add_argument("--noise", default="kinect", choices=["none", "kinect"])
     parser.add_argument("--scheme", default="hqp", choices=["hqp", "projector"])
     parser.add_argument("--dt", type=float, default=1e-3, help="control period [s]")
+    parser.add_argument("--resolution", default="80x60", help="depth image WxH [px]")
+    parser.add_argument("--pipeline", default="sequential", choices=["sequential", "parallel"])
+    parser.add_argument("--search-points", type=int, default=SensingConfig.search_points)
     args = parser.parse_args()
+    width, height = (int(v) for v in args.resolution.lower().split("x"))
+    resolution = (width, height)
     worst, shelf_motion, lost = [], [], 0
     for seed in range(args.seeds):
         result = run_sensing(
-            SensingConfig(noise=args.noise, scheme=args.scheme, seed=seed, dt=args.dt)
+            SensingConfig(
+                noise=args.noise,
+                scheme=args.scheme,
+                seed=seed,
+                dt=args.dt,
+                resolution=resolution,
+                pipeline=args.pipeline,
+                search_points=args.search_points or None,
+            )
         )
         worst.append(max(float(np.max(np.abs(e))) for e in result.final_errors().values()))
         shelf_motion.append(result.decoupling())
@@ -35,7 +49,8 @@ def main() -> None:
     w = np.array(worst) * 1e3
     m = np.array(shelf_motion) * 1e3
     print(
-        f"{args.seeds} seeds, noise {args.noise}, {args.scheme}, dt {args.dt:g} s: "
+        f"{args.seeds} seeds, noise {args.noise}, {args.scheme}, dt {args.dt:g} s, "
+        f"{args.resolution}, {args.pipeline}, search points {args.search_points or 'all'}: "
         f"worst final error {w.max():.4f} mm (median {np.median(w):.4f}); "
         f"shelf motion after wall 1 starts {m.max():.4f} mm max (median {np.median(m):.4f}); "
         f"sub-tasks that ever lost their plane: {lost}"

@@ -58,6 +58,12 @@ def test_unknown_pipeline_is_named() -> None:
         SensingConfig(pipeline="threads")
 
 
+def test_search_points_below_three_are_named() -> None:
+    """The extraction's search needs at least a triplet: fewer points are refused."""
+    with pytest.raises(tq.InvalidInput, match="search_points: expected at least 3, got 2"):
+        SensingConfig(search_points=2)
+
+
 def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
     """After the loop, each step's believed distance uses the plane held at that step."""
     from taskqp.sims.sensing import _beliefs

@@ -154,3 +154,47 @@ def test_largest_plane_first_in_an_ordered_cloud() -> None:
     for seed in range(20):
         fit = ransac_plane(cloud, threshold=0.005, rng=np.random.default_rng(seed))
         assert fit.count >= 420 and abs(fit.plane.normal[0]) > 0.99
+
+
+def test_search_on_a_share_of_the_points_keeps_the_whole_clouds_accuracy() -> None:
+    """Searching on every s-th point, then refitting on all, gives the full search's planes.
+
+    The inliers index the whole cloud, each lies within the threshold of its plane (of the
+    plane before the last refit: up to 0.1 mm more after it), and the planes agree with the
+    full search's within 0.05° and 0.05 mm.
+    """
+    rng = np.random.default_rng(7)
+    cloud = corner_cloud(rng, 0.001, n=4000)
+    full = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(1))
+    shared = extract_planes(
+        cloud, threshold=0.003, rng=np.random.default_rng(1), search_points=1000
+    )
+    assert len(shared) == len(full) == 3
+    by_name = PlaneTracker(TRUTH).update(full)
+    reference = {n: t.plane for n, t in by_name.items()}
+    tracked = PlaneTracker(TRUTH).update(shared)
+    for name, plane in reference.items():
+        assert _angle(tracked[name].plane, plane) < 0.05
+        assert abs(tracked[name].plane.offset - plane.offset) < 5e-5
+    for fit in shared:
+        assert fit.inliers.max() < cloud.shape[0]
+        assert fit.count > 3500  # the whole cloud's points, not the searched quarter's
+        assert np.all(np.abs(fit.plane.signed_distance(cloud[fit.inliers])) < 0.0031)
+    assert len({int(i) for f in shared for i in f.inliers}) == sum(f.count for f in shared)
+
+
+def test_search_points_below_three_are_refused() -> None:
+    with pytest.raises(tq.InvalidInput, match="search_points: expected at least 3, got 2"):
+        extract_planes(corner_cloud(np.random.default_rng(0), 0.0), search_points=2)
+
+
+def test_repeated_points_give_no_degenerate_hypothesis() -> None:
+    """Four points repeated 50 times: the plane through them is found.
+
+    Triplets of repeats give zero normals, which vote for nothing.
+    """
+    base = np.array([[0.0, 0.0, 0.5], [0.1, 0.0, 0.5], [0.0, 0.1, 0.5], [0.1, 0.1, 0.5]])
+    cloud = np.repeat(base, 50, axis=0)
+    fit = ransac_plane(cloud, threshold=0.001, rng=np.random.default_rng(0))
+    assert fit.count == cloud.shape[0]
+    assert abs(abs(fit.plane.normal[2]) - 1.0) < 1e-9

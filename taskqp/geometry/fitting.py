@@ -80,35 +80,48 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
         DegenerateCloud: Fewer than 3 points, or all on one line.
         NonFiniteValue: A coordinate is NaN or infinite.
     """
-    return _fit(_cloud(points), collinear_tol)
+    P = _cloud(points)
+    normal, offset, rms = _fit(P, collinear_tol)
+    return PlaneFit(Plane.from_unit(normal, offset), np.arange(P.shape[0]), rms)
 
 
-def _fit(P: NDArray[np.float64], collinear_tol: float = 1e-6) -> PlaneFit:
-    """:func:`fit_plane` on a checked cloud.
+# A plane inside the extraction: unit normal, offset, the indices of its points, rms [m].
+# Plain tuples: the Plane and PlaneFit records are made once, for the planes reported.
+_Fit = tuple[NDArray[np.float64], float, NDArray[np.intp], float]
+
+
+def _fit(
+    P: NDArray[np.float64], collinear_tol: float = 1e-6
+) -> tuple[NDArray[np.float64], float, float]:
+    """``(normal, offset, rms)`` of the least-squares plane of a checked cloud.
 
     The scatter matrix comes from the moments about the first point ``p₀``:
     ``QᵀQ − k c cᵀ`` with ``Q = P − p₀`` and ``c`` the mean of ``Q`` (BLAS products; the
     cancellation is at the scale of the cloud's spread, not of its distance).
+
+    Raises:
+        DegenerateCloud: The points are collinear.
     """
     k = P.shape[0]
     # moments about one of the points, not the origin: no cancellation however far the
     # cloud lies (a collinear cloud 100 m away is still found collinear)
-    Q = P - P[0]
-    offset = np.dot(np.ones(k), Q) / k
-    scatter = np.dot(Q.T, Q) - k * np.outer(offset, offset)
-    centre = P[0] + offset
+    origin = P[0]
+    Q = P - origin
+    mean = np.dot(np.ones(k), Q) / k
+    scatter = np.dot(Q.T, Q) - k * np.outer(mean, mean)
     eigenvalues, vectors = np.linalg.eigh(scatter)
-    s = np.sqrt(np.maximum(eigenvalues, 0.0))  # singular values, ascending
+    s = np.sqrt(np.maximum(eigenvalues, 0.0)).tolist()  # singular values, ascending
     if s[1] <= collinear_tol * max(1.0, s[2]):
         raise DegenerateCloud("the points are collinear", k)
     normal = vectors[:, 0]  # unit length, from eigh
-    plane = Plane.from_unit(normal, -float(normal @ centre))
-    return PlaneFit(plane, np.arange(k), float(s[0] / math.sqrt(k)))
+    return normal, -float(normal @ origin) - float(normal @ mean), s[0] / math.sqrt(k)
 
 
-def _distance(P: NDArray[np.float64], plane: Plane) -> NDArray[np.float64]:
-    """Signed distances of a checked cloud (no copy, no check: the inner loops' version)."""
-    return np.dot(P, plane.normal) + plane.offset
+def _oriented(
+    normal: NDArray[np.float64], offset: float, point: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float]:
+    """The plane flipped if needed so that ``point`` is on its positive side."""
+    return (normal, offset) if float(normal @ point) + offset >= 0.0 else (-normal, -offset)
 
 
 def ransac_plane(
@@ -133,45 +146,75 @@ def ransac_plane(
     P = _cloud(points)
     t = check_positive("threshold", threshold)
     rng = rng if rng is not None else np.random.default_rng(0)
+    found = _ransac(P, t, iterations, rng, score_points)
+    if found is None:  # no triplet spans a plane: a fit on the whole cloud says why
+        return fit_plane(P)
+    normal, offset, rms = found
+    inliers = np.flatnonzero(np.abs(np.dot(P, normal) + offset) < t)
+    return PlaneFit(Plane.from_unit(normal, offset), inliers, rms)
+
+
+def _ransac(
+    P: NDArray[np.float64],
+    t: float,
+    iterations: int,
+    rng: np.random.Generator,
+    score_points: int = 800,
+) -> tuple[NDArray[np.float64], float, float] | None:
+    """:func:`ransac_plane` on a checked cloud: ``(normal, offset, rms)``, or None.
+
+    None when no triplet spans a plane, or none has 3 inliers.
+
+    Raises:
+        DegenerateCloud: The refit's points are collinear.
+    """
     n = P.shape[0]
     # Half the triplets are drawn anywhere, half near their first point in the cloud's
     # order (a depth image's pixels are row-major, so neighbours in order are neighbours in
     # space): a plane that holds 10 % of the points then still gets hypotheses of its own.
-    triplets = rng.integers(0, n, size=(iterations, 3))
-    local = np.arange(iterations) % 2 == 1
+    picks = rng.integers(0, n, size=(3, iterations))
+    half = iterations // 2
     window = max(8, min(n // 10, 400))
-    steps = rng.integers(-window, window + 1, size=(int(local.sum()), 2))
-    triplets[local, 1:] = np.clip(triplets[local, :1] + steps, 0, n - 1)
-    a, b, c = P[triplets[:, 0]], P[triplets[:, 1]], P[triplets[:, 2]]
-    normals = np.cross(b - a, c - a)
-    norms = np.linalg.norm(normals, axis=1)
-    ok = norms > 1e-12
-    if not ok.any():  # every triplet was degenerate; a fit on the whole cloud says why
-        return fit_plane(P)
-    normals = normals[ok] / norms[ok, None]
-    offsets = -np.einsum("ij,ij->i", normals, a[ok])
+    steps = rng.integers(-window, window + 1, size=(2, half))
+    local = picks[1:, :half]
+    np.add(picks[0, :half], steps, out=local)
+    np.maximum(local, 0, out=local)
+    np.minimum(local, n - 1, out=local)
+    corners = np.take(P, picks, axis=0)  # (3 points, iterations, 3 coordinates)
+    a = corners[0]
+    ux, uy, uz = (corners[1] - a).T
+    vx, vy, vz = (corners[2] - a).T
+    normals = np.array((uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx))  # (3, m)
+    norms = np.sqrt(np.einsum("ij,ij->j", normals, normals))
+    degenerate = norms <= 1e-12  # repeated or collinear points (near the cloud's ends)
+    if degenerate.all():
+        return None
+    norms[degenerate] = np.inf  # a zero normal, whose offset is made infinite below
+    normals /= norms
+    offsets = -np.einsum("ij,ji->i", a, normals)
+    offsets[degenerate] = np.inf  # no point is within any distance of it
     # score on a random subset of the points: the refit below uses them all
-    scored = P if n <= score_points else P[rng.integers(0, n, size=score_points)]
+    scored = P if n <= score_points else np.take(P, rng.integers(0, n, size=score_points), 0)
     # preemptive scoring: every hypothesis on a quarter of the points (every fourth: spread
     # over the whole image, whose pixels come row by row), the best eighth of them on all the
     # scored points (a plane's share shows on a quarter already)
     first = scored[::4] if scored.shape[0] >= 12 else scored
-    votes = np.count_nonzero(np.abs(first @ normals.T + offsets) < t, axis=0)
-    top = np.argsort(-votes, kind="stable")[: max(8, normals.shape[0] // 8)]
-    counts = np.count_nonzero(np.abs(scored @ normals[top].T + offsets[top]) < t, axis=0)
-    best = int(top[np.argmax(counts)])
-    best_normal, best_offset = normals[best], float(offsets[best])
+    votes = np.count_nonzero(np.abs(np.dot(first, normals) + offsets) < t, axis=0)
+    top = np.argsort(-votes, kind="stable")[: max(8, iterations // 8)]
+    counts = np.count_nonzero(np.abs(np.dot(scored, normals[:, top]) + offsets[top]) < t, axis=0)
     if counts.max() < 3:
-        return fit_plane(P)
+        return None
+    best = int(top[np.argmax(counts)])
+    normal, offset = normals[:, best], float(offsets[best])
     # Refit on a band set by the noise (3 robust σ of the residuals, between t/4 and t),
     # a few times: near the edge where two planes meet, the other plane's points fall
     # within the full threshold and would tilt a single least-squares refit.
-    distance = np.abs(P @ best_normal + best_offset)
+    distance = np.abs(np.dot(P, normal) + offset)
     band = t
     core = np.flatnonzero(distance < band)
-    fit = _fit(P[core])
+    normal, offset, rms = _fit(np.take(P, core, axis=0))
     for _ in range(4):
-        distance = np.abs(_distance(P, fit.plane))
+        distance = np.abs(np.dot(P, normal) + offset)
         within = distance[distance < band]
         # the noise scale from at most ~500 residuals (evenly strided): a median is enough
         sample = within[:: max(1, within.size // 500)]
@@ -181,9 +224,8 @@ def ransac_plane(
         previous, core = core, np.flatnonzero(distance < band)
         if core.size < 3 or np.array_equal(core, previous):
             break
-        fit = _fit(P[core])
-    inliers = np.flatnonzero(np.abs(_distance(P, fit.plane)) < t)
-    return PlaneFit(fit.plane, inliers, fit.rms)
+        normal, offset, rms = _fit(np.take(P, core, axis=0))
+    return normal, offset, rms
 
 
 def extract_planes(
@@ -194,6 +236,7 @@ def extract_planes(
     iterations: int = 200,
     origin: ArrayLike = (0.0, 0.0, 0.0),
     rng: np.random.Generator | None = None,
+    search_points: int | None = None,
 ) -> list[PlaneFit]:
     """Up to ``max_planes`` planes, the largest first, each oriented toward ``origin``.
 
@@ -205,58 +248,92 @@ def extract_planes(
         iterations: RANSAC triplets per plane.
         origin: The sensor origin in the cloud's frame: each normal points toward it.
         rng: Random generator (seeded default if None).
+        search_points: If given and the cloud is larger, the planes are searched for on
+            every s-th point (s the smallest stride that leaves at most this many, an even
+            spread over a depth image), then each point of the whole cloud goes to its
+            closest plane and the planes are refitted on all their points: the search
+            costs the same at any resolution, the refit keeps the accuracy of them all.
 
     Raises:
         DegenerateCloud: The cloud is empty.
         NonFiniteValue: A coordinate is NaN or infinite.
+        InvalidInput: ``search_points`` is below 3.
     """
     P = _cloud(points, minimum=1)
+    t = check_positive("threshold", threshold)
     o = np.asarray(origin, dtype=float)
     rng = rng if rng is not None else np.random.default_rng(0)
-    remaining = np.arange(P.shape[0])
-    found: list[PlaneFit] = []
+    if search_points is not None and search_points < 3:
+        raise InvalidInput(f"search_points: expected at least 3, got {search_points}")
+    n = P.shape[0]
+    stride = 1 if search_points is None or n <= search_points else -(-n // search_points)
+    S = np.ascontiguousarray(P[::stride]) if stride > 1 else P
+    # the search's share of min_inliers: a plane of min_inliers points has ~1/stride of them
+    least = min_inliers if stride == 1 else math.ceil(min_inliers / stride)
+    remaining = np.arange(S.shape[0])
+    found: list[_Fit] = []
     for _ in range(max_planes):
-        if remaining.size < max(min_inliers, 3):
+        if remaining.size < max(least, 3):
             break
+        cloud = np.take(S, remaining, axis=0)
         try:
-            fit = ransac_plane(P[remaining], threshold, iterations, rng)
+            best = _ransac(cloud, t, iterations, rng)
+            if best is None:  # no triplet spans a plane: a line (raises) or a point
+                best = _fit(cloud)
         except DegenerateCloud:
             break
-        if fit.count < min_inliers:
+        normal, offset, rms = best
+        inliers = np.flatnonzero(np.abs(np.dot(cloud, normal) + offset) < t)
+        if inliers.size < least:
             break
-        found.append(PlaneFit(fit.plane.oriented_toward(o), remaining[fit.inliers], fit.rms))
-        remaining = np.delete(remaining, fit.inliers)
-    return _reassign(P, found, threshold, o)
+        found.append((*_oriented(normal, offset, o), remaining[inliers], rms))
+        remaining = np.delete(remaining, inliers)
+    if len(found) >= 2:  # on the search's points (once if the whole cloud follows)
+        found = _reassign(S, found, t, o, rounds=2 if stride == 1 else 1)
+    if stride > 1 and found:  # the whole cloud: every point to its plane, each refitted
+        found = [f for f in _reassign(P, found, t, o, rounds=1) if f[2].size >= min_inliers]
+    return [PlaneFit(Plane.from_unit(nrm, off), inl, rms) for nrm, off, inl, rms in found]
 
 
 def _reassign(
-    P: NDArray[np.float64], fits: list[PlaneFit], threshold: float, origin: NDArray[np.float64]
-) -> list[PlaneFit]:
+    P: NDArray[np.float64],
+    fits: list[_Fit],
+    threshold: float,
+    origin: NDArray[np.float64],
+    rounds: int,
+) -> list[_Fit]:
     """Give each point to its closest plane and refit each plane on its own points.
 
     The sequential search hands the first plane the strip of its neighbours that lies within
     the threshold along their common edge, which tilts it; the closest plane is the right
-    owner of those points.
+    owner of those points. A plane keeps its fit when its points are too few for one (or
+    when they did not change, after the first round); its points are always its own.
     """
-    if len(fits) < 2:
-        return fits
-    for round_ in range(2):
-        distance = np.abs(np.column_stack([_distance(P, f.plane) for f in fits]))
-        owner = np.argmin(distance, axis=1)
-        near = distance[np.arange(P.shape[0]), owner] < threshold
-        refitted = []
+    PT = np.ascontiguousarray(P.T)  # (3, points): the planes' distances come row by row
+    for round_ in range(rounds):
+        normals = np.array([f[0] for f in fits])  # (planes, 3)
+        offsets = np.array([[f[1]] for f in fits])
+        distance = np.dot(normals, PT)
+        distance += offsets
+        np.abs(distance, out=distance)
+        closest = distance.min(axis=0)
+        free = closest < threshold  # the points near a plane not yet given to one
+        refitted: list[_Fit] = []
         for k, old in enumerate(fits):
-            mine = np.flatnonzero(near & (owner == k))
-            # in the second round, an unchanged share means an unchanged fit: keep it
-            if mine.size < 3 or (round_ > 0 and np.array_equal(mine, old.inliers)):
-                refitted.append(old)
+            own = free & (distance[k] == closest)  # a tie goes to the first plane
+            free &= ~own
+            mine = np.flatnonzero(own)
+            if round_ > 0 and np.array_equal(mine, old[2]):
+                refitted.append(old)  # an unchanged share means an unchanged fit
                 continue
             try:
-                fit = _fit(P[mine])
+                if mine.size < 3:
+                    raise DegenerateCloud("too few points", mine.size)
+                normal, offset, rms = _fit(np.take(P, mine, axis=0))
             except DegenerateCloud:
-                refitted.append(old)
+                refitted.append((old[0], old[1], mine, old[3]))
                 continue
-            refitted.append(PlaneFit(fit.plane.oriented_toward(origin), mine, fit.rms))
+            refitted.append((*_oriented(normal, offset, origin), mine, rms))
         fits = refitted
     return fits
 

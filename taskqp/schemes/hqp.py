@@ -182,28 +182,31 @@ def solve_native(
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
     rows = stack_rows(levels, nv)
+    A, lower, upper = rows.A, rows.lower, rows.upper
     # rows DAQP cannot take: no finite bound (a NaN bound counts as none), zero weight (no
     # task), zero norm (DAQP scales rows to unit norm)
-    keep = np.isfinite(rows.lower) | np.isfinite(rows.upper)
+    keep = np.isfinite(lower)
+    keep |= np.isfinite(upper)
     keep &= rows.weight > 0.0
-    keep &= np.einsum("ij,ij->i", rows.A, rows.A) > 1e-24
+    keep &= np.einsum("ij,ij->i", A, A) > 1e-24
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
-    flags = keep.tolist()
+    kept = np.cumsum(keep).tolist()  # rows kept up to each row
     breaks_list: list[int] = []
-    start = total = 0
+    end = total = 0
     for m in sizes:
-        total += sum(flags[start : start + m])
-        start += m
-        if m and total > (breaks_list[-1] if breaks_list else 0):
-            breaks_list.append(total)
+        if m:
+            end += m
+            if kept[end - 1] > total:
+                total = kept[end - 1]
+                breaks_list.append(total)
     if not breaks_list:
         return np.zeros(nv), Outcome(1, stacked=rows)
-    if total == len(flags):  # every row kept: the stacked arrays as they are
-        A, lower, upper = rows.A, rows.lower, rows.upper
+    if total == len(kept):  # every row kept: the stacked arrays as they are
         if not A.flags.writeable:  # a task's shared rows (DAQP takes writable arrays)
             A = A.copy()
     else:
-        A, lower, upper = rows.A[keep], rows.lower[keep], rows.upper[keep]
+        A = np.compress(keep, A, axis=0)
+        lower, upper = np.compress(keep, lower), np.compress(keep, upper)
     bu, bl, sense = daqp_bounds(lower, upper)
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS

@@ -84,8 +84,8 @@ def daqp_bounds(
     ±inf become ±1e30, DAQP's "unbounded"; equal bounds are equalities (sense 5). The
     arrays are new ones (DAQP takes writable arrays only, and the callers' serve reports).
     """
-    bu = np.minimum(upper, _INF) if not all_finite(upper) else upper.copy()
-    bl = np.maximum(lower, -_INF) if not all_finite(lower) else lower.copy()
+    bu = np.minimum(upper, _INF)  # new arrays, with ±inf clamped
+    bl = np.maximum(lower, -_INF)
     sense = np.zeros(bu.size, dtype=np.intc)
     sense[bl == bu] = 5
     return bu, bl, sense

@@ -162,6 +162,7 @@ class DepthSensor:
         self.geomgroup = np.array(geomgroup, dtype=np.uint8)
         self.rng = np.random.default_rng(seed)
         self._rays = self.intrinsics.rays()
+        self._unit_depth = self._rays / self._rays[:, 2:3]  # each ray scaled to z = 1
         self._count = self._rays.shape[0]
         self._geomid = np.zeros(self._count, dtype=np.int32)
         self._dist = np.zeros(self._count)
@@ -176,8 +177,7 @@ class DepthSensor:
     def capture(self) -> DepthFrame:
         """Cast every ray at the current kinematics and return the points with a return."""
         T = self.pose()
-        R = T[:3, :3]
-        world_rays = np.ascontiguousarray(self._rays @ R.T)
+        world_rays = np.dot(self._rays, T[:3, :3].T)  # C-ordered: its ravel is a view
         mujoco.mj_multiRay(
             self.model,
             self.data,
@@ -192,13 +192,13 @@ class DepthSensor:
             self._count,
             self.far / max(float(self._rays[:, 2].min()), 1e-6),
         )
-        dist = self._dist.copy()
-        hit = self._geomid >= 0
-        z = np.where(hit, dist * self._rays[:, 2], np.nan)
-        z = self._apply_noise(z)
-        z[(z < self.near) | (z > self.far)] = np.nan
+        z = self._dist * self._rays[:, 2]  # depth along the optical axis, a new array
+        z[self._geomid < 0] = np.nan
+        self._apply_noise(z)
+        with np.errstate(invalid="ignore"):  # NaN compares False: no return stays invalid
+            valid = (z >= self.near) & (z <= self.far)
+        z[~valid] = np.nan
         depth = z.reshape(self.intrinsics.height, self.intrinsics.width)
-        valid = np.isfinite(z)
         points = self._points(z[valid], valid)
         return DepthFrame(points, depth, T, float(self.data.time))
 
@@ -243,24 +243,27 @@ class DepthSensor:
         depth[(depth < self.near) | (depth > self.far)] = np.nan
         return depth
 
-    def _apply_noise(self, z: NDArray[np.float64]) -> NDArray[np.float64]:
+    def _apply_noise(self, z: NDArray[np.float64]) -> None:
+        """Axial noise, dropout and outliers on the depths ``z``, in place (NaN: no return)."""
         noise = self.noise
-        z = z.copy()
-        valid = np.isfinite(z)
         if noise.kind == "kinect":
-            z[valid] += self.rng.normal(size=int(valid.sum())) * Noise.axial_sigma(z[valid])
+            valid = np.flatnonzero(np.isfinite(z))
+            hits = np.take(z, valid)
+            hits += self.rng.normal(size=valid.size) * Noise.axial_sigma(hits)
+            z[valid] = hits
         if noise.dropout > 0:
             z[self.rng.random(z.size) < noise.dropout] = np.nan
         if noise.outliers > 0:
             wild = np.isfinite(z) & (self.rng.random(z.size) < noise.outliers)
             z[wild] = self.rng.uniform(self.near, self.far, int(wild.sum()))
-        return z
 
     def _points(self, z: NDArray[np.float64], valid: NDArray[np.bool_]) -> NDArray[np.float64]:
         """Back-project depths: the pixel's ray scaled to depth z, plus lateral jitter."""
-        rays = self._rays[valid]
-        points = rays * (z / rays[:, 2])[:, None]
+        points = np.compress(valid, self._unit_depth, axis=0)  # rays at unit depth
+        points *= z[:, None]
         if self.noise.kind == "kinect" and self.noise.lateral_px > 0:
-            scale = self.noise.lateral_px * z / self.intrinsics.fx
-            points[:, :2] += self.rng.normal(size=(z.size, 2)) * scale[:, None]
+            scale = (self.noise.lateral_px / self.intrinsics.fx) * z
+            jitter = self.rng.normal(size=(z.size, 2))
+            jitter *= scale[:, None]
+            points[:, :2] += jitter
         return points

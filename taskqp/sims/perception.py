@@ -57,6 +57,8 @@ class Perception:
         min_inliers: Fewest points for a plane.
         rng: Random generator of the extraction.
         max_planes: How many planes to look for (the floor and box edges show too).
+        search_points: The search's share of a frame (None: every point); see
+            :func:`taskqp.geometry.extract_planes`.
     """
 
     def __init__(
@@ -67,6 +69,7 @@ class Perception:
         min_inliers: int,
         rng: np.random.Generator,
         max_planes: int = 6,
+        search_points: int | None = None,
     ):
         self.world = world
         self.sensor = sensor
@@ -74,6 +77,7 @@ class Perception:
         self.min_inliers = min_inliers
         self.rng = rng
         self.max_planes = max_planes
+        self.search_points = search_points
 
     def __call__(self, q: NDArray[np.float64], t: float) -> Percept:
         """The planes seen at configuration ``q`` and time ``t`` [s]."""
@@ -90,6 +94,7 @@ class Perception:
                 threshold=self.threshold,
                 min_inliers=self.min_inliers,
                 rng=self.rng,
+                search_points=self.search_points,
             )
         world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
         return Percept(world_fits, t1 - t0, time.perf_counter() - t1)

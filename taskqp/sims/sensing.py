@@ -76,6 +76,9 @@ class SensingConfig(ScenarioConfig):
             speed, which keeps the joints below their limits and the higher sub-tasks still.
         threshold: RANSAC inlier distance [m].
         min_inliers: Fewest points for a plane to count as seen.
+        search_points: The planes are searched for on at most this many points of a frame
+            (evenly strided), then refitted on all of them (None: search them all); see
+            :func:`taskqp.geometry.extract_planes`.
         plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
             the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
@@ -99,6 +102,7 @@ class SensingConfig(ScenarioConfig):
     max_rate: float | None = 0.3
     threshold: float = 0.006
     min_inliers: int = 40
+    search_points: int | None = 4800
     plane_smoothing: float = 0.3
     collision: bool = True
     occluders: tuple[Occluder, ...] = ()
@@ -117,6 +121,8 @@ class SensingConfig(ScenarioConfig):
         if self.scheme not in ("hqp", "projector"):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("sensor_rate", self.sensor_rate)
+        if self.search_points is not None and self.search_points < 3:
+            raise InvalidInput(f"search_points: expected at least 3, got {self.search_points}")
 
 
 @dataclass
@@ -298,7 +304,9 @@ def run_sensing(
     split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
     loop_start = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
-    perception = Perception(world, sensor, cfg.threshold, cfg.min_inliers, rng)
+    perception = Perception(
+        world, sensor, cfg.threshold, cfg.min_inliers, rng, search_points=cfg.search_points
+    )
     worker = ParallelPerception(perception) if cfg.pipeline == "parallel" else None
     if worker is not None:
         split["waiting"] = 0.0
