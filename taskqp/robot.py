@@ -53,21 +53,23 @@ SKIN = 0.05
 
 
 class _Candidates:
-    """A broad phase's result and the configuration it was made at.
+    """A broad phase's result, and bounds that say which pairs need no narrow phase.
 
-    Per candidate pair, the last exact distance and the configuration it was computed at:
-    the narrow phase is skipped while that distance, less the motion bound since, stays
-    beyond ``max_distance``.
+    The broad phase stands while the motion bound since it was made stays within
+    ``skin``. ``slack[j]`` is pair ``j``'s last exact distance less the motion bounds of the
+    calls since, summed (a sum of per-call bounds bounds the whole motion, by the triangle
+    inequality): a lower bound on its distance now, so its narrow phase is skipped only
+    where it cannot have come within reach.
     """
 
     def __init__(self, q: NDArray[np.float64], travel: float, pairs: list[int], skin: float):
-        self.q = q
-        self.travel = travel  # the obstacles' travel bound when it was made
+        self.q = q  # at the broad phase
+        self.travel = travel  # the obstacles' travel bound then
         self.skin = skin  # the margin it was made with
         self.pairs = pairs
-        self.last = np.full(len(pairs), -np.inf)  # a distance bound at self.at[j]
-        self.at = np.zeros((len(pairs), q.size))
-        self.travel_at = np.zeros(len(pairs))
+        self.slack = np.full(len(pairs), -np.inf)  # no exact distance yet
+        self.last_q = q  # at the previous call
+        self.last_travel = travel
 
 
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
@@ -465,11 +467,12 @@ class Robot:
                 broad phase skips the pairs whose geometries' bounds are farther apart.
 
         With ``max_distance``, the broad phase keeps the pairs within ``max_distance +
-        SKIN`` and reuses that list while the robot's motion since it was made (bounded
-        by ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
-        skin; a kept pair is computed again only once that bound could have brought it
-        from its last distance to within ``max_distance``. Obstacles moved with
-        :meth:`move_obstacle` add how far any of their points went to the bound. The
+        SKIN`` and reuses that list while the robot's motion since it was made (bounded by
+        ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
+        skin; a kept pair is computed again only once the motion bounds of the calls since
+        its last computation, summed, could have brought it from that distance to within
+        ``max_distance``. Obstacles moved with :meth:`move_obstacle` add how far any of
+        their points went to the bounds. The
         result is the same as a fresh computation of every pair, at a fraction of the cost.
         """
         indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
@@ -530,33 +533,37 @@ class Robot:
             return out
         key = (tuple(indices), max_distance)
         cached = self._candidates.get(key)
-        q = self._q
+        q = self._q  # replaced, never written in place, by update: safe to keep
         travel = self._travel
         # written so that a NaN anywhere rebuilds (and recomputes) rather than skips
         if cached is None or not (
-            2.0 * float(reach @ np.abs(q - cached.q)) + (travel - cached.travel) < cached.skin
+            2.0 * float(np.dot(np.abs(q - cached.q), reach)) + (travel - cached.travel)
+            < cached.skin
         ):
             pairs = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
             if len(self._candidates) >= 32:  # callers with many pair lists: keep it small
                 self._candidates.clear()
-            cached = self._candidates[key] = _Candidates(q.copy(), travel, pairs, SKIN)
+            cached = self._candidates[key] = _Candidates(q, travel, pairs, SKIN)
+        elif cached.pairs:
+            # both geometries of a pair may move (twice the largest robot point
+            # displacement), and the obstacles may have been moved since
+            step = 2.0 * float(np.dot(np.abs(q - cached.last_q), reach))
+            cached.slack -= step + (travel - cached.last_travel)
+        cached.last_q, cached.last_travel = q, travel
         if not cached.pairs:
             return []
-        # both geometries of a pair may move (twice the largest robot point displacement),
-        # and the obstacles may have been moved since
-        moved = 2.0 * np.dot(np.abs(cached.at - q), reach) + (travel - cached.travel_at)
-        computed = np.flatnonzero(~(cached.last - moved >= max_distance))
-        distances = []
-        for j in computed.tolist():
-            k = cached.pairs[j]
-            result = pin.computeDistance(self.collision_model, self.collision_data, k)
+        slack = cached.slack
+        # a few pairs: a list beats array passes (and a NaN slack is computed, not skipped)
+        computed = [j for j, bound in enumerate(slack.tolist()) if not bound >= max_distance]
+        model, data = self.collision_model, self.collision_data
+        pairs = cached.pairs
+        for j in computed:
+            k = pairs[j]
+            result = pin.computeDistance(model, data, k)
             distance = float(result.min_distance)
-            distances.append(distance)
+            slack[j] = distance
             if distance < max_distance:
                 out.append((k, distance, result))
-        cached.last[computed] = distances
-        cached.at[computed] = q
-        cached.travel_at[computed] = travel
         return out
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:

@@ -8,6 +8,7 @@ import pytest
 from _helpers import SEEDS, random_q
 
 import taskqp as tq
+from taskqp.tasks.damper import damper_bound
 
 
 @pytest.fixture
@@ -69,6 +70,9 @@ def test_rows_only_for_near_pairs(walled: tq.Robot) -> None:
     assert rows.size == len(near) > 0
     expected = -0.3 * (np.array([d.distance for d in near]) - 0.01) / (0.5 - 0.01)
     np.testing.assert_allclose(rows.lower, np.minimum(expected, 0.3))
+    # the same bound as the shared damper's (which the joint limits are pinned to as well)
+    distances = np.array([d.distance for d in near])
+    np.testing.assert_allclose(rows.lower, damper_bound(distances, 0.3, 0.5, 0.01))
     assert np.all(np.isposinf(rows.upper))
 
 

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..exceptions import InvalidInput
 from ..task import InequalityTask, Rows
-from .damper import check_damper, damper_bound
+from .damper import check_damper
 
 if TYPE_CHECKING:
     from ..robot import Distance, Robot
@@ -57,6 +57,7 @@ class CollisionAvoidance(InequalityTask):
         self.influence = d_i
         self.security = d_s
         self.pairs = self._select(robot, pairs, set(exclude))
+        self._upper: dict[int, np.ndarray] = {}  # read-only +inf rows, per row count
 
     @staticmethod
     def _select(
@@ -102,65 +103,88 @@ class CollisionAvoidance(InequalityTask):
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
-        return _distance_rows(robot, [(d.normal, d.point1, d.point2, *d.joints)])[0]
+        sides = _Sides()
+        n = d.normal.tolist()
+        joint1, joint2 = d.joints
+        norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+        if norm > 1e-12:
+            if joint1:
+                sides.add(0, -1.0 / norm, n, d.point1, joint1)
+            if joint2:
+                sides.add(0, 1.0 / norm, n, d.point2, joint2)
+        return sides.rows(robot, 1)[0]
 
     def linearize(self, robot: Robot) -> Rows:
-        """One row per pair closer than ``d_i``."""
+        """One row per pair closer than ``d_i``: ``ḋ ≥ −ξ (d − d_s)/(d_i − d_s)``."""
         near = robot.near_pairs(self.pairs, self.influence)
-        if not near:
+        m = len(near)
+        if not m:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
         pairs = robot._pairs
-        A = _distance_rows(
-            robot,
-            [
-                (r.normal, r.getNearestPoint1(), r.getNearestPoint2(), *pairs[k][2:])
-                for k, _d, r in near
-            ],
-        )
-        dist = np.array([distance for _k, distance, _result in near])
-        lower = damper_bound(dist, self.gain, self.influence, self.security)
-        return Rows(A, lower, np.full(len(near), np.inf), self.row_weights(len(near)))
+        # the damper bound (see damper_bound), per row: every pair here is within d_i
+        xi, d_s = self.gain, self.security
+        slope = xi / (self.influence - d_s)
+        lower = []
+        sides = _Sides()
+        for i, (k, distance, result) in enumerate(near):
+            lower.append(min((d_s - distance) * slope, xi))  # inside d_s: out at most at ξ
+            n = result.normal.tolist()
+            norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+            if norm <= 1e-12:  # touching exactly: no direction, a zero row
+                continue
+            _name1, _name2, joint1, joint2 = pairs[k]
+            # only the moving sides' witness points are read (coal copies them)
+            if joint1:
+                sides.add(i, -1.0 / norm, n, result.getNearestPoint1(), joint1)
+            if joint2:
+                sides.add(i, 1.0 / norm, n, result.getNearestPoint2(), joint2)
+        upper = self._upper.get(m)
+        if upper is None:
+            upper = self._upper[m] = np.full(m, np.inf)
+            upper.setflags(write=False)
+        return Rows(sides.rows(robot, m), np.array(lower), upper, self.row_weights(m))
 
 
-_Side = tuple[np.ndarray, np.ndarray, np.ndarray, int, int]
-
-
-def _distance_rows(robot: Robot, near: Sequence[_Side]) -> np.ndarray:
-    """``nᵀ (J_{p₂} − J_{p₁})`` of each ``(normal, point1, point2, joint1, joint2)``.
+class _Sides:
+    """The moving sides of some distances, each ``n·ṗ = (n, p × n)·(v, ω)`` of a joint.
 
     With ``(v, ω)`` a joint's spatial velocity in the world (Pinocchio's WORLD Jacobian:
     the velocity of the body point at the world origin), a witness point ``p`` of its body
-    moves at ``v + ω × p``, so ``n·ṗ = (n, p × n)·(v, ω)``: one 6-vector per moving side,
-    all of them times the joints' Jacobians in one product. Shape ``(m, nv)``.
+    moves at ``v + ω × p``: one 6-vector per moving side, all of them times the joints'
+    Jacobians in one product.
     """
-    rows: list[int] = []  # per moving side: its distance, coefficients and joint
-    coefficients: list[list[float]] = []
-    joints: list[int] = []
-    for i, (normal, point1, point2, joint1, joint2) in enumerate(near):
-        nx, ny, nz = normal.tolist()
-        norm = math.sqrt(nx * nx + ny * ny + nz * nz)
-        if norm <= 1e-12:  # touching exactly: no direction, no row
-            continue
-        for scale, joint, point in ((-1.0 / norm, joint1, point1), (1.0 / norm, joint2, point2)):
-            if joint == 0:  # fixed in the world
-                continue
-            # the signed unit normal (−n for the first geometry, whose motion adds −n·ṗ₁)
-            sx, sy, sz = nx * scale, ny * scale, nz * scale
-            px, py, pz = point.tolist()
-            rows.append(i)
-            coefficients.append(
-                [sx, sy, sz, py * sz - pz * sy, pz * sx - px * sz, px * sy - py * sx]
-            )
-            joints.append(joint)
-    m = len(near)
-    if not rows:
-        return np.zeros((m, robot.nv))
-    # joint j's WORLD Jacobian is the world Jacobian of every joint (data.J, from
-    # computeJointJacobians) on the columns of j's support
-    sides = np.dot(coefficients, robot.data.J)
-    sides *= robot._support[joints]
-    if rows == list(range(m)):  # one moving side per distance (robot–environment pairs)
-        return sides
-    A = np.zeros((m, robot.nv))
-    np.add.at(A, rows, sides)
-    return A
+
+    __slots__ = ("coefficients", "indices", "joints")
+
+    def __init__(self) -> None:
+        self.indices: list[int] = []  # the distance of each side
+        self.coefficients: list[list[float]] = []
+        self.joints: list[int] = []
+
+    def add(self, i: int, scale: float, n: list[float], point: np.ndarray, joint: int) -> None:
+        """Side of distance ``i``, with witness point ``point``.
+
+        ``scale·n`` is its signed unit normal (``−n/‖n‖`` for the first geometry, whose
+        motion adds ``−n·ṗ₁``).
+        """
+        sx, sy, sz = n[0] * scale, n[1] * scale, n[2] * scale
+        px, py, pz = point.tolist()
+        self.indices.append(i)
+        self.coefficients.append(
+            [sx, sy, sz, py * sz - pz * sy, pz * sx - px * sz, px * sy - py * sx]
+        )
+        self.joints.append(joint)
+
+    def rows(self, robot: Robot, m: int) -> np.ndarray:
+        """``nᵀ (J_{p₂} − J_{p₁})`` of each of ``m`` distances, shape ``(m, nv)``."""
+        if not self.indices:
+            return np.zeros((m, robot.nv))
+        # joint j's WORLD Jacobian is the world Jacobian of every joint (data.J, from
+        # computeJointJacobians) on the columns of j's support
+        sides = np.dot(self.coefficients, robot.data.J)
+        sides *= np.take(robot._support, self.joints, axis=0)
+        if len(self.indices) == m and self.indices == list(range(m)):
+            return sides  # one moving side per distance (robot–environment pairs)
+        A = np.zeros((m, robot.nv))
+        np.add.at(A, self.indices, sides)
+        return A
