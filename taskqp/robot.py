@@ -127,6 +127,7 @@ class Robot:
         )
         self._robot_geometries = list(range(len(self.collision_model.geometryObjects)))
         self._obstacles: list[int] = []
+        self._obstacle_ids: dict[str, int] = {}  # name → geometry id
         self.excluded_pairs: list[tuple[str, str]] = []
         self._frame_names = [f.name for f in model.frames]
         # first frame of each name, as model.getFrameId returns
@@ -136,6 +137,7 @@ class Robot:
         self._joint_names = [model.names[j] for j in range(1, model.njoints)]
         self.home = as_vector("home", home, model.nq) if home is not None else pin.neutral(model)
         self._q = self.home.copy()
+        self._frames: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
         if self_collision:
             self._add_self_pairs()
         self._new_collision_data()
@@ -169,6 +171,22 @@ class Robot:
         pin.computeJointJacobians(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
         self._geometry_stale = True
+        if self._frames:
+            self._frames = {}
+
+    def _frame_local(self, fid: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(T_wf as a 4×4 matrix, its LOCAL Jacobian (6, nv))`` at the current ``q``.
+
+        Computed once per update and shared by the tasks on the frame: read-only.
+        """
+        state = self._frames.get(fid)
+        if state is None:
+            T = self.data.oMf[fid].homogeneous
+            J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL)
+            T.setflags(write=False)
+            J.setflags(write=False)
+            state = self._frames[fid] = (T, J)
+        return state
 
     def integrate(self, qdot: ArrayLike, dt: float) -> NDArray[np.float64]:
         """Configuration reached from ``q`` by ``qdot`` [rad/s] applied for ``dt`` [s]."""
@@ -390,6 +408,7 @@ class Robot:
             if self.collision_model.geometryObjects[i].parentJoint != 0:  # both fixed: no pair
                 self.collision_model.addCollisionPair(pin.CollisionPair(i, gid))
         self._obstacles.append(gid)
+        self._obstacle_ids[name] = int(gid)
         self._new_collision_data()
         return int(gid)
 
@@ -421,7 +440,8 @@ class Robot:
             InvalidInput: Unknown obstacle, or ``placement`` is not a rigid transform.
             NonFiniteValue: ``placement`` holds NaN or inf.
         """
-        if name not in self.obstacles:
+        gid = self._obstacle_ids.get(name)
+        if gid is None:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
         if not isinstance(placement, pin.SE3):
             raise InvalidInput(f"placement: expected a pin.SE3, got {type(placement).__name__}")
@@ -430,7 +450,6 @@ class Robot:
             raise NonFiniteValue("placement")
         if not is_rotation(R):
             raise InvalidInput("placement: expected a rotation matrix (orthonormal, det = +1)")
-        gid = self.collision_model.getGeometryId(name)
         obj = self.collision_model.geometryObjects[gid]
         before = pin.SE3(obj.placement)
         obj.placement = pin.SE3(placement)

@@ -85,6 +85,21 @@ def test_frame_placement_is_a_copy(lwr4: tq.Robot) -> None:
     assert lwr4.frame_placement("flange").isApprox(before, 1e-15)
 
 
+def test_shared_frame_state_follows_every_update(lwr4: tq.Robot) -> None:
+    """The per-update frame cache the tasks share is fresh after each update, and read-only."""
+    fid = lwr4.frame_id("tool") if "tool" in lwr4.frame_names else lwr4.model.nframes - 1
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        lwr4.update(random_q(lwr4, int(rng.integers(100))))
+        T, J = lwr4._frame_local(fid)
+        assert lwr4._frame_local(fid)[0] is T  # computed once per update
+        np.testing.assert_array_equal(T, lwr4.data.oMf[fid].homogeneous)
+        local = pin.getFrameJacobian(lwr4.model, lwr4.data, fid, pin.ReferenceFrame.LOCAL)
+        np.testing.assert_array_equal(J, local)
+        assert not T.flags.writeable and not J.flags.writeable
+    lwr4.update(lwr4.home)
+
+
 @pytest.mark.parametrize("shape", [(6,), (8,), (7, 1), (1, 7), (), (0,)])
 def test_update_wrong_shape_raises_invalid_shape(lwr4: tq.Robot, shape: tuple) -> None:
     """A q of the wrong shape raises InvalidShape naming (7,); q is left unchanged."""

@@ -338,6 +338,11 @@ def _reassign(
     return fits
 
 
+def _project(plane: Plane, point: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The projection of a checked point onto a plane (:meth:`Plane.project` unchecked)."""
+    return point - (float(plane.normal @ point) + plane.offset) * plane.normal
+
+
 @dataclass
 class TrackedPlane:
     """A plane the tracker follows.
@@ -408,10 +413,14 @@ class PlaneTracker:
             return measured
         old = tracked.plane
         normal = (1.0 - a) * old.normal + a * measured.normal
+        norm = math.sqrt(float(normal @ normal))
+        if norm < 1e-12:  # opposite normals (never matched: within max_angle < 90°)
+            return measured
+        normal /= norm
         point = self._points[name]
-        on_old = old.project(point)[0]
-        on_new = measured.project(point)[0]
-        return Plane.from_point_normal((1.0 - a) * on_old + a * on_new, normal)
+        on_old = _project(old, point)
+        on_new = _project(measured, point)
+        return Plane.from_unit(normal, -float(normal @ ((1.0 - a) * on_old + a * on_new)))
 
     def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
         """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
@@ -440,7 +449,7 @@ class PlaneTracker:
             taken_fits.add(j)
             tracked = self.planes[name]
             tracked.plane = self._blend(tracked, usable[j].plane, name)
-            self._points[name] = tracked.plane.project(self._points[name])[0]
+            self._points[name] = _project(tracked.plane, self._points[name])
             tracked.matches += 1
             tracked.fit = usable[j]
             tracked.lost_frames = 0

@@ -25,6 +25,7 @@ the extraction run in the loop (``pipeline="sequential"``) or in a worker proces
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -158,12 +159,14 @@ def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
     The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
     top is the measured shelf), and x points toward wall 1.
     """
-    N = np.vstack([shelf.normal, wall1.normal, wall2.normal])
-    origin = np.linalg.solve(N, -np.array([shelf.offset, wall1.offset, wall2.offset]))
+    N = np.array((shelf.normal, wall1.normal, wall2.normal))
+    origin = np.linalg.solve(N, np.array((-shelf.offset, -wall1.offset, -wall2.offset)))
     z = shelf.normal
-    x = -wall1.normal - (-wall1.normal @ z) * z
-    x /= np.linalg.norm(x)
-    return pin.SE3(np.column_stack([x, np.cross(z, x), z]), origin)
+    x = (float(wall1.normal @ z)) * z - wall1.normal  # −n₁ without its part along z
+    x /= math.sqrt(float(x @ x))
+    (x1, x2, x3), (z1, z2, z3) = x.tolist(), z.tolist()
+    y = (z2 * x3 - z3 * x2, z3 * x1 - z1 * x3, z1 * x2 - z2 * x1)  # z × x
+    return pin.SE3(np.array((x, y, z)).T, origin)
 
 
 def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
@@ -176,8 +179,9 @@ def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> lis
 
 
 def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
+    R, p = corner_frame.rotation, corner_frame.translation
     for name, (centre, _half) in structure_boxes(thickness).items():
-        robot.move_obstacle(f"structure_{name}", corner_frame * pin.SE3(np.eye(3), centre))
+        robot.move_obstacle(f"structure_{name}", pin.SE3(R, p + R @ centre))
 
 
 def _beliefs(
@@ -318,7 +322,11 @@ def run_sensing(
     # what the controller believes, replayed after the loop: the plane each sub-task held
     # from a step on, and whether it was lost
     held: dict[str, list[tuple[int, Plane]]] = {n: [(0, t.plane)] for n, t in subtasks.items()}
-    lost_now = {n: tracker.planes[n].lost for n in subtasks}
+    # whether each sub-task's plane is lost, from a step on (the steps between are filled in
+    # after the loop)
+    lost_from: dict[str, list[tuple[int, bool]]] = {
+        n: [(0, tracker.planes[n].lost)] for n in subtasks
+    }
     pending = {n: activation[n] for n in subtasks}  # sub-tasks still to switch on [s]
 
     def apply(percept: Percept, step: int) -> None:
@@ -332,7 +340,7 @@ def run_sensing(
             else:
                 task.gain = cfg.gain
                 task.set_plane(tracked[name].plane)
-            lost_now[name] = tracked[name].lost
+            lost_from[name].append((step, tracked[name].lost))
             held[name].append((step, task.plane))  # the plane it holds from this step on
         if not any(p.lost for p in tracked.values()):
             seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
@@ -359,8 +367,6 @@ def run_sensing(
                 for name in [n for n, start in pending.items() if t >= start - 1e-12]:
                     stack.enable(subtasks[name])
                     del pending[name]
-            for name in subtasks:
-                lost[name][i] = lost_now[name]
             start = time.perf_counter()
             result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
             elapsed = time.perf_counter() - start
@@ -377,6 +383,10 @@ def run_sensing(
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
+    for name, changes in lost_from.items():
+        ends = [start for start, _flag in changes[1:]] + [steps]
+        for (start, flag), end in zip(changes, ends, strict=True):
+            lost[name][start:end] = flag
     # the true and the believed distances, from the trajectory
     log.replay(robot, part.frame, truth, each=_beliefs(subtasks, held, meas_d))
     return SensingResult(

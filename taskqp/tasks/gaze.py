@@ -65,15 +65,14 @@ class Gaze(Task):
 
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(e, J)`` from one frame look-up."""
-        fid = robot.frame_id(self.frame)
-        w = robot.data.oMf[fid].actInv(self.target)  # Rᵀ (target − p), in the frame
+        T, J6 = robot._frame_local(robot.frame_id(self.frame))
+        w = np.dot(self.target - T[:3, 3], T[:3, :3])  # Rᵀ (target − p), in the frame
         r = math.sqrt(float(w @ w))
         if r < 1e-9:
             raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
         d = w / r
         S = self._axis_skew
         # ẇ = −v + [w]× ω = K q̇; ḋ = (I − d dᵀ) ẇ / r; ė = [a]× ḋ
-        J6 = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
         K = np.dot(pin.skew(w), J6[3:]) - J6[:3]
         K -= d[:, None] * np.dot(d, K)
         return np.dot(S, d), np.dot(S, K) * (1.0 / r)

@@ -111,7 +111,7 @@ class PointToPlane(Task):
             self._coefficients = (plane, np.append(plane.normal, plane.offset))
         fid = robot.frame_id(self.frame)
         # (n, d)ᵀ T = (Rᵀn, n·p + d): the plane in the frame, so δ = (Rᵀn)·M + n·p + d
-        in_frame = np.dot(self._coefficients[1], robot.data.oMf[fid].homogeneous)
+        in_frame = np.dot(self._coefficients[1], robot._frame_local(fid)[0])
         return in_frame[:3], np.dot(self._points_1, in_frame), fid
 
     def _interaction(self, n_f: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -145,7 +145,7 @@ class PointToPlane(Task):
         """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
         n_f, delta, fid = self._measure(robot)
         target = self.desired_rate(delta - self.target)
-        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
+        J = robot._frame_local(fid)[1]  # shared with the other tasks on the frame
         return Rows(
             np.dot(self._interaction(n_f), J), target, target.copy(), self.row_weights(target.size)
         )
