@@ -180,7 +180,7 @@ def _ransac(
     np.add(picks[0, :half], steps, out=local)
     np.maximum(local, 0, out=local)
     np.minimum(local, n - 1, out=local)
-    corners = np.take(P, picks, axis=0)  # (3 points, iterations, 3 coordinates)
+    corners = P.take(picks, axis=0)  # (3 points, iterations, 3 coordinates)
     a = corners[0]
     ux, uy, uz = (corners[1] - a).T
     vx, vy, vz = (corners[2] - a).T
@@ -194,7 +194,7 @@ def _ransac(
     offsets = -np.einsum("ij,ji->i", a, normals)
     offsets[degenerate] = np.inf  # no point is within any distance of it
     # score on a random subset of the points: the refit below uses them all
-    scored = P if n <= score_points else np.take(P, rng.integers(0, n, size=score_points), 0)
+    scored = P if n <= score_points else P.take(rng.integers(0, n, size=score_points), 0)
     # preemptive scoring: every hypothesis on a quarter of the points (every fourth: spread
     # over the whole image, whose pixels come row by row), the best eighth of them on all the
     # scored points (a plane's share shows on a quarter already)
@@ -204,7 +204,7 @@ def _ransac(
     counts = np.count_nonzero(np.abs(np.dot(scored, normals[:, top]) + offsets[top]) < t, axis=0)
     if counts.max() < 3:
         return None
-    best = int(top[np.argmax(counts)])
+    best = int(top[counts.argmax()])
     normal, offset = normals[:, best], float(offsets[best])
     # Refit on a band set by the noise (3 robust σ of the residuals, between t/4 and t),
     # a few times: near the edge where two planes meet, the other plane's points fall
@@ -212,7 +212,7 @@ def _ransac(
     distance = np.abs(np.dot(P, normal) + offset)
     band = t
     core = np.flatnonzero(distance < band)
-    normal, offset, rms = _fit(np.take(P, core, axis=0))
+    normal, offset, rms = _fit(P.take(core, axis=0))
     for _ in range(4):
         distance = np.abs(np.dot(P, normal) + offset)
         within = distance[distance < band]
@@ -224,7 +224,7 @@ def _ransac(
         previous, core = core, np.flatnonzero(distance < band)
         if core.size < 3 or np.array_equal(core, previous):
             break
-        normal, offset, rms = _fit(np.take(P, core, axis=0))
+        normal, offset, rms = _fit(P.take(core, axis=0))
     return normal, offset, rms
 
 
@@ -275,7 +275,7 @@ def extract_planes(
     for _ in range(max_planes):
         if remaining.size < max(least, 3):
             break
-        cloud = np.take(S, remaining, axis=0)
+        cloud = S.take(remaining, axis=0)
         try:
             best = _ransac(cloud, t, iterations, rng)
             if best is None:  # no triplet spans a plane: a line (raises) or a point
@@ -329,7 +329,7 @@ def _reassign(
             try:
                 if mine.size < 3:
                     raise DegenerateCloud("too few points", mine.size)
-                normal, offset, rms = _fit(np.take(P, mine, axis=0))
+                normal, offset, rms = _fit(P.take(mine, axis=0))
             except DegenerateCloud:
                 refitted.append((old[0], old[1], mine, old[3]))
                 continue

@@ -188,9 +188,9 @@ def solve_native(
     keep = np.isfinite(lower)
     keep |= np.isfinite(upper)
     keep &= rows.weight > 0.0
-    keep &= np.einsum("ij,ij->i", A, A) > 1e-24
+    keep &= np.square(A).dot(np.ones(A.shape[1])) > 1e-24  # squared row norms
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
-    kept = np.cumsum(keep).tolist()  # rows kept up to each row
+    kept = keep.cumsum().tolist()  # rows kept up to each row
     breaks_list: list[int] = []
     end = total = 0
     for m in sizes:
@@ -205,8 +205,8 @@ def solve_native(
         if not A.flags.writeable:  # a task's shared rows (DAQP takes writable arrays)
             A = A.copy()
     else:
-        A = np.compress(keep, A, axis=0)
-        lower, upper = np.compress(keep, lower), np.compress(keep, upper)
+        A = A.compress(keep, axis=0)  # (methods: numpy's functions add a Python layer)
+        lower, upper = lower.compress(keep), upper.compress(keep)
     bu, bl, sense = daqp_bounds(lower, upper)
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS

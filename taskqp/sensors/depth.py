@@ -248,7 +248,7 @@ class DepthSensor:
         noise = self.noise
         if noise.kind == "kinect":
             valid = np.flatnonzero(np.isfinite(z))
-            hits = np.take(z, valid)
+            hits = z.take(valid)
             hits += self.rng.normal(size=valid.size) * Noise.axial_sigma(hits)
             z[valid] = hits
         if noise.dropout > 0:
@@ -259,7 +259,7 @@ class DepthSensor:
 
     def _points(self, z: NDArray[np.float64], valid: NDArray[np.bool_]) -> NDArray[np.float64]:
         """Back-project depths: the pixel's ray scaled to depth z, plus lateral jitter."""
-        points = np.compress(valid, self._unit_depth, axis=0)  # rays at unit depth
+        points = self._unit_depth.compress(valid, axis=0)  # rays at unit depth
         points *= z[:, None]
         if self.noise.kind == "kinect" and self.noise.lateral_px > 0:
             scale = (self.noise.lateral_px / self.intrinsics.fx) * z

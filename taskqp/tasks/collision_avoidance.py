@@ -182,7 +182,7 @@ class _Sides:
         # joint j's WORLD Jacobian is the world Jacobian of every joint (data.J, from
         # computeJointJacobians) on the columns of j's support
         sides = np.dot(self.coefficients, robot.data.J)
-        sides *= np.take(robot._support, self.joints, axis=0)
+        sides *= robot._support.take(self.joints, axis=0)
         if len(self.indices) == m and self.indices == list(range(m)):
             return sides  # one moving side per distance (robot–environment pairs)
         A = np.zeros((m, robot.nv))
