@@ -6,7 +6,6 @@ import math
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector
@@ -57,25 +56,34 @@ class Gaze(Task):
         if norm < 1e-9:
             raise InvalidInput(f"axis: expected a non-zero vector, got {a.tolist()}")
         self.axis = a / norm
-        self._axis_skew = pin.skew(self.axis)
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the point to look at [m] (copied)."""
         self.target = as_vector("target", target, 3)
 
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(e, J)`` from one frame look-up."""
+        """``(e, J)`` from one frame look-up, in scalars but for the Jacobian's product.
+
+        With ``w = Rᵀ (target − p)`` (the target in the frame), ``r = |w|``, ``d = w / r``
+        and ``S = [a]×``: ``ẇ = −v + [w]× ω``, ``ḋ = (I − d dᵀ) ẇ / r`` and ``ė = S ḋ``, so
+        ``J = M [−I, [w]×] J_F`` with ``M = S (I − d dᵀ) / r``; row ``i`` of ``M`` is
+        ``(s_i − e_i d) / r``, ``s_i`` the rows of ``S`` and ``e = S d``.
+        """
         T, J6 = robot._frame_local(robot.frame_id(self.frame))
-        w = np.dot(self.target - T[:3, 3], T[:3, :3])  # Rᵀ (target − p), in the frame
-        r = math.sqrt(float(w @ w))
+        wx, wy, wz = np.dot(self.target - T[:3, 3], T[:3, :3]).tolist()
+        r = math.sqrt(wx * wx + wy * wy + wz * wz)
         if r < 1e-9:
             raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
-        d = w / r
-        S = self._axis_skew
-        # ẇ = −v + [w]× ω = K q̇; ḋ = (I − d dᵀ) ẇ / r; ė = [a]× ḋ
-        K = np.dot(pin.skew(w), J6[3:]) - J6[:3]
-        K -= d[:, None] * np.dot(d, K)
-        return np.dot(S, d), np.dot(S, K) * (1.0 / r)
+        dx, dy, dz = wx / r, wy / r, wz / r
+        ax, ay, az = self.axis.tolist()
+        e = (ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx)
+        skew = ((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0))  # the rows of S
+        rows = []
+        for (s0, s1, s2), ei in zip(skew, e, strict=True):
+            m0, m1, m2 = (s0 - ei * dx) / r, (s1 - ei * dy) / r, (s2 - ei * dz) / r
+            # the row times [−I, [w]×]
+            rows.append((-m0, -m1, -m2, m1 * wz - m2 * wy, m2 * wx - m0 * wz, m0 * wy - m1 * wx))
+        return np.array(e), np.dot(rows, J6)
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
