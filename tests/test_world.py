@@ -72,3 +72,37 @@ def test_occluders_are_seen_by_the_sensor_only() -> None:
     assert "occluder0" in names
     assert names <= {"shelf", "wall1", "wall2", "floor", "occluder0"}
     assert w.model.geom("occluder0").contype == 0  # nothing collides with it
+
+
+@pytest.mark.parametrize("noise", ["none", "kinect"])
+def test_rays_cast_in_the_static_copy_give_the_same_image(noise: str) -> None:
+    """The copy of the visible static geoms gives the full model's depths, hits and points."""
+    from taskqp.sensors import Noise
+    from taskqp.sims.world import Occluder
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    ahead = robot.frame_placement("sensor").act(np.array([0.02, 0.0, 0.12]))
+    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
+    w.set_q(robot.q)
+    fast = DepthSensor(w.model, w.data, noise=Noise(noise), seed=4)
+    full = DepthSensor(w.model, w.data, noise=Noise(noise), seed=4, static_scene=False)
+    assert fast.scene is not None and full.scene is None
+    scene, _data = fast.scene
+    assert scene.nbody == 1 and scene.ngeom == 5  # floor, shelf, two walls, the occluder
+    for _ in range(2):
+        a, b = fast.capture(), full.capture()
+        np.testing.assert_array_equal(a.depth, b.depth)
+        np.testing.assert_array_equal(a.points, b.points)
+        np.testing.assert_array_equal(fast._geomid, full._geomid)  # the model's geom ids
+
+
+def test_rays_that_can_see_the_robot_are_cast_in_the_full_model(world) -> None:
+    """With the robot's group visible, its moving geoms rule out a static copy."""
+    robot, w = world
+    robot.update(robot.home)
+    w.set_q(robot.q)
+    sensor = DepthSensor(w.model, w.data, geomgroup=(1, 1, 1, 0, 0, 0))
+    assert sensor.scene is None
+    assert sensor.capture().depth.shape == (60, 80)

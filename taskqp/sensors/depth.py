@@ -10,6 +10,12 @@ applies a noise model:
 
 Dropouts (no return) and outliers (a random depth in range) can be added at given rates on
 top of either.
+
+MuJoCo's ray loop visits every body of a model for every ray, even bodies whose geoms the
+rays cannot see. When every geom the rays can hit is a primitive fixed in the world (the
+structure and the occluders of the experiment; the robot is in a group the sensor does not
+see), the rays are cast in a copy of the model that holds only those geoms, compiled from
+the same values: the same image, in about half the time at 160 × 120.
 """
 
 from __future__ import annotations
@@ -24,6 +30,19 @@ from .._validation import check_positive
 from ..exceptions import InvalidInput
 
 NOISE_MODELS = ("none", "kinect")
+
+# geom types a copy can be compiled from their size alone (no mesh, height field or SDF)
+_PRIMITIVES = {
+    int(t)
+    for t in (
+        mujoco.mjtGeom.mjGEOM_PLANE,
+        mujoco.mjtGeom.mjGEOM_SPHERE,
+        mujoco.mjtGeom.mjGEOM_CAPSULE,
+        mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+        mujoco.mjtGeom.mjGEOM_CYLINDER,
+        mujoco.mjtGeom.mjGEOM_BOX,
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -133,6 +152,9 @@ class DepthSensor:
         geomgroup: Geom groups the rays see (MuJoCo's 6 flags); by default groups 0 and 2
             (structure and occluders), not 1 (the robot).
         seed: Seed of the noise.
+        static_scene: Cast the rays in a copy of the geoms they can hit when those are all
+            primitives fixed in the world (see the module's notes); False casts them in
+            ``model`` always. The images are the same.
     """
 
     def __init__(
@@ -146,6 +168,7 @@ class DepthSensor:
         noise: Noise | None = None,
         geomgroup: tuple[int, ...] = (1, 0, 1, 0, 0, 0),
         seed: int = 0,
+        static_scene: bool = True,
     ):
         self.model = model
         self.data = data
@@ -166,6 +189,45 @@ class DepthSensor:
         self._count = self._rays.shape[0]
         self._geomid = np.zeros(self._count, dtype=np.int32)
         self._dist = np.zeros(self._count)
+        self.scene: tuple[mujoco.MjModel, mujoco.MjData] | None = (
+            self._static_scene() if static_scene else None
+        )
+
+    def _visible(self) -> list[int]:
+        """The geoms of ``model`` that the rays can hit (MuJoCo's own exclusion rules)."""
+        m = self.model
+        out = []
+        for g in range(m.ngeom):
+            group = min(max(int(m.geom_group[g]), 0), mujoco.mjNGROUP - 1)
+            material = int(m.geom_matid[g])
+            alpha = m.mat_rgba[material, 3] if material >= 0 else m.geom_rgba[g, 3]
+            if self.geomgroup[group] and alpha != 0:
+                out.append(g)
+        return out
+
+    def _static_scene(self) -> tuple[mujoco.MjModel, mujoco.MjData] | None:
+        """A model of the visible geoms alone, if they are all primitives on the world body."""
+        m = self.model
+        visible = self._visible()
+        if not all(m.geom_bodyid[g] == 0 and int(m.geom_type[g]) in _PRIMITIVES for g in visible):
+            return None
+        spec = mujoco.MjSpec()
+        for g in visible:  # the compiled values, copied: the copy compiles to the same geoms
+            spec.worldbody.add_geom(
+                type=mujoco.mjtGeom(int(m.geom_type[g])),
+                size=m.geom_size[g].copy(),
+                pos=m.geom_pos[g].copy(),
+                quat=m.geom_quat[g].copy(),
+                group=int(m.geom_group[g]),
+                rgba=[*m.geom_rgba[g, :3], 1.0],  # visible (a material's alpha is not copied)
+            )
+        scene = spec.compile()
+        data = mujoco.MjData(scene)
+        mujoco.mj_kinematics(scene, data)
+        # the copy's geom ids back to the model's (the last entry: no hit, -1)
+        self._model_ids = np.array([*visible, -1], dtype=np.int32)
+        self._scene_geomid = np.zeros(self._count, dtype=np.int32)
+        return scene, data
 
     def pose(self) -> NDArray[np.float64]:
         """``T_ws`` of the sensor site, 4×4."""
@@ -178,20 +240,23 @@ class DepthSensor:
         """Cast every ray at the current kinematics and return the points with a return."""
         T = self.pose()
         world_rays = np.dot(self._rays, T[:3, :3].T)  # C-ordered: its ravel is a view
+        model, data = self.scene or (self.model, self.data)
         mujoco.mj_multiRay(
-            self.model,
-            self.data,
+            model,
+            data,
             np.ascontiguousarray(T[:3, 3]),
             world_rays.ravel(),
             self.geomgroup,
             1,
             -1,
-            self._geomid,
+            self._geomid if self.scene is None else self._scene_geomid,
             self._dist,
             None,
             self._count,
             self.far / max(float(self._rays[:, 2].min()), 1e-6),
         )
+        if self.scene is not None:  # the hits as the model's geom ids
+            self._model_ids.take(self._scene_geomid, out=self._geomid)
         z = self._dist * self._rays[:, 2]  # depth along the optical axis, a new array
         z[self._geomid < 0] = np.nan
         self._apply_noise(z)
