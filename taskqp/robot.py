@@ -440,7 +440,7 @@ class Robot:
             InvalidInput: Unknown obstacle, or ``placement`` is not a rigid transform.
             NonFiniteValue: ``placement`` holds NaN or inf.
         """
-        gid = self._obstacle_ids.get(name)
+        gid = self._obstacle_ids.get(name) if isinstance(name, str) else None
         if gid is None:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
         if not isinstance(placement, pin.SE3):

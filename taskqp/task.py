@@ -27,6 +27,9 @@ class Rows:
         box: ``A`` is the identity (joint and velocity limits, a posture of Euclidean
             joints): a scheme may pass inequality rows to the back-end as variable bounds,
             and add an equality task's cost on the diagonal.
+
+    The arrays may be read-only and shared between steps (the limits' rows, the weights,
+    the infinite side of the collision rows): copy one before writing to it.
     """
 
     A: NDArray[np.float64]

@@ -60,7 +60,7 @@ def test_unknown_pipeline_is_named() -> None:
 
 def test_search_points_below_three_are_named() -> None:
     """The extraction's search needs at least a triplet: fewer points are refused."""
-    with pytest.raises(tq.InvalidInput, match="search_points: expected at least 3, got 2"):
+    with pytest.raises(tq.InvalidInput, match="search_points: expected None or an integer ≥ 3"):
         SensingConfig(search_points=2)
 
 

@@ -184,7 +184,7 @@ def test_search_on_a_share_of_the_points_keeps_the_whole_clouds_accuracy() -> No
 
 
 def test_search_points_below_three_are_refused() -> None:
-    with pytest.raises(tq.InvalidInput, match="search_points: expected at least 3, got 2"):
+    with pytest.raises(tq.InvalidInput, match="search_points: expected None or an integer ≥ 3"):
         extract_planes(corner_cloud(np.random.default_rng(0), 0.0), search_points=2)
 
 
@@ -198,3 +198,14 @@ def test_repeated_points_give_no_degenerate_hypothesis() -> None:
     fit = ransac_plane(cloud, threshold=0.001, rng=np.random.default_rng(0))
     assert fit.count == cloud.shape[0]
     assert abs(abs(fit.plane.normal[2]) - 1.0) < 1e-9
+
+
+def test_search_points_must_be_an_integer_and_origin_one_finite_point() -> None:
+    cloud = corner_cloud(np.random.default_rng(0), 0.0)
+    with pytest.raises(tq.InvalidInput, match="search_points: expected None or an integer"):
+        extract_planes(cloud, search_points=1000.0)  # type: ignore[arg-type]
+    with pytest.raises(tq.NonFiniteValue):
+        extract_planes(cloud, origin=(np.nan, 0.0, 0.0))
+    with pytest.raises(tq.InvalidShape):
+        extract_planes(cloud, origin=np.zeros((2, 3)))
+    assert len(extract_planes(cloud, origin=[[0.0, 0.0, 0.0]])) == 3  # one point, as (1, 3)

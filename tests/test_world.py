@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
 import pytest
 from _helpers import random_q
@@ -106,3 +107,35 @@ def test_rays_that_can_see_the_robot_are_cast_in_the_full_model(world) -> None:
     sensor = DepthSensor(w.model, w.data, geomgroup=(1, 1, 1, 0, 0, 0))
     assert sensor.scene is None
     assert sensor.capture().depth.shape == (60, 80)
+
+
+def test_the_static_copy_follows_edits_of_the_model() -> None:
+    """Geoms hidden or moved, or the groups changed, after the sensor was made.
+
+    The copy is made again (or dropped), and the image stays the full model's.
+    """
+    from taskqp.sims.world import Occluder
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    ahead = robot.frame_placement("sensor").act(np.array([0.0, 0.0, 0.12]))
+    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
+    w.set_q(robot.q)
+    fast = DepthSensor(w.model, w.data)
+    full = DepthSensor(w.model, w.data, static_scene=False)
+    occluder = w.model.geom("occluder0").id
+
+    def same() -> None:
+        np.testing.assert_array_equal(fast.capture().depth, full.capture().depth)
+
+    same()
+    w.model.geom_rgba[occluder, 3] = 0.0  # hidden
+    same()
+    w.model.geom_rgba[occluder, 3] = 0.6
+    w.model.geom_pos[occluder] += [0.0, 0.03, 0.0]  # moved
+    mujoco.mj_kinematics(w.model, w.data)
+    same()
+    fast.geomgroup[1] = full.geomgroup[1] = 1  # the robot made visible: no static copy
+    same()
+    assert fast.scene is None

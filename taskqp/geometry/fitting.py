@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import check_positive
+from .._validation import as_points, check_positive
 from ..exceptions import InvalidInput, InvalidShape, NonFiniteValue
 from .plane import Plane
 
@@ -249,22 +249,27 @@ def extract_planes(
         origin: The sensor origin in the cloud's frame: each normal points toward it.
         rng: Random generator (seeded default if None).
         search_points: If given and the cloud is larger, the planes are searched for on
-            every s-th point (s the smallest stride that leaves at most this many, an even
-            spread over a depth image), then each point of the whole cloud goes to its
-            closest plane and the planes are refitted on all their points: the search
-            costs the same at any resolution, the refit keeps the accuracy of them all.
+            every s-th point (s the smallest stride that leaves at most this many; in a
+            depth image's row-major order, every row, and every s-th column when s divides
+            the width), then each point of the whole cloud goes to its closest plane and
+            the planes are refitted on all their points: the search costs the same at any
+            resolution, the refit keeps the accuracy of them all. A plane needs
+            ``min_inliers / s`` points in the search and ``min_inliers`` in the end.
 
     Raises:
         DegenerateCloud: The cloud is empty.
         NonFiniteValue: A coordinate is NaN or infinite.
-        InvalidInput: ``search_points`` is below 3.
+        InvalidInput: ``search_points`` is not None or an integer of at least 3.
+        InvalidShape: ``origin`` is not one point.
     """
     P = _cloud(points, minimum=1)
     t = check_positive("threshold", threshold)
-    o = np.asarray(origin, dtype=float)
+    o = as_points("origin", origin)
+    if o.shape[0] != 1:
+        raise InvalidShape("origin", (3,), np.shape(origin))
+    o = o[0]
     rng = rng if rng is not None else np.random.default_rng(0)
-    if search_points is not None and search_points < 3:
-        raise InvalidInput(f"search_points: expected at least 3, got {search_points}")
+    check_search_points(search_points)
     n = P.shape[0]
     stride = 1 if search_points is None or n <= search_points else -(-n // search_points)
     S = np.ascontiguousarray(P[::stride]) if stride > 1 else P
@@ -291,8 +296,22 @@ def extract_planes(
     if len(found) >= 2:  # on the search's points (once if the whole cloud follows)
         found = _reassign(S, found, t, o, rounds=2 if stride == 1 else 1)
     if stride > 1 and found:  # the whole cloud: every point to its plane, each refitted
-        found = [f for f in _reassign(P, found, t, o, rounds=1) if f[2].size >= min_inliers]
-    return [PlaneFit(Plane.from_unit(nrm, off), inl, rms) for nrm, off, inl, rms in found]
+        found = _reassign(P, found, t, o, rounds=1)
+    # a plane left with too few points of its own after the reassignment is not reported
+    return [
+        PlaneFit(Plane.from_unit(nrm, off), inl, rms)
+        for nrm, off, inl, rms in found
+        if inl.size >= min_inliers
+    ]
+
+
+def check_search_points(value: int | None) -> int | None:
+    """``search_points``: None or an integer of at least 3 (a triplet)."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 3:
+        raise InvalidInput(f"search_points: expected None or an integer ≥ 3, got {value!r}")
+    return int(value)
 
 
 def _reassign(

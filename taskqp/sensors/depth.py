@@ -154,7 +154,8 @@ class DepthSensor:
         seed: Seed of the noise.
         static_scene: Cast the rays in a copy of the geoms they can hit when those are all
             primitives fixed in the world (see the module's notes); False casts them in
-            ``model`` always. The images are the same.
+            ``model`` always. The images are the same: the copy is made again when the
+            model's geoms or ``geomgroup`` have changed since (checked at each capture).
     """
 
     def __init__(
@@ -189,9 +190,27 @@ class DepthSensor:
         self._count = self._rays.shape[0]
         self._geomid = np.zeros(self._count, dtype=np.int32)
         self._dist = np.zeros(self._count)
-        self.scene: tuple[mujoco.MjModel, mujoco.MjData] | None = (
-            self._static_scene() if static_scene else None
-        )
+        self.static_scene = bool(static_scene)
+        self.scene: tuple[mujoco.MjModel, mujoco.MjData] | None = None
+        self._scene_key = b""
+        self._refresh_scene()
+
+    def _model_key(self) -> bytes:
+        """What decides which geoms the rays hit and where: groups, visibility, placement."""
+        m = self.model
+        arrays = [self.geomgroup, m.geom_group, m.geom_matid, m.geom_rgba, m.mat_rgba]
+        arrays += [m.geom_bodyid, m.geom_type, m.geom_pos, m.geom_quat, m.geom_size]
+        return b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)
+
+    def _refresh_scene(self) -> None:
+        """Make the static copy again if the model or the groups changed since it was made."""
+        if not self.static_scene:
+            self.scene, self._scene_key = None, b""
+            return
+        key = self._model_key()
+        if key != self._scene_key:
+            self.scene = self._static_scene()
+            self._scene_key = key
 
     def _visible(self) -> list[int]:
         """The geoms of ``model`` that the rays can hit (MuJoCo's own exclusion rules)."""
@@ -240,6 +259,7 @@ class DepthSensor:
         """Cast every ray at the current kinematics and return the points with a return."""
         T = self.pose()
         world_rays = np.dot(self._rays, T[:3, :3].T)  # C-ordered: its ravel is a view
+        self._refresh_scene()  # a model or group edited since: the copy follows
         model, data = self.scene or (self.model, self.data)
         mujoco.mj_multiRay(
             model,

@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from .._validation import check_positive
 from ..exceptions import InvalidInput
 from ..geometry import PlaneTracker
+from ..geometry.fitting import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
 from ..schemes import solve
@@ -122,8 +123,7 @@ class SensingConfig(ScenarioConfig):
         if self.scheme not in ("hqp", "projector"):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("sensor_rate", self.sensor_rate)
-        if self.search_points is not None and self.search_points < 3:
-            raise InvalidInput(f"search_points: expected at least 3, got {self.search_points}")
+        check_search_points(self.search_points)
 
 
 @dataclass
