@@ -105,3 +105,10 @@ def test_closing_with_a_large_frame_pending_is_prompt() -> None:
     worker.close()
     assert time.perf_counter() - start < 2.0
     assert not worker._process.is_alive() and worker._process.exitcode == 0
+
+
+def test_no_plane_counts_as_lost_before_the_first_frame_arrives() -> None:
+    """In parallel the first planes arrive one period late; no frame missed them before."""
+    result = run_sensing(SensingConfig(duration=0.2, dt=0.005, pipeline="parallel"))
+    for name, lost in result.lost.items():
+        assert not lost.any(), name

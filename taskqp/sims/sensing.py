@@ -132,7 +132,8 @@ class SensingResult(KinematicResult):
 
     Attributes:
         measured: Per sub-task, ``(N, k)`` distances the controller believed [m].
-        lost: Per sub-task, ``(N,)`` whether its plane was lost at that step.
+        lost: Per sub-task, ``(N,)`` whether its plane was lost at that step (the latest
+            frame had no match for it; never before the first frame).
         frames: Number of depth frames captured.
         time_split: Wall time [s] of sensing (ray casting), extraction, control
             (:func:`taskqp.solve`), logging (the rest of the loop: recording, progress,
@@ -323,10 +324,9 @@ def run_sensing(
     # from a step on, and whether it was lost
     held: dict[str, list[tuple[int, Plane]]] = {n: [(0, t.plane)] for n, t in subtasks.items()}
     # whether each sub-task's plane is lost, from a step on (the steps between are filled in
-    # after the loop)
-    lost_from: dict[str, list[tuple[int, bool]]] = {
-        n: [(0, tracker.planes[n].lost)] for n in subtasks
-    }
+    # after the loop); before the first frame arrives (one period, in parallel) no frame has
+    # missed it yet, and the sub-task runs on the believed plane
+    lost_from: dict[str, list[tuple[int, bool]]] = {n: [(0, False)] for n in subtasks}
     pending = {n: activation[n] for n in subtasks}  # sub-tasks still to switch on [s]
 
     def apply(percept: Percept, step: int) -> None:
