@@ -75,18 +75,26 @@ def test_occluders_are_seen_by_the_sensor_only() -> None:
     assert w.model.geom("occluder0").contype == 0  # nothing collides with it
 
 
-@pytest.mark.parametrize("noise", ["none", "kinect"])
-def test_rays_cast_in_the_static_copy_give_the_same_image(noise: str) -> None:
-    """The copy of the visible static geoms gives the full model's depths, hits and points."""
-    from taskqp.sensors import Noise
+def _occluded_world(ahead: tuple[float, float, float]) -> World:
+    """The world at the approach pose, a 4 cm occluder at ``ahead`` in the sensor frame."""
     from taskqp.sims.world import Occluder
 
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 0)
     approach(robot, corner, standoff=0.13)
-    ahead = robot.frame_placement("sensor").act(np.array([0.02, 0.0, 0.12]))
-    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
+    centre = robot.frame_placement("sensor").act(np.array(ahead))
+    box = Occluder(tuple(centre), (0.04, 0.04, 0.04))
+    w = World(robot.description, corner, occluders=[box])  # type: ignore[attr-defined]
     w.set_q(robot.q)
+    return w
+
+
+@pytest.mark.parametrize("noise", ["none", "kinect"])
+def test_rays_cast_in_the_static_copy_give_the_same_image(noise: str) -> None:
+    """The copy of the visible static geoms gives the full model's depths, hits and points."""
+    from taskqp.sensors import Noise
+
+    w = _occluded_world((0.02, 0.0, 0.12))
     fast = DepthSensor(w.model, w.data, noise=Noise(noise), seed=4)
     full = DepthSensor(w.model, w.data, noise=Noise(noise), seed=4, static_scene=False)
     assert fast.scene is not None and full.scene is None
@@ -114,14 +122,7 @@ def test_the_static_copy_follows_edits_of_the_model() -> None:
 
     The copy is made again (or dropped), and the image stays the full model's.
     """
-    from taskqp.sims.world import Occluder
-
-    robot = tq.robots.load("lwr4")
-    corner = make_corner(0.1, 10.0, 0)
-    approach(robot, corner, standoff=0.13)
-    ahead = robot.frame_placement("sensor").act(np.array([0.0, 0.0, 0.12]))
-    w = World(robot.description, corner, occluders=[Occluder(tuple(ahead), (0.04, 0.04, 0.04))])  # type: ignore[attr-defined]
-    w.set_q(robot.q)
+    w = _occluded_world((0.0, 0.0, 0.12))
     fast = DepthSensor(w.model, w.data)
     full = DepthSensor(w.model, w.data, static_scene=False)
     occluder = w.model.geom("occluder0").id
