@@ -156,6 +156,10 @@ class DepthSensor:
             primitives fixed in the world (see the module's notes); False casts them in
             ``model`` always. The images are the same: the copy is made again when the
             model's geoms or ``geomgroup`` have changed since (checked at each capture).
+
+    Attributes:
+        scene: The static copy ``(model, data)`` the rays are cast in, or None (in
+            ``model``).
     """
 
     def __init__(
@@ -334,7 +338,7 @@ class DepthSensor:
         if noise.kind == "kinect":
             valid = np.flatnonzero(np.isfinite(z))
             hits = z.take(valid)
-            hits += self.rng.normal(size=valid.size) * Noise.axial_sigma(hits)
+            hits += self.rng.standard_normal(valid.size) * Noise.axial_sigma(hits)
             z[valid] = hits
         if noise.dropout > 0:
             z[self.rng.random(z.size) < noise.dropout] = np.nan
@@ -348,7 +352,7 @@ class DepthSensor:
         points *= z[:, None]
         if self.noise.kind == "kinect" and self.noise.lateral_px > 0:
             scale = (self.noise.lateral_px / self.intrinsics.fx) * z
-            jitter = self.rng.normal(size=(z.size, 2))
+            jitter = self.rng.standard_normal((z.size, 2))
             jitter *= scale[:, None]
             points[:, :2] += jitter
         return points
