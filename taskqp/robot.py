@@ -126,8 +126,7 @@ class Robot:
             collision_model if collision_model is not None else pin.GeometryModel()
         )
         self._robot_geometries = list(range(len(self.collision_model.geometryObjects)))
-        self._obstacles: list[int] = []
-        self._obstacle_ids: dict[str, int] = {}  # name → geometry id
+        self._obstacle_ids: dict[str, int] = {}  # name → geometry id, in order of addition
         self.excluded_pairs: list[tuple[str, str]] = []
         self._frame_names = [f.name for f in model.frames]
         # first frame of each name, as model.getFrameId returns
@@ -313,7 +312,7 @@ class Robot:
         saved = self.q
         self.update(q)
         geoms = self.collision_model.geometryObjects
-        obstacles = set(self._obstacles)
+        obstacles = set(self._obstacle_ids.values())
         touching: set[frozenset[int]] = set()  # pairs of links (frames), not of geometries
         for d in self.distances():
             cp = self.collision_model.collisionPairs[d.pair]
@@ -407,7 +406,6 @@ class Robot:
         for i in self._robot_geometries:
             if self.collision_model.geometryObjects[i].parentJoint != 0:  # both fixed: no pair
                 self.collision_model.addCollisionPair(pin.CollisionPair(i, gid))
-        self._obstacles.append(gid)
         self._obstacle_ids[name] = int(gid)
         self._new_collision_data()
         return int(gid)
@@ -468,7 +466,7 @@ class Robot:
     @property
     def obstacles(self) -> list[str]:
         """Names of the obstacles added to the robot."""
-        return [self.collision_model.geometryObjects[g].name for g in self._obstacles]
+        return list(self._obstacle_ids)
 
     @property
     def geometry_names(self) -> list[str]:
@@ -626,7 +624,7 @@ class Robot:
     def __repr__(self) -> str:
         return (
             f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, "
-            f"{len(self._robot_geometries)} geometries, {len(self._obstacles)} obstacles)"
+            f"{len(self._robot_geometries)} geometries, {len(self._obstacle_ids)} obstacles)"
         )
 
 

@@ -54,6 +54,15 @@ class Rows:
         return value - np.minimum(np.maximum(value, self.lower), self.upper)
 
 
+def shared_full(cache: dict[int, NDArray[np.float64]], m: int, value: float) -> NDArray[np.float64]:
+    """``(m,)`` copies of ``value``, read-only, made once per ``m`` and kept in ``cache``."""
+    rows = cache.get(m)
+    if rows is None:
+        rows = cache[m] = np.full(m, value)
+        rows.setflags(write=False)
+    return rows
+
+
 class Task(ABC):
     """A task: an error ``e(q)`` with Jacobian ``J = ∂e/∂q``, or an inequality on ``q̇``.
 
@@ -103,12 +112,7 @@ class Task(ABC):
 
     def row_weights(self, m: int) -> NDArray[np.float64]:
         """``(m,)`` copies of the weight, read-only and reused between steps."""
-        rows = self._weight_rows.get(m)
-        if rows is None:
-            rows = np.full(m, self._weight)
-            rows.setflags(write=False)
-            self._weight_rows[m] = rows
-        return rows
+        return shared_full(self._weight_rows, m, self._weight)
 
     @abstractmethod
     def error(self, robot: Robot) -> NDArray[np.float64]:

@@ -170,19 +170,28 @@ def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
     return pin.SE3(np.array((x, y, z)).T, origin)
 
 
+def _structure_placements(
+    corner_frame: pin.SE3, thickness: float
+) -> list[tuple[str, pin.SE3, NDArray[np.float64]]]:
+    """``(geometry name, placement in the world, half sizes)`` of each structure box."""
+    R, p = corner_frame.rotation, corner_frame.translation
+    return [
+        (f"structure_{name}", pin.SE3(R, p + R @ centre), half)
+        for name, (centre, half) in structure_boxes(thickness).items()
+    ]
+
+
 def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
     names = []
-    for name, (centre, half) in structure_boxes(thickness).items():
-        placement = corner_frame * pin.SE3(np.eye(3), centre)
-        robot.add_box(f"structure_{name}", 2 * half, placement)
-        names.append(f"structure_{name}")
+    for name, placement, half in _structure_placements(corner_frame, thickness):
+        robot.add_box(name, 2 * half, placement)
+        names.append(name)
     return names
 
 
 def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
-    R, p = corner_frame.rotation, corner_frame.translation
-    for name, (centre, _half) in structure_boxes(thickness).items():
-        robot.move_obstacle(f"structure_{name}", pin.SE3(R, p + R @ centre))
+    for name, placement, _half in _structure_placements(corner_frame, thickness):
+        robot.move_obstacle(name, placement)
 
 
 def _beliefs(

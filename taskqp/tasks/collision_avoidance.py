@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..exceptions import InvalidInput
-from ..task import InequalityTask, Rows
+from ..task import InequalityTask, Rows, shared_full
 from .damper import check_damper
 
 if TYPE_CHECKING:
@@ -138,10 +138,7 @@ class CollisionAvoidance(InequalityTask):
                 sides.add(i, -1.0 / norm, n, result.getNearestPoint1(), joint1)
             if joint2:
                 sides.add(i, 1.0 / norm, n, result.getNearestPoint2(), joint2)
-        upper = self._upper.get(m)
-        if upper is None:
-            upper = self._upper[m] = np.full(m, np.inf)
-            upper.setflags(write=False)
+        upper = shared_full(self._upper, m, np.inf)
         return Rows(sides.rows(robot, m), np.array(lower), upper, self.row_weights(m))
 
 
