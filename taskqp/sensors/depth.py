@@ -15,7 +15,7 @@ MuJoCo's ray loop visits every body of a model for every ray, even bodies whose 
 rays cannot see. When every geom the rays can hit is a primitive fixed in the world (the
 structure and the occluders of the experiment; the robot is in a group the sensor does not
 see), the rays are cast in a copy of the model that holds only those geoms, compiled from
-the same values: the same image, in about half the time at 160 × 120.
+the same values: the same image, in less time (the bodies the rays cannot see are gone).
 """
 
 from __future__ import annotations
