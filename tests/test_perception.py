@@ -6,8 +6,13 @@ import numpy as np
 import pytest
 
 import taskqp as tq
+from taskqp.geometry import PlaneTracker
+from taskqp.sensors import DepthSensor, Intrinsics, Noise
 from taskqp.sims import SensingConfig, run_sensing
-from taskqp.sims.perception import ParallelPerception, Percept
+from taskqp.sims.corner import make_corner
+from taskqp.sims.kinematic import approach
+from taskqp.sims.perception import ParallelPerception, Percept, Perception
+from taskqp.sims.world import World
 
 FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0, "noise": "none"}
 
@@ -112,3 +117,59 @@ def test_no_plane_counts_as_lost_before_the_first_frame_arrives() -> None:
     result = run_sensing(SensingConfig(duration=0.2, dt=0.005, pipeline="parallel"))
     for name, lost in result.lost.items():
         assert not lost.any(), name
+
+
+def _perception(predict: bool, noise: str = "kinect") -> tuple[tq.Robot, Perception, dict]:
+    """The demo's perception at its approach pose (80×60), and the corner's true planes."""
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 0)
+    approach(robot, corner, standoff=0.13)
+    world = World(robot.description, corner)  # type: ignore[attr-defined]
+    sensor = DepthSensor(
+        world.model, world.data, intrinsics=Intrinsics.from_fov(80, 60, 87), noise=Noise(noise)
+    )
+    rng = np.random.default_rng(1)
+    perception = Perception(world, sensor, 0.006, 40, rng, predict=predict)
+    return robot, perception, corner.planes("true")
+
+
+def test_predicted_planes_are_as_accurate_as_a_search_from_scratch() -> None:
+    """Each frame's planes from the previous frame's: no less accurate than a full search.
+
+    Along a motion of the sensor, with Kinect noise (the same draws for both), the corner's
+    planes are seen in every frame; their errors at the true corner (normal angle, distance
+    of the corner to the plane) are at most 1° and 3.5 mm per frame, and on average no
+    larger than the full search's; and the predicting RANSAC draws less.
+    """
+    robot, predicting, truth = _perception(predict=True)
+    _, searching, _ = _perception(predict=False)
+    corner = make_corner(0.1, 10.0, 0).true.translation
+    q0 = robot.q
+    errors: dict[bool, list[float]] = {True: [], False: []}
+    for k in range(12):
+        q = q0 + 0.004 * k
+        for predict, perception in ((True, predicting), (False, searching)):
+            tracked = PlaneTracker(truth).update(perception(q, k / 30.0).fits)
+            for name, true_plane in truth.items():
+                assert not tracked[name].lost, (k, name, predict)
+                plane = tracked[name].plane
+                cosine = min(1.0, float(plane.normal @ true_plane.normal))
+                gap = abs(float(plane.signed_distance(corner)[0]))
+                assert np.degrees(np.arccos(cosine)) < 1.0 and gap < 3.5e-3, (k, name)
+                errors[predict].append(gap)
+    assert np.mean(errors[True]) <= np.mean(errors[False])
+    drawn = predicting.rng.integers(1 << 30)
+    assert drawn != searching.rng.integers(1 << 30)  # fewer draws: the streams parted
+
+
+def test_a_wrong_prediction_is_dropped() -> None:
+    """A previous plane that is not in view (or is wrong) finds no points and is not reported."""
+    robot, perception, _ = _perception(predict=True, noise="none")
+    truth = perception(robot.q, 0.0).fits
+    ghost = tq.Plane(0.0, 0.0, 1.0, 5.0)  # z = −5 m: far below everything
+    perception._previous = [ghost, *perception._previous]
+    fits = perception(robot.q, 1 / 30).fits
+    assert len(fits) == len(truth)
+    for a, b in zip(fits, truth, strict=True):
+        assert float(a.plane.normal @ b.plane.normal) > 1 - 1e-9
+        assert abs(a.plane.offset - b.plane.offset) < 1e-9

@@ -209,3 +209,72 @@ def test_search_points_must_be_an_integer_and_origin_one_finite_point() -> None:
     with pytest.raises(tq.InvalidShape):
         extract_planes(cloud, origin=np.zeros((2, 3)))
     assert len(extract_planes(cloud, origin=[[0.0, 0.0, 0.0]])) == 3  # one point, as (1, 3)
+
+
+def test_a_planes_noise_tail_is_not_reported_as_a_second_plane() -> None:
+    """One plane with noise at half the threshold: its tails beyond it are no plane.
+
+    About 5 % of the points (here ~250, above ``min_inliers``) lie beyond the threshold;
+    RANSAC on what the plane leaves finds a parallel plane through one tail, most of whose
+    points within the threshold belong to the first plane: it is not reported, and the
+    plane keeps all its points.
+    """
+    rng = np.random.default_rng(3)
+    n = 5000
+    cloud = np.column_stack([rng.uniform(-0.3, 0.3, (n, 2)), np.full(n, 0.5)])
+    cloud[:, 2] += rng.normal(scale=0.0025, size=n)
+    for seed in range(5):
+        fits = extract_planes(
+            cloud, max_planes=3, threshold=0.005, min_inliers=30, rng=np.random.default_rng(seed)
+        )
+        assert len(fits) == 1, [(f.plane, f.count) for f in fits]
+        assert fits[0].count > 0.95 * n
+        assert abs(fits[0].plane.offset - 0.5) < 2e-4  # normal toward the origin: -z
+
+
+def test_hints_give_the_planes_of_a_full_search() -> None:
+    """The previous frame's planes as hints: the same planes as a search from scratch.
+
+    Hinted planes slightly off (0.5°, 1 mm) are refitted on this cloud: the results agree
+    with the full search's within 0.05° and 0.05 mm, and RANSAC draws nothing.
+    """
+    rng = np.random.default_rng(4)
+    cloud = corner_cloud(rng, 0.001, n=2000)
+    full = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(1))
+    tilt = tq.Plane(0.0, np.sin(np.radians(0.5)), np.cos(np.radians(0.5)), 0.401)
+    hints = [tilt, TRUTH["wall1"], TRUTH["wall2"]]
+    draws = np.random.default_rng(1)
+    hinted = extract_planes(cloud, threshold=0.003, rng=draws, hints=hints)
+    assert len(hinted) == len(full) == 3
+    reference = {n: t.plane for n, t in PlaneTracker(TRUTH).update(full).items()}
+    tracked = PlaneTracker(TRUTH).update(hinted)
+    for name, plane in reference.items():
+        assert _angle(tracked[name].plane, plane) < 0.05
+        assert abs(tracked[name].plane.offset - plane.offset) < 5e-5
+    assert draws.integers(1 << 30) == np.random.default_rng(1).integers(1 << 30)
+
+
+def test_a_wrong_or_repeated_hint_finds_nothing() -> None:
+    """A hint not in the cloud is dropped, and so is a second copy of a hinted plane.
+
+    The planes reported are the cloud's three; the hinted plane 2 mm off its first copy
+    (within the threshold) takes no points of its own.
+    """
+    rng = np.random.default_rng(5)
+    cloud = corner_cloud(rng, 0.001, n=2000)
+    away = tq.Plane(0.0, 0.0, 1.0, -0.3)  # z = 0.3: no point there
+    copy = tq.Plane(0.0, 0.0, 1.0, 0.402)
+    hints = [TRUTH["shelf"], copy, away, TRUTH["wall1"]]
+    fits = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(2), hints=hints)
+    assert len(fits) == 3
+    tracked = PlaneTracker(TRUTH).update(fits)
+    for name, truth in TRUTH.items():
+        assert not tracked[name].lost
+        assert _angle(tracked[name].plane, truth) < 0.2
+        assert abs(tracked[name].plane.offset - truth.offset) < 3e-4
+
+
+def test_a_hint_must_be_a_plane() -> None:
+    cloud = corner_cloud(np.random.default_rng(0), 0.0)
+    with pytest.raises(tq.InvalidInput, match=r"hints\[1\]: expected a taskqp.Plane, got tuple"):
+        extract_planes(cloud, hints=[TRUTH["shelf"], (0.0, 0.0, 1.0, 0.4)])  # type: ignore[list-item]

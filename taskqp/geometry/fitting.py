@@ -6,15 +6,17 @@ smallest singular value of the centred inliers) over a band set by the noise (th
 robust standard deviations of the residuals), and oriented so that the sensor origin is
 on its positive (free) side (DESIGN §1). Several planes are found one after the other, each
 on the points the previous ones left; finally each point goes to its closest plane and the
-planes are refitted on their own points. :class:`PlaneTracker` matches the planes of a frame
-to the expected ones by normal direction (RANSAC's order changes between frames) and
-reports a plane with too few inliers as lost instead of inventing one.
+planes are refitted on their own points. Planes expected in the cloud (the previous
+frame's) can be given as hints: they take their points first, and RANSAC searches only
+what they leave. :class:`PlaneTracker` matches the planes of a frame to the expected ones
+by normal direction (RANSAC's order changes between frames) and reports a plane with too
+few inliers as lost instead of inventing one.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -237,6 +239,7 @@ def extract_planes(
     origin: ArrayLike = (0.0, 0.0, 0.0),
     rng: np.random.Generator | None = None,
     search_points: int | None = None,
+    hints: Sequence[Plane] = (),
 ) -> list[PlaneFit]:
     """Up to ``max_planes`` planes, the largest first, each oriented toward ``origin``.
 
@@ -255,11 +258,18 @@ def extract_planes(
             the planes are refitted on all their points: the search costs the same at any
             resolution, the refit keeps the accuracy of them all. A plane needs
             ``min_inliers / s`` points in the search and ``min_inliers`` in the end.
+        hints: Planes expected in the cloud, in its frame (e.g. the previous frame's,
+            taken to the sensor's new pose). Each, in order, takes the points within
+            ``threshold`` of it if they are enough for a plane; RANSAC then searches the
+            points left for the others, and every plane is refitted on its points (the
+            closest-plane reassignment). A hint that is not in view, or a wrong guess, finds
+            too few points and is dropped: the planes reported are fitted on this cloud only.
 
     Raises:
         DegenerateCloud: The cloud is empty.
         NonFiniteValue: A coordinate is NaN or infinite.
-        InvalidInput: ``search_points`` is not None or an integer of at least 3.
+        InvalidInput: ``search_points`` is not None or an integer of at least 3, or a hint
+            is not a :class:`Plane`.
         InvalidShape: ``origin`` is not one point.
     """
     P = _cloud(points, minimum=1)
@@ -277,7 +287,18 @@ def extract_planes(
     least = min_inliers if stride == 1 else math.ceil(min_inliers / stride)
     remaining = np.arange(S.shape[0])
     found: list[_Fit] = []
-    for _ in range(max_planes):
+    for hint in _check_hints(hints):
+        if len(found) == max_planes or remaining.size < max(least, 3):
+            break
+        distance = np.abs(np.dot(S.take(remaining, axis=0), hint.normal) + hint.offset)
+        near = np.flatnonzero(distance < t)
+        if near.size >= least and not _duplicate(S, hint.normal, hint.offset, t, near.size):
+            # its rms until the reassignment refits it
+            rms = math.sqrt(float(np.dot(distance[near], distance[near])) / near.size)
+            found.append((*_oriented(hint.normal, hint.offset, o), remaining[near], rms))
+            remaining = np.delete(remaining, near)
+    hinted = bool(found)  # then refitted on this cloud below, even alone
+    for _ in range(max_planes - len(found)):
         if remaining.size < max(least, 3):
             break
         cloud = S.take(remaining, axis=0)
@@ -291,18 +312,44 @@ def extract_planes(
         inliers = np.flatnonzero(np.abs(np.dot(cloud, normal) + offset) < t)
         if inliers.size < least:
             break
+        if found and _duplicate(S, normal, offset, t, inliers.size):
+            remaining = np.delete(remaining, inliers)  # left to the reassignment
+            continue
         found.append((*_oriented(normal, offset, o), remaining[inliers], rms))
         remaining = np.delete(remaining, inliers)
-    if len(found) >= 2:  # on the search's points (once if the whole cloud follows)
+    if len(found) >= 2 or hinted:  # on the search's points (once if the whole cloud follows)
         found = _reassign(S, found, t, o, rounds=2 if stride == 1 else 1)
     if stride > 1 and found:  # the whole cloud: every point to its plane, each refitted
         found = _reassign(P, found, t, o, rounds=1)
-    # a plane left with too few points of its own after the reassignment is not reported
+    # a plane left with too few points of its own after the reassignment is not reported;
+    # the largest first (the hinted ones were taken first)
+    found.sort(key=lambda f: -f[2].size)
     return [
         PlaneFit(Plane.from_unit(nrm, off), inl, rms)
         for nrm, off, inl, rms in found
         if inl.size >= min_inliers
     ]
+
+
+def _duplicate(
+    S: NDArray[np.float64], normal: NDArray[np.float64], offset: float, t: float, free: int
+) -> bool:
+    """Whether most points within ``t`` of a plane belong to the planes found before it.
+
+    ``free`` of them do not. Such a plane is another estimate of a surface already found,
+    or the noise tail beyond ``t`` of one: reported, it would split that surface's points
+    with it (and as a hint, keep splitting them frame after frame).
+    """
+    near = int(np.count_nonzero(np.abs(np.dot(S, normal) + offset) < t))
+    return 2 * free < near
+
+
+def _check_hints(hints: Sequence[Plane]) -> list[Plane]:
+    out = list(hints)
+    for k, hint in enumerate(out):
+        if not isinstance(hint, Plane):
+            raise InvalidInput(f"hints[{k}]: expected a taskqp.Plane, got {type(hint).__name__}")
+    return out
 
 
 def check_search_points(value: int | None) -> int | None:

@@ -25,7 +25,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput, TaskQPError
-from ..geometry import PlaneFit, extract_planes
+from ..geometry import Plane, PlaneFit, extract_planes
 from ..sensors import DepthSensor
 from .world import World
 
@@ -59,6 +59,9 @@ class Perception:
         max_planes: How many planes to look for (the floor and box edges show too).
         search_points: The search's share of a frame (None: every point); see
             :func:`taskqp.geometry.extract_planes`.
+        predict: Start each frame's search from the planes of the previous frame, taken
+            to the sensor's new pose (the structure is static in the world): RANSAC then
+            only looks for the planes they miss. False: every frame searched from scratch.
     """
 
     def __init__(
@@ -70,6 +73,7 @@ class Perception:
         rng: np.random.Generator,
         max_planes: int = 6,
         search_points: int | None = None,
+        predict: bool = False,
     ):
         self.world = world
         self.sensor = sensor
@@ -78,6 +82,8 @@ class Perception:
         self.rng = rng
         self.max_planes = max_planes
         self.search_points = search_points
+        self.predict = bool(predict)
+        self._previous: list[Plane] = []  # the last frame's planes, in the world
 
     def __call__(self, q: NDArray[np.float64], t: float) -> Percept:
         """The planes seen at configuration ``q`` and time ``t`` [s]."""
@@ -88,6 +94,7 @@ class Perception:
         T_ws = pin.SE3(frame.pose)
         fits = []
         if frame.points.shape[0] >= self.min_inliers:
+            T_sw = T_ws.inverse()
             fits = extract_planes(
                 frame.points,
                 max_planes=self.max_planes,
@@ -95,8 +102,10 @@ class Perception:
                 min_inliers=self.min_inliers,
                 rng=self.rng,
                 search_points=self.search_points,
+                hints=[p.transformed(T_sw) for p in self._previous] if self.predict else (),
             )
         world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
+        self._previous = [f.plane for f in world_fits]
         return Percept(world_fits, t1 - t0, time.perf_counter() - t1)
 
 

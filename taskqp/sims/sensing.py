@@ -81,6 +81,9 @@ class SensingConfig(ScenarioConfig):
         search_points: The planes are searched for on at most this many points of a frame
             (evenly strided), then refitted on all of them (None: search them all); see
             :func:`taskqp.geometry.extract_planes`.
+        predict_planes: Each frame's plane search starts from the previous frame's planes,
+            taken to the sensor's new pose (RANSAC then looks only for the ones they miss);
+            False: each frame is searched from scratch.
         plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
             the structure is static, so its planes in the world can be averaged.
         collision: Collision avoidance against the measured structure (hqp only).
@@ -105,6 +108,7 @@ class SensingConfig(ScenarioConfig):
     threshold: float = 0.006
     min_inliers: int = 40
     search_points: int | None = 4800
+    predict_planes: bool = True
     plane_smoothing: float = 0.3
     collision: bool = True
     occluders: tuple[Occluder, ...] = ()
@@ -319,7 +323,13 @@ def run_sensing(
     loop_start = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
     perception = Perception(
-        world, sensor, cfg.threshold, cfg.min_inliers, rng, search_points=cfg.search_points
+        world,
+        sensor,
+        cfg.threshold,
+        cfg.min_inliers,
+        rng,
+        search_points=cfg.search_points,
+        predict=cfg.predict_planes,
     )
     worker = ParallelPerception(perception) if cfg.pipeline == "parallel" else None
     if worker is not None:
