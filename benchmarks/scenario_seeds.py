@@ -6,7 +6,8 @@ starts (paper Fig. 4c), and how many sub-tasks ever lost their plane.
 
 Usage: ``python benchmarks/scenario_seeds.py [--seeds N] [--noise none|kinect]
 [--scheme hqp|projector] [--dt S] [--resolution WxH] [--pipeline sequential|parallel]
-[--search-points N]`` (``--search-points 0``: search every point).
+[--search-points N] [--no-predict]`` (``--search-points 0``: search every point;
+``--no-predict``: each frame's planes searched from scratch, not from the previous frame's).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ def main() -> None:
     parser.add_argument("--resolution", default="80x60", help="depth image WxH [px]")
     parser.add_argument("--pipeline", default="sequential", choices=["sequential", "parallel"])
     parser.add_argument("--search-points", type=int, default=SensingConfig.search_points)
+    parser.add_argument("--no-predict", action="store_true", help="search each frame anew")
     args = parser.parse_args()
     width, height = (int(v) for v in args.resolution.lower().split("x"))
     resolution = (width, height)
@@ -41,6 +43,7 @@ def main() -> None:
                 resolution=resolution,
                 pipeline=args.pipeline,
                 search_points=args.search_points or None,
+                predict_planes=not args.no_predict,
             )
         )
         worst.append(max(float(np.max(np.abs(e))) for e in result.final_errors().values()))
@@ -50,7 +53,8 @@ def main() -> None:
     m = np.array(shelf_motion) * 1e3
     print(
         f"{args.seeds} seeds, noise {args.noise}, {args.scheme}, dt {args.dt:g} s, "
-        f"{args.resolution}, {args.pipeline}, search points {args.search_points or 'all'}: "
+        f"{args.resolution}, {args.pipeline}, search points {args.search_points or 'all'}, "
+        f"{'no prediction' if args.no_predict else 'predicted planes'}: "
         f"worst final error {w.max():.4f} mm (median {np.median(w):.4f}); "
         f"shelf motion after wall 1 starts {m.max():.4f} mm max (median {np.median(m):.4f}); "
         f"sub-tasks that ever lost their plane: {lost}"
