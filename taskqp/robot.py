@@ -48,7 +48,7 @@ class Distance:
     joints: tuple[int, int]
 
 
-SKIN = 0.05
+SKIN = 0.1
 """Margin [m] of the cached broad phase of :meth:`Robot.distances` (see there)."""
 
 
@@ -570,8 +570,8 @@ class Robot:
         if not cached.pairs:
             return []
         slack = cached.slack
-        # a few pairs: a list beats array passes (and a NaN slack is computed, not skipped)
-        computed = [j for j, bound in enumerate(slack.tolist()) if not bound >= max_distance]
+        # the pairs that may have come within reach (a NaN slack is computed, not skipped)
+        computed = np.flatnonzero(~(slack >= max_distance)).tolist()
         model, data = self.collision_model, self.collision_data
         pairs = cached.pairs
         for j in computed:

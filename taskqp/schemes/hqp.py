@@ -42,6 +42,7 @@ NATIVE = "daqp_native"
 _CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
 _HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
 _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
+_ONES: dict[int, NDArray[np.float64]] = {}  # (nv,) ones, for the squared row norms
 
 
 def _lstsq_step(
@@ -188,7 +189,10 @@ def solve_native(
     keep = np.isfinite(lower)
     keep |= np.isfinite(upper)
     keep &= rows.weight > 0.0
-    keep &= np.square(A).dot(np.ones(A.shape[1])) > 1e-24  # squared row norms
+    ones = _ONES.get(nv)
+    if ones is None:
+        ones = _ONES[nv] = np.ones(nv)
+    keep &= np.square(A).dot(ones) > 1e-24  # squared row norms
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
     kept = keep.cumsum().tolist()  # rows kept up to each row
     breaks_list: list[int] = []

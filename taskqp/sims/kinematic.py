@@ -202,7 +202,7 @@ class StepLog:
         self.step_times[i] = elapsed
         self.solver = result.solver
         self.infeasible.update(result.infeasible_levels)
-        self.q[i] = robot.q
+        self.q[i] = robot._q  # copied into the log (robot.q would copy it twice)
         self.qdot[i] = result.qdot
 
     def replay(

@@ -151,12 +151,13 @@ class _Sides:
     Jacobians in one product.
     """
 
-    __slots__ = ("coefficients", "indices", "joints")
+    __slots__ = ("coefficients", "in_order", "indices", "joints")
 
     def __init__(self) -> None:
         self.indices: list[int] = []  # the distance of each side
         self.coefficients: list[list[float]] = []
         self.joints: list[int] = []
+        self.in_order = True  # side k is distance k so far (one moving side each, none skipped)
 
     def add(self, i: int, scale: float, n: list[float], point: np.ndarray, joint: int) -> None:
         """Side of distance ``i``, with witness point ``point``.
@@ -166,6 +167,8 @@ class _Sides:
         """
         sx, sy, sz = n[0] * scale, n[1] * scale, n[2] * scale
         px, py, pz = point.tolist()
+        if i != len(self.indices):
+            self.in_order = False
         self.indices.append(i)
         self.coefficients.append(
             [sx, sy, sz, py * sz - pz * sy, pz * sx - px * sz, px * sy - py * sx]
@@ -180,7 +183,7 @@ class _Sides:
         # computeJointJacobians) on the columns of j's support
         sides = np.dot(self.coefficients, robot.data.J)
         sides *= robot._support.take(self.joints, axis=0)
-        if len(self.indices) == m and self.indices == list(range(m)):
+        if self.in_order and len(self.indices) == m:
             return sides  # one moving side per distance (robot–environment pairs)
         A = np.zeros((m, robot.nv))
         np.add.at(A, self.indices, sides)
