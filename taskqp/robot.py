@@ -449,19 +449,17 @@ class Robot:
         if not is_rotation(R):
             raise InvalidInput("placement: expected a rotation matrix (orthonormal, det = +1)")
         obj = self.collision_model.geometryObjects[gid]
-        before = pin.SE3(obj.placement)
-        obj.placement = pin.SE3(placement)
+        before = pin.SE3(obj.placement)  # (the attribute is a reference into the model)
+        obj.placement = placement  # copied in
         self._geometry_stale = True
         centre, radius = self._bounds[gid]
         if not math.isfinite(radius):  # a half-space: no bound on how far it moved
             self._candidates.clear()
             return
         # a point within ‖c‖ + r of the origin moves by at most ‖Δt‖ + θ (‖c‖ + r)
-        change = before.actInv(obj.placement)
-        angle = float(np.linalg.norm(pin.log3(change.rotation)))
-        extent = float(np.linalg.norm(centre)) + radius
-        self._travel += float(np.linalg.norm(obj.placement.translation - before.translation))
-        self._travel += angle * extent
+        angle = math.hypot(*pin.log3(before.rotation.T.dot(R)).tolist())
+        extent = math.hypot(*centre.tolist()) + radius
+        self._travel += math.hypot(*(t - before.translation).tolist()) + angle * extent
 
     @property
     def obstacles(self) -> list[str]:

@@ -171,6 +171,36 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
     assert 2 <= len(calls) < 100  # rebuilt when the motion or the obstacle asked, not each step
 
 
+@pytest.mark.parametrize("turn", [0.0, 2e-3])
+def test_an_obstacle_moved_in_small_steps_is_seen_coming(walled: tq.Robot, turn: float) -> None:
+    """A wall brought toward a still robot 1 mm at a time (and turned a little each time).
+
+    Each step is far below the broad phase's skin, so nothing is rebuilt: the pairs' bounds
+    must shrink by how far the wall's points moved, or a pair would be skipped as it comes
+    within reach. The culled distances equal a brute-force pass at every step.
+    """
+    wall_id = walled.collision_model.getGeometryId("wall")
+    home = pin.SE3(walled.collision_model.geometryObjects[wall_id].placement)
+    walled.update(random_q(walled, 11, margin=0.3))
+    near = 0.05
+    start = min(d.distance for d in walled.distances() if "wall" in d.names)
+    step = pin.SE3(pin.exp3(np.array([0.0, 0.0, turn])), np.array([-1e-3, 0.0, 0.0]))
+    placement = pin.SE3(np.eye(3), home.translation + np.array([near + 0.02 - start, 0, 0]))
+    found = 0
+    try:
+        walled.move_obstacle("wall", placement)
+        for _ in range(60):
+            placement = placement * step
+            walled.move_obstacle("wall", placement)
+            culled = {d.pair: d.distance for d in walled.distances(max_distance=near)}
+            brute = {d.pair: d.distance for d in walled.distances() if d.distance < near}
+            assert culled.keys() == brute.keys()
+            found += len(brute)
+    finally:
+        walled.move_obstacle("wall", home)
+    assert found > 0  # the wall did come within reach
+
+
 _ODD_JOINTS = """<robot name="odd">
   <link name="base"/>
   <link name="l1"><collision><origin xyz="0 0 0.2"/><geometry><box size="0.05 0.05 0.4"/>

@@ -137,7 +137,11 @@ class ParallelPerception:
 
     def submit(self, q: NDArray[np.float64], t: float) -> None:
         """Ask for the frame at configuration ``q`` and time ``t``."""
-        self._conn.send((np.array(q, dtype=float), float(t)))
+        # raw bytes (q, then t), not a pickle: a send each sensor period, on the loop's time
+        request = np.empty(np.size(q) + 1)
+        request[:-1] = q
+        request[-1] = t
+        self._conn.send_bytes(request.tobytes())
         self._pending += 1
 
     def collect(self, timeout: float = 60.0) -> Percept:
@@ -166,7 +170,7 @@ class ParallelPerception:
         """Stop the worker (the frames still pending are dropped)."""
         if self._process.is_alive():
             try:
-                self._conn.send(None)
+                self._conn.send_bytes(b"")  # the end
                 # drain what it still sends, or a large frame would block it in send
                 deadline = time.perf_counter() + 5.0
                 while self._process.is_alive() and time.perf_counter() < deadline:
@@ -188,7 +192,7 @@ class ParallelPerception:
 
 
 def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> None:
-    """The worker's loop: one result (or a traceback) per request, until ``None``.
+    """The worker's loop: one result (or a traceback) per request, until an empty one.
 
     The fork holds the parent's end of the pipe too; closing it here lets ``recv`` see the
     end of the file when the parent dies, however it dies, so the worker never outlives it.
@@ -196,12 +200,13 @@ def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> 
     parent_end.close()
     while True:
         try:
-            request = conn.recv()
+            request = conn.recv_bytes()
         except EOFError:
             return
-        if request is None:
+        if not request:
             return
+        values = np.frombuffer(request)  # q, then t
         try:
-            conn.send(perception(*request))
+            conn.send(perception(values[:-1].copy(), float(values[-1])))
         except Exception:
             conn.send(traceback.format_exc())

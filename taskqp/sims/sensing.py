@@ -25,6 +25,7 @@ the extraction run in the loop (``pipeline="sequential"``) or in a worker proces
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -164,14 +165,25 @@ def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
     The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
     top is the measured shelf), and x points toward wall 1.
     """
-    N = np.array((shelf.normal, wall1.normal, wall2.normal))
-    origin = np.linalg.solve(N, np.array((-shelf.offset, -wall1.offset, -wall2.offset)))
-    z = shelf.normal
-    x = (float(wall1.normal @ z)) * z - wall1.normal  # −n₁ without its part along z
-    x /= math.sqrt(float(x @ x))
-    (x1, x2, x3), (z1, z2, z3) = x.tolist(), z.tolist()
-    y = (z2 * x3 - z3 * x2, z3 * x1 - z1 * x3, z1 * x2 - z2 * x1)  # z × x
-    return pin.SE3(np.array((x, y, z)).T, origin)
+    a, b, c = shelf.normal.tolist(), wall1.normal.tolist(), wall2.normal.tolist()
+    bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
+    det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]  # a · (b × c)
+    if abs(det) < 1e-9:
+        raise InvalidInput("planes: expected three planes that meet in one point")
+    # Cramer's rule for n_i · o = −d_i
+    d1, d2, d3 = -shelf.offset / det, -wall1.offset / det, -wall2.offset / det
+    origin = [d1 * bc[k] + d2 * ca[k] + d3 * ab[k] for k in range(3)]
+    z = a
+    along = b[0] * z[0] + b[1] * z[1] + b[2] * z[2]
+    x = [along * z[k] - b[k] for k in range(3)]  # −n₁ without its part along z
+    norm = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+    x = [v / norm for v in x]
+    y = _cross(z, x)
+    return pin.SE3(np.array((x, y, z)).T, np.array(origin))
+
+
+def _cross(u: list[float], v: list[float]) -> list[float]:
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
 
 
 def _structure_placements(
@@ -180,9 +192,19 @@ def _structure_placements(
     """``(geometry name, placement in the world, half sizes)`` of each structure box."""
     R, p = corner_frame.rotation, corner_frame.translation
     return [
-        (f"structure_{name}", pin.SE3(R, p + R @ centre), half)
-        for name, (centre, half) in structure_boxes(thickness).items()
+        (f"structure_{name}", pin.SE3(R, p + R.dot(centre)), half)
+        for name, (centre, half) in _boxes(thickness).items()
     ]
+
+
+@functools.cache
+def _boxes(thickness: float) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """:func:`structure_boxes` of a thickness, computed once (read-only)."""
+    boxes = structure_boxes(thickness)
+    for centre, half in boxes.values():
+        centre.setflags(write=False)
+        half.setflags(write=False)
+    return boxes
 
 
 def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
