@@ -24,6 +24,9 @@ def all_finite(array: NDArray[np.float64]) -> bool:
 
 def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[np.float64]:
     """Return a finite float copy of a 1-D array, checking its length."""
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1:
+        if (size is None or value.shape[0] == size) and all_finite(value):
+            return value.copy()  # the common case in a loop: q, q̇ as the schemes give them
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:

@@ -32,7 +32,10 @@ class LevelRows:
         self.parts = parts
         self._nv = nv
         self._rows: Rows | None = None
-        self.size = sum([p.A.shape[0] for p in parts])
+        size = 0
+        for p in parts:
+            size += len(p.A)
+        self.size = size
 
     @property
     def rows(self) -> Rows:

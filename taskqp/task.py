@@ -29,7 +29,8 @@ class Rows:
             and add an equality task's cost on the diagonal.
 
     The arrays may be read-only and shared between steps (the limits' rows, the weights,
-    the infinite side of the collision rows): copy one before writing to it.
+    the infinite side of the collision rows), and an equality's ``lower`` and ``upper`` may
+    be one array: copy one before writing to it.
     """
 
     A: NDArray[np.float64]
@@ -126,7 +127,7 @@ class Task(ABC):
         """Rows ``J q̇ = −λ e`` at the robot's current state."""
         e = self.error(robot)
         target = self.desired_rate(e)
-        return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(e.size))
+        return Rows(self.jacobian(robot), target, target, self.row_weights(e.size))
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, gain={self.gain}, weight={self.weight})"

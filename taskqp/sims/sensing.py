@@ -391,7 +391,7 @@ def run_sensing(
                 stack.enable(avoidance)
 
     try:
-        for i, t in enumerate(log.times):
+        for i, t in enumerate(log.times.tolist()):
             if t >= next_frame - 1e-12:
                 if worker is None:
                     apply(perception(robot.q, float(t)), i)

@@ -86,4 +86,4 @@ class FramePose(Task):
         T = self._target.actInv(robot.data.oMf[fid])
         target = self.desired_rate(pin.log6(T).vector)
         J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return Rows(np.dot(pin.Jlog6(T), J), target, target.copy(), self.row_weights(6))
+        return Rows(np.dot(pin.Jlog6(T), J), target, target, self.row_weights(6))

@@ -97,4 +97,4 @@ class Gaze(Task):
         """Rows ``J q̇ = −λ e``."""
         e, J = self._linearized(robot)
         target = self.desired_rate(e)
-        return Rows(J, target, target.copy(), self.row_weights(3))
+        return Rows(J, target, target, self.row_weights(3))

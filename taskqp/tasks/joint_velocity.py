@@ -58,4 +58,4 @@ class JointVelocity(Task):
     def linearize(self, robot: Robot) -> Rows:
         """The row ``q̇_j = ω``."""
         target = np.array([self.velocity])
-        return Rows(self.jacobian(robot), target, target.copy(), self.row_weights(1))
+        return Rows(self.jacobian(robot), target, target, self.row_weights(1))

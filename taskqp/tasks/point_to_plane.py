@@ -147,5 +147,5 @@ class PointToPlane(Task):
         target = self.desired_rate(delta - self.target)
         J = robot._frame_local(fid)[1]  # shared with the other tasks on the frame
         return Rows(
-            np.dot(self._interaction(n_f), J), target, target.copy(), self.row_weights(target.size)
+            np.dot(self._interaction(n_f), J), target, target, self.row_weights(target.size)
         )

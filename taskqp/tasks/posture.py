@@ -67,7 +67,7 @@ class Posture(Task):
         q = robot.q
         if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
             target = self.desired_rate(q - self.target)
-            return Rows(self._identity, target, target.copy(), self.row_weights(q.size), box=True)
+            return Rows(self._identity, target, target, self.row_weights(q.size), box=True)
         target = self.desired_rate(pin.difference(robot.model, self.target, q))
         J = pin.dDifference(robot.model, self.target, q, pin.ArgumentPosition.ARG1)
-        return Rows(J, target, target.copy(), self.row_weights(target.size))
+        return Rows(J, target, target, self.row_weights(target.size))
