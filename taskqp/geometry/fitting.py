@@ -98,8 +98,10 @@ def _fit(
     """``(normal, offset, rms)`` of the least-squares plane of a checked cloud.
 
     The scatter matrix comes from the moments about the first point ``p₀``:
-    ``QᵀQ − k c cᵀ`` with ``Q = P − p₀`` and ``c`` the mean of ``Q`` (BLAS products; the
-    cancellation is at the scale of the cloud's spread, not of its distance).
+    ``QᵀQ − k c cᵀ`` with ``Q = P − p₀`` and ``c`` the mean of ``Q`` (the cancellation is
+    at the scale of the cloud's spread, not of its distance). Its six entries are dot
+    products of ``Q``'s three columns, each contiguous: for a few thousand points, several
+    times faster than one matrix product of a ``(k, 3)`` array.
 
     Raises:
         DegenerateCloud: The points are collinear.
@@ -108,15 +110,23 @@ def _fit(
     # moments about one of the points, not the origin: no cancellation however far the
     # cloud lies (a collinear cloud 100 m away is still found collinear)
     origin = P[0]
-    Q = P - origin
-    mean = np.dot(np.ones(k), Q) / k
-    scatter = np.dot(Q.T, Q) - k * np.outer(mean, mean)
-    eigenvalues, vectors = np.linalg.eigh(scatter)
+    x, y, z = np.subtract(P.T, origin[:, None], order="C")  # Q's columns
+    mx, my, mz = float(x.sum()) / k, float(y.sum()) / k, float(z.sum()) / k
+    scatter = np.array(
+        (
+            (x.dot(x) - k * mx * mx, x.dot(y) - k * mx * my, x.dot(z) - k * mx * mz),
+            (0.0, y.dot(y) - k * my * my, y.dot(z) - k * my * mz),
+            (0.0, 0.0, z.dot(z) - k * mz * mz),
+        )
+    )
+    eigenvalues, vectors = np.linalg.eigh(scatter, UPLO="U")
     s = np.sqrt(np.maximum(eigenvalues, 0.0)).tolist()  # singular values, ascending
     if s[1] <= collinear_tol * max(1.0, s[2]):
         raise DegenerateCloud("the points are collinear", k)
     normal = vectors[:, 0]  # unit length, from eigh
-    return normal, -float(normal @ origin) - float(normal @ mean), s[0] / math.sqrt(k)
+    nx, ny, nz = normal.tolist()
+    offset = -float(normal @ origin) - (nx * mx + ny * my + nz * mz)
+    return normal, offset, s[0] / math.sqrt(k)
 
 
 def _oriented(

@@ -349,10 +349,16 @@ class DepthSensor:
     def _points(self, z: NDArray[np.float64], valid: NDArray[np.bool_]) -> NDArray[np.float64]:
         """Back-project depths: the pixel's ray scaled to depth z, plus lateral jitter."""
         points = self._unit_depth.compress(valid, axis=0)  # rays at unit depth
-        points *= z[:, None]
+        # column by column: numpy's loops over an (n, 3) array broadcast along its rows run
+        # 3 (or 2) elements at a time, several times slower than one column of n
+        columns = [points[:, k] for k in range(3)]
+        for column in columns:
+            column *= z
         if self.noise.kind == "kinect" and self.noise.lateral_px > 0:
             scale = (self.noise.lateral_px / self.intrinsics.fx) * z
             jitter = self.rng.standard_normal((z.size, 2))
-            jitter *= scale[:, None]
-            points[:, :2] += jitter
+            for k in range(2):
+                shift = jitter[:, k]
+                shift *= scale
+                columns[k] += shift
         return points
