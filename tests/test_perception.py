@@ -98,6 +98,24 @@ class _Large:
         return Percept([], 0.0, 0.0) if t < 0 else np.zeros(1_000_000)  # type: ignore[return-value]
 
 
+class _Threads:
+    """A perception that reports the worker's thread pools (BLAS, OpenMP)."""
+
+    def __call__(self, q: np.ndarray, t: float) -> Percept:
+        import threadpoolctl
+
+        return threadpoolctl.threadpool_info()  # type: ignore[return-value]
+
+
+def test_the_worker_computes_on_one_thread() -> None:
+    """The worker's BLAS and OpenMP pools hold one thread: it leaves the loop its core."""
+    with ParallelPerception(_Threads()) as worker:  # type: ignore[arg-type]
+        worker.submit(np.zeros(7), 0.0)
+        pools: list[dict] = worker.collect()  # type: ignore[assignment]
+    assert any(pool["user_api"] == "blas" for pool in pools)  # numpy's BLAS is there
+    assert all(pool["num_threads"] == 1 for pool in pools), pools
+
+
 def test_closing_with_a_large_frame_pending_is_prompt() -> None:
     """A frame left uncollected does not block the worker: close returns at once."""
     import time

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
+from threadpoolctl import threadpool_limits
 
 from ..exceptions import InvalidInput, TaskQPError
 from ..geometry import Plane, PlaneFit, extract_planes
@@ -196,8 +197,16 @@ def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> 
 
     The fork holds the parent's end of the pipe too; closing it here lets ``recv`` see the
     end of the file when the parent dies, however it dies, so the worker never outlives it.
+    The worker's BLAS and OpenMP run on one thread: a large product (a 160 × 120 frame's
+    plane fits) would otherwise take the loop's core too, and slow the control by 20 %.
     """
     parent_end.close()
+    with threadpool_limits(limits=1):
+        _answer(perception, conn)
+
+
+def _answer(perception: Perception, conn: Connection) -> None:
+    """One result (or a traceback) per request, until an empty request or the pipe's end."""
     while True:
         try:
             request = conn.recv_bytes()
