@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import taskqp as tq
@@ -151,14 +152,28 @@ def _perception(predict: bool, noise: str = "kinect") -> tuple[tq.Robot, Percept
     return robot, perception, corner.planes("true")
 
 
-def test_predicted_planes_are_as_accurate_as_a_search_from_scratch() -> None:
+def test_predicted_planes_are_as_accurate_as_a_search_from_scratch(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
     """Each frame's planes from the previous frame's: no less accurate than a full search.
 
     Along a motion of the sensor, with Kinect noise (the same draws for both), the corner's
     planes are seen in every frame; their errors at the true corner (normal angle, distance
     of the corner to the plane) are at most 1° and 3.5 mm per frame, and on average no
-    larger than the full search's; and the predicting RANSAC draws less.
+    larger than the full search's; and the predicting perception runs RANSAC less than
+    half as often (only for what the predictions leave).
     """
+    import taskqp.geometry.fitting as fitting
+
+    calls = {True: 0, False: 0}
+    mode = [True]
+    ransac = fitting._ransac
+
+    def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+        calls[mode[0]] += 1
+        return ransac(*args, **kwargs)
+
+    monkeypatch.setattr(fitting, "_ransac", counted)
     robot, predicting, truth = _perception(predict=True)
     _, searching, _ = _perception(predict=False)
     corner = make_corner(0.1, 10.0, 0).true.translation
@@ -167,6 +182,7 @@ def test_predicted_planes_are_as_accurate_as_a_search_from_scratch() -> None:
     for k in range(12):
         q = q0 + 0.004 * k
         for predict, perception in ((True, predicting), (False, searching)):
+            mode[0] = predict
             tracked = PlaneTracker(truth).update(perception(q, k / 30.0).fits)
             for name, true_plane in truth.items():
                 assert not tracked[name].lost, (k, name, predict)
@@ -176,16 +192,23 @@ def test_predicted_planes_are_as_accurate_as_a_search_from_scratch() -> None:
                 assert np.degrees(np.arccos(cosine)) < 1.0 and gap < 3.5e-3, (k, name)
                 errors[predict].append(gap)
     assert np.mean(errors[True]) <= np.mean(errors[False])
-    drawn = predicting.rng.integers(1 << 30)
-    assert drawn != searching.rng.integers(1 << 30)  # fewer draws: the streams parted
+    assert 0 < 2 * calls[True] < calls[False], calls
 
 
 def test_a_wrong_prediction_is_dropped() -> None:
-    """A previous plane that is not in view (or is wrong) finds no points and is not reported."""
+    """A previous plane out of view, or tilted across a real one, adds no plane.
+
+    The frame gives the planes of a search from scratch (to 1e-9), whatever was predicted.
+    """
     robot, perception, _ = _perception(predict=True, noise="none")
     truth = perception(robot.q, 0.0).fits
     ghost = tq.Plane(0.0, 0.0, 1.0, 5.0)  # z = −5 m: far below everything
-    perception._previous = [ghost, *perception._previous]
+    shelf = truth[0].plane  # the largest: tilted by 3° about an axis in it, through its point
+    axis = np.cross(shelf.normal, [1.0, 0.0, 0.0])
+    turn = pin.exp3(np.radians(3.0) * axis / np.linalg.norm(axis))
+    point = shelf.project(robot.frame_placement("sensor").translation)[0]
+    tilted = tq.Plane.from_point_normal(point, turn @ shelf.normal)
+    perception._previous = [ghost, tilted, *perception._previous]
     fits = perception(robot.q, 1 / 30).fits
     assert len(fits) == len(truth)
     for a, b in zip(fits, truth, strict=True):

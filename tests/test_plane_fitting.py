@@ -254,11 +254,10 @@ def test_hints_give_the_planes_of_a_full_search() -> None:
     assert draws.integers(1 << 30) == np.random.default_rng(1).integers(1 << 30)
 
 
-def test_a_wrong_or_repeated_hint_finds_nothing() -> None:
-    """A hint not in the cloud is dropped, and so is a second copy of a hinted plane.
+def test_a_hint_out_of_view_or_repeated_adds_no_plane() -> None:
+    """A hint where no point lies is dropped, and so is a second copy of a hinted plane.
 
-    The planes reported are the cloud's three; the hinted plane 2 mm off its first copy
-    (within the threshold) takes no points of its own.
+    The planes reported are the cloud's three, each within 0.2° and 0.3 mm of the truth.
     """
     rng = np.random.default_rng(5)
     cloud = corner_cloud(rng, 0.001, n=2000)
@@ -272,6 +271,53 @@ def test_a_wrong_or_repeated_hint_finds_nothing() -> None:
         assert not tracked[name].lost
         assert _angle(tracked[name].plane, truth) < 0.2
         assert abs(tracked[name].plane.offset - truth.offset) < 3e-4
+
+
+@pytest.mark.parametrize(
+    ("tilt", "shift", "stride"),
+    [(2.0, 0.0, None), (3.0, 0.0, None), (10.0, 0.0, None), (0.0, 0.006, None), (3.0, 0.0, 1250)],
+)
+def test_a_hint_off_a_surface_becomes_that_surface(
+    tilt: float, shift: float, stride: int | None
+) -> None:
+    """A hint tilted across a plane, or shifted off it past the threshold: one plane.
+
+    The hint's points within the threshold are a strip (or a noise tail) of the surface;
+    refitted on them it is the surface's plane, which takes all its points, and RANSAC
+    finds nothing more. Without the refit it would be reported beside the surface.
+    """
+    rng = np.random.default_rng(6)
+    n = 5000
+    cloud = np.column_stack([rng.uniform(-0.3, 0.3, (n, 2)), np.full(n, 0.5)])
+    cloud[:, 2] += rng.normal(scale=0.001, size=n)
+    a = np.radians(tilt)
+    hint = tq.Plane(0.0, np.sin(a), -np.cos(a), 0.5 + shift)  # through (0, 0, 0.5 + shift)
+    fits = extract_planes(
+        cloud, threshold=0.005, rng=np.random.default_rng(0), hints=[hint], search_points=stride
+    )
+    assert [f.count for f in fits] == [n]
+    assert abs(fits[0].plane.normal[2]) > np.cos(np.radians(0.1))
+
+
+def test_a_narrow_face_beside_a_wide_plane_is_kept() -> None:
+    """A face 8 mm tall on a floor (threshold 5 mm): both are reported.
+
+    Most of the face's points lie within the threshold of the floor too, but it is at 90°
+    to the floor: no second estimate of it.
+    """
+    rng = np.random.default_rng(0)
+    floor = np.column_stack([rng.uniform(-0.3, 0.3, (4000, 2)), np.zeros(4000)])
+    face = np.column_stack(
+        [np.full(800, 0.3), rng.uniform(-0.3, 0.3, 800), rng.uniform(0.0, 0.008, 800)]
+    )
+    cloud = np.vstack([floor, face]) + [0.0, 0.0, -0.8]
+    cloud += rng.normal(scale=3e-4, size=cloud.shape)
+    fits = extract_planes(
+        cloud, max_planes=3, threshold=0.005, min_inliers=30, rng=np.random.default_rng(0)
+    )
+    assert len(fits) == 2
+    assert abs(fits[0].plane.normal[2]) > 0.999 and abs(fits[1].plane.normal[0]) > 0.999
+    assert fits[1].count > 700
 
 
 def test_a_hint_must_be_a_plane() -> None:

@@ -87,6 +87,12 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
     return PlaneFit(Plane.from_unit(normal, offset), np.arange(P.shape[0]), rms)
 
 
+_PARALLEL = math.cos(math.radians(30.0))
+"""Planes closer than 30° count as one surface for the duplicate rule. A second estimate of a
+surface (a noise tail's plane, a mix of its points with a neighbour's) is within a few to
+about 10° of it (seen up to 10° at 80 × 60 with Kinect noise); the faces of a structure
+meet at larger angles (90° for boxes)."""
+
 # A plane inside the extraction: unit normal, offset, the indices of its points, rms [m].
 # Plain tuples: the Plane and PlaneFit records are made once, for the planes reported.
 _Fit = tuple[NDArray[np.float64], float, NDArray[np.intp], float]
@@ -269,11 +275,13 @@ def extract_planes(
             resolution, the refit keeps the accuracy of them all. A plane needs
             ``min_inliers / s`` points in the search and ``min_inliers`` in the end.
         hints: Planes expected in the cloud, in its frame (e.g. the previous frame's,
-            taken to the sensor's new pose). Each, in order, takes the points within
-            ``threshold`` of it if they are enough for a plane; RANSAC then searches the
-            points left for the others, and every plane is refitted on its points (the
-            closest-plane reassignment). A hint that is not in view, or a wrong guess, finds
-            too few points and is dropped: the planes reported are fitted on this cloud only.
+            taken to the sensor's new pose). Each, in order, is refitted on the points
+            within ``threshold`` of it (a hint a little off a surface becomes that
+            surface's plane) and takes the points near the refit if they are enough for a
+            plane and not a duplicate; RANSAC then searches the points left for the others,
+            and every plane is refitted on its points (the closest-plane reassignment). A
+            hint out of view finds too few points and is dropped: the planes reported are
+            fitted on this cloud only.
 
     Raises:
         DegenerateCloud: The cloud is empty.
@@ -300,12 +308,19 @@ def extract_planes(
     for hint in _check_hints(hints):
         if len(found) == max_planes or remaining.size < max(least, 3):
             break
-        distance = np.abs(np.dot(S.take(remaining, axis=0), hint.normal) + hint.offset)
-        near = np.flatnonzero(distance < t)
-        if near.size >= least and not _duplicate(S, hint.normal, hint.offset, t, near.size):
-            # its rms until the reassignment refits it
-            rms = math.sqrt(float(np.dot(distance[near], distance[near])) / near.size)
-            found.append((*_oriented(hint.normal, hint.offset, o), remaining[near], rms))
+        cloud = S.take(remaining, axis=0)
+        near = np.flatnonzero(np.abs(np.dot(cloud, hint.normal) + hint.offset) < t)
+        if near.size < max(least, 3):
+            continue  # not in view
+        # refitted on the points near it, as a RANSAC hypothesis is: a hint a little off a
+        # surface (tilted across it, or shifted) becomes that surface's plane
+        try:
+            normal, offset, rms = _fit(cloud.take(near, axis=0))
+        except DegenerateCloud:
+            continue
+        near = np.flatnonzero(np.abs(np.dot(cloud, normal) + offset) < t)
+        if near.size >= least and not _duplicate(S, normal, offset, t, near.size, found):
+            found.append((*_oriented(normal, offset, o), remaining[near], rms))
             remaining = np.delete(remaining, near)
     hinted = bool(found)  # then refitted on this cloud below, even alone
     for _ in range(max_planes - len(found)):
@@ -322,7 +337,7 @@ def extract_planes(
         inliers = np.flatnonzero(np.abs(np.dot(cloud, normal) + offset) < t)
         if inliers.size < least:
             break
-        if found and _duplicate(S, normal, offset, t, inliers.size):
+        if _duplicate(S, normal, offset, t, inliers.size, found):
             remaining = np.delete(remaining, inliers)  # left to the reassignment
             continue
         found.append((*_oriented(normal, offset, o), remaining[inliers], rms))
@@ -342,16 +357,27 @@ def extract_planes(
 
 
 def _duplicate(
-    S: NDArray[np.float64], normal: NDArray[np.float64], offset: float, t: float, free: int
+    S: NDArray[np.float64],
+    normal: NDArray[np.float64],
+    offset: float,
+    t: float,
+    free: int,
+    found: list[_Fit],
 ) -> bool:
-    """Whether most points within ``t`` of a plane belong to the planes found before it.
+    """Whether most points within ``t`` of a plane belong to nearly parallel planes found before.
 
-    ``free`` of them do not. Such a plane is another estimate of a surface already found,
-    or the noise tail beyond ``t`` of one: reported, it would split that surface's points
-    with it (and as a hint, keep splitting them frame after frame).
+    ``free`` of them belong to none. Such a plane is another estimate of a surface already
+    found, or the noise tail beyond ``t`` of one: reported, it would split that surface's
+    points with it (and as a hint, keep splitting them frame after frame). A plane at a
+    larger angle (a narrow face beside a wide one, whose points lie within ``t`` of both) is
+    not.
     """
-    near = int(np.count_nonzero(np.abs(np.dot(S, normal) + offset) < t))
-    return 2 * free < near
+    parallel = [f[2] for f in found if abs(float(f[0] @ normal)) > _PARALLEL]
+    if not parallel:
+        return False
+    near = np.abs(np.dot(S, normal) + offset) < t
+    shared = sum(int(np.count_nonzero(near.take(points))) for points in parallel)
+    return shared > free
 
 
 def _check_hints(hints: Sequence[Plane]) -> list[Plane]:

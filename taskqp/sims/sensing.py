@@ -164,6 +164,10 @@ def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
 
     The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
     top is the measured shelf), and x points toward wall 1.
+
+    Raises:
+        InvalidInput: The planes do not meet in one point (their normals' triple product
+            is under 1e-9; the tracker's planes are near the believed, orthogonal ones).
     """
     a, b, c = shelf.normal.tolist(), wall1.normal.tolist(), wall2.normal.tolist()
     bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
