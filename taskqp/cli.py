@@ -44,6 +44,7 @@ def _execute(args: argparse.Namespace, title: str) -> int:
                 outliers=args.outliers,
                 resolution=(width, height),
                 pipeline=args.pipeline,
+                predict_planes=not args.no_predict,
             ),
             progress=progress,
         )
@@ -84,6 +85,11 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
         default="sequential",
         choices=["sequential", "parallel"],
         help="perception in the loop, or in a worker process (planes one frame late)",
+    )
+    p.add_argument(
+        "--no-predict",
+        action="store_true",
+        help="search each frame's planes from scratch (not from the previous frame's)",
     )
     p.add_argument("--kinematic", action="store_true", help="known planes, no sensor")
     p.add_argument("--out", default=out, help=f"results folder (default {out})")

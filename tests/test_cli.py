@@ -48,6 +48,31 @@ def test_run_kinematic_and_options(tmp_path: Path, capsys: pytest.CaptureFixture
     assert "redundancy" in capsys.readouterr().out
 
 
+def test_sensor_options_reach_the_loop(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """--pipeline, --resolution and --no-predict set the sensor loop's configuration."""
+    import taskqp.sims.sensing as sensing
+
+    seen = []
+    real = sensing.run_sensing
+
+    def spy(config: sensing.SensingConfig, progress: object = None) -> sensing.SensingResult:
+        seen.append(config)
+        return real(config)
+
+    monkeypatch.setattr(sensing, "run_sensing", spy)
+    args = ["run", "shelf", "--noise", "none", "--resolution", "40x30", "--duration", "0.1"]
+    args += ["--no-predict", "--pipeline", "parallel", "--quiet", "--no-plots"]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    (config,) = seen
+    assert not config.predict_planes and config.pipeline == "parallel"
+    assert config.resolution == (40, 30)
+    assert main([*args[:-5], "--quiet", "--no-plots", "--out", str(tmp_path)]) == 0
+    assert seen[-1].predict_planes and seen[-1].pipeline == "sequential"
+    capsys.readouterr()
+
+
 def test_bad_argument_exits_with_the_named_error(capsys: pytest.CaptureFixture[str]) -> None:
     """A negative duration ends with exit code 2 and the parameter's name."""
     assert main(["demo", "--duration", "-1", "--quiet", "--no-plots"]) == 2
