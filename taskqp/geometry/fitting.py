@@ -6,11 +6,13 @@ smallest singular value of the centred inliers) over a band set by the noise (th
 robust standard deviations of the residuals), and oriented so that the sensor origin is
 on its positive (free) side (DESIGN §1). Several planes are found one after the other, each
 on the points the previous ones left; finally each point goes to its closest plane and the
-planes are refitted on their own points. Planes expected in the cloud (the previous
-frame's) can be given as hints: they take their points first, and RANSAC searches only
-what they leave. :class:`PlaneTracker` matches the planes of a frame to the expected ones
-by normal direction (RANSAC's order changes between frames) and reports a plane with too
-few inliers as lost instead of inventing one.
+planes are refitted on their own points. A plane whose points mostly belong to nearly
+parallel planes found before it (a second estimate of a surface, or its noise tail) is not
+reported. Planes expected in the cloud (the previous frame's) can be given as hints: each
+is refitted on the points near it and takes them first, and RANSAC searches only what the
+hints leave. :class:`PlaneTracker` matches the planes of a frame to the expected ones by
+normal direction (RANSAC's order changes between frames) and reports a plane with too few
+inliers as lost instead of inventing one.
 """
 
 from __future__ import annotations
