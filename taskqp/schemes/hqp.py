@@ -28,13 +28,9 @@ from numpy.typing import NDArray
 
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
+from ..task import shared_full
 from .base import Outcome, SchemeConfig
-from .qp import daqp_bounds, solve_qp
-
-try:  # a dependency, but the schemes run on any qpsolvers back-end without it
-    import daqp
-except ImportError:  # pragma: no cover - daqp ships with taskqp
-    daqp = None
+from .qp import daqp, daqp_bounds, solve_qp  # daqp: None where it is not installed
 
 NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
@@ -42,7 +38,7 @@ NATIVE = "daqp_native"
 _CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
 _HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
 _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
-_ONES: dict[int, NDArray[np.float64]] = {}  # (nv,) ones, for the squared row norms
+_ONES: dict[int, NDArray[np.float64]] = {}  # read-only (nv,) ones, for the row norms
 
 
 def _lstsq_step(
@@ -189,10 +185,7 @@ def solve_native(
     keep = np.isfinite(lower)
     keep |= np.isfinite(upper)
     keep &= rows.weight > 0.0
-    ones = _ONES.get(nv)
-    if ones is None:
-        ones = _ONES[nv] = np.ones(nv)
-    keep &= np.square(A).dot(ones) > 1e-24  # squared row norms
+    keep &= np.square(A).dot(shared_full(_ONES, nv, 1.0)) > 1e-24  # squared row norms
     # a level ends where its kept rows end: DAQP's break points, one per non-empty level
     kept = keep.cumsum().tolist()  # rows kept up to each row
     breaks_list: list[int] = []
