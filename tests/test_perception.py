@@ -214,3 +214,42 @@ def test_a_wrong_prediction_is_dropped() -> None:
     for a, b in zip(fits, truth, strict=True):
         assert float(a.plane.normal @ b.plane.normal) > 1 - 1e-9
         assert abs(a.plane.offset - b.plane.offset) < 1e-9
+
+
+def test_a_rehearsal_leaves_the_frames_of_a_cold_start() -> None:
+    """Frames after a rehearsal are those of a perception never run: same noise, same planes."""
+    robot, rehearsed, _ = _perception(predict=True)
+    _, cold, _ = _perception(predict=True)
+    rehearsed.rehearse(robot.q + 0.01, 0.5)
+    for k in range(3):
+        q = robot.q + 0.003 * k
+        warm_fits, cold_fits = rehearsed(q, k / 30).fits, cold(q, k / 30).fits
+        assert len(warm_fits) == len(cold_fits) >= 3
+        for a, b in zip(warm_fits, cold_fits, strict=True):
+            assert a.plane == b.plane and a.rms == b.rms
+            np.testing.assert_array_equal(a.inliers, b.inliers)
+
+
+class _ColdSensor:
+    """A perception whose rehearsal fails, as a sensor that is not ready would."""
+
+    def rehearse(self, q: np.ndarray) -> None:
+        raise RuntimeError("no depth stream")
+
+
+def test_a_failed_rehearsal_raises_at_start_with_its_traceback() -> None:
+    """The worker's rehearsal runs before the loop: its error comes back from the start."""
+    with pytest.raises(tq.TaskQPError, match="no depth stream"):
+        ParallelPerception(_ColdSensor(), rehearse=np.zeros(7))  # type: ignore[arg-type]
+
+
+def test_the_parallel_worker_rehearses_before_it_serves() -> None:
+    """A rehearsed worker's frames equal a sequential perception's, frame for frame."""
+    robot, sequential, _ = _perception(predict=True)
+    _, forked, _ = _perception(predict=True)
+    with ParallelPerception(forked, rehearse=robot.q) as worker:
+        for k in range(3):
+            q = robot.q + 0.003 * k
+            worker.submit(q, k / 30)
+            got, expected = worker.collect().fits, sequential(q, k / 30).fits
+            assert [f.plane for f in got] == [f.plane for f in expected]

@@ -109,6 +109,25 @@ class Perception:
         self._previous = [f.plane for f in world_fits]
         return Percept(world_fits, t1 - t0, time.perf_counter() - t1)
 
+    def rehearse(self, q: NDArray[np.float64], t: float = 0.0, frames: int = 2) -> None:
+        """Run ``frames`` frames at ``q`` and forget them, as a driver started before the loop.
+
+        The first frames of a process pay for its first calls (lazy set-ups, and in a
+        forked worker the copy of every memory page it writes: 30 ms at 160 × 120); a
+        rehearsal pays it before the loop's clock starts. The random streams and the
+        previous planes are restored: the frames that follow are those of a cold start.
+        """
+        generators = [self.rng.bit_generator, self.sensor.rng.bit_generator]
+        states = [g.state for g in generators]
+        previous = self._previous
+        try:
+            for _ in range(frames):  # the second from the first one's planes, as hints
+                self(q, t)
+        finally:
+            for generator, state in zip(generators, states, strict=True):
+                generator.state = state
+            self._previous = previous
+
 
 class ParallelPerception:
     """A :class:`Perception` in a worker process: submit a frame, collect it later.
@@ -122,7 +141,7 @@ class ParallelPerception:
             another POSIX system with ``fork``).
     """
 
-    def __init__(self, perception: Perception):
+    def __init__(self, perception: Perception, rehearse: NDArray[np.float64] | None = None):
         if "fork" not in multiprocessing.get_all_start_methods():
             raise InvalidInput(
                 "pipeline: 'parallel' needs the fork start method; use 'sequential' here"
@@ -130,11 +149,16 @@ class ParallelPerception:
         context = multiprocessing.get_context("fork")
         self._conn, child = context.Pipe()
         self._process = context.Process(
-            target=_serve, args=(perception, child, self._conn), daemon=True
+            target=_serve, args=(perception, child, self._conn, rehearse), daemon=True
         )
         self._process.start()
         child.close()
         self._pending = 0
+        if rehearse is not None:  # ready once rehearsed (or failed: the traceback)
+            ready = self._receive(60.0)
+            if ready != "ready":
+                self.close()
+                raise TaskQPError(f"perception worker failed:\n{ready}")
 
     def submit(self, q: NDArray[np.float64], t: float) -> None:
         """Ask for the frame at configuration ``q`` and time ``t``."""
@@ -154,18 +178,21 @@ class ParallelPerception:
         """
         if self._pending == 0:
             raise InvalidInput("collect: no frame was submitted")
-        if not self._conn.poll(timeout):
-            alive = "alive" if self._process.is_alive() else "dead"
-            raise TaskQPError(f"perception worker gave no frame within {timeout} s ({alive})")
-        try:
-            message: Any = self._conn.recv()
-        except EOFError:
-            code = self._process.exitcode
-            raise TaskQPError(f"perception worker ended (exit code {code})") from None
+        message = self._receive(timeout)
         self._pending -= 1
         if isinstance(message, str):
             raise TaskQPError(f"perception worker failed:\n{message}")
         return message
+
+    def _receive(self, timeout: float) -> Any:
+        if not self._conn.poll(timeout):
+            alive = "alive" if self._process.is_alive() else "dead"
+            raise TaskQPError(f"perception worker gave no frame within {timeout} s ({alive})")
+        try:
+            return self._conn.recv()
+        except EOFError:
+            code = self._process.exitcode
+            raise TaskQPError(f"perception worker ended (exit code {code})") from None
 
     def close(self) -> None:
         """Stop the worker (the frames still pending are dropped)."""
@@ -192,7 +219,12 @@ class ParallelPerception:
         self.close()
 
 
-def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> None:
+def _serve(
+    perception: Perception,
+    conn: Connection,
+    parent_end: Connection,
+    rehearse: NDArray[np.float64] | None = None,
+) -> None:
     """The worker's loop: one result (or a traceback) per request, until an empty one.
 
     The fork holds the parent's end of the pipe too; closing it here lets ``recv`` see the
@@ -202,6 +234,13 @@ def _serve(perception: Perception, conn: Connection, parent_end: Connection) -> 
     """
     parent_end.close()
     with threadpool_limits(limits=1):
+        if rehearse is not None:
+            try:
+                perception.rehearse(rehearse)
+            except Exception:
+                conn.send(traceback.format_exc())
+                return
+            conn.send("ready")
         _answer(perception, conn)
 
 

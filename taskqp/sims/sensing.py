@@ -144,7 +144,9 @@ class SensingResult(KinematicResult):
             (:func:`taskqp.solve`), logging (the rest of the loop: recording, progress,
             integration) and, with the parallel pipeline, waiting for the worker. In
             parallel, sensing and extraction run beside the loop and are not part of it.
-        wall_time: Wall time of the whole loop [s] (from before the worker starts).
+        wall_time: Wall time of the whole loop [s], from its first step: the perception
+            (and in parallel its worker) is started and rehearsed before, as a sensor
+            driver runs before the controller engages (see :meth:`Perception.rehearse`).
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
@@ -346,7 +348,6 @@ def run_sensing(
         n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
     }
     split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
-    loop_start = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
     perception = Perception(
         world,
@@ -357,9 +358,15 @@ def run_sensing(
         search_points=cfg.search_points,
         predict=cfg.predict_planes,
     )
-    worker = ParallelPerception(perception) if cfg.pipeline == "parallel" else None
-    if worker is not None:
+    # the perception is started, and rehearsed, before the loop's clock: a sensor driver
+    # runs before the controller engages (the rehearsal draws no random numbers)
+    worker = None
+    if cfg.pipeline == "parallel":
+        worker = ParallelPerception(perception, rehearse=robot.q)
         split["waiting"] = 0.0
+    else:
+        perception.rehearse(robot.q)
+    loop_start = time.perf_counter()
     period = 1.0 / cfg.sensor_rate
     next_frame = 0.0
     frames = 0
