@@ -136,9 +136,15 @@ class ParallelPerception:
     random generators as they are (this process must not use them afterwards). Use as a
     context manager, or call :meth:`close`.
 
+    Args:
+        perception: What the worker runs for each frame.
+        rehearse: If given, a configuration at which the worker first runs
+            :meth:`Perception.rehearse`; the constructor returns once it is done.
+
     Raises:
         InvalidInput: The platform cannot fork (the parallel pipeline needs Linux or
             another POSIX system with ``fork``).
+        TaskQPError: The rehearsal failed (its traceback in the message).
     """
 
     def __init__(self, perception: Perception, rehearse: NDArray[np.float64] | None = None):
