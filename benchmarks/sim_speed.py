@@ -2,14 +2,17 @@
 
 Runs the ``shelf`` scenario (Kinect noise, 10 cm / 10° calibration error, 6 s at 1 kHz
 control and 30 Hz sensing) at depth images of 80×60 and 160×120, under both perception
-pipelines, and prints the simulated time over the wall time of the whole loop, with the
-time of ray casting, plane extraction, control and logging (recording the trajectory,
-integrating). In the parallel pipeline the ray casting and the extraction run in a worker
-process beside the loop (their times are the worker's); the loop only waits for it.
+pipelines, and prints the simulated time over the wall time of the whole loop (from its
+first step to its last), with the time of ray casting, plane extraction, control and
+logging (recording the trajectory, integrating). In the parallel pipeline the ray casting
+and the extraction run in a worker process beside the loop (their times are the worker's);
+the loop only waits for it. The perception is started before the loop (in parallel, the
+worker's fork) and rehearses two frames: that start-up has a column of its own, and the
+factor counting it too follows each row.
 
 Each case runs ``--runs`` times, interleaved (one round of every case, then the next): the
 row shown is the run of median real-time factor, followed by the range over the runs (a
-shared machine's speed drifts by 10–20 % from one minute to the next).
+shared machine's speed drifts by 10–30 % from one minute to the next).
 
 ``--plot FILE`` also draws the median runs' wall time, split as in the table, one bar per
 case (in parallel, the worker's ray casting and extraction beside the loop's bar).
@@ -45,6 +48,7 @@ def main() -> None:
         "logging s",
         "waiting s",
         "ms/frame",
+        "start-up s",
     )
     cases = [(w, h, p) for w, h in ((80, 60), (160, 120)) for p in ("sequential", "parallel")]
     results: dict[tuple[int, int, str], list[SensingResult]] = {case: [] for case in cases}
@@ -87,11 +91,14 @@ def main() -> None:
             f"{split['logging']:.2f}",
             f"{split.get('waiting', 0.0):.2f}",
             f"{per_frame:.1f}",
+            f"{result.startup_time:.2f}",
         )
         print("| " + " | ".join(f"{c:>13}" for c in cells) + " |")
         errors = {k: float(np.max(np.abs(v)) * 1e3) for k, v in result.final_errors().items()}
+        whole = result.times[-1] / (result.wall_time + result.startup_time)
         print(
-            f"    real-time x {min(factors):.2f}–{max(factors):.2f} over {len(runs)} runs; "
+            f"    real-time x {min(factors):.2f}–{max(factors):.2f} over {len(runs)} runs, "
+            f"{whole:.2f} with the start-up; "
             f"final |error| [mm]: {', '.join(f'{k} {v:.3f}' for k, v in errors.items())}"
         )
     if args.plot:

@@ -253,3 +253,87 @@ def test_the_parallel_worker_rehearses_before_it_serves() -> None:
             worker.submit(q, k / 30)
             got, expected = worker.collect().fits, sequential(q, k / 30).fits
             assert [f.plane for f in got] == [f.plane for f in expected]
+
+
+class _DyingSensor:
+    """A perception whose process dies while it rehearses."""
+
+    def rehearse(self, q: np.ndarray) -> None:
+        import os
+
+        os._exit(3)
+
+
+class _SlowSensor:
+    """A perception whose rehearsal takes longer than the caller waits."""
+
+    def rehearse(self, q: np.ndarray) -> None:
+        import time
+
+        time.sleep(1.5)
+
+
+@pytest.mark.parametrize(
+    ("perception", "message"),
+    [(_DyingSensor(), "ended \\(exit code 3\\)"), (_SlowSensor(), "was not ready within 0.2 s")],
+)
+def test_a_worker_that_dies_or_is_late_in_its_rehearsal_is_stopped(
+    perception: object, message: str
+) -> None:
+    """No worker outlives a constructor that raised: the caller has none to close."""
+    import multiprocessing
+
+    before = set(multiprocessing.active_children())
+    with pytest.raises(tq.TaskQPError, match=message):
+        ParallelPerception(perception, rehearse=np.zeros(7), timeout=0.2)  # type: ignore[arg-type]
+    assert set(multiprocessing.active_children()) <= before
+
+
+def test_a_rehearsal_that_raises_still_restores_the_streams() -> None:
+    """A frame failing in the rehearsal leaves the random streams and planes as they were."""
+    robot, perception, _ = _perception(predict=True)
+    perception(robot.q, 0.0)  # some previous planes to keep
+    previous = perception._previous
+    states = [perception.rng.bit_generator.state, perception.sensor.rng.bit_generator.state]
+    capture = perception.sensor.capture
+    calls = [0]
+
+    def failing() -> object:
+        calls[0] += 1
+        if calls[0] == 2:
+            raise RuntimeError("frame lost")
+        return capture()
+
+    perception.sensor.capture = failing  # type: ignore[method-assign]
+    with pytest.raises(RuntimeError, match="frame lost"):
+        perception.rehearse(robot.q)
+    assert calls[0] == 2 and perception._previous is previous
+    assert perception.rng.bit_generator.state == states[0]
+    assert perception.sensor.rng.bit_generator.state == states[1]
+
+
+@pytest.mark.parametrize("pipeline", ["sequential", "parallel"])
+def test_the_loop_rehearses_and_its_trajectory_is_a_cold_start(
+    pipeline: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """run_sensing rehearses two frames before its clock, and they change nothing after.
+
+    The sequential loop calls the perception twice more than it has frames; the
+    trajectory equals a run without the rehearsal; the start-up is reported apart.
+    """
+    config = SensingConfig(pipeline=pipeline, seed=4, **{**FAST, "duration": 0.3})
+    calls = [0]
+    call = Perception.__call__
+
+    def counted(self: Perception, q: np.ndarray, t: float) -> Percept:
+        calls[0] += 1
+        return call(self, q, t)
+
+    monkeypatch.setattr(Perception, "__call__", counted)
+    rehearsed = run_sensing(config)
+    if pipeline == "sequential":
+        assert calls[0] == rehearsed.frames + 2
+    assert rehearsed.startup_time > 0.0 and rehearsed.wall_time > 0.0
+    monkeypatch.setattr(Perception, "rehearse", lambda self, q, t=0.0, frames=2: None)
+    cold = run_sensing(config)
+    np.testing.assert_array_equal(rehearsed.q, cold.q)

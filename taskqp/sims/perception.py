@@ -113,9 +113,12 @@ class Perception:
         """Run ``frames`` frames at ``q`` and forget them, as a driver started before the loop.
 
         The first frames of a process pay for its first calls (lazy set-ups, and in a
-        forked worker the copy of every memory page it writes: 30 ms at 160 × 120); a
-        rehearsal pays it before the loop's clock starts. The random streams and the
-        previous planes are restored: the frames that follow are those of a cold start.
+        forked worker the copy of every memory page it writes: its first frame at
+        160 × 120 took 41 ms instead of 10); a rehearsal pays for them before the control
+        loop starts, which then does not stall at its first frame. The random streams and
+        the previous planes are restored, also if a frame raises: the frames that follow
+        are those of a cold start. The world is left at ``q`` and ``t`` (each frame sets
+        its own).
         """
         generators = [self.rng.bit_generator, self.sensor.rng.bit_generator]
         states = [g.state for g in generators]
@@ -140,14 +143,21 @@ class ParallelPerception:
         perception: What the worker runs for each frame.
         rehearse: If given, a configuration at which the worker first runs
             :meth:`Perception.rehearse`; the constructor returns once it is done.
+        timeout: The longest wait for the rehearsal [s].
 
     Raises:
         InvalidInput: The platform cannot fork (the parallel pipeline needs Linux or
             another POSIX system with ``fork``).
-        TaskQPError: The rehearsal failed (its traceback in the message).
+        TaskQPError: The rehearsal failed (its traceback in the message), the worker
+            died, or it was not ready within ``timeout``; the worker is stopped.
     """
 
-    def __init__(self, perception: Perception, rehearse: NDArray[np.float64] | None = None):
+    def __init__(
+        self,
+        perception: Perception,
+        rehearse: NDArray[np.float64] | None = None,
+        timeout: float = 60.0,
+    ):
         if "fork" not in multiprocessing.get_all_start_methods():
             raise InvalidInput(
                 "pipeline: 'parallel' needs the fork start method; use 'sequential' here"
@@ -161,10 +171,13 @@ class ParallelPerception:
         child.close()
         self._pending = 0
         if rehearse is not None:  # ready once rehearsed (or failed: the traceback)
-            ready = self._receive(60.0)
-            if ready != "ready":
+            try:
+                ready = self._receive(timeout, "was not ready")
+                if ready != "ready":
+                    raise TaskQPError(f"perception worker failed:\n{ready}")
+            except BaseException:  # no object for the caller to close: stop it here
                 self.close()
-                raise TaskQPError(f"perception worker failed:\n{ready}")
+                raise
 
     def submit(self, q: NDArray[np.float64], t: float) -> None:
         """Ask for the frame at configuration ``q`` and time ``t``."""
@@ -190,10 +203,10 @@ class ParallelPerception:
             raise TaskQPError(f"perception worker failed:\n{message}")
         return message
 
-    def _receive(self, timeout: float) -> Any:
+    def _receive(self, timeout: float, late: str = "gave no frame") -> Any:
         if not self._conn.poll(timeout):
             alive = "alive" if self._process.is_alive() else "dead"
-            raise TaskQPError(f"perception worker gave no frame within {timeout} s ({alive})")
+            raise TaskQPError(f"perception worker {late} within {timeout} s ({alive})")
         try:
             return self._conn.recv()
         except EOFError:

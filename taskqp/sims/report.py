@@ -55,6 +55,7 @@ def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
         "final_measured_max_abs_error_mm": measured_errors,
         "wall_time_s": result.wall_time,
         "wall_time_split_s": result.time_split,
+        "startup_time_s": result.startup_time,
         "real_time_factor": result.real_time_factor,
     }
 
@@ -79,7 +80,8 @@ def table(result: KinematicResult) -> str:
         split = ", ".join(f"{k} {v:.2f} s" for k, v in result.time_split.items())
         lines.append(
             f"{result.frames} depth frames, {lost} sub-task steps with a plane lost; "
-            f"{result.real_time_factor:.2f}x real time ({split})"
+            f"{result.real_time_factor:.2f}x real time ({split}; start-up "
+            f"{result.startup_time:.2f} s before the loop)"
         )
     trans, rot = result.corner.error
     lines.append(

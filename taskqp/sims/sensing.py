@@ -144,9 +144,12 @@ class SensingResult(KinematicResult):
             (:func:`taskqp.solve`), logging (the rest of the loop: recording, progress,
             integration) and, with the parallel pipeline, waiting for the worker. In
             parallel, sensing and extraction run beside the loop and are not part of it.
-        wall_time: Wall time of the whole loop [s], from its first step: the perception
-            (and in parallel its worker) is started and rehearsed before, as a sensor
-            driver runs before the controller engages (see :meth:`Perception.rehearse`).
+        wall_time: Wall time of the whole loop [s], from its first step to its last (the
+            worker's stop after it is not counted).
+        startup_time: Wall time [s] of starting the perception before the loop: in
+            parallel the worker's fork, and in both pipelines a rehearsal of two frames
+            (:meth:`Perception.rehearse`), as a sensor driver runs before the controller
+            engages. Not part of :attr:`wall_time`.
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
@@ -154,6 +157,7 @@ class SensingResult(KinematicResult):
     frames: int = 0
     time_split: dict[str, float] = field(default_factory=dict)
     wall_time: float = 0.0
+    startup_time: float = 0.0
 
     @property
     def real_time_factor(self) -> float:
@@ -348,6 +352,7 @@ def run_sensing(
         n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
     }
     split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
+    startup = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
     perception = Perception(
         world,
@@ -358,8 +363,9 @@ def run_sensing(
         search_points=cfg.search_points,
         predict=cfg.predict_planes,
     )
-    # the perception is started, and rehearsed, before the loop's clock: a sensor driver
-    # runs before the controller engages (the rehearsal draws no random numbers)
+    # the perception is started, and rehearsed, before the loop: a sensor driver runs
+    # before the controller engages (the random streams the rehearsal draws from are
+    # restored); the time it takes is reported apart, as startup_time
     worker = None
     if cfg.pipeline == "parallel":
         worker = ParallelPerception(perception, rehearse=robot.q)
@@ -367,6 +373,7 @@ def run_sensing(
     else:
         perception.rehearse(robot.q)
     loop_start = time.perf_counter()
+    startup_time = loop_start - startup
     period = 1.0 / cfg.sensor_rate
     next_frame = 0.0
     frames = 0
@@ -428,10 +435,10 @@ def run_sensing(
             if progress is not None and t >= next_report:
                 progress(float(t), cfg.duration)
                 next_report += 0.5
+        wall = time.perf_counter() - loop_start  # the worker's stop is not the loop's
     finally:
         if worker is not None:
             worker.close()
-    wall = time.perf_counter() - loop_start
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
@@ -448,4 +455,5 @@ def run_sensing(
         frames=frames,
         time_split=split,
         wall_time=wall,
+        startup_time=startup_time,
     )
