@@ -93,6 +93,25 @@ def test_closed_loop_converges(lwr4: tq.Robot, scheme: str) -> None:
     assert abs(task.error(lwr4)[0]) < 1e-4
 
 
+def test_max_rate_caps_the_desired_rate_and_keeps_its_sign(lwr4: tq.Robot) -> None:
+    """With max_rate, ė* = −λe while |λe| is under the cap, ±cap beyond; none is refused.
+
+    The plane is placed so that the error is ±5 cm or ±1 mm: at λ = 2, 0.1 m/s is capped
+    at 0.03 m/s and 2 mm/s is not. A max_rate of 0 or below raises InvalidGain.
+    """
+    lwr4.update(lwr4.home)
+    M_world = lwr4.frame_placement("sensor").act(POINT)
+    for error, expected in ((0.05, -0.03), (-0.05, 0.03), (0.001, -0.002), (-0.001, 0.002)):
+        plane = tq.Plane.from_point_normal(M_world - [0.0, 0.0, 0.02 + error], [0.0, 0.0, 1.0])
+        task = tq.tasks.PointToPlane("sensor", POINT, plane, target=0.02, gain=2.0, max_rate=0.03)
+        rows = task.linearize(lwr4)
+        assert task.error(lwr4)[0] == pytest.approx(error, abs=1e-12)
+        assert rows.lower[0] == rows.upper[0] == pytest.approx(expected, abs=1e-12)
+    for bad in (0.0, -1.0):
+        with pytest.raises(tq.InvalidGain, match="max_rate"):
+            tq.tasks.PointToPlane("sensor", POINT, plane, max_rate=bad)
+
+
 def test_bad_input_raises_named_errors() -> None:
     """Wrong shapes, NaN, a non-Plane, a negative gain or a non-finite target are refused."""
     plane = tq.Plane(0, 0, 1, 0)
