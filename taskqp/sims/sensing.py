@@ -414,12 +414,14 @@ def run_sensing(
                 if worker is None:
                     apply(perception(robot.q, float(t)), i)
                 else:  # the previous frame arrives as this one is taken
+                    # asked for first: the worker starts on it while the previous frame
+                    # is read and applied here (the same request, the same planes)
+                    worker.submit(robot.q, float(t))
                     if frames:
                         t0 = time.perf_counter()
                         percept = worker.collect()
                         split["waiting"] += time.perf_counter() - t0
                         apply(percept, i)
-                    worker.submit(robot.q, float(t))
                 frames += 1
                 next_frame += period
             if pending:
