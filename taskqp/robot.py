@@ -75,6 +75,11 @@ class _Candidates:
 _REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
 
 
+# the joints whose configuration is a real number: integrating adds q̇ dt to it
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+_LINEAR = _REVOLUTE | _PRISMATIC
+
+
 def _is_revolute(joint: pin.JointModel) -> bool:
     """A one-angle revolute joint with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
     return joint.nq == 1 and joint.nv == 1 and joint.shortname() in _REVOLUTE
@@ -114,6 +119,10 @@ class Robot:
         # per joint, 1 on the velocity columns of the joints that move it: joint j's WORLD
         # Jacobian is data.J times this mask
         self._support = np.zeros((model.njoints, self._nv))
+        # every joint a one-angle revolute or a prismatic one: q lives in a vector space
+        self._vector_space = all(
+            j.nq == 1 and j.nv == 1 and j.shortname() in _LINEAR for j in model.joints[1:]
+        )
         for j in range(1, model.njoints):
             for s in model.supports[j]:
                 if s > 0:
@@ -189,8 +198,12 @@ class Robot:
 
     def integrate(self, qdot: ArrayLike, dt: float) -> NDArray[np.float64]:
         """Configuration reached from ``q`` by ``qdot`` [rad/s] applied for ``dt`` [s]."""
-        v = as_vector("qdot", qdot, self.nv)
-        return pin.integrate(self.model, self._q, v * float(dt))
+        v = as_vector("qdot", qdot, self.nv)  # a copy
+        v *= float(dt)
+        if self._vector_space:  # pin.integrate's result for such joints, without its call
+            v += self._q
+            return v
+        return pin.integrate(self.model, self._q, v)
 
     def neutral(self) -> NDArray[np.float64]:
         """The neutral configuration of the model."""
@@ -568,8 +581,9 @@ class Robot:
         if not cached.pairs:
             return []
         slack = cached.slack
-        # the pairs that may have come within reach (a NaN slack is computed, not skipped)
-        computed = np.flatnonzero(~(slack >= max_distance)).tolist()
+        # the pairs that may have come within reach (a NaN slack is computed, not skipped;
+        # a list's loop over a few dozen floats costs less than numpy's four calls)
+        computed = [j for j, s in enumerate(slack.tolist()) if not s >= max_distance]
         model, data = self.collision_model, self.collision_data
         pairs = cached.pairs
         for j in computed:

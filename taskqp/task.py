@@ -92,6 +92,21 @@ class Task(ABC):
         self.name = name or type(self).__name__
         self.max_rate = None if max_rate is None else check_positive("max_rate", max_rate)
 
+    def desired_rates(self, errors: list[float]) -> NDArray[np.float64]:
+        """:meth:`desired_rate` of a few errors given as floats, in scalars.
+
+        The tasks' fast path for their few rows (numpy's calls cost more than the
+        arithmetic on three numbers); a subclass that overrides :meth:`desired_rate` has
+        it applied as it is.
+        """
+        if type(self).desired_rate is not Task.desired_rate:
+            return self.desired_rate(np.array(errors))
+        gain, cap = -self.gain, self.max_rate
+        if cap is None:
+            return np.array([gain * e for e in errors])
+        low = -cap
+        return np.array([min(max(gain * e, low), cap) for e in errors])
+
     def desired_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """``ė* = −λ e``, capped at ``max_rate`` if set."""
         rate = -self.gain * e

@@ -59,3 +59,23 @@ def test_fast_rows_equal_error_and_jacobian(lwr4: tq.Robot, seed: int) -> None:
     rows = task.linearize(lwr4)
     np.testing.assert_allclose(rows.A, task.jacobian(lwr4), atol=1e-12)
     np.testing.assert_allclose(rows.lower, -3.0 * task.error(lwr4), atol=1e-12)
+    capped = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2], axis=[0.1, 0.2, 1.0], gain=3.0)
+    capped.max_rate = 0.05
+    np.testing.assert_allclose(
+        capped.linearize(lwr4).lower, np.clip(-3.0 * task.error(lwr4), -0.05, 0.05), atol=1e-12
+    )
+
+
+def test_a_new_target_is_what_the_rows_look_at(lwr4: tq.Robot) -> None:
+    """Setting target (or set_target) changes the rows; a malformed one is refused."""
+    lwr4.update(random_q(lwr4, 2))
+    T = lwr4.frame_placement("sensor")
+    task = tq.tasks.Gaze("sensor", T.act(np.array([0.5, 0.0, 0.5])))
+    assert np.linalg.norm(task.linearize(lwr4).lower) > 0.1
+    task.target = T.act(np.array([0.0, 0.0, 0.7]))  # on the axis
+    np.testing.assert_allclose(task.linearize(lwr4).lower, 0.0, atol=1e-12)
+    task.set_target(T.act(np.array([0.0, 0.4, 0.4])))
+    np.testing.assert_allclose(task.linearize(lwr4).lower, -task.error(lwr4), atol=1e-12)
+    assert np.linalg.norm(task.error(lwr4)) == pytest.approx(np.sin(np.pi / 4), abs=1e-9)
+    with pytest.raises(tq.InvalidShape):
+        task.set_target([1.0, 0.0])

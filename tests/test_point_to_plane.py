@@ -112,6 +112,41 @@ def test_max_rate_caps_the_desired_rate_and_keeps_its_sign(lwr4: tq.Robot) -> No
             tq.tasks.PointToPlane("sensor", POINT, plane, max_rate=bad)
 
 
+def test_desired_rates_in_scalars_equal_desired_rate() -> None:
+    """The tasks' scalar fast path gives desired_rate's values, with a cap or without.
+
+    A subclass that overrides desired_rate has its own rule applied by linearize too.
+    """
+    plane = tq.Plane(0, 0, 1, 0)
+    errors = [0.2, -0.2, 0.001, -0.0004, 0.0]
+    for cap in (None, 0.05):
+        task = tq.tasks.PointToPlane("sensor", POINT, plane, gain=3.0, max_rate=cap)
+        np.testing.assert_array_equal(
+            task.desired_rates(errors), task.desired_rate(np.array(errors))
+        )
+
+    class Halved(tq.tasks.PointToPlane):
+        def desired_rate(self, e: np.ndarray) -> np.ndarray:
+            return -0.5 * e
+
+    halved = Halved("sensor", POINT, plane, gain=3.0)
+    np.testing.assert_array_equal(halved.desired_rates(errors), -0.5 * np.array(errors))
+
+
+def test_a_subclass_rate_rule_reaches_the_rows(lwr4: tq.Robot) -> None:
+    """The rows of linearize follow an overriding desired_rate: their target is the subclass's."""
+
+    class Halved(tq.tasks.PointToPlane):
+        def desired_rate(self, e: np.ndarray) -> np.ndarray:
+            return -0.5 * e
+
+    lwr4.update(lwr4.home)
+    M_world = lwr4.frame_placement("sensor").act(POINT)
+    plane = tq.Plane.from_point_normal(M_world - [0.0, 0.0, 0.05], [0.0, 0.0, 1.0])
+    rows = Halved("sensor", POINT, plane, gain=3.0).linearize(lwr4)
+    assert rows.lower[0] == pytest.approx(-0.025, abs=1e-12)
+
+
 def test_bad_input_raises_named_errors() -> None:
     """Wrong shapes, NaN, a non-Plane, a negative gain or a non-finite target are refused."""
     plane = tq.Plane(0, 0, 1, 0)

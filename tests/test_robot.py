@@ -409,6 +409,40 @@ def test_integrate_validates_and_does_not_move(lwr4: tq.Robot) -> None:
     np.testing.assert_array_equal(lwr4.q, q)
 
 
+_CONTINUOUS = """<robot name="wheel">
+  <link name="base"/><link name="l1"/><link name="l2"/>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="l1"/><child link="l2"/>
+    <axis xyz="1 0 0"/><limit lower="0" upper="0.3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize("name", ["lwr4", "panda", "iiwa14"])
+def test_integrate_equals_pinocchio_on_arms(name: str) -> None:
+    """On arms of one-angle revolute joints, q + q̇ dt is pin.integrate's result, exactly."""
+    robot = tq.robots.load(name)
+    assert robot._vector_space
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        robot.update(robot.random_configuration(rng))
+        qdot = rng.normal(size=robot.nv)
+        np.testing.assert_array_equal(
+            robot.integrate(qdot, 0.003), pin.integrate(robot.model, robot.q, qdot * 0.003)
+        )
+
+
+def test_integrate_on_a_continuous_joint_stays_on_the_circle(tmp_path) -> None:
+    """A continuous joint (cos, sin in q) is integrated by Pinocchio: q stays unit-norm."""
+    path = tmp_path / "wheel.urdf"
+    path.write_text(_CONTINUOUS)
+    robot = tq.robots.load(path)
+    assert not robot._vector_space and robot.nq == 3 and robot.nv == 2
+    q = robot.integrate([np.pi / 2, 0.1], 1.0)  # a quarter turn, 10 cm
+    np.testing.assert_allclose(q, [0.0, 1.0, 0.1], atol=1e-12)
+
+
 @pytest.mark.parametrize("name", ["lwr4", "panda"])
 def test_joint_velocity_index(name: str, request: pytest.FixtureRequest) -> None:
     """Joint names map to their q̇ index, valid indices to themselves; others raise InvalidJoint."""

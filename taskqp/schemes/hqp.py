@@ -186,19 +186,21 @@ def solve_native(
     keep |= np.isfinite(upper)
     keep &= rows.weight > 0.0
     keep &= np.square(A).dot(shared_full(_ONES, nv, 1.0)) > 1e-24  # squared row norms
-    # a level ends where its kept rows end: DAQP's break points, one per non-empty level
-    kept = keep.cumsum().tolist()  # rows kept up to each row
+    # a level ends where its kept rows end: DAQP's break points, one per level with rows
+    # kept (counted in a list of bools: cheaper than a cumulative sum's array of ints)
+    flags = keep.tolist()
     breaks_list: list[int] = []
-    end = total = 0
+    start = total = 0
     for m in sizes:
         if m:
-            end += m
-            if kept[end - 1] > total:
-                total = kept[end - 1]
+            count = flags[start : start + m].count(True)
+            start += m
+            if count:
+                total += count
                 breaks_list.append(total)
     if not breaks_list:
         return np.zeros(nv), Outcome(1, stacked=rows)
-    if total == len(kept):  # every row kept: the stacked arrays as they are
+    if total == start:  # every row kept: the stacked arrays as they are
         if not A.flags.writeable:  # a task's shared rows (DAQP takes writable arrays)
             A = A.copy()
     else:

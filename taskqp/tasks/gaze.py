@@ -62,6 +62,11 @@ class Gaze(Task):
         self.target = as_vector("target", target, 3)
 
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(e, J)``: see :meth:`_scalars`."""
+        e, J = self._scalars(robot)
+        return np.array(e), J
+
+    def _scalars(self, robot: Robot) -> tuple[tuple[float, float, float], NDArray[np.float64]]:
         """``(e, J)`` from one frame look-up, in scalars but for the Jacobian's product.
 
         With ``w = Rᵀ (target − p)`` (the target in the frame), ``r = |w|``, ``d = w / r``
@@ -83,7 +88,7 @@ class Gaze(Task):
             m0, m1, m2 = (s0 - ei * dx) / r, (s1 - ei * dy) / r, (s2 - ei * dz) / r
             # the row times [−I, [w]×]
             rows.append((-m0, -m1, -m2, m1 * wz - m2 * wy, m2 * wx - m0 * wz, m0 * wy - m1 * wx))
-        return np.array(e), np.dot(rows, J6)
+        return e, np.dot(rows, J6)
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
@@ -95,6 +100,6 @@ class Gaze(Task):
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ e``."""
-        e, J = self._linearized(robot)
-        target = self.desired_rate(e)
+        e, J = self._scalars(robot)
+        target = self.desired_rates(list(e))
         return Rows(J, target, target, self.row_weights(3))

@@ -85,7 +85,8 @@ class JointLimits(InequalityTask):
         key = (self.gain, self.influence, self.security)
         if key != self._key:  # set at the first step, and again if a setting changed
             self._prepare(key)
-        q = robot.q if self._box else robot.q[self._index]
+        # read, not kept (update replaces robot._q, never writes it in place)
+        q = robot._q if self._box else robot._q[self._index]
         lower_free = q >= self._lower_free
         upper_free = q <= self._upper_free
         # no joint within d_i of a limit (tolist: cheaper than .all() on a few entries)

@@ -144,7 +144,8 @@ class PointToPlane(Task):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
         n_f, delta, fid = self._measure(robot)
-        target = self.desired_rate(delta - self.target)
+        goal = self.target
+        target = self.desired_rates([d - goal for d in delta.tolist()])
         J = robot._frame_local(fid)[1]  # shared with the other tasks on the frame
         return Rows(
             np.dot(self._interaction(n_f), J), target, target, self.row_weights(target.size)

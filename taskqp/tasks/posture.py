@@ -64,7 +64,7 @@ class Posture(Task):
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
-        q = robot.q
+        q = robot._q  # read, not kept (update replaces it, never writes it in place)
         if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
             target = self.desired_rate(q - self.target)
             return Rows(self._identity, target, target, self.row_weights(q.size), box=True)
