@@ -210,6 +210,7 @@ class ParallelPerception:
         try:
             return self._conn.recv()
         except EOFError:
+            self._process.join(timeout=1.0)  # its end reaches the pipe before its exit code
             code = self._process.exitcode
             raise TaskQPError(f"perception worker ended (exit code {code})") from None
 
