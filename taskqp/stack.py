@@ -60,11 +60,17 @@ def _stack(parts: Sequence[Rows], nv: int) -> Rows:
         return parts[0]
     if not parts:
         return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
+    # the bounds and weights in one concatenation, and three views of it: one call where
+    # three would cost three times as much (the arrays are a few dozen entries)
+    vectors = np.concatenate(
+        [p.lower for p in parts] + [p.upper for p in parts] + [p.weight for p in parts]
+    )
+    m = vectors.size // 3
     return Rows(
         np.concatenate([p.A for p in parts]),  # every A is (m, nv): no reshaping needed
-        np.concatenate([p.lower for p in parts]),
-        np.concatenate([p.upper for p in parts]),
-        np.concatenate([p.weight for p in parts]),
+        vectors[:m],
+        vectors[m : 2 * m],
+        vectors[2 * m :],
     )
 
 
