@@ -65,7 +65,12 @@ def _stack(parts: Sequence[Rows], nv: int) -> Rows:
     vectors = np.concatenate(
         [p.lower for p in parts] + [p.upper for p in parts] + [p.weight for p in parts]
     )
-    m = vectors.size // 3
+    m = sum(p.A.shape[0] for p in parts)
+    if vectors.size != 3 * m:  # a task's bounds or weights not one per row
+        raise InvalidInput(
+            f"rows: expected one lower bound, upper bound and weight per row ({3 * m} "
+            f"entries for {m} rows), got {vectors.size}"
+        )
     return Rows(
         np.concatenate([p.A for p in parts]),  # every A is (m, nv): no reshaping needed
         vectors[:m],

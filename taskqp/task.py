@@ -96,14 +96,16 @@ class Task(ABC):
         """:meth:`desired_rate` of a few errors given as floats, in scalars.
 
         The tasks' fast path for their few rows (numpy's calls cost more than the
-        arithmetic on three numbers); a subclass that overrides :meth:`desired_rate` has
-        it applied as it is.
+        arithmetic on three numbers); a :meth:`desired_rate` overridden in a subclass, or
+        replaced on the instance, is applied as it is.
         """
-        if type(self).desired_rate is not Task.desired_rate:
+        # overridden in a subclass, or replaced on the instance
+        if getattr(self.desired_rate, "__func__", None) is not Task.desired_rate:
             return self.desired_rate(np.array(errors))
-        gain, cap = -self.gain, self.max_rate
-        if cap is None:
+        gain = -float(self.gain)  # as numpy would: float64, whatever type was assigned
+        if self.max_rate is None:
             return np.array([gain * e for e in errors])
+        cap = float(self.max_rate)
         low = -cap
         return np.array([min(max(gain * e, low), cap) for e in errors])
 

@@ -337,3 +337,27 @@ def test_the_loop_rehearses_and_its_trajectory_is_a_cold_start(
     monkeypatch.setattr(Perception, "rehearse", lambda self, q, t=0.0, frames=2: None)
     cold = run_sensing(config)
     np.testing.assert_array_equal(rehearsed.q, cold.q)
+
+
+class _DiesOnItsFirstFrame:
+    """A perception whose process dies at its first frame, as a crashed driver would."""
+
+    def __call__(self, q: np.ndarray, t: float) -> Percept:
+        import os
+
+        os._exit(5)
+
+
+def test_a_worker_that_died_in_the_loop_is_named_by_the_next_request() -> None:
+    """The loop asks for a frame before it reads one: a dead worker raises TaskQPError there."""
+    import time
+
+    worker = ParallelPerception(_DiesOnItsFirstFrame())  # type: ignore[arg-type]
+    try:
+        worker.submit(np.zeros(7), 0.0)
+        worker._process.join(timeout=10.0)
+        time.sleep(0.05)
+        with pytest.raises(tq.TaskQPError, match="ended \\(exit code 5\\)"):
+            worker.submit(np.zeros(7), 1 / 30)
+    finally:
+        worker.close()

@@ -118,12 +118,19 @@ def test_desired_rates_in_scalars_equal_desired_rate() -> None:
     A subclass that overrides desired_rate has its own rule applied by linearize too.
     """
     plane = tq.Plane(0, 0, 1, 0)
-    errors = [0.2, -0.2, 0.001, -0.0004, 0.0]
+    errors = [0.2, -0.2, 0.001, -0.0004, 0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308]
     for cap in (None, 0.05):
         task = tq.tasks.PointToPlane("sensor", POINT, plane, gain=3.0, max_rate=cap)
+        with np.errstate(over="ignore", invalid="ignore"):
+            expected = task.desired_rate(np.array(errors))
+        got = task.desired_rates(errors)
+        assert got.dtype == np.float64
+        np.testing.assert_array_equal(got.view(np.int64), expected.view(np.int64))  # bits
+        task.gain, task.max_rate = np.float32(3.1), None if cap is None else np.float32(cap)
         np.testing.assert_array_equal(
-            task.desired_rates(errors), task.desired_rate(np.array(errors))
+            task.desired_rates(errors[:5]), task.desired_rate(np.array(errors[:5]))
         )
+        assert task.desired_rates(errors[:5]).dtype == np.float64
 
     class Halved(tq.tasks.PointToPlane):
         def desired_rate(self, e: np.ndarray) -> np.ndarray:
@@ -131,6 +138,9 @@ def test_desired_rates_in_scalars_equal_desired_rate() -> None:
 
     halved = Halved("sensor", POINT, plane, gain=3.0)
     np.testing.assert_array_equal(halved.desired_rates(errors), -0.5 * np.array(errors))
+    patched = tq.tasks.PointToPlane("sensor", POINT, plane, gain=3.0)
+    patched.desired_rate = lambda e: -0.25 * e  # type: ignore[method-assign]
+    np.testing.assert_array_equal(patched.desired_rates(errors), -0.25 * np.array(errors))
 
 
 def test_a_subclass_rate_rule_reaches_the_rows(lwr4: tq.Robot) -> None:

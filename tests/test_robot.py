@@ -433,6 +433,35 @@ def test_integrate_equals_pinocchio_on_arms(name: str) -> None:
         )
 
 
+_SLIDES = """<robot name="slides">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="l3"/>
+  <joint name="j1" type="prismatic"><parent link="base"/><child link="l1"/>
+    <axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <axis xyz="1 0 0"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j3" type="prismatic"><parent link="l2"/><child link="l3"/>
+    <axis xyz="0.6 0.8 0"/><limit lower="0" upper="0.3" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_integrate_on_prismatic_and_x_joints_equals_pinocchio(tmp_path) -> None:
+    """Prismatic joints (on an axis and unaligned) and a revolute about x: pin.integrate's q."""
+    path = tmp_path / "slides.urdf"
+    path.write_text(_SLIDES)
+    robot = tq.robots.load(path)
+    assert robot._vector_space
+    kinds = {j.shortname() for j in robot.model.joints[1:]}
+    assert {"JointModelPX", "JointModelRX", "JointModelPrismaticUnaligned"} <= kinds
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        robot.update(robot.random_configuration(rng))
+        qdot = rng.normal(size=robot.nv)
+        np.testing.assert_array_equal(
+            robot.integrate(qdot, 0.01), pin.integrate(robot.model, robot.q, qdot * 0.01)
+        )
+
+
 def test_integrate_on_a_continuous_joint_stays_on_the_circle(tmp_path) -> None:
     """A continuous joint (cos, sin in q) is integrated by Pinocchio: q stays unit-norm."""
     path = tmp_path / "wheel.urdf"

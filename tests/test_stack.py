@@ -49,3 +49,28 @@ def test_bad_levels_and_unknown_tasks() -> None:
     other = equality(np.eye(7)[1], [0.0], "other")
     with pytest.raises(tq.InvalidInput, match="not in the stack"):
         stack.disable(other)
+
+
+def test_stacked_rows_keep_each_task_rows_apart(lwr4: tq.Robot) -> None:
+    """A level's rows stack its tasks' A, bounds and weights in order, each its own array."""
+    a = equality(np.eye(7)[:2], [0.1, 0.2], "a")
+    b = equality(np.eye(7)[2], [0.3], "b")
+    rows = tq.Stack([[a, b]]).build(lwr4)[0].rows
+    np.testing.assert_array_equal(rows.A, np.eye(7)[:3])
+    np.testing.assert_array_equal(rows.lower, [0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(rows.upper, [0.1, 0.2, 0.3])
+    np.testing.assert_array_equal(rows.weight, [1.0, 1.0, 1.0])
+    rows.lower[0] = -1.0  # one array's entry, not another's
+    assert rows.upper[0] == 0.1 and rows.weight[0] == 1.0
+
+
+def test_a_task_with_bounds_not_one_per_row_is_named() -> None:
+    """Rows whose bounds or weights do not match A's rows raise InvalidInput when stacked."""
+    from taskqp.stack import LevelRows
+    from taskqp.task import Rows
+
+    good = Rows(np.eye(7)[:2], np.zeros(2), np.zeros(2), np.ones(2))
+    bad = Rows(np.eye(7)[:2], np.zeros(2), np.zeros(2), np.ones(3))
+    level = LevelRows(0, [], [good, bad], 7)
+    with pytest.raises(tq.InvalidInput, match="one lower bound, upper bound and weight per row"):
+        _ = level.rows

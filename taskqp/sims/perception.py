@@ -180,12 +180,21 @@ class ParallelPerception:
                 raise
 
     def submit(self, q: NDArray[np.float64], t: float) -> None:
-        """Ask for the frame at configuration ``q`` and time ``t``."""
+        """Ask for the frame at configuration ``q`` and time ``t``.
+
+        Raises:
+            TaskQPError: The worker has ended (its exit code in the message).
+        """
         # raw bytes (q, then t), not a pickle: a send each sensor period, on the loop's time
         request = np.empty(np.size(q) + 1)
         request[:-1] = q
         request[-1] = t
-        self._conn.send_bytes(request.tobytes())
+        try:
+            self._conn.send_bytes(request.tobytes())
+        except OSError:  # the worker is gone: say how it ended, as collect would
+            self._process.join(timeout=1.0)
+            code = self._process.exitcode
+            raise TaskQPError(f"perception worker ended (exit code {code})") from None
         self._pending += 1
 
     def collect(self, timeout: float = 60.0) -> Percept:
