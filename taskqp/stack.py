@@ -60,19 +60,20 @@ def _stack(parts: Sequence[Rows], nv: int) -> Rows:
         return parts[0]
     if not parts:
         return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
-    # the bounds and weights in one concatenation, and three views of it: one call where
-    # three would cost three times as much (the arrays are a few dozen entries)
+    # the bounds and weights in one concatenation and three views of it: one numpy call
+    # instead of three, on arrays of a few dozen entries
+    A = np.concatenate([p.A for p in parts])  # every A is (m, nv): no reshaping needed
     vectors = np.concatenate(
         [p.lower for p in parts] + [p.upper for p in parts] + [p.weight for p in parts]
     )
-    m = sum(p.A.shape[0] for p in parts)
+    m = A.shape[0]
     if vectors.size != 3 * m:  # a task's bounds or weights not one per row
         raise InvalidInput(
             f"rows: expected one lower bound, upper bound and weight per row ({3 * m} "
             f"entries for {m} rows), got {vectors.size}"
         )
     return Rows(
-        np.concatenate([p.A for p in parts]),  # every A is (m, nv): no reshaping needed
+        A,
         vectors[:m],
         vectors[m : 2 * m],
         vectors[2 * m :],
