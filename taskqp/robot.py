@@ -80,9 +80,14 @@ _PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismat
 _LINEAR = _REVOLUTE | _PRISMATIC
 
 
+def _is_one_of(joint: pin.JointModel, kinds: set[str]) -> bool:
+    """A joint of one of ``kinds`` with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
+    return joint.nq == 1 and joint.nv == 1 and joint.shortname() in kinds
+
+
 def _is_revolute(joint: pin.JointModel) -> bool:
     """A one-angle revolute joint with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
-    return joint.nq == 1 and joint.nv == 1 and joint.shortname() in _REVOLUTE
+    return _is_one_of(joint, _REVOLUTE)
 
 
 class Robot:
@@ -120,9 +125,7 @@ class Robot:
         # Jacobian is data.J times this mask
         self._support = np.zeros((model.njoints, self._nv))
         # every joint a one-angle revolute or a prismatic one: q lives in a vector space
-        self._vector_space = all(
-            j.nq == 1 and j.nv == 1 and j.shortname() in _LINEAR for j in model.joints[1:]
-        )
+        self._vector_space = all(_is_one_of(j, _LINEAR) for j in model.joints[1:])
         for j in range(1, model.njoints):
             for s in model.supports[j]:
                 if s > 0:

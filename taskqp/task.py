@@ -99,7 +99,6 @@ class Task(ABC):
         arithmetic on three numbers); a :meth:`desired_rate` overridden in a subclass, or
         replaced on the instance, is applied as it is.
         """
-        # overridden in a subclass, or replaced on the instance
         if getattr(self.desired_rate, "__func__", None) is not Task.desired_rate:
             return self.desired_rate(np.array(errors))
         gain = -float(self.gain)  # as numpy would: float64, whatever type was assigned

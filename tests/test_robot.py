@@ -419,18 +419,28 @@ _CONTINUOUS = """<robot name="wheel">
 """
 
 
-@pytest.mark.parametrize("name", ["lwr4", "panda", "iiwa14"])
-def test_integrate_equals_pinocchio_on_arms(name: str) -> None:
-    """On arms of one-angle revolute joints, q + q̇ dt is pin.integrate's result, exactly."""
-    robot = tq.robots.load(name)
+def _load_urdf(tmp_path, name: str, text: str) -> tq.Robot:
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(text)
+    return tq.robots.load(path)
+
+
+def _assert_integrates_as_pinocchio(robot: tq.Robot, seed: int, dt: float) -> None:
+    """At 5 random states, integrate gives pin.integrate's configuration to the bit."""
     assert robot._vector_space
-    rng = np.random.default_rng(3)
+    rng = np.random.default_rng(seed)
     for _ in range(5):
         robot.update(robot.random_configuration(rng))
         qdot = rng.normal(size=robot.nv)
         np.testing.assert_array_equal(
-            robot.integrate(qdot, 0.003), pin.integrate(robot.model, robot.q, qdot * 0.003)
+            robot.integrate(qdot, dt), pin.integrate(robot.model, robot.q, qdot * dt)
         )
+
+
+@pytest.mark.parametrize("name", ["lwr4", "panda", "iiwa14"])
+def test_integrate_equals_pinocchio_on_arms(name: str) -> None:
+    """On arms of one-angle revolute joints, q + q̇ dt is pin.integrate's result, exactly."""
+    _assert_integrates_as_pinocchio(tq.robots.load(name), seed=3, dt=0.003)
 
 
 _SLIDES = """<robot name="slides">
@@ -447,26 +457,15 @@ _SLIDES = """<robot name="slides">
 
 def test_integrate_on_prismatic_and_x_joints_equals_pinocchio(tmp_path) -> None:
     """Prismatic joints (on an axis and unaligned) and a revolute about x: pin.integrate's q."""
-    path = tmp_path / "slides.urdf"
-    path.write_text(_SLIDES)
-    robot = tq.robots.load(path)
-    assert robot._vector_space
+    robot = _load_urdf(tmp_path, "slides", _SLIDES)
     kinds = {j.shortname() for j in robot.model.joints[1:]}
     assert {"JointModelPX", "JointModelRX", "JointModelPrismaticUnaligned"} <= kinds
-    rng = np.random.default_rng(4)
-    for _ in range(5):
-        robot.update(robot.random_configuration(rng))
-        qdot = rng.normal(size=robot.nv)
-        np.testing.assert_array_equal(
-            robot.integrate(qdot, 0.01), pin.integrate(robot.model, robot.q, qdot * 0.01)
-        )
+    _assert_integrates_as_pinocchio(robot, seed=4, dt=0.01)
 
 
 def test_integrate_on_a_continuous_joint_stays_on_the_circle(tmp_path) -> None:
     """A continuous joint (cos, sin in q) is integrated by Pinocchio: q stays unit-norm."""
-    path = tmp_path / "wheel.urdf"
-    path.write_text(_CONTINUOUS)
-    robot = tq.robots.load(path)
+    robot = _load_urdf(tmp_path, "wheel", _CONTINUOUS)
     assert not robot._vector_space and robot.nq == 3 and robot.nv == 2
     q = robot.integrate([np.pi / 2, 0.1], 1.0)  # a quarter turn, 10 cm
     np.testing.assert_allclose(q, [0.0, 1.0, 0.1], atol=1e-12)

@@ -192,9 +192,7 @@ class ParallelPerception:
         try:
             self._conn.send_bytes(request.tobytes())
         except OSError:  # the worker is gone: say how it ended, as collect would
-            self._process.join(timeout=1.0)
-            code = self._process.exitcode
-            raise TaskQPError(f"perception worker ended (exit code {code})") from None
+            raise self._ended() from None
         self._pending += 1
 
     def collect(self, timeout: float = 60.0) -> Percept:
@@ -219,9 +217,12 @@ class ParallelPerception:
         try:
             return self._conn.recv()
         except EOFError:
-            self._process.join(timeout=1.0)  # its end reaches the pipe before its exit code
-            code = self._process.exitcode
-            raise TaskQPError(f"perception worker ended (exit code {code})") from None
+            raise self._ended() from None
+
+    def _ended(self) -> TaskQPError:
+        """The error for a worker that has ended, with its exit code."""
+        self._process.join(timeout=1.0)  # its end reaches the pipe before its exit code
+        return TaskQPError(f"perception worker ended (exit code {self._process.exitcode})")
 
     def close(self) -> None:
         """Stop the worker (the frames still pending are dropped)."""
