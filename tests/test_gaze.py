@@ -79,3 +79,12 @@ def test_a_new_target_is_what_the_rows_look_at(lwr4: tq.Robot) -> None:
     assert np.linalg.norm(task.error(lwr4)) == pytest.approx(np.sin(np.pi / 4), abs=1e-9)
     with pytest.raises(tq.InvalidShape):
         task.set_target([1.0, 0.0])
+
+
+def test_a_frame_at_its_target_is_refused(lwr4: tq.Robot) -> None:
+    """No direction to look along: a named error, not a NaN row."""
+    lwr4.update(random_q(lwr4, 3))
+    task = tq.tasks.Gaze("sensor", lwr4.frame_placement("sensor").translation)
+    for method in (task.error, task.jacobian, task.linearize):
+        with pytest.raises(tq.InvalidInput, match="at the target point"):
+            method(lwr4)

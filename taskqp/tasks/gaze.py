@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._kernels import gaze_rows
 from .._validation import as_vector
 from ..exceptions import InvalidInput
 from ..task import Rows, Task
@@ -62,33 +62,18 @@ class Gaze(Task):
         self.target = as_vector("target", target, 3)
 
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(e, J)``: see :meth:`_scalars`."""
-        e, J = self._scalars(robot)
-        return np.array(e), J
-
-    def _scalars(self, robot: Robot) -> tuple[tuple[float, float, float], NDArray[np.float64]]:
-        """``(e, J)`` from one frame look-up, in scalars but for the Jacobian's product.
+        """``(e, J)`` from one frame look-up, in one compiled call.
 
         With ``w = Rᵀ (target − p)`` (the target in the frame), ``r = |w|``, ``d = w / r``
         and ``S = [a]×``: ``ẇ = −v + [w]× ω``, ``ḋ = (I − d dᵀ) ẇ / r`` and ``ė = S ḋ``, so
-        ``J = M [−I, [w]×] J_F`` with ``M = S (I − d dᵀ) / r``; row ``i`` of ``M`` is
-        ``(s_i − e_i d) / r``, ``s_i`` the rows of ``S`` and ``e = S d``.
+        ``J = M [−I, [w]×] J_F`` with ``M = S (I − d dᵀ) / r``
+        (:func:`taskqp._kernels.gaze_rows`).
         """
         T, J6 = robot._frame_local(robot.frame_id(self.frame))
-        wx, wy, wz = np.dot(self.target - T[:3, 3], T[:3, :3]).tolist()
-        r = math.sqrt(wx * wx + wy * wy + wz * wz)
-        if r < 1e-9:
+        e, J, r = gaze_rows(self.target, T, self.axis, J6)
+        if not r >= 1e-9:
             raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
-        dx, dy, dz = wx / r, wy / r, wz / r
-        ax, ay, az = self.axis.tolist()
-        e = (ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx)
-        skew = ((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0))  # the rows of S
-        rows = []
-        for (s0, s1, s2), ei in zip(skew, e, strict=True):
-            m0, m1, m2 = (s0 - ei * dx) / r, (s1 - ei * dy) / r, (s2 - ei * dz) / r
-            # the row times [−I, [w]×]
-            rows.append((-m0, -m1, -m2, m1 * wz - m2 * wy, m2 * wx - m0 * wz, m0 * wy - m1 * wx))
-        return e, np.dot(rows, J6)
+        return e, J
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
@@ -100,6 +85,6 @@ class Gaze(Task):
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ e``."""
-        e, J = self._scalars(robot)
-        target = self.desired_rates(list(e))
+        e, J = self._linearized(robot)
+        target = self.desired_rates(e.tolist())
         return Rows(J, target, target, self.row_weights(3))

@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .._kernels import point_plane_rows
 from .._validation import as_points
 from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
@@ -70,10 +70,7 @@ class PointToPlane(Task):
         if self.points.shape[0] != 1 and type(self) is PointToPlane:
             raise InvalidInput(f"point: expected one point (3,), got {self.points.shape}")
         self.target = _finite("target", target)
-        self._homogeneous = np.hstack([np.ones((self.points.shape[0], 1)), self.points])
-        self._points_1 = np.hstack([self.points, np.ones((self.points.shape[0], 1))])
         self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
-        self._B = np.zeros((4, 6))  # the interaction's factor, rewritten at each use
         self.plane_frame = str(plane_frame)
         self._world_plane: Plane | None = None
         self.set_plane(plane)
@@ -104,29 +101,23 @@ class PointToPlane(Task):
             self._world_plane = self.plane.transformed(robot.frame_placement(self.plane_frame))
         return self._world_plane
 
-    def _measure(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64], int]:
-        """``(n_F, δ, frame id)``: normal in the task frame and distances, one frame look-up."""
+    def _rows(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(δ, ∂δ/∂q)``: the distances and their Jacobian, from one frame look-up.
+
+        ``(n, d)ᵀ T = (Rᵀn, n·p + d)`` is the plane in the frame, so
+        ``δ = (Rᵀn)·M + n·p + d``; the rows are one compiled call
+        (:func:`taskqp._kernels.point_plane_rows`) on the frame's pose and LOCAL Jacobian,
+        which the tasks on the frame share.
+        """
         plane = self._world_plane or self.world_plane(robot)
         if self._coefficients is None or self._coefficients[0] is not plane:
             self._coefficients = (plane, np.append(plane.normal, plane.offset))
-        fid = robot.frame_id(self.frame)
-        # (n, d)ᵀ T = (Rᵀn, n·p + d): the plane in the frame, so δ = (Rᵀn)·M + n·p + d
-        in_frame = np.dot(self._coefficients[1], robot._frame_local(fid)[0])
-        return in_frame[:3], np.dot(self._points_1, in_frame), fid
-
-    def _interaction(self, n_f: NDArray[np.float64]) -> NDArray[np.float64]:
-        """``L = [n_Fᵀ, (M × n_F)ᵀ] = [1, M] · [[n_Fᵀ, 0], [0, [n_F]×]]``, in one product."""
-        nx, ny, nz = n_f.tolist()
-        B = self._B  # zeros but for these entries, all rewritten here
-        B[0, :3] = n_f
-        B[1, 4], B[1, 5] = -nz, ny
-        B[2, 3], B[2, 5] = nz, -nx
-        B[3, 3], B[3, 4] = -ny, nx
-        return np.dot(self._homogeneous, B)
+        T, J = robot._frame_local(robot.frame_id(self.frame))
+        return point_plane_rows(self._coefficients[1], T, self.points, J)
 
     def distance(self, robot: Robot) -> NDArray[np.float64]:
         """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
-        return self._measure(robot)[1]
+        return self._rows(robot)[0]
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``δ − d*`` [m], shape ``(k,)``."""
@@ -134,19 +125,18 @@ class PointToPlane(Task):
 
     def interaction_matrix(self, robot: Robot) -> NDArray[np.float64]:
         """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
-        return self._interaction(self._measure(robot)[0])
+        T = robot.frame_placement(self.frame).homogeneous
+        plane = self.world_plane(robot)
+        n_f = T[:3, :3].T @ plane.normal  # the normal in the frame
+        return np.hstack([np.tile(n_f, (self.points.shape[0], 1)), np.cross(self.points, n_f)])
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
-        J = robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
-        return self.interaction_matrix(robot) @ J
+        return self._rows(robot)[1]
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
-        n_f, delta, fid = self._measure(robot)
+        delta, A = self._rows(robot)
         goal = self.target
         target = self.desired_rates([d - goal for d in delta.tolist()])
-        J = robot._frame_local(fid)[1]  # shared with the other tasks on the frame
-        return Rows(
-            np.dot(self._interaction(n_f), J), target, target, self.row_weights(target.size)
-        )
+        return Rows(A, target, target, self.row_weights(target.size))

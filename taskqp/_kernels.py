@@ -1,0 +1,123 @@
+"""Compiled arithmetic of the tasks read at every control step (numba).
+
+A task's rows are a few dozen multiply-adds on a frame's pose and Jacobian; written with
+numpy they cost one call (about half a microsecond) per small product, which made them most
+of a control step. Here each task's rows are one compiled call. The formulas are those of
+the tasks' docstrings; the tests compare the rows with finite differences.
+
+The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
+or in the user's cache directory where it is read-only); importing this module loads them
+and runs each once, so that no control step pays for a compilation.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import NDArray
+
+
+@njit(cache=True)
+def point_plane_rows(
+    plane: NDArray[np.float64],
+    T: NDArray[np.float64],
+    points: NDArray[np.float64],
+    J: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # pragma: no cover - compiled
+    """``(δ, ∂δ/∂q)`` of points fixed in a frame to a world plane.
+
+    Args:
+        plane: ``(n, d)`` of the plane ``n·x + d = 0``, shape ``(4,)``.
+        T: ``T_wf`` of the frame, 4×4.
+        points: ``(k, 3)`` points in the frame.
+        J: The frame's LOCAL Jacobian, ``(6, nv)``.
+
+    With ``(n_F, δ₀) = (n, d)ᵀ T`` (the plane in the frame): ``δ_i = n_F·M_i + δ₀`` and row
+    ``i`` of the Jacobian is ``[n_Fᵀ, (M_i × n_F)ᵀ] J``.
+    """
+    f = np.empty(4)
+    for c in range(4):
+        f[c] = plane[0] * T[0, c] + plane[1] * T[1, c] + plane[2] * T[2, c] + plane[3] * T[3, c]
+    nx, ny, nz = f[0], f[1], f[2]
+    k = points.shape[0]
+    nv = J.shape[1]
+    delta = np.empty(k)
+    A = np.empty((k, nv))
+    for i in range(k):
+        mx, my, mz = points[i, 0], points[i, 1], points[i, 2]
+        delta[i] = nx * mx + ny * my + nz * mz + f[3]
+        l3, l4, l5 = my * nz - mz * ny, mz * nx - mx * nz, mx * ny - my * nx
+        for j in range(nv):
+            A[i, j] = (
+                nx * J[0, j]
+                + ny * J[1, j]
+                + nz * J[2, j]
+                + l3 * J[3, j]
+                + l4 * J[4, j]
+                + l5 * J[5, j]
+            )
+    return delta, A
+
+
+@njit(cache=True)
+def gaze_rows(
+    target: NDArray[np.float64],
+    T: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    J: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:  # pragma: no cover - compiled
+    """``(e, ∂e/∂q, |w|)`` of the gaze error ``e = a × d`` (see :class:`taskqp.Gaze`).
+
+    With ``w = Rᵀ (target − p)``, ``r = |w|`` and ``d = w / r``: row ``i`` of
+    ``M = [a]× (I − d dᵀ) / r`` is ``(s_i − e_i d) / r`` (``s_i`` the rows of ``[a]×``), and
+    the Jacobian is ``M [−I, [w]×] J``. If ``r < 1e-9`` (the frame at the target) nothing
+    is computed: ``e`` and the Jacobian are zeros and the caller raises.
+    """
+    px, py, pz = target[0] - T[0, 3], target[1] - T[1, 3], target[2] - T[2, 3]
+    wx = px * T[0, 0] + py * T[1, 0] + pz * T[2, 0]
+    wy = px * T[0, 1] + py * T[1, 1] + pz * T[2, 1]
+    wz = px * T[0, 2] + py * T[1, 2] + pz * T[2, 2]
+    r = math.sqrt(wx * wx + wy * wy + wz * wz)
+    nv = J.shape[1]
+    e = np.zeros(3)
+    A = np.zeros((3, nv))
+    if not r >= 1e-9:  # NaN too: no direction to the target
+        return e, A, r
+    dx, dy, dz = wx / r, wy / r, wz / r
+    ax, ay, az = axis[0], axis[1], axis[2]
+    e[0], e[1], e[2] = ay * dz - az * dy, az * dx - ax * dz, ax * dy - ay * dx
+    skew = np.array(((0.0, -az, ay), (az, 0.0, -ax), (-ay, ax, 0.0)))
+    for i in range(3):
+        m0 = (skew[i, 0] - e[i] * dx) / r
+        m1 = (skew[i, 1] - e[i] * dy) / r
+        m2 = (skew[i, 2] - e[i] * dz) / r
+        c3, c4, c5 = m1 * wz - m2 * wy, m2 * wx - m0 * wz, m0 * wy - m1 * wx
+        for j in range(nv):
+            A[i, j] = (
+                -m0 * J[0, j]
+                - m1 * J[1, j]
+                - m2 * J[2, j]
+                + c3 * J[3, j]
+                + c4 * J[4, j]
+                + c5 * J[5, j]
+            )
+    return e, A, r
+
+
+def _warm_up() -> None:
+    """Compile (or load) each kernel for the array kinds the tasks pass to it.
+
+    The frame's pose and Jacobian are the robot's read-only, C-ordered arrays; the plane,
+    the points, the target and the axis are the tasks' own writable ones.
+    """
+    T = np.eye(4)
+    J = np.zeros((6, 1))
+    T.setflags(write=False)
+    J.setflags(write=False)
+    point_plane_rows(np.array([0.0, 0.0, 1.0, 0.0]), T, np.zeros((1, 3)), J)
+    gaze_rows(np.ones(3), T, np.array([0.0, 0.0, 1.0]), J)
+
+
+_warm_up()
