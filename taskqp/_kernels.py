@@ -18,6 +18,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+_F64 = NDArray[np.float64]
+
 
 @njit(cache=True)
 def point_plane_rows(
@@ -106,11 +108,107 @@ def gaze_rows(
     return e, A, r
 
 
+@njit(cache=True)
+def daqp_rows(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    sizes: NDArray[np.intp],
+) -> tuple[_F64, _F64, _F64, NDArray[np.intc], NDArray[np.intc]]:  # pragma: no cover - compiled
+    """The stacked rows DAQP's hierarchical mode can take: ``(A, bupper, blower, sense, breaks)``.
+
+    A row is kept if it has a finite bound (a NaN bound counts as none), a positive weight
+    and a non-zero norm (DAQP scales rows to unit norm). Its bounds are clamped to ±1e30,
+    DAQP's "unbounded" (a NaN stays NaN), and equal bounds are equalities (sense 5).
+    ``sizes`` are the levels' row counts; a level ends where its kept rows end (DAQP's
+    break points, one per level with rows kept). The arrays are new (DAQP writes to them).
+    """
+    m, nv = A.shape
+    keep = np.zeros(m, np.bool_)
+    count = 0
+    for i in range(m):
+        if (np.isfinite(lower[i]) or np.isfinite(upper[i])) and weight[i] > 0.0:
+            norm2 = 0.0
+            for j in range(nv):
+                norm2 += A[i, j] * A[i, j]
+            if norm2 > 1e-24:
+                keep[i] = True
+                count += 1
+    kept = np.empty((count, nv))
+    bu = np.empty(count)
+    bl = np.empty(count)
+    sense = np.zeros(count, np.intc)
+    breaks = np.empty(sizes.size, np.intc)
+    levels = 0
+    r = 0
+    start = 0
+    for size in sizes:
+        first = r
+        for i in range(start, start + size):
+            if keep[i]:
+                kept[r, :] = A[i, :]
+                up, lo = upper[i], lower[i]
+                if up > 1e30:
+                    up = 1e30
+                if lo < -1e30:
+                    lo = -1e30
+                bu[r], bl[r] = up, lo
+                if lo == up:
+                    sense[r] = 5
+                r += 1
+        start += size
+        if r > first:
+            breaks[levels] = r
+            levels += 1
+    return kept, bu, bl, sense, breaks[:levels]
+
+
+@njit(cache=True)
+def worst_violations(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    qdot: NDArray[np.float64],
+    sizes: NDArray[np.intp],
+) -> NDArray[np.float64]:  # pragma: no cover - compiled
+    """Per block of ``sizes`` rows, the largest ``max(lower − a·q̇, a·q̇ − upper)``.
+
+    Negative inside the bounds; NaN if any row of the block gives NaN (a NaN row is not
+    met). An empty block gives −inf.
+    """
+    nv = A.shape[1]
+    out = np.full(sizes.size, -np.inf)
+    start = 0
+    for b in range(sizes.size):
+        worst = -np.inf
+        for i in range(start, start + sizes[b]):
+            value = 0.0
+            for j in range(nv):
+                value += A[i, j] * qdot[j]
+            below, above = lower[i] - value, value - upper[i]
+            if np.isnan(below) or np.isnan(above):
+                worst = np.nan
+                break
+            gap = below if below > above else above
+            if gap > worst:
+                worst = gap
+        out[b] = worst
+        start += sizes[b]
+    return out
+
+
+def writable(array: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``array``, or a copy if it is read-only (a task's shared rows): one compiled variant."""
+    return array if array.flags.writeable else array.copy()
+
+
 def _warm_up() -> None:
     """Compile (or load) each kernel for the array kinds the tasks pass to it.
 
     The frame's pose and Jacobian are the robot's read-only, C-ordered arrays; the plane,
-    the points, the target and the axis are the tasks' own writable ones.
+    the points, the target and the axis are the tasks' own writable ones; the stacked rows
+    are writable (:func:`writable` makes them so).
     """
     T = np.eye(4)
     J = np.zeros((6, 1))
@@ -118,6 +216,9 @@ def _warm_up() -> None:
     J.setflags(write=False)
     point_plane_rows(np.array([0.0, 0.0, 1.0, 0.0]), T, np.zeros((1, 3)), J)
     gaze_rows(np.ones(3), T, np.array([0.0, 0.0, 1.0]), J)
+    rows, bounds, sizes = np.ones((1, 1)), np.zeros(1), np.ones(1, np.intp)
+    daqp_rows(rows, bounds, bounds, np.ones(1), sizes)
+    worst_violations(rows, bounds, bounds, np.zeros(1), sizes)
 
 
 _warm_up()

@@ -53,11 +53,16 @@ def test_gaze_rows_match_the_matrix_formula(lwr4: tq.Robot) -> None:
 
 def test_no_control_step_compiles() -> None:
     """Import compiles (or loads) each kernel for the arrays the tasks pass: a loop adds none."""
-    kernels = (_kernels.point_plane_rows, _kernels.gaze_rows)
+    kernels = (
+        _kernels.point_plane_rows,
+        _kernels.gaze_rows,
+        _kernels.daqp_rows,
+        _kernels.worst_violations,
+    )
     before = [len(k.signatures) for k in kernels]
-    assert before == [1, 1]
+    assert before == [1] * len(kernels)
     run_kinematic(KinematicConfig(duration=0.05))
     lwr4 = tq.robots.load("lwr4")
     stack = tq.Stack([[tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])]])
-    tq.solve(lwr4, stack)
+    assert not tq.solve(lwr4, stack).infeasible_levels
     assert [len(k.signatures) for k in kernels] == before

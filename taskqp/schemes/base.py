@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels import worst_violations, writable
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
 
@@ -132,20 +133,22 @@ class SolveResult:
         if self._levels is not None:
             return [lv.index for lv in self._levels if lv.status in bad]
         forced = self._outcome.status
-        starts, indices = [], []
-        start = 0
-        for lv in self._rows:  # the non-empty levels and where their rows start
+        sizes, indices = [], []
+        for lv in self._rows:  # the non-empty levels
             if lv.size:
-                starts.append(start)
+                sizes.append(lv.size)
                 indices.append(lv.index)
-                start += lv.size
-        if not starts:
+        if not sizes:
             return []
         rows = self._outcome.stacked or stack_rows(self._rows)
-        value = rows.A @ self.qdot
         # a row's violation is the larger of its two gaps (negative inside the bounds)
-        violation = np.maximum(rows.lower - value, value - rows.upper)
-        worst = np.maximum.reduceat(violation, starts).tolist()
+        worst = worst_violations(
+            writable(rows.A),
+            writable(rows.lower),
+            writable(rows.upper),
+            writable(self.qdot),
+            np.array(sizes, np.intp),
+        ).tolist()
         tol = self._tol
         return [
             index

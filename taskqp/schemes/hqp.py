@@ -26,11 +26,11 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels import daqp_rows, writable
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
-from ..task import shared_full
 from .base import Outcome, SchemeConfig
-from .qp import daqp, daqp_bounds, solve_qp  # daqp: None where it is not installed
+from .qp import daqp, solve_qp  # daqp: None where it is not installed
 
 NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
@@ -38,7 +38,6 @@ NATIVE = "daqp_native"
 _CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
 _HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
 _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
-_ONES: dict[int, NDArray[np.float64]] = {}  # read-only (nv,) ones, for the row norms
 
 
 def _lstsq_step(
@@ -179,39 +178,20 @@ def solve_native(
     if sum(sizes) == 0:
         return np.zeros(nv), Outcome(1)
     rows = stack_rows(levels, nv)
-    A, lower, upper = rows.A, rows.lower, rows.upper
-    # rows DAQP cannot take: no finite bound (a NaN bound counts as none), zero weight (no
-    # task), zero norm (DAQP scales rows to unit norm)
-    keep = np.isfinite(lower)
-    keep |= np.isfinite(upper)
-    keep &= rows.weight > 0.0
-    keep &= np.square(A).dot(shared_full(_ONES, nv, 1.0)) > 1e-24  # squared row norms
-    # a level ends where its kept rows end: DAQP's break points, one per level with rows
-    # kept (counted in a list of bools: cheaper than a cumulative sum's array of ints)
-    flags = keep.tolist()
-    breaks_list: list[int] = []
-    start = total = 0
-    for m in sizes:
-        if m:
-            count = flags[start : start + m].count(True)
-            start += m
-            if count:
-                total += count
-                breaks_list.append(total)
-    if not breaks_list:
+    # the rows DAQP can take (a finite bound, a positive weight, a non-zero norm), their
+    # bounds and the levels' break points, in one compiled pass
+    A, bu, bl, sense, breaks = daqp_rows(
+        writable(rows.A),
+        writable(rows.lower),
+        writable(rows.upper),
+        writable(rows.weight),
+        np.array(sizes, np.intp),
+    )
+    if not breaks.size:
         return np.zeros(nv), Outcome(1, stacked=rows)
-    if total == start:  # every row kept: the stacked arrays as they are
-        if not A.flags.writeable:  # a task's shared rows (DAQP takes writable arrays)
-            A = A.copy()
-    else:
-        A = A.compress(keep, axis=0)  # (methods: numpy's functions add a Python layer)
-        lower, upper = lower.compress(keep), upper.compress(keep)
-    bu, bl, sense = daqp_bounds(lower, upper)
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
-    x, _f, flag, _info = daqp.solve(
-        None, None, A, bu, bl, sense, np.array(breaks_list, np.intc), **opts
-    )
+    x, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **opts)
     if flag not in (1, 2) or not all_finite(x):
         return None, Outcome(int(flag))
     return x, Outcome(int(flag), stacked=rows)
