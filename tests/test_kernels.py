@@ -66,3 +66,53 @@ def test_no_control_step_compiles() -> None:
     stack = tq.Stack([[tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])]])
     assert not tq.solve(lwr4, stack).infeasible_levels
     assert [len(k.signatures) for k in kernels] == before
+
+
+def _special_rows(seed: int) -> tuple[np.ndarray, ...]:
+    """Random rows with every case the kernels sort: ±inf, NaN and equal bounds, zero rows."""
+    rng = np.random.default_rng(seed)
+    m, nv = 12, 4
+    A = rng.normal(size=(m, nv))
+    A[rng.random(m) < 0.2] = 0.0  # zero norm
+    lower = rng.normal(size=m)
+    upper = lower + rng.uniform(0.0, 1.0, m)
+    pick = rng.integers(0, 6, m)
+    lower[pick == 0] = -np.inf
+    upper[pick == 1] = np.inf
+    lower[pick == 2], upper[pick == 2] = -np.inf, np.inf  # no bound
+    lower[pick == 3] = np.nan
+    upper[pick == 4] = lower[pick == 4]  # equality
+    weight = np.where(rng.random(m) < 0.2, 0.0, 1.0)
+    sizes = np.array([3, 0, 5, 4], np.intp)
+    return A, lower, upper, weight, sizes
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_daqp_rows_are_numpys_selection_and_bounds(seed: int) -> None:
+    """Kept rows, ±1e30 clamps, equality senses and break points, as numpy computes them."""
+    A, lower, upper, weight, sizes = _special_rows(seed)
+    kept, bu, bl, sense, breaks = _kernels.daqp_rows(A, lower, upper, weight, sizes)
+    keep = (np.isfinite(lower) | np.isfinite(upper)) & (weight > 0) & (np.sum(A**2, 1) > 1e-24)
+    np.testing.assert_array_equal(kept, A[keep])
+    with np.errstate(invalid="ignore"):
+        np.testing.assert_array_equal(bu, np.minimum(upper[keep], 1e30))
+        np.testing.assert_array_equal(bl, np.maximum(lower[keep], -1e30))  # NaN stays NaN
+        np.testing.assert_array_equal(sense, np.where(bl == bu, 5, 0))
+    ends = np.cumsum([keep[s - n : s].sum() for n, s in zip(sizes, np.cumsum(sizes), strict=True)])
+    np.testing.assert_array_equal(breaks, np.unique(ends[ends > 0]))
+    assert breaks.dtype == np.intc and sense.dtype == np.intc
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_worst_violations_are_numpys(seed: int) -> None:
+    """Per level, the largest gap out of the bounds; NaN if a row gives NaN; −inf if empty."""
+    A, lower, upper, _weight, sizes = _special_rows(seed)
+    qdot = np.random.default_rng(seed).normal(size=A.shape[1])
+    worst = _kernels.worst_violations(A, lower, upper, qdot, sizes)
+    value = A @ qdot
+    gaps = np.maximum(lower - value, value - upper)
+    starts = np.cumsum(sizes) - sizes
+    expected = [
+        np.max(gaps[s : s + n]) if n else -np.inf for s, n in zip(starts, sizes, strict=True)
+    ]
+    np.testing.assert_allclose(worst, expected, rtol=0, atol=1e-12)  # NaN where NaN
