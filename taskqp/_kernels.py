@@ -6,13 +6,16 @@ of a control step. Here each task's rows are one compiled call. The formulas are
 the tasks' docstrings; the tests compare the rows with finite differences.
 
 The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
-or in the user's cache directory where it is read-only); importing this module loads them
-and runs each once, so that no control step pays for a compilation.
+or in the user's cache directory where it is read-only; where neither is writable they are
+compiled at each import instead); importing this module loads them and runs each once, so
+that no control step pays for a compilation.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -21,7 +24,20 @@ from numpy.typing import NDArray
 _F64 = NDArray[np.float64]
 
 
-@njit(cache=True)
+def _compiled(function: Callable[..., Any]) -> Any:
+    """``njit`` with numba's disk cache, or without it where no cache directory is writable.
+
+    numba refuses ``cache=True`` when neither the package's directory nor the user's cache
+    directory can be written (a read-only install run by a user without a home, say); the
+    kernels are then compiled at each import rather than not at all.
+    """
+    try:
+        return njit(cache=True)(function)
+    except RuntimeError:  # "cannot cache function ...: no locator available"
+        return njit(function)
+
+
+@_compiled
 def point_plane_rows(
     plane: NDArray[np.float64],
     T: NDArray[np.float64],
@@ -63,7 +79,7 @@ def point_plane_rows(
     return delta, A
 
 
-@njit(cache=True)
+@_compiled
 def gaze_rows(
     target: NDArray[np.float64],
     T: NDArray[np.float64],
@@ -108,7 +124,7 @@ def gaze_rows(
     return e, A, r
 
 
-@njit(cache=True)
+@_compiled
 def daqp_rows(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -164,7 +180,7 @@ def daqp_rows(
     return kept, bu, bl, sense, breaks[:levels]
 
 
-@njit(cache=True)
+@_compiled
 def worst_violations(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],

@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -116,3 +120,27 @@ def test_worst_violations_are_numpys(seed: int) -> None:
         np.max(gaps[s : s + n]) if n else -np.inf for s, n in zip(starts, sizes, strict=True)
     ]
     np.testing.assert_allclose(worst, expected, rtol=0, atol=1e-12)  # NaN where NaN
+
+
+def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
+    """A read-only install without a writable cache directory still imports and computes.
+
+    numba finds no place for its cache there; ``NUMBA_CACHE_LOCATOR_CLASSES`` set to a
+    locator that never applies (IPython's, outside IPython) stands for that case.
+    """
+    code = (
+        "import numpy as np, taskqp as tq\n"
+        "from taskqp import _kernels\n"
+        "assert type(_kernels.point_plane_rows._cache).__name__ == 'NullCache'\n"
+        "robot = tq.robots.load('lwr4')\n"
+        "task = tq.tasks.PointToPlane('sensor', [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))\n"
+        "print(repr(float(task.distance(robot)[0])))\n"
+    )
+    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "IPythonCacheLocator"}
+    out = subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0, out.stderr
+    robot = tq.robots.load("lwr4")
+    task = tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))
+    assert float(out.stdout) == float(task.distance(robot)[0])
