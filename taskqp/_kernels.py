@@ -8,7 +8,9 @@ the tasks' docstrings; the tests compare the rows with finite differences.
 The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
 or in the user's cache directory where it is read-only; where neither is writable they are
 compiled at each import instead); importing this module loads them and runs each once, so
-that no control step pays for a compilation.
+that no control step pays for a compilation. Their callers hand them C-ordered float64
+arrays only (the tasks' checked attributes, :func:`plain` for the stacked rows): other
+kinds would each compile a variant of their own.
 """
 
 from __future__ import annotations
@@ -55,6 +57,8 @@ def point_plane_rows(
     With ``(n_F, δ₀) = (n, d)ᵀ T`` (the plane in the frame): ``δ_i = n_F·M_i + δ₀`` and row
     ``i`` of the Jacobian is ``[n_Fᵀ, (M_i × n_F)ᵀ] J``.
     """
+    if plane.size != 4 or T.shape != (4, 4) or points.shape[1] != 3 or J.shape[0] != 6:
+        raise ValueError("point_plane_rows: expected (4,), 4×4, (k, 3) and (6, nv) arrays")
     f = np.empty(4)
     for c in range(4):
         f[c] = plane[0] * T[0, c] + plane[1] * T[1, c] + plane[2] * T[2, c] + plane[3] * T[3, c]
@@ -93,6 +97,8 @@ def gaze_rows(
     the Jacobian is ``M [−I, [w]×] J``. If ``r < 1e-9`` (the frame at the target) nothing
     is computed: ``e`` and the Jacobian are zeros and the caller raises.
     """
+    if target.size != 3 or axis.size != 3 or T.shape != (4, 4) or J.shape[0] != 6:
+        raise ValueError("gaze_rows: expected (3,), 4×4, (3,) and (6, nv) arrays")
     px, py, pz = target[0] - T[0, 3], target[1] - T[1, 3], target[2] - T[2, 3]
     wx = px * T[0, 0] + py * T[1, 0] + pz * T[2, 0]
     wy = px * T[0, 1] + py * T[1, 1] + pz * T[2, 1]
@@ -141,6 +147,8 @@ def daqp_rows(
     break points, one per level with rows kept). The arrays are new (DAQP writes to them).
     """
     m, nv = A.shape
+    if lower.size != m or upper.size != m or weight.size != m or sizes.sum() != m:
+        raise ValueError("daqp_rows: expected one bound pair and weight per row, in the levels")
     keep = np.zeros(m, np.bool_)
     count = 0
     for i in range(m):
@@ -193,7 +201,9 @@ def worst_violations(
     Negative inside the bounds; NaN if any row of the block gives NaN (a NaN row is not
     met). An empty block gives −inf.
     """
-    nv = A.shape[1]
+    m, nv = A.shape
+    if lower.size != m or upper.size != m or sizes.sum() != m or qdot.size != nv:
+        raise ValueError("worst_violations: expected one bound pair per row, and (nv,) q̇")
     out = np.full(sizes.size, -np.inf)
     start = 0
     for b in range(sizes.size):
@@ -214,9 +224,16 @@ def worst_violations(
     return out
 
 
-def writable(array: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``array``, or a copy if it is read-only (a task's shared rows): one compiled variant."""
-    return array if array.flags.writeable else array.copy()
+def plain(array: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``array`` as the kernels are compiled for: C-ordered, float64 and writable.
+
+    A copy otherwise (a task's shared, read-only rows; a custom task's strided or float32
+    ones), so that one compiled variant serves every call and no step compiles another.
+    """
+    flags = array.flags
+    if array.dtype == np.float64 and flags.c_contiguous and flags.writeable:
+        return array
+    return np.array(array, dtype=np.float64, order="C")
 
 
 def _warm_up() -> None:
@@ -224,7 +241,7 @@ def _warm_up() -> None:
 
     The frame's pose and Jacobian are the robot's read-only, C-ordered arrays; the plane,
     the points, the target and the axis are the tasks' own writable ones; the stacked rows
-    are writable (:func:`writable` makes them so).
+    are plain (:func:`plain` makes them so).
     """
     T = np.eye(4)
     J = np.zeros((6, 1))

@@ -40,8 +40,8 @@ def as_vector(name: str, value: ArrayLike, size: int | None = None) -> NDArray[n
 
 
 def as_points(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    """Return a finite (k, 3) float copy; a single point (3,) becomes (1, 3)."""
-    array = np.array(value, dtype=float)
+    """Return a finite (k, 3) float copy, C-ordered; a single point (3,) becomes (1, 3)."""
+    array = np.array(value, dtype=float, order="C")
     if array.ndim == 1:
         array = array.reshape(1, -1)
     if array.ndim != 2 or array.shape[1] != 3 or array.shape[0] == 0:

@@ -57,7 +57,18 @@ class LevelRows:
 
 def _stack(parts: Sequence[Rows], nv: int) -> Rows:
     if len(parts) == 1:
-        return parts[0]
+        part = parts[0]
+        shape = part.A.shape
+        m = shape[0]
+        if not (
+            shape == (m, nv) and part.lower.shape == part.upper.shape == part.weight.shape == (m,)
+        ):
+            raise InvalidInput(
+                f"rows: expected A ({m}, {nv}) and one lower bound, upper bound and weight "
+                f"per row, got A {shape}, lower {part.lower.shape}, upper "
+                f"{part.upper.shape}, weight {part.weight.shape}"
+            )
+        return part
     if not parts:
         return Rows(np.zeros((0, nv)), np.zeros(0), np.zeros(0), np.zeros(0))
     # the bounds and weights in one concatenation and three views of it: one numpy call
@@ -67,10 +78,10 @@ def _stack(parts: Sequence[Rows], nv: int) -> Rows:
         [p.lower for p in parts] + [p.upper for p in parts] + [p.weight for p in parts]
     )
     m = A.shape[0]
-    if vectors.size != 3 * m:  # a task's bounds or weights not one per row
+    if vectors.shape != (3 * m,) or A.shape[1] != nv:  # not one bound and weight per row
         raise InvalidInput(
-            f"rows: expected one lower bound, upper bound and weight per row ({3 * m} "
-            f"entries for {m} rows), got {vectors.size}"
+            f"rows: expected A ({m}, {nv}) and one lower bound, upper bound and weight per "
+            f"row ({3 * m} entries for {m} rows), got A {A.shape} and {vectors.shape} entries"
         )
     return Rows(
         A,

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pinocchio as pin
 import pytest
-from _helpers import SEEDS, random_q
+from _helpers import SEEDS, RowsTask, random_q
 
 import taskqp as tq
 from taskqp import _kernels
@@ -144,3 +144,71 @@ def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
     robot = tq.robots.load("lwr4")
     task = tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))
     assert float(out.stdout) == float(task.distance(robot)[0])
+
+
+def _signatures() -> list[int]:
+    kernels = (
+        _kernels.point_plane_rows,
+        _kernels.gaze_rows,
+        _kernels.daqp_rows,
+        _kernels.worst_violations,
+    )
+    return [len(k.signatures) for k in kernels]
+
+
+def test_other_array_kinds_are_converted_not_compiled_for(lwr4: tq.Robot) -> None:
+    """Fortran-ordered points, a target given as ints, float32 or strided custom rows.
+
+    Each is converted where it enters, so the one compiled variant serves it, with the
+    same rows.
+    """
+    before = _signatures()
+    lwr4.update(random_q(lwr4, 6))
+    plane = tq.Plane(0.2, -0.1, 1.0, -0.3)
+    task = tq.tasks.PlaneToPlane("sensor", np.asfortranarray(FACE), plane, target=0.01)
+    assert task.points.flags.c_contiguous
+    reference = tq.tasks.PlaneToPlane("sensor", FACE, plane, target=0.01)
+    np.testing.assert_array_equal(task.linearize(lwr4).A, reference.linearize(lwr4).A)
+    gaze = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])
+    gaze.target = [1, 0, 0]  # ints, by attribute
+    gaze.axis = (0, 0, 2)
+    assert gaze.target.dtype == np.float64 and gaze.axis.tolist() == [0.0, 0.0, 1.0]
+    gaze.linearize(lwr4)
+    A = np.random.default_rng(0).normal(size=(3, 7)).astype(np.float32)
+
+    class Odd(tq.tasks.InequalityTask):
+        """Rows A q̇ = 0 as float32, Fortran-ordered, with strided bounds."""
+
+        def error(self, robot: tq.Robot) -> np.ndarray:
+            return np.zeros(3)
+
+        def jacobian(self, robot: tq.Robot) -> np.ndarray:
+            return A.astype(float)
+
+        def linearize(self, robot: tq.Robot) -> tq.tasks.Rows:
+            bounds = np.zeros(6, np.float32)[::2]
+            return tq.tasks.Rows(np.asfortranarray(A), bounds, bounds, np.ones(3, np.float32))
+
+    odd = Odd(1.0, 1.0)
+    same = RowsTask(A.astype(float), np.zeros(3), np.zeros(3))
+    for solver in ("daqp_native", "daqp"):
+        for levels in ([[odd]], [[odd], [same]]):
+            assert tq.solve(lwr4, tq.Stack(levels), solver=solver).infeasible_levels == []
+        np.testing.assert_allclose(
+            tq.solve(lwr4, tq.Stack([[odd]]), solver=solver).qdot,
+            tq.solve(lwr4, tq.Stack([[same]]), solver=solver).qdot,
+            atol=1e-12,
+        )
+    assert _signatures() == before
+
+
+def test_a_bad_target_or_axis_set_by_attribute_is_named() -> None:
+    """The gaze's target and axis go through the constructor's checks when set later."""
+    gaze = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])
+    with pytest.raises(tq.NonFiniteValue):
+        gaze.target = [np.nan, 0.0, 0.0]
+    with pytest.raises(tq.InvalidShape):
+        gaze.target = np.zeros((1, 3))
+    with pytest.raises(tq.InvalidInput, match="non-zero"):
+        gaze.axis = [0.0, 0.0, 0.0]
+    np.testing.assert_array_equal(gaze.target, [0.6, 0.3, 0.2])  # unchanged by the refusals

@@ -107,3 +107,20 @@ def test_error_is_zero_at_target(lwr4: tq.Robot) -> None:
     plane = tq.Plane.from_point_normal(face + 0.03 * outward, -outward)
     task = tq.tasks.PlaneToPlane("part", lwr4.part.face_points("+z", 3), plane, 0.03)
     np.testing.assert_allclose(task.error(lwr4), 0.0, atol=1e-12)
+
+
+def test_points_set_later_are_checked_and_used(lwr4: tq.Robot) -> None:
+    """``points`` set after construction go through the same checks and drive the rows."""
+    lwr4.update(random_q(lwr4, 2))
+    plane = tq.Plane(0.0, 0.0, 1.0, -0.1)
+    task = tq.tasks.PlaneToPlane("part", [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]], plane)
+    task.points = [[0.0, 0.0, 0.0], [0.02, 0.0, 0.0], [0.0, 0.02, 0.0]]
+    assert task.linearize(lwr4).A.shape == (3, lwr4.nv)
+    world = [lwr4.frame_placement("part").act(m) for m in task.points]
+    np.testing.assert_allclose(task.distance(lwr4), [p[2] - 0.1 for p in world], atol=1e-14)
+    with pytest.raises(tq.InvalidInput, match="non-collinear"):
+        task.points = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.02, 0.0, 0.0]]
+    single = tq.tasks.PointToPlane("part", [0.0, 0.0, 0.0], plane)
+    with pytest.raises(tq.InvalidInput, match="one point"):
+        single.points = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]]
+    assert task.points.shape == (3, 3) and single.points.shape == (1, 3)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _helpers import equality
+from _helpers import HQP_SOLVERS, RowsTask, equality
 
 import taskqp as tq
 
@@ -74,3 +74,17 @@ def test_a_task_with_bounds_not_one_per_row_is_named() -> None:
     level = LevelRows(0, [], [good, bad], 7)
     with pytest.raises(tq.InvalidInput, match="one lower bound, upper bound and weight per row"):
         _ = level.rows
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_a_lone_task_with_bounds_not_one_per_row_is_named(lwr4: tq.Robot, solver: str) -> None:
+    """Alone in its stack a task's rows are not concatenated: they are checked all the same.
+
+    (The compiled DAQP assembly would otherwise read past the short bounds.)
+    """
+    bad = RowsTask(np.eye(7)[:3], np.zeros(1), np.zeros(1))
+    with pytest.raises(tq.InvalidInput, match="one lower bound, upper bound and weight per row"):
+        tq.solve(lwr4, tq.Stack([[bad]]), solver=solver)
+    narrow = RowsTask(np.eye(5)[:2], np.zeros(2), np.zeros(2))  # 5 columns for 7 joints
+    with pytest.raises(tq.InvalidInput, match=r"expected A \(2, 7\)"):
+        tq.solve(lwr4, tq.Stack([[narrow]]), solver=solver)

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import worst_violations, writable
+from .._kernels import plain, worst_violations
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
 
@@ -143,10 +143,10 @@ class SolveResult:
         rows = self._outcome.stacked or stack_rows(self._rows)
         # a row's violation is the larger of its two gaps (negative inside the bounds)
         worst = worst_violations(
-            writable(rows.A),
-            writable(rows.lower),
-            writable(rows.upper),
-            writable(self.qdot),
+            plain(rows.A),
+            plain(rows.lower),
+            plain(rows.upper),
+            plain(self.qdot),
             np.array(sizes, np.intp),
         ).tolist()
         tol = self._tol

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import daqp_rows, writable
+from .._kernels import daqp_rows, plain
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from .base import Outcome, SchemeConfig
@@ -181,10 +181,10 @@ def solve_native(
     # the rows DAQP can take (a finite bound, a positive weight, a non-zero norm), their
     # bounds and the levels' break points, in one compiled pass
     A, bu, bl, sense, breaks = daqp_rows(
-        writable(rows.A),
-        writable(rows.lower),
-        writable(rows.upper),
-        writable(rows.weight),
+        plain(rows.A),
+        plain(rows.lower),
+        plain(rows.upper),
+        plain(rows.weight),
         np.array(sizes, np.intp),
     )
     if not breaks.size:

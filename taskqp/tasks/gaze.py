@@ -50,16 +50,34 @@ class Gaze(Task):
     ):
         super().__init__(gain, weight, name)
         self.frame = str(frame)
-        self.target = as_vector("target", target, 3)
-        a = as_vector("axis", axis, 3)
+        self.target = target
+        self.axis = axis
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """The point to look at [m], world frame; set: checked and copied."""
+        return self._target
+
+    @target.setter
+    def target(self, value: ArrayLike) -> None:
+        self._target = as_vector("target", value, 3)
+
+    @property
+    def axis(self) -> NDArray[np.float64]:
+        """The unit axis in the frame; set: checked, copied and normalized."""
+        return self._axis
+
+    @axis.setter
+    def axis(self, value: ArrayLike) -> None:
+        a = as_vector("axis", value, 3)
         norm = float(np.linalg.norm(a))
         if norm < 1e-9:
             raise InvalidInput(f"axis: expected a non-zero vector, got {a.tolist()}")
-        self.axis = a / norm
+        self._axis = a / norm
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the point to look at [m] (copied)."""
-        self.target = as_vector("target", target, 3)
+        self.target = target
 
     def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(e, J)`` from one frame look-up, in one compiled call.

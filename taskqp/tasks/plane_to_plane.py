@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_points
 from ..exceptions import InvalidInput
@@ -50,7 +50,11 @@ class PlaneToPlane(PointToPlane):
         name: str | None = None,
         max_rate: float | None = None,
     ):
-        pts = as_points("points", points)
+        super().__init__(frame, points, plane, target, gain, weight, plane_frame, name, max_rate)
+
+    def _checked_points(self, value: ArrayLike) -> NDArray[np.float64]:
+        """The points as a finite, C-ordered ``(k, 3)`` copy: 1–3 distinct, non-collinear."""
+        pts = as_points("points", value)
         k = pts.shape[0]
         if k not in (1, 2, 3):
             raise InvalidInput(f"points: expected 1, 2 or 3 points (k, 3), got {pts.shape}")
@@ -58,4 +62,4 @@ class PlaneToPlane(PointToPlane):
             raise InvalidInput("points: expected distinct points, got repeated ones")
         if k == 3 and np.linalg.norm(np.cross(pts[1] - pts[0], pts[2] - pts[0])) < 1e-12:
             raise InvalidInput("points: expected 3 non-collinear points, got collinear ones")
-        super().__init__(frame, pts, plane, target, gain, weight, plane_frame, name, max_rate)
+        return pts

@@ -66,14 +66,28 @@ class PointToPlane(Task):
     ):
         super().__init__(gain, weight, name, max_rate)
         self.frame = str(frame)
-        self.points = as_points("point", point)
-        if self.points.shape[0] != 1 and type(self) is PointToPlane:
-            raise InvalidInput(f"point: expected one point (3,), got {self.points.shape}")
+        self.points = point
         self.target = _finite("target", target)
         self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
         self.plane_frame = str(plane_frame)
         self._world_plane: Plane | None = None
         self.set_plane(plane)
+
+    @property
+    def points(self) -> NDArray[np.float64]:
+        """``(k, 3)`` points [m] in ``frame`` coordinates; set: checked and copied."""
+        return self._points
+
+    @points.setter
+    def points(self, value: ArrayLike) -> None:
+        self._points = self._checked_points(value)
+
+    def _checked_points(self, value: ArrayLike) -> NDArray[np.float64]:
+        """The points as a finite, C-ordered ``(k, 3)`` copy; here exactly one."""
+        points = as_points("point", value)
+        if points.shape[0] != 1:
+            raise InvalidInput(f"point: expected one point (3,), got {points.shape}")
+        return points
 
     @property
     def point(self) -> NDArray[np.float64]:
