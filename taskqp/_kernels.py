@@ -25,6 +25,9 @@ from numpy.typing import NDArray
 
 _F64 = NDArray[np.float64]
 
+# a bound this large is none, for DAQP (and the other back-ends): ±inf are clamped to it
+UNBOUNDED = 1e30
+
 
 def _compiled(function: Callable[..., Any]) -> Any:
     """``njit`` with numba's disk cache, or without it where no cache directory is writable.
@@ -141,8 +144,9 @@ def daqp_rows(
     """The stacked rows DAQP's hierarchical mode can take: ``(A, bupper, blower, sense, breaks)``.
 
     A row is kept if it has a finite bound (a NaN bound counts as none), a positive weight
-    and a non-zero norm (DAQP scales rows to unit norm). Its bounds are clamped to ±1e30,
-    DAQP's "unbounded" (a NaN stays NaN), and equal bounds are equalities (sense 5).
+    and a non-zero norm (DAQP scales rows to unit norm). Its bounds are clamped to
+    ±``UNBOUNDED``, DAQP's "unbounded" (a NaN stays NaN), and equal bounds are equalities
+    (sense 5), as :func:`taskqp.schemes.qp.daqp_bounds` does for the cascade.
     ``sizes`` are the levels' row counts; a level ends where its kept rows end (DAQP's
     break points, one per level with rows kept). The arrays are new (DAQP writes to them).
     """
@@ -173,10 +177,10 @@ def daqp_rows(
             if keep[i]:
                 kept[r, :] = A[i, :]
                 up, lo = upper[i], lower[i]
-                if up > 1e30:
-                    up = 1e30
-                if lo < -1e30:
-                    lo = -1e30
+                if up > UNBOUNDED:
+                    up = UNBOUNDED
+                if lo < -UNBOUNDED:
+                    lo = -UNBOUNDED
                 bu[r], bl[r] = up, lo
                 if lo == up:
                     sense[r] = 5

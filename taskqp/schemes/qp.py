@@ -12,6 +12,7 @@ import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
+from .._kernels import UNBOUNDED
 from .._validation import all_finite
 from ..exceptions import UnknownSolver
 
@@ -20,7 +21,7 @@ try:  # a dependency, but the schemes run on any qpsolvers back-end without it
 except ImportError:  # pragma: no cover - daqp ships with taskqp
     daqp = None
 
-_INF = 1e30
+_INF = UNBOUNDED  # one value with the native path's compiled bounds
 
 # Tight defaults: the cascade holds each level's optimum, so loose solves leak into priority.
 DEFAULT_OPTIONS: dict[str, dict[str, object]] = {
@@ -81,7 +82,8 @@ def daqp_bounds(
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intc]]:
     """DAQP's ``(bupper, blower, sense)`` of two-sided bounds.
 
-    ±inf become ±1e30, DAQP's "unbounded"; equal bounds are equalities (sense 5). The
+    ±inf become ±1e30, DAQP's "unbounded"; equal bounds are equalities (sense 5): the rule
+    :func:`taskqp._kernels.daqp_rows` applies to the native mode's rows. The
     arrays are new ones (DAQP takes writable arrays only, and the callers' serve reports).
     """
     bu = np.minimum(upper, _INF)  # new arrays, with ±inf clamped
