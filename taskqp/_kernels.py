@@ -200,8 +200,10 @@ def worst_violations(
     qdot: NDArray[np.float64],
     sizes: NDArray[np.intp],
 ) -> NDArray[np.float64]:  # pragma: no cover - compiled
-    """Per block of ``sizes`` rows, the largest ``max(lower − a·q̇, a·q̇ − upper)``.
+    """Per block of ``sizes`` rows, the largest relative gap of a row out of its bounds.
 
+    :func:`taskqp.schemes.base.relative_gaps` row by row: ``max(lᵢ − aᵢ·q̇, aᵢ·q̇ − uᵢ)``
+    over ``max(‖aᵢ‖, |lᵢ|, |uᵢ|)`` (finite bounds), the gap itself where that scale is 0.
     Negative inside the bounds; NaN if any row of the block gives NaN (a NaN row is not
     met). An empty block gives −inf.
     """
@@ -214,13 +216,24 @@ def worst_violations(
         worst = -np.inf
         for i in range(start, start + sizes[b]):
             value = 0.0
+            norm2 = 0.0
             for j in range(nv):
                 value += A[i, j] * qdot[j]
+                norm2 += A[i, j] * A[i, j]
             below, above = lower[i] - value, value - upper[i]
             if np.isnan(below) or np.isnan(above):
                 worst = np.nan
                 break
             gap = below if below > above else above
+            scale = math.sqrt(norm2)
+            if np.isfinite(lower[i]) and abs(lower[i]) > scale:
+                scale = abs(lower[i])
+            if np.isfinite(upper[i]) and abs(upper[i]) > scale:
+                scale = abs(upper[i])
+            if scale > 0.0:
+                gap /= scale
+            elif gap > 0.0:
+                gap = 0.0
             if gap > worst:
                 worst = gap
         out[b] = worst

@@ -190,3 +190,22 @@ class SolverFailed(TaskQPError):
         self.status = status
         where = f" at level {level}" if level is not None else ""
         super().__init__(f"QP solver {solver!r} failed{where}: status {status!r}")
+
+
+class InvalidSolverOption(InvalidInput):
+    """A solver option the chosen QP back-end does not accept.
+
+    Attributes:
+        solver: Name of the back-end.
+        unknown: The option names it does not accept.
+        accepted: The option names it accepts.
+    """
+
+    def __init__(self, solver: str, unknown: Sequence[str], accepted: Sequence[str]):
+        self.solver = solver
+        self.unknown = list(unknown)
+        self.accepted = list(accepted)
+        super().__init__(
+            f"solver_options: {solver!r} does not accept {', '.join(map(repr, unknown))}; "
+            f"expected some of: {', '.join(accepted)}"
+        )

@@ -13,6 +13,7 @@ from _helpers import SEEDS, RowsTask, random_q
 
 import taskqp as tq
 from taskqp import _kernels
+from taskqp.schemes.base import relative_gaps
 from taskqp.sims import KinematicConfig, run_kinematic
 
 FACE = np.array([[0.02, 0.01, 0.1], [-0.03, 0.02, 0.12], [0.01, -0.04, 0.09]])
@@ -109,17 +110,20 @@ def test_daqp_rows_are_numpys_selection_and_bounds(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_worst_violations_are_numpys(seed: int) -> None:
-    """Per level, the largest gap out of the bounds; NaN if a row gives NaN; −inf if empty."""
+    """Per level, the largest relative gap out of the bounds (``relative_gaps``, numpy).
+
+    NaN if a row gives NaN; −inf if the level is empty.
+    """
     A, lower, upper, _weight, sizes = _special_rows(seed)
     qdot = np.random.default_rng(seed).normal(size=A.shape[1])
     worst = _kernels.worst_violations(A, lower, upper, qdot, sizes)
-    value = A @ qdot
-    gaps = np.maximum(lower - value, value - upper)
+    with np.errstate(invalid="ignore"):
+        gaps = relative_gaps(A, lower, upper, qdot)
     starts = np.cumsum(sizes) - sizes
     expected = [
         np.max(gaps[s : s + n]) if n else -np.inf for s, n in zip(starts, sizes, strict=True)
     ]
-    np.testing.assert_allclose(worst, expected, rtol=0, atol=1e-12)  # NaN where NaN
+    np.testing.assert_allclose(worst, expected, rtol=1e-12, atol=1e-15)  # NaN where NaN
 
 
 def test_the_kernels_compile_where_no_cache_can_be_written() -> None:

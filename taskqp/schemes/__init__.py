@@ -8,19 +8,16 @@
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING
 
 from .._validation import all_finite
-from ..exceptions import SolverFailed, UnknownScheme, UnknownSolver
+from ..exceptions import InvalidInput, SolverFailed, UnknownScheme, UnknownSolver
+from ..robot import Robot
+from ..stack import Stack
 from .base import LevelReport, SchemeConfig, SolveResult, Timings
 from .hqp import NATIVE, solve_cascade, solve_native
 from .projector import solve_projector
-from .qp import check_solver, installed_solvers
+from .qp import check_options, check_solver, installed_solvers
 from .weighted import solve_weighted
-
-if TYPE_CHECKING:
-    from ..robot import Robot
-    from ..stack import Stack
 
 SCHEMES = ("hqp", "projector", "weighted")
 _DEFAULT_CONFIG = SchemeConfig()
@@ -75,14 +72,26 @@ def solve(
     Raises:
         UnknownScheme: ``scheme`` is not one of ``SCHEMES``.
         UnknownSolver: ``solver`` is not installed.
+        InvalidSolverOption: ``config.solver_options`` names an option the back-end does
+            not accept (the message lists those it does).
+        InvalidInput: ``robot``, ``stack`` or ``config`` is not of its type.
         InequalityNotSupported: The projector was given an inequality task.
         SolverFailed: A back-end returned a non-finite vector (never expected: a level
-            whose QP fails is reported as ``"solver_failed"`` and the weighted scheme
-            returns ``q̇ = 0``; if DAQP's native mode fails, the cascade takes over).
+            that no back-end solves is reported as ``"solver_failed"`` and the weighted
+            scheme returns ``q̇ = 0``; if DAQP's native mode fails, the cascade takes over).
     """
     if scheme not in SCHEMES:
         raise UnknownScheme(scheme, SCHEMES)
-    cfg = config or _DEFAULT_CONFIG
+    if not isinstance(robot, Robot):
+        raise InvalidInput(f"robot: expected a taskqp.Robot, got {type(robot).__name__}")
+    if not isinstance(stack, Stack):
+        raise InvalidInput(
+            f"stack: expected a taskqp.Stack (tq.Stack([[task, ...], ...])), got "
+            f"{type(stack).__name__}"
+        )
+    cfg = _DEFAULT_CONFIG if config is None else config
+    if not isinstance(cfg, SchemeConfig):
+        raise InvalidInput(f"config: expected a SchemeConfig, got {type(cfg).__name__}")
     if scheme == "projector":
         used = "numpy"
     else:
@@ -96,6 +105,7 @@ def solve(
                 _CHECKED.add(check_solver("daqp"))
         elif used not in _CHECKED:
             _CHECKED.add(check_solver(used))
+        check_options("daqp" if used == NATIVE else used, cfg.solver_options)
     t0 = time.perf_counter()
     levels = stack.build(robot)
     t1 = time.perf_counter()
@@ -105,14 +115,7 @@ def solve(
     elif scheme == "weighted":
         qdot, outcome = solve_weighted(levels, nv, used, cfg)
     elif used == NATIVE:
-        native, outcome = solve_native(levels, nv, cfg)
-        if native is None:  # DAQP's hierarchical mode gave up: the cascade takes over
-            flag = outcome.raw
-            qdot, outcome = solve_cascade(levels, nv, "daqp", cfg)
-            outcome.raw = {lv.index: f"{NATIVE} exit flag {flag}" for lv in levels}
-            used = f"{NATIVE}->daqp"
-        else:
-            qdot = native
+        qdot, outcome, used = solve_native(levels, nv, cfg)
     else:
         qdot, outcome = solve_cascade(levels, nv, used, cfg)
     t2 = time.perf_counter()

@@ -9,6 +9,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._kernels import plain, worst_violations
+from .._validation import check_positive
+from ..exceptions import InvalidInput
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
 
@@ -23,10 +25,13 @@ class LevelReport:
         rows: Number of rows.
         residual: Norm of the rows' violation at the returned ``q̇`` [task units / s].
         violation: Per-row violation (``A q̇`` minus its projection on the bounds).
-        status: ``"optimal"`` (residual within tolerance), ``"infeasible"`` (solved in the
-            least-squares sense), ``"empty"`` (no enabled task), ``"solver_failed"`` (the
-            back-end found no solution) or ``"skipped"`` (below a failed level).
+        status: ``"optimal"`` (every row within ``feasibility_tol`` of its scale),
+            ``"infeasible"`` (solved in the least-squares sense), ``"empty"`` (no enabled
+            task), ``"solver_failed"`` (no back-end found a solution) or ``"skipped"``
+            (below a failed level).
         raw_status: The back-end's own status where relevant.
+        worst: The largest violation of a row over its scale (:func:`row_scales`);
+            ``≤ feasibility_tol`` exactly when the level is met (NaN if a row is NaN).
     """
 
     index: int
@@ -36,6 +41,7 @@ class LevelReport:
     violation: NDArray[np.float64]
     status: str
     raw_status: object = None
+    worst: float = 0.0
 
 
 @dataclass(slots=True)
@@ -59,19 +65,23 @@ class Outcome:
         status: Statuses that override the one judged from the residual
             (``"solver_failed"``, ``"skipped"``), per level index.
         stacked: The stacked rows of every level, if the scheme built them.
+        recoveries: What the scheme did when a back-end failed or returned an answer it
+            could not keep, one sentence each, in order.
     """
 
-    __slots__ = ("raw", "stacked", "status")
+    __slots__ = ("raw", "recoveries", "stacked", "status")
 
     def __init__(
         self,
         raw: dict[int, object] | object = None,
         status: dict[int, str] | None = None,
         stacked: Rows | None = None,
+        recoveries: list[str] | None = None,
     ):
         self.raw = raw
         self.status = status if status is not None else {}
         self.stacked = stacked
+        self.recoveries = recoveries if recoveries is not None else []
 
 
 class SolveResult:
@@ -126,8 +136,8 @@ class SolveResult:
     def infeasible_levels(self) -> list[int]:
         """Indices of levels not met: least-squares only, failed or skipped.
 
-        Read at every step of a loop, so it judges the worst violation of each level
-        directly, without building the reports (the same statuses as :attr:`levels`).
+        Read at every step of a loop, so it judges the worst relative violation of each
+        level directly, without building the reports (the same statuses as :attr:`levels`).
         """
         bad = ("infeasible", "solver_failed", "skipped")
         if self._levels is not None:
@@ -141,7 +151,7 @@ class SolveResult:
         if not sizes:
             return []
         rows = self._outcome.stacked or stack_rows(self._rows)
-        # a row's violation is the larger of its two gaps (negative inside the bounds)
+        # a row's violation is the larger of its two gaps over its scale (≤ 0 inside)
         worst = worst_violations(
             plain(rows.A),
             plain(rows.lower),
@@ -155,6 +165,16 @@ class SolveResult:
             for index, gap in zip(indices, worst, strict=True)
             if index in forced or not gap <= tol  # a NaN row is not met
         ]
+
+    @property
+    def recoveries(self) -> list[str]:
+        """What the scheme did where a back-end failed, one sentence each (empty: none).
+
+        For example a level whose QP the chosen back-end could not solve, handed to
+        another back-end, or DAQP's hierarchical mode leaving a level unmet that the
+        cascade then met.
+        """
+        return list(self._outcome.recoveries)
 
     @property
     def residuals(self) -> NDArray[np.float64]:
@@ -175,20 +195,76 @@ class SchemeConfig:
     Attributes:
         regularization: ``ε`` of ``½ε‖q̇‖²`` added to each level's QP [—].
         rank_tol: Singular values below ``rank_tol · max(1, σ_max)`` count as zero.
-        feasibility_tol: A row violated by more than this counts as not met.
+        feasibility_tol: The one tolerance that decides whether a row is met: its
+            violation at most ``feasibility_tol`` times the row's scale
+            (:func:`row_scales`). A level is ``"optimal"`` if every row is met and
+            ``"infeasible"`` otherwise; the cascade holds the rows of a level it met to
+            this tolerance, whatever the levels below ask.
         damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).
         level_weights: Weights of the levels in the weighted scheme (default ``1e-3**k``).
         weighted_regularization: ``ε`` of ``½ε‖q̇‖²`` in the weighted scheme's single QP [—].
-        solver_options: Keyword arguments passed to the QP back-end.
+        solver_options: Keyword arguments passed to the QP back-end, checked against the
+            options it accepts (:func:`taskqp.schemes.qp.check_options`) when solving.
+
+    Raises:
+        InvalidInput: A setting is negative, not finite, or of the wrong type.
     """
 
     regularization: float = 1e-9
     weighted_regularization: float = 1e-6
     rank_tol: float = 1e-9
-    feasibility_tol: float = 1e-7
+    feasibility_tol: float = 1e-9
     damping: float = 0.0
     level_weights: tuple[float, ...] | None = None
     solver_options: dict[str, object] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("regularization", "weighted_regularization", "rank_tol", "damping"):
+            setattr(self, name, check_positive(name, getattr(self, name), allow_zero=True))
+        self.feasibility_tol = check_positive("feasibility_tol", self.feasibility_tol)
+        if self.level_weights is not None:
+            weights = tuple(
+                check_positive(f"level_weights[{k}]", w, allow_zero=True)
+                for k, w in enumerate(self.level_weights)
+            )
+            self.level_weights = weights
+        if not isinstance(self.solver_options, dict) or not all(
+            isinstance(key, str) for key in self.solver_options
+        ):
+            raise InvalidInput(
+                "solver_options: expected a dict of option names to values, got "
+                f"{self.solver_options!r}"
+            )
+
+
+def row_scales(
+    A: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """The scale of each row ``lᵢ ≤ aᵢ·q̇ ≤ uᵢ``: ``max(‖aᵢ‖, |lᵢ|, |uᵢ|)``, finite bounds only.
+
+    A row's violation is judged relative to it, so that a tolerance means the same for a
+    joint speed [rad/s], a distance rate [m/s] and a row scaled by a weight.
+    """
+    norms = np.sqrt(np.einsum("ij,ij->i", A, A))
+    lo = np.where(np.isfinite(lower), np.abs(lower), 0.0)
+    up = np.where(np.isfinite(upper), np.abs(upper), 0.0)
+    return np.maximum(norms, np.maximum(lo, up))
+
+
+def relative_gaps(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    qdot: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """Each row's ``max(lᵢ − aᵢ·q̇, aᵢ·q̇ − uᵢ)`` over its :func:`row_scales` (≤ 0: met).
+
+    A row of scale 0 (``aᵢ = 0`` and bounds 0) is met; a NaN row gives NaN (never met).
+    """
+    value = A @ qdot
+    gap = np.maximum(lower - value, value - upper)
+    scale = row_scales(A, lower, upper)
+    return np.divide(gap, scale, out=np.minimum(gap, 0.0), where=scale > 0.0)
 
 
 def reports_at(
@@ -203,36 +279,35 @@ def reports_at(
     Args:
         levels: The levels.
         qdot: The joint velocity to judge.
-        tol: Feasibility tolerance.
+        tol: Feasibility tolerance, relative to each row's scale (:func:`row_scales`).
         raw_status: The back-end status to record.
         stacked: ``stack_rows(levels)`` if the caller has it already.
     """
     sizes = [lv.rows.size for lv in levels]
     if sum(sizes) == 0:
-        return [report(lv, qdot, tol, raw_status) for lv in levels]
+        return [
+            LevelReport(
+                lv.index, [t.name for t in lv.tasks], 0, 0.0, np.zeros(0), "empty", raw_status
+            )
+            for lv in levels
+        ]
     rows = stacked if stacked is not None else stack_rows(levels)
     value = rows.A @ qdot
     violation = value - np.minimum(np.maximum(value, rows.lower), rows.upper)
-    counts = [m for m in sizes if m]
-    starts = np.cumsum([0, *counts[:-1]])
-    worst = np.maximum.reduceat(np.abs(violation), starts).tolist()
-    norms = np.sqrt(np.add.reduceat(violation * violation, starts)).tolist()
+    gaps = relative_gaps(rows.A, rows.lower, rows.upper, qdot)
     out = []
     start = 0
-    j = 0
     for lv, m in zip(levels, sizes, strict=True):
         names = [t.name for t in lv.tasks]
         if m == 0:
             out.append(LevelReport(lv.index, names, 0, 0.0, np.zeros(0), "empty", raw_status))
             continue
-        status = "optimal" if worst[j] <= tol else "infeasible"
-        out.append(
-            LevelReport(
-                lv.index, names, m, norms[j], violation[start : start + m], status, raw_status
-            )
-        )
+        part = violation[start : start + m]
+        worst = float(np.max(gaps[start : start + m]))
+        status = "optimal" if worst <= tol else "infeasible"  # a NaN row is not met
+        residual = float(np.sqrt(part @ part))
+        out.append(LevelReport(lv.index, names, m, residual, part, status, raw_status, worst))
         start += m
-        j += 1
     return out
 
 
@@ -240,10 +315,4 @@ def report(
     level: LevelRows, qdot: NDArray[np.float64], tol: float, raw_status: object = None
 ) -> LevelReport:
     """The report of a level at ``q̇``."""
-    names = [t.name for t in level.tasks]
-    if level.rows.size == 0:
-        return LevelReport(level.index, names, 0, 0.0, np.zeros(0), "empty", raw_status)
-    violation = level.rows.violation(qdot)
-    residual = float(np.sqrt(violation @ violation))
-    status = "optimal" if float(np.max(np.abs(violation))) <= tol else "infeasible"
-    return LevelReport(level.index, names, level.rows.size, residual, violation, status, raw_status)
+    return reports_at([level], qdot, tol, raw_status)[0]

@@ -8,15 +8,21 @@ Level ``k`` solves (DESIGN §2; Kanoun, Lamiraux & Wieber 2011)::
 with ``q̇ = q̇_p + Z y``. A level's equality rows are then fixed at the values they reached
 (their null space becomes the new ``Z``) and its inequality rows keep their box shifted by
 the slack they needed, so no lower level can raise a higher level's residual. An
-infeasible level is solved in the least-squares sense and reported. If a back-end fails
-on a level, the levels above keep their solution, that level is reported
-``"solver_failed"`` and the levels below ``"skipped"``.
+infeasible level is solved in the least-squares sense and reported.
 
 Each level first tries the closed-form least-squares step on its equality rows (a
 pseudo-inverse on the remaining null space, the smallest ``‖q̇‖`` among its solutions); if
 that step meets every inequality in play it is the exact optimum and no QP is needed.
-Otherwise the level's QP goes to the chosen back-end. ``solver="daqp_native"`` instead
-hands the whole stack to DAQP's own hierarchical mode in one call.
+Otherwise the level's QP goes to the chosen back-end. An answer is kept only if it does at
+least as well, on the level's cost, as the closed-form step shortened to the held rows (a
+feasible point); a back-end that fails or does worse hands the level to the next one of
+:data:`FALLBACKS`, and the result's ``recoveries`` say so. If none does, the levels above
+keep their solution, q̇ moves to that feasible point, the level is reported
+``"solver_failed"`` and the levels below ``"skipped"``.
+
+``solver="daqp_native"`` hands the whole stack to DAQP's own hierarchical mode in one call,
+and the cascade solves again the levels from the first one DAQP leaves unmet
+(:func:`solve_native`).
 """
 
 from __future__ import annotations
@@ -26,16 +32,22 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import daqp_rows, plain
+from .._kernels import daqp_rows, plain, worst_violations
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
-from .base import Outcome, SchemeConfig
-from .qp import daqp, solve_qp  # daqp: None where it is not installed
+from ..task import Rows
+from .base import Outcome, SchemeConfig, relative_gaps
+from .qp import daqp, installed_solvers, solve_qp  # daqp: None where it is not installed
 
 NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
 # then needs its proximal iterations, run to a tight tolerance.
-_CASCADE_OPTIONS: dict[str, dict[str, object]] = {"daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10}}
+# OSQP is asked for 1e-9 here: a level held at a 1e-7 optimum lets lower levels move it; where
+# it cannot get there in its iterations, the level goes to the next back-end.
+_CASCADE_OPTIONS: dict[str, dict[str, object]] = {
+    "daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10},
+    "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000},
+}
 _HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
 _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
 
@@ -64,44 +76,139 @@ def _keep_held(
     """Shorten the step ``start → end`` so that the held rows stay within their bounds.
 
     ``start`` meets them; a back-end's tolerance (OSQP's 1e-7, say) can leave ``end``
-    outside by more than ``tol``, which would raise a higher level's residual. The rows are
-    linear, so the largest feasible fraction of the step is a ratio test.
+    outside by more than ``tol`` of a row's scale, which would raise a higher level's
+    residual. The rows are linear, so the largest feasible fraction of the step is a ratio
+    test over the rows out of tolerance.
     """
     if A.shape[0] == 0:
         return end
-    v0, v1 = A @ start, A @ end
-    dv = v1 - v0
-    alpha = 1.0
-    over = v1 > upper + tol  # a violation within tolerance is not worth a shorter step
-    if np.any(over):
-        alpha = min(alpha, float(np.min((upper[over] - v0[over]) / dv[over])))
-    under = v1 < lower - tol
-    if np.any(under):
-        alpha = min(alpha, float(np.min((lower[under] - v0[under]) / dv[under])))
-    alpha = max(alpha, 0.0)
+    out = relative_gaps(A, lower, upper, end) > tol
+    if not np.any(out):
+        return end
+    v0, v1 = A[out] @ start, A[out] @ end
+    lo, up = lower[out], upper[out]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        fractions = np.where(v1 > up, (up - v0) / (v1 - v0), (lo - v0) / (v1 - v0))
+    alpha = float(np.clip(np.min(fractions), 0.0, 1.0))
     return start + alpha * (end - start)
 
 
-def solve_cascade(
-    levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
-) -> tuple[NDArray[np.float64], Outcome]:
-    """The generic cascade: one QP per level (when needed) on a ``qpsolvers`` back-end."""
-    qdot = np.zeros(nv)
-    Z = np.eye(nv)
-    held_A: list[NDArray[np.float64]] = []
-    held_l: list[NDArray[np.float64]] = []
-    held_u: list[NDArray[np.float64]] = []
-    raws: dict[int, object] = {}
-    failed: dict[int, object] = {}
-    tol = config.feasibility_tol
-    for level in levels:
+# the back-ends a failed level is handed to, in this order: the two exact active-set
+# methods first, then the augmented-Lagrangian and the ADMM ones
+FALLBACKS = ("daqp", "quadprog", "proxqp", "osqp")
+# Back-ends whose answer is kept as it is. An ADMM answer (OSQP) can be far from a level's
+# optimum on the nearly semi-definite QPs of a cascade and still say solved: it is kept
+# only if the next back-end does no better.
+EXACT = ("daqp", "quadprog", "proxqp")
+
+
+def _within(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    qdot: NDArray[np.float64],
+    tol: float,
+) -> bool:
+    """Whether every row meets its bounds within ``tol`` of its scale (a NaN row does not)."""
+    if A.shape[0] == 0:
+        return True
+    return bool(np.all(relative_gaps(A, lower, upper, qdot) <= tol))
+
+
+def _no_worse(
+    rows: Rows,
+    keep: NDArray[np.bool_],
+    end: NDArray[np.float64],
+    start: NDArray[np.float64],
+    regularization: float,
+) -> bool:
+    """Whether the level's cost at ``end`` is at most its cost at ``start`` (to rounding).
+
+    The cost is the one the level's QP minimizes, ``½ Σ wᵢ rᵢ² + ½ε‖q̇‖²`` over the
+    rows' violations ``rᵢ`` (an inequality's slack at its best). Its change is computed as
+    ``½ Σ wᵢ (r_end − r_start)(r_end + r_start)``, each difference taken as ``aᵢ·(end −
+    start)`` where both points lie on the same side of the row's box, so that it is exact
+    even when the violations are far larger than the step (a target of 1e29, say).
+    """
+    A, lower, upper, w = rows.A[keep], rows.lower[keep], rows.upper[keep], rows.weight[keep]
+    v_end, v_start = A @ end, A @ start
+    r_end = v_end - np.clip(v_end, lower, upper)
+    r_start = v_start - np.clip(v_start, lower, upper)
+    same_side = ((v_end > upper) & (v_start > upper)) | ((v_end < lower) & (v_start < lower))
+    difference = np.where(same_side, A @ (end - start), r_end - r_start)
+    terms = w * difference * (r_end + r_start)
+    ridge = regularization * float((end - start) @ (end + start))
+    change = 0.5 * (float(np.sum(terms)) + ridge)
+    scale = 0.5 * (float(np.sum(np.abs(terms))) + abs(ridge))
+    return change <= 1e-9 * scale + 1e-15
+
+
+class _Cascade:
+    """The state the cascade carries down the levels.
+
+    Attributes:
+        qdot: The joint velocity reached so far.
+        Z: Orthonormal basis of the directions that leave every fixed equality row unchanged.
+        held_A, held_lower, held_upper: The inequality rows of the levels above, with their
+            boxes shifted by the slack each needed: no lower level may make them worse.
+    """
+
+    def __init__(self, nv: int, solvers: Sequence[str], config: SchemeConfig):
+        self.qdot = np.zeros(nv)
+        self.Z = np.eye(nv)
+        self.held_A = np.zeros((0, nv))
+        self.held_lower = np.zeros(0)
+        self.held_upper = np.zeros(0)
+        self.solvers = list(solvers)
+        self.config = config
+        self.recoveries: list[str] = []
+
+    def _split(self, rows: Rows) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """The level's equality and inequality rows of positive weight and no NaN bound.
+
+        A NaN bound is none to solve for, as in DAQP's hierarchical mode; the row is never
+        met, and its level is reported so.
+        """
+        keep = (rows.weight > 0.0) & ~np.isnan(rows.lower) & ~np.isnan(rows.upper)
+        return rows.is_equality & keep, ~rows.is_equality & keep
+
+    def _hold(
+        self, rows: Rows, eq: NDArray[np.bool_], ineq: NDArray[np.bool_], null: NDArray[np.float64]
+    ) -> None:
+        """Fix the level's equality rows (``Z ← Z N``) and hold its inequality rows."""
+        if np.any(ineq):
+            A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
+            value = A_in @ self.qdot
+            shift = value - np.clip(value, l_in, u_in)
+            self.held_A = np.vstack([self.held_A, A_in])
+            self.held_lower = np.concatenate([self.held_lower, l_in + shift])
+            self.held_upper = np.concatenate([self.held_upper, u_in + shift])
+        self.Z = self.Z @ null
+
+    def adopt(self, levels: Sequence[LevelRows], qdot: NDArray[np.float64]) -> None:
+        """Take ``qdot``, which meets these levels within tolerance, as their solution.
+
+        Their equality rows are fixed together (one SVD for their common null space) and
+        their inequality rows held.
+        """
+        self.qdot = qdot
+        fixed = []
+        for level in levels:
+            rows = level.rows
+            eq, ineq = self._split(rows)
+            fixed.append(rows.A[eq])
+            self._hold(rows, eq, ineq, np.eye(self.Z.shape[1]))
+        A_eq = np.vstack(fixed) if fixed else np.zeros((0, self.Z.shape[0]))
+        _y, null = _lstsq_step(A_eq @ self.Z, np.zeros(A_eq.shape[0]), self.config.rank_tol)
+        self.Z = self.Z @ null
+
+    def solve(self, level: LevelRows) -> tuple[object, object]:
+        """Solve one level; ``(raw status, failure)``, the failure None if it was solved."""
+        config = self.config
+        tol = config.feasibility_tol
         rows = level.rows
-        raw: object = None
-        if rows.size == 0:
-            continue
-        keep = rows.weight > 0.0
-        eq = rows.is_equality & keep
-        ineq = ~rows.is_equality & keep
+        eq, ineq = self._split(rows)
+        Z, qdot = self.Z, self.qdot
         sw = np.sqrt(rows.weight[eq])
         A_eq = rows.A[eq]
         AZ_eq = (A_eq @ Z) * sw[:, None]
@@ -112,22 +219,15 @@ def solve_cascade(
         y -= null @ (null.T @ (Z.T @ qdot))
         candidate = qdot + Z @ y
         A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
-        HA = np.vstack(held_A) if held_A else np.zeros((0, nv))
-        Hl = np.concatenate(held_l) if held_l else np.zeros(0)
-        Hu = np.concatenate(held_u) if held_u else np.zeros(0)
-        need_qp = False
-        if r > 0 and A_in.shape[0]:
-            v = A_in @ candidate
-            need_qp = bool(np.any(v > u_in + tol) or np.any(v < l_in - tol))
-        if r > 0 and not need_qp and HA.shape[0]:
-            v = HA @ candidate
-            need_qp = bool(np.any(v > Hu + tol) or np.any(v < Hl - tol))
-        if need_qp:
+        HA, Hl, Hu = self.held_A, self.held_lower, self.held_upper
+        raw: object = None
+        if r > 0 and not (
+            _within(A_in, l_in, u_in, candidate, tol) and _within(HA, Hl, Hu, candidate, tol)
+        ):
             m_in = A_in.shape[0]
-            w_in = rows.weight[ineq]
             P = np.zeros((r + m_in, r + m_in))
             P[:r, :r] = AZ_eq.T @ AZ_eq + config.regularization * np.eye(r)
-            P[r:, r:] = np.diag(w_in)
+            P[r:, r:] = np.diag(rows.weight[ineq])
             q = np.zeros(r + m_in)
             q[:r] = -AZ_eq.T @ r_eq + config.regularization * (Z.T @ qdot)
             C = np.zeros((m_in + HA.shape[0], r + m_in))
@@ -140,58 +240,191 @@ def solve_cascade(
             base = np.concatenate([A_in @ qdot, held_value])
             lower = np.concatenate([l_in, held_lo]) - base
             upper = np.concatenate([u_in, held_up]) - base
-            options = {**_CASCADE_OPTIONS.get(solver, {}), **config.solver_options}
-            x, raw = solve_qp(P, q, C, lower, upper, solver, options)
-            if x is None:  # keep the higher levels' q̇ and solve nothing below: lower levels
-                failed[level.index] = raw  # would otherwise move freely over this level
-                break
-            candidate = _keep_held(qdot, qdot + Z @ x[:r], HA, held_lo, held_up, tol)
-        qdot = candidate
+            # a point every back-end's answer must do at least as well as: the closed-form
+            # step, shortened to the held rows (it is feasible, if not optimal)
+            floor = _keep_held(qdot, candidate, HA, held_lo, held_up, tol)
+            best, chosen, notes = floor, "", []
+            for solver in self.solvers:
+                options = {**_CASCADE_OPTIONS.get(solver, {})}
+                if solver == self.solvers[0]:
+                    options.update(config.solver_options)
+                x, raw = solve_qp(P, q, C, lower, upper, solver, options)
+                if x is None:
+                    notes.append(f"{solver} found no solution ({raw})")
+                    continue
+                kept = _keep_held(qdot, qdot + Z @ x[:r], HA, held_lo, held_up, tol)
+                if _no_worse(rows, eq | ineq, kept, best, config.regularization):
+                    best, chosen = kept, solver
+                else:
+                    notes.append(f"{solver} did worse than {chosen or 'the closed-form step'}")
+                if solver in EXACT and chosen:  # an exact answer, or one it could not better
+                    break
+                if chosen == solver:
+                    notes.append(f"{solver} is a first-order method: the next back-end checks it")
+            if not chosen:  # the feasible closed-form point, and nothing solved below
+                self.qdot = floor
+                return raw, "; ".join(notes)
+            if chosen != self.solvers[0]:
+                self.recoveries.append(f"level {level.index}: {'; '.join(notes)}; {chosen} kept")
+            candidate = best
+        self.qdot = candidate
+        self._hold(rows, eq, ineq, null)
+        return raw, None
+
+
+def solve_cascade(
+    levels: Sequence[LevelRows],
+    nv: int,
+    solver: str,
+    config: SchemeConfig,
+    start: tuple[int, NDArray[np.float64]] | None = None,
+) -> tuple[NDArray[np.float64], Outcome]:
+    """The generic cascade: one QP per level (when needed) on a ``qpsolvers`` back-end.
+
+    A level whose QP the back-end cannot solve goes to the other installed back-ends
+    (:data:`FALLBACKS`, in order) before it is reported ``"solver_failed"``.
+
+    Args:
+        levels: The levels.
+        nv: Number of joint velocities.
+        solver: The back-end of choice.
+        config: Numerical settings.
+        start: ``(k, q̇)``: the levels above ``k`` are met by ``q̇`` (within tolerance)
+            and are taken as solved by it; the cascade solves levels ``k`` and below.
+    """
+    installed = installed_solvers()
+    order = [solver] + [s for s in FALLBACKS if s != solver and s in installed]
+    cascade = _Cascade(nv, order, config)
+    raws: dict[int, object] = {}
+    failed: dict[int, object] = {}
+    if start is not None:
+        first, known = start
+        cascade.adopt([lv for lv in levels if lv.index < first and lv.rows.size], known)
+    first = start[0] if start is not None else 0
+    for level in levels:
+        if level.rows.size == 0 or level.index < first:
+            continue
+        raw, failure = cascade.solve(level)
+        if failure is not None:
+            failed[level.index] = raw
+            cascade.recoveries.append(
+                f"level {level.index}: {failure}; no back-end solved it, q̇ is the "
+                "closed-form step shortened to the rows held above, and no level below moves"
+            )
+            break
         raws[level.index] = raw
-        if A_in.shape[0]:
-            shift = A_in @ qdot - np.clip(A_in @ qdot, l_in, u_in)
-            held_A.append(A_in)
-            held_l.append(l_in + shift)
-            held_u.append(u_in + shift)
-        Z = Z @ null
     stop = min(failed, default=None)
     status: dict[int, str] = {}
     if stop is not None:
         status = {lv.index: "skipped" for lv in levels if lv.index > stop}
         status[stop] = "solver_failed"
-    return qdot, Outcome({**raws, **failed}, status)
+    return cascade.qdot, Outcome({**raws, **failed}, status, recoveries=cascade.recoveries)
+
+
+def _prefix_answer(
+    prefix: Sequence[LevelRows], rows: Rows, options: dict[str, object], tol: float
+) -> NDArray[np.float64] | None:
+    """DAQP's answer for the levels of ``prefix`` alone, if it meets all but the last."""
+    sizes = np.array([lv.size for lv in prefix], np.intp)
+    m = int(sizes.sum())
+    A_p, lower_p, upper_p = plain(rows.A[:m]), plain(rows.lower[:m]), plain(rows.upper[:m])
+    A, bu, bl, sense, breaks = daqp_rows(A_p, lower_p, upper_p, plain(rows.weight[:m]), sizes)
+    alone, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **options)
+    if flag not in (1, 2) or not all_finite(alone):
+        return None
+    worst = worst_violations(A_p, lower_p, upper_p, alone, sizes)
+    return alone if bool(np.all(worst[:-1] <= tol)) else None
+
+
+def _residual(rows: Rows, part: slice, qdot: NDArray[np.float64]) -> float:
+    """The norm of the violation of ``rows[part]`` at ``q̇``."""
+    value = rows.A[part] @ qdot
+    return float(np.linalg.norm(value - np.clip(value, rows.lower[part], rows.upper[part])))
 
 
 def solve_native(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
-) -> tuple[NDArray[np.float64] | None, Outcome]:
-    """DAQP's hierarchical mode: the whole stack in one call.
+) -> tuple[NDArray[np.float64], Outcome, str]:
+    """DAQP's hierarchical mode, checked at the first level it leaves unmet.
 
-    DAQP scales each row to unit norm internally, so within an infeasible level the
-    least-squares compromise weighs rows by ``1/‖a_i‖`` and ignores task weights; on
-    feasible levels the result is the same as the cascade's.
+    DAQP solves the whole stack in one call. If its answer leaves a level other than the
+    last unmet (a row off by more than ``feasibility_tol`` of its scale), DAQP solves
+    again the levels down to that one alone. The whole stack's answer is kept if it does
+    as well on that level (its residual within 1e-6 relative); otherwise the levels below
+    broke it (DAQP softens each level by ``rho_soft``, which at the edges, targets far
+    beyond the limits, can leave a level above them violated), and the answer is that of
+    the levels down to it alone, with the levels below solved by the cascade on
+    ``"daqp"``; should DAQP fail on them alone, the cascade solves that level too, from
+    DAQP's ``q̇`` (which meets every level above it). A level's residual is thus the
+    same with the levels below it removed.
+
+    An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
+    unit norm and ignores task weights (see docs/schemes.md); the cascade's back-ends
+    give the weighted least-squares answer.
 
     Returns:
-        ``(q̇, outcome)``; ``q̇`` is None if DAQP failed (its exit flag in ``outcome.raw``).
+        ``(q̇, outcome, solver)``: ``solver`` is ``"daqp_native"`` when DAQP's answer was
+        kept whole, ``"daqp_native+daqp"`` when the cascade solved the lower levels and
+        ``"daqp_native->daqp"`` when DAQP failed and the cascade solved them all.
     """
     sizes = [lv.size for lv in levels]  # from the parts: no per-level stacking
     if sum(sizes) == 0:
-        return np.zeros(nv), Outcome(1)
+        return np.zeros(nv), Outcome(1), NATIVE
     rows = stack_rows(levels, nv)
+    A_all, lower, upper = plain(rows.A), plain(rows.lower), plain(rows.upper)
     # the rows DAQP can take (a finite bound, a positive weight, a non-zero norm), their
     # bounds and the levels' break points, in one compiled pass
     A, bu, bl, sense, breaks = daqp_rows(
-        plain(rows.A),
-        plain(rows.lower),
-        plain(rows.upper),
-        plain(rows.weight),
-        np.array(sizes, np.intp),
+        A_all, lower, upper, plain(rows.weight), np.array(sizes, np.intp)
     )
     if not breaks.size:
-        return np.zeros(nv), Outcome(1, stacked=rows)
+        return np.zeros(nv), Outcome(1, stacked=rows), NATIVE
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
     x, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **opts)
     if flag not in (1, 2) or not all_finite(x):
-        return None, Outcome(int(flag))
-    return x, Outcome(int(flag), stacked=rows)
+        qdot, outcome = solve_cascade(levels, nv, "daqp", config)
+        outcome.raw = {lv.index: f"{NATIVE} exit flag {flag}" for lv in levels}
+        outcome.recoveries.insert(0, f"{NATIVE} failed (exit flag {flag}): the cascade on daqp")
+        return qdot, outcome, f"{NATIVE}->daqp"
+    nonempty = [lv for lv in levels if lv.size]
+    worst = worst_violations(
+        A_all, lower, upper, x, np.array([lv.size for lv in nonempty], np.intp)
+    ).tolist()
+    unmet = [
+        lv.index
+        for lv, gap in zip(nonempty, worst, strict=True)
+        if not gap <= config.feasibility_tol
+    ]
+    if not unmet:
+        return x, Outcome(int(flag), stacked=rows), NATIVE
+    first = unmet[0]
+    unmet_at = [lv.index for lv in nonempty].index(first)
+    if unmet_at == len(nonempty) - 1:  # the last level: none below it could break it
+        return x, Outcome(int(flag), stacked=rows), NATIVE
+    # DAQP again on the levels down to the unmet one alone: is it at its own optimum?
+    prefix = nonempty[: unmet_at + 1]
+    alone = _prefix_answer(prefix, rows, opts, config.feasibility_tol)
+    end = sum(lv.size for lv in prefix)
+    part = slice(end - prefix[-1].size, end)
+    tol = config.feasibility_tol
+    if alone is not None and _residual(rows, part, x) <= (
+        _residual(rows, part, alone) * (1.0 + 1e-6) + tol
+    ):
+        return x, Outcome(int(flag), stacked=rows), NATIVE  # as good as it gets alone
+    if alone is None:  # the cascade from the unmet level, from DAQP's q̇
+        qdot, outcome = solve_cascade(levels, nv, "daqp", config, start=(first, x))
+        note = "the cascade on daqp solved it and the levels below"
+    else:  # the levels down to it as DAQP solves them alone, the cascade below
+        after = nonempty[unmet_at + 1].index
+        qdot, outcome = solve_cascade(levels, nv, "daqp", config, start=(after, alone))
+        note = "DAQP solved it with the levels above alone; the cascade on daqp the levels below"
+    outcome.stacked = rows
+    outcome.recoveries.insert(
+        0,
+        f"level {first}: {NATIVE} left it off by {worst[unmet_at]:.3g} of a row's scale "
+        f"in the whole stack; {note}",
+    )
+    if isinstance(outcome.raw, dict):
+        outcome.raw.update({lv.index: int(flag) for lv in levels if lv.index <= first})
+    return qdot, outcome, f"{NATIVE}+daqp"

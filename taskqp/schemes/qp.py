@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import contextlib
+import functools
+import inspect
 import os
+import re
 import sys
 import warnings
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 
 import numpy as np
 import qpsolvers
@@ -14,7 +17,7 @@ from numpy.typing import NDArray
 
 from .._kernels import UNBOUNDED
 from .._validation import all_finite
-from ..exceptions import UnknownSolver
+from ..exceptions import InvalidSolverOption, UnknownSolver
 
 try:  # a dependency, but the schemes run on any qpsolvers back-end without it
     import daqp
@@ -75,6 +78,58 @@ def check_solver(name: str) -> str:
     if name not in qpsolvers.available_solvers:
         raise UnknownSolver(name, installed_solvers())
     return name
+
+
+# the arguments each back-end's function takes that are the problem, not an option
+_PROBLEM_ARGUMENTS = {
+    "daqp": {"H", "f", "A", "bupper", "blower", "sense", "break_points", "is_avi"},
+    "proxqp": {"H", "g", "A", "b", "C", "l", "u", "l_box", "u_box", "x", "y", "z"},
+}
+_QPSOLVERS_ARGUMENTS = {"initvals", "verbose"}  # taken by every qpsolvers back-end
+
+
+@functools.cache
+def accepted_options(solver: str) -> frozenset[str] | None:
+    """The option names a back-end accepts, read off the installed library (None: unknown).
+
+    DAQP's from its ``solve`` signature (the native mode takes the same), ProxQP's from
+    its dense ``solve`` signature, OSQP's from its settings structure (and qpsolvers'
+    ``raise_error``), quadprog's ``factorized``; with qpsolvers' ``initvals`` and
+    ``verbose`` for the cascade's back-ends other than DAQP.
+    """
+    if solver == "daqp":
+        names = set(inspect.signature(daqp.solve).parameters)
+        return frozenset(names - _PROBLEM_ARGUMENTS["daqp"] - {"primal_start", "dual_start"})
+    if solver == "proxqp":
+        from proxsuite import proxqp
+
+        doc = proxqp.dense.solve.__doc__ or ""
+        first = doc.splitlines()[0] if doc else ""
+        names = set(re.findall(r"(\w+): ", first))
+        return frozenset(names - _PROBLEM_ARGUMENTS["proxqp"])
+    if solver == "osqp":
+        from osqp.ext_builtin import OSQPSettings
+
+        names = {n for n in dir(OSQPSettings()) if not n.startswith("_")}
+        return frozenset(names | {"raise_error"} | _QPSOLVERS_ARGUMENTS)
+    if solver == "quadprog":
+        return frozenset({"factorized"} | _QPSOLVERS_ARGUMENTS)
+    return None
+
+
+def check_options(solver: str, options: Mapping[str, object]) -> None:
+    """Raise :class:`InvalidSolverOption` if ``options`` holds a name ``solver`` does not take.
+
+    Back-ends whose options taskqp cannot list are passed their options unchecked.
+    """
+    if not options:
+        return
+    accepted = accepted_options(solver)
+    if accepted is None:
+        return
+    unknown = sorted(set(options) - accepted)
+    if unknown:
+        raise InvalidSolverOption(solver, unknown, sorted(accepted))
 
 
 def daqp_bounds(
