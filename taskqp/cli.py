@@ -1,4 +1,14 @@
-"""The ``taskqp`` command."""
+"""The ``taskqp`` command.
+
+Exit codes:
+
+- 0: the run passed its verdict (or a listing command succeeded);
+- 1: the run ended and failed its verdict (the failed checks are printed);
+- 2: the command could not run: bad input (an argument out of range, an unwritable
+  ``--out``, a calibration error beyond what the sensor can recover) or an error raised
+  by taskqp, named on standard error;
+- 130: interrupted (Ctrl-C).
+"""
 
 from __future__ import annotations
 
@@ -6,17 +16,47 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .exceptions import InvalidInput, TaskQPError
 
+if TYPE_CHECKING:
+    from .sims.kinematic import KinematicConfig, KinematicResult
+    from .sims.sensing import SensingConfig
 
-def _execute(args: argparse.Namespace, title: str) -> int:
-    from .sims import report
-    from .sims.kinematic import KinematicConfig, print_progress, run_kinematic
-    from .sims.sensing import SensingConfig, run_sensing
+EXIT_PASSED = 0
+EXIT_FAILED = 1
+EXIT_ERROR = 2
+EXIT_INTERRUPTED = 130
+MAX_DURATION = 600.0  # [s]: every control step of a run is kept in memory
+_EXIT_CODES = (
+    "exit codes: 0 the run passed its verdict, 1 it failed its verdict, 2 bad input or an "
+    "error (named), 130 interrupted"
+)
 
-    progress = None if args.quiet else print_progress
-    print(title)
+
+class _Progress:
+    """The run's progress line (:func:`~taskqp.sims.kinematic.print_progress`).
+
+    Attributes:
+        drawn: Whether the line was drawn at least once.
+    """
+
+    def __init__(self) -> None:
+        self.drawn = False
+
+    def __call__(self, t: float, duration: float) -> None:
+        from .sims.kinematic import print_progress
+
+        print_progress(t, duration)
+        self.drawn = True
+
+
+def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
+    """The run's settings from the arguments (checked by the config classes)."""
+    from .sims.kinematic import KinematicConfig
+    from .sims.sensing import SensingConfig
+
     shared = {  # the fields of ScenarioConfig, common to both loops
         "scheme": args.scheme,
         "solver": args.solver,
@@ -26,33 +66,50 @@ def _execute(args: argparse.Namespace, title: str) -> int:
         "seed": args.seed,
     }
     if args.kinematic:
-        config = KinematicConfig(**shared, redundancy=args.scenario == "redundancy")
-        result = run_kinematic(config, progress=progress)
-    else:
-        try:
-            width, height = (int(v) for v in args.resolution.lower().split("x"))
-        except ValueError:
+        return KinematicConfig(**shared, redundancy=args.scenario == "redundancy")
+    return SensingConfig(
+        **shared,
+        scenario=args.scenario,
+        noise=args.noise,
+        dropout=args.dropout,
+        outliers=args.outliers,
+        resolution=args.resolution,
+        pipeline=args.pipeline,
+        predict_planes=not args.no_predict,
+    )
+
+
+def _execute(args: argparse.Namespace, title: str) -> int:
+    from . import robots
+    from .sims import report, verdict
+    from .sims.kinematic import run_kinematic
+    from .sims.sensing import SensingConfig, run_sensing
+
+    config = _config(args)
+    calibration = None
+    if isinstance(config, SensingConfig):
+        calibration = verdict.check_calibration(config)
+        if calibration.passed is False and not args.force:
             raise InvalidInput(
-                f"resolution: expected WxH in pixels (e.g. 80x60), got {args.resolution!r}"
-            ) from None
-        result = run_sensing(
-            SensingConfig(
-                **shared,
-                scenario=args.scenario,
-                noise=args.noise,
-                dropout=args.dropout,
-                outliers=args.outliers,
-                resolution=(width, height),
-                pipeline=args.pipeline,
-                predict_planes=not args.no_predict,
-            ),
-            progress=progress,
-        )
+                f"calibration error {calibration.detail}; --force runs it anyway "
+                "(its verdict then fails)"
+            )
+    out = None if args.out is None else Path(args.out)
+    if out is not None:
+        report.check_writable(out)  # before the run, not after it
+    print(title)
+    result: KinematicResult
+    if isinstance(config, SensingConfig):
+        result = run_sensing(config, progress=args.progress)
+    else:
+        result = run_kinematic(config, progress=args.progress)
     print(report.table(result))
-    if args.out is not None:
-        files = report.write(result, Path(args.out), plots=not args.no_plots)
+    outcome = verdict.evaluate(result, robots.load("lwr4"), calibration)
+    print(outcome.text())
+    if out is not None:
+        files = report.write(result, out, plots=not args.no_plots, verdict=outcome)
         print(f"wrote {', '.join(str(f) for f in files)}")
-    return 0
+    return EXIT_PASSED if outcome.passed else EXIT_FAILED
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -69,17 +126,61 @@ def _run(args: argparse.Namespace) -> int:
     return _execute(args, f"taskqp run {args.scenario}: {args.scheme}, {source}")
 
 
+def _seed(text: str) -> int:
+    """``--seed``: a non-negative integer (numpy's generators take no other)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
+    return value
+
+
+def _duration(text: str) -> float:
+    """``--duration``: seconds, finite, > 0 and at most :data:`MAX_DURATION`."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds, got {text!r}") from None
+    if not 0.0 < value <= MAX_DURATION:  # NaN fails too
+        raise argparse.ArgumentTypeError(
+            f"expected seconds in (0, {MAX_DURATION:g}] (every step is kept in memory), got {text}"
+        )
+    return value
+
+
+def _resolution(text: str) -> tuple[int, int]:
+    """``--resolution``: ``WxH`` in whole pixels (the sensor checks the range)."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(f"expected WxH in pixels (e.g. 80x60), got {text!r}")
+    return int(parts[0]), int(parts[1])
+
+
 def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
     p.add_argument("--scheme", default="hqp", choices=["hqp", "projector"])
     p.add_argument("--solver", default=None, help="QP back-end (see `taskqp solvers`)")
     p.add_argument("--noise", default="kinect", choices=["none", "kinect"])
     p.add_argument("--dropout", type=float, default=0.0, help="missing depth pixels, 0–1")
     p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
-    p.add_argument("--resolution", default="80x60", help="depth image WxH (up to 320x240)")
+    p.add_argument(
+        "--resolution", type=_resolution, default=(80, 60), help="depth image WxH (up to 320x240)"
+    )
     p.add_argument("--calib-trans", type=float, default=0.10, help="calibration error [m]")
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")
-    p.add_argument("--seed", type=int, default=0, help="draws the error's directions")
-    p.add_argument("--duration", type=float, default=6.0, help="seconds [default 6]")
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="run a calibration error beyond what the sensor can recover (the verdict fails)",
+    )
+    p.add_argument("--seed", type=_seed, default=0, help="draws the error's directions (>= 0)")
+    p.add_argument(
+        "--duration",
+        type=_duration,
+        default=6.0,
+        help=f"seconds [default 6, at most {MAX_DURATION:g}]",
+    )
     p.add_argument(
         "--pipeline",
         default="sequential",
@@ -119,14 +220,19 @@ def parser() -> argparse.ArgumentParser:
     top = argparse.ArgumentParser(
         prog="taskqp",
         description="Sensor-based, strictly prioritized robot task control.",
+        epilog=_EXIT_CODES,
     )
     sub = top.add_subparsers(dest="command", required=True)
     demo = sub.add_parser(
-        "demo", help="the paper's shelf experiment with the depth sensor, 10 cm / 10° error"
+        "demo",
+        help="the paper's shelf experiment with the depth sensor, 10 cm / 10° error",
+        epilog=_EXIT_CODES,
     )
     _add_run_options(demo, "results/demo")
     demo.set_defaults(func=_demo, scenario="shelf")
-    run = sub.add_parser("run", help="run a scenario: shelf (Fig. 4) or redundancy (Fig. 5)")
+    run = sub.add_parser(
+        "run", help="run a scenario: shelf (Fig. 4) or redundancy (Fig. 5)", epilog=_EXIT_CODES
+    )
     run.add_argument("scenario", choices=["shelf", "redundancy"])
     _add_run_options(run, None)
     run.set_defaults(func=_run)
@@ -136,13 +242,25 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``taskqp`` command."""
+    """Entry point of the ``taskqp`` command; returns its exit code (see the module's)."""
     args = parser().parse_args(argv)
+    args.progress = None if getattr(args, "quiet", True) else _Progress()
     try:
         return int(args.func(args))
+    except KeyboardInterrupt:
+        _end_progress_line(args.progress)
+        print("taskqp: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except TaskQPError as exc:
+        _end_progress_line(args.progress)
         print(f"taskqp: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_ERROR
+
+
+def _end_progress_line(progress: _Progress | None) -> None:
+    """Start a new line if the progress line was drawn (it may have been left open)."""
+    if progress is not None and progress.drawn:
+        sys.stderr.write("\n")
 
 
 if __name__ == "__main__":  # pragma: no cover

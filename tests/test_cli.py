@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from taskqp.cli import main
+from taskqp.cli import EXIT_FAILED, main
 
 
 def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
@@ -64,11 +64,12 @@ def test_sensor_options_reach_the_loop(
     monkeypatch.setattr(sensing, "run_sensing", spy)
     args = ["run", "shelf", "--noise", "none", "--resolution", "40x30", "--duration", "0.1"]
     args += ["--no-predict", "--pipeline", "parallel", "--quiet", "--no-plots"]
-    assert main([*args, "--out", str(tmp_path)]) == 0
+    # 0.1 s: walls 1 and 2 never start, so each run ends and fails its verdict (exit 1)
+    assert main([*args, "--out", str(tmp_path)]) == EXIT_FAILED
     (config,) = seen
     assert not config.predict_planes and config.pipeline == "parallel"
     assert config.resolution == (40, 30)
-    assert main([*args[:-5], "--quiet", "--no-plots", "--out", str(tmp_path)]) == 0
+    assert main([*args[:-5], "--quiet", "--no-plots", "--out", str(tmp_path)]) == EXIT_FAILED
     assert seen[-1].predict_planes and seen[-1].pipeline == "sequential"
     capsys.readouterr()
 

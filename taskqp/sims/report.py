@@ -1,22 +1,59 @@
-"""Results of a run on disk: a JSON summary and PNG plots in the spirit of the paper's Fig. 4."""
+"""Results of a run on disk: a JSON summary and PNG plots in the spirit of the paper's Fig. 4.
+
+A figure that does not apply to a run (the convergence time of a sub-task that never
+started or never converged, the shelf's motion after wall 1 starts when wall 1 never
+started) is ``null`` in ``summary.json`` and a dash or a sentence in the table, never NaN:
+``summary.json`` is strict JSON.
+"""
 
 from __future__ import annotations
 
 import json
+import math
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..exceptions import InvalidInput
 from .kinematic import SUBTASKS, KinematicResult
 from .sensing import SensingResult
+from .verdict import Verdict
 
 
-def summary(result: KinematicResult) -> dict[str, Any]:
-    """The figures of a run, as plain data."""
+def started(result: KinematicResult, name: str) -> bool:
+    """Whether sub-task ``name`` was active at some step of the run."""
+    return result.activation[name] <= float(result.times[-1])
+
+
+def convergence_time(result: KinematicResult, name: str) -> float | None:
+    """Time after its activation when a sub-task came within 0.5 mm to stay [s].
+
+    None if it never started, or if it is not within 0.5 mm at the end.
+    """
+    if not started(result, name):
+        return None
+    t = result.convergence_time(name)
+    return None if math.isnan(t) else t
+
+
+def shelf_motion(result: KinematicResult) -> float | None:
+    """:meth:`KinematicResult.decoupling` [m]; None if wall 1 never started."""
+    return result.decoupling() if started(result, "wall1") else None
+
+
+def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str, Any]:
+    """The figures of a run, as plain data (strict JSON: no NaN, ``None`` where none applies).
+
+    Args:
+        result: What the run recorded.
+        verdict: The run's verdict, written under ``"verdict"`` if given.
+    """
     errors = result.final_errors()
     trans, rot = result.corner.error
-    return {
+    motion = shelf_motion(result)
+    figures = {
         "scheme": result.scheme,
         "solver": result.solver,
         "calibration_error": {"translation_m": trans, "rotation_deg": rot},
@@ -24,13 +61,14 @@ def summary(result: KinematicResult) -> dict[str, Any]:
             name: {
                 "target_m": result.targets[name],
                 "activation_s": result.activation[name],
+                "started": started(result, name),
                 "final_distances_m": result.distances[name][-1].tolist(),
                 "max_abs_error_mm": float(np.max(np.abs(errors[name])) * 1e3),
-                "convergence_time_s": result.convergence_time(name),
+                "convergence_time_s": convergence_time(result, name),
             }
             for name in SUBTASKS
         },
-        "shelf_motion_after_wall1_activation_mm": result.decoupling() * 1e3,
+        "shelf_motion_after_wall1_activation_mm": None if motion is None else motion * 1e3,
         "levels_not_met_at_some_step": result.infeasible,
         "step_time_us": {
             "median": float(np.median(result.step_times) * 1e6),
@@ -39,6 +77,20 @@ def summary(result: KinematicResult) -> dict[str, Any]:
         "duration_s": float(result.times[-1]),
         "steps": int(result.times.size),
     } | _sensing_summary(result)
+    if verdict is not None:
+        figures["verdict"] = verdict.as_dict()
+    return _json_ready(figures)
+
+
+def _json_ready(value: Any) -> Any:
+    """``value`` with every non-finite float (a NaN distance of a broken run) as None."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    return value
 
 
 def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
@@ -61,7 +113,11 @@ def _sensing_summary(result: KinematicResult) -> dict[str, Any]:
 
 
 def table(result: KinematicResult) -> str:
-    """A short text table of the final distances."""
+    """A short text table of the final distances.
+
+    The convergence column reads ``-`` for a sub-task that never started and ``never`` for
+    one not within 0.5 mm at the end.
+    """
     errors = result.final_errors()
     lines = [
         f"{'sub-task':<8} {'target':>8} {'final distances [mm]':<30} "
@@ -70,10 +126,14 @@ def table(result: KinematicResult) -> str:
     ]
     for name in SUBTASKS:
         finals = ", ".join(f"{d * 1e3:.3f}" for d in result.distances[name][-1])
-        conv = result.convergence_time(name)
+        conv = convergence_time(result, name)
+        if not started(result, name):
+            conv_text = "-"
+        else:
+            conv_text = "never" if conv is None else f"{conv:.2f}"
         lines.append(
             f"{name:<8} {result.targets[name] * 1e3:8.1f} {finals:<30} "
-            f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv:7.2f}"
+            f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv_text:>7}"
         )
     if isinstance(result, SensingResult):
         lost = sum(int(v.sum()) for v in result.lost.values())
@@ -84,21 +144,49 @@ def table(result: KinematicResult) -> str:
             f"{result.startup_time:.2f} s before the loop)"
         )
     trans, rot = result.corner.error
+    motion = shelf_motion(result)
+    if motion is None:
+        shelf = f"wall 1 not started (at {result.activation['wall1']:g} s)"
+    else:
+        shelf = f"shelf moved {motion * 1e3:.4f} mm after wall 1 started"
     lines.append(
-        f"calibration error {trans * 100:.1f} cm / {rot:.1f} deg; shelf moved "
-        f"{result.decoupling() * 1e3:.4f} mm after wall 1 started; "
+        f"calibration error {trans * 100:.1f} cm / {rot:.1f} deg; {shelf}; "
         f"step {np.median(result.step_times) * 1e6:.0f} us median ({result.scheme}, "
         f"{result.solver})"
     )
     return "\n".join(lines)
 
 
-def write(result: KinematicResult, out: Path, plots: bool = True) -> list[Path]:
-    """Write ``summary.json``, ``trajectory.npz`` and (optionally) PNG plots into ``out``."""
+def check_writable(out: Path) -> None:
+    """Create ``out`` if needed and check that files can be written in it.
+
+    Raises:
+        InvalidInput: ``out`` cannot be created or written (the reason in the message).
+    """
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise InvalidInput(f"out: cannot write results to {str(out)!r}: {reason}") from None
+
+
+def write(
+    result: KinematicResult, out: Path, plots: bool = True, verdict: Verdict | None = None
+) -> list[Path]:
+    """Write ``summary.json``, ``trajectory.npz`` and (optionally) PNG plots into ``out``.
+
+    Args:
+        result: What the run recorded.
+        out: The folder (created if needed).
+        plots: Also write the PNG plots.
+        verdict: The run's verdict, written in ``summary.json`` if given.
+    """
     out.mkdir(parents=True, exist_ok=True)
     written = []
     path = out / "summary.json"
-    path.write_text(json.dumps(summary(result), indent=2) + "\n")
+    path.write_text(json.dumps(summary(result, verdict), indent=2, allow_nan=False) + "\n")
     written.append(path)
     path = out / "trajectory.npz"
     arrays: dict[str, np.ndarray] = {
