@@ -53,9 +53,16 @@ class _Progress:
 
 
 def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
-    """The run's settings from the arguments (checked by the config classes)."""
+    """The run's settings from the arguments, every value checked before the run starts."""
+    from .sensors import Noise
+    from .sims.corner import make_corner
     from .sims.kinematic import KinematicConfig
     from .sims.sensing import SensingConfig
+
+    # the values the config classes leave to the run, checked here by what the run builds
+    make_corner(args.calib_trans, args.calib_rot, args.seed)
+    if not args.kinematic:
+        Noise(args.noise, args.dropout, args.outliers)
 
     shared = {  # the fields of ScenarioConfig, common to both loops
         "scheme": args.scheme,
