@@ -20,13 +20,23 @@ class InvalidShape(InvalidInput):
         name: Name of the argument.
         expected: Expected shape.
         actual: Shape received.
+        what: What the array stands for, if the shape alone does not say it.
     """
 
-    def __init__(self, name: str, expected: tuple[int | str, ...], actual: tuple[int, ...]):
+    def __init__(
+        self,
+        name: str,
+        expected: tuple[int | str, ...],
+        actual: tuple[int, ...],
+        what: str = "",
+    ):
         self.name = name
         self.expected = expected
         self.actual = actual
-        super().__init__(f"{name}: expected shape {expected}, got {actual}")
+        if what:  # e.g. "a 4×4 homogeneous matrix"
+            super().__init__(f"{name}: expected {what} (shape {expected}), got shape {actual}")
+        else:
+            super().__init__(f"{name}: expected shape {expected}, got {actual}")
 
 
 class NonFiniteValue(InvalidInput):
@@ -41,20 +51,84 @@ class NonFiniteValue(InvalidInput):
         super().__init__(f"{name}: expected finite values, got NaN or inf")
 
 
-class InvalidGain(InvalidInput):
-    """A gain, weight or margin is negative, zero where it must be positive, or not finite.
+def _short(value: object) -> str:
+    """``repr(value)``, shortened to fit an error message."""
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+class InvalidParameter(InvalidInput):
+    """A scalar parameter is not a number, not finite, not an integer, or out of its range.
 
     Attributes:
         name: Name of the parameter.
         value: Value received.
-        expected: The condition it had to meet (e.g. ``"> 0"``).
+        expected: What it had to be (e.g. ``"a finite number > 0 [s]"``).
     """
 
-    def __init__(self, name: str, value: float, expected: str = "> 0"):
+    def __init__(self, name: str, value: object, expected: str = "a finite number > 0"):
         self.name = name
         self.value = value
         self.expected = expected
-        super().__init__(f"{name}: expected a finite value {expected}, got {value!r}")
+        super().__init__(f"{name}: expected {expected}, got {_short(value)}")
+
+
+InvalidGain = InvalidParameter
+"""The former name of :class:`InvalidParameter` (raised for gains, weights and every other
+scalar parameter), kept so that code catching it keeps working."""
+
+
+class InvalidType(InvalidInput):
+    """A value is not of the expected kind (text or complex numbers where reals are expected).
+
+    Also a list where a :class:`~taskqp.Stack` is expected, an int where a name is.
+
+    Attributes:
+        name: Name of the argument.
+        expected: What it had to be.
+        value: Value received.
+    """
+
+    def __init__(self, name: str, expected: str, value: object):
+        self.name = name
+        self.expected = expected
+        self.value = value
+        super().__init__(f"{name}: expected {expected}, got {type(value).__name__} {_short(value)}")
+
+
+class WrongRobot(InvalidInput):
+    """A task built for one robot is evaluated on another.
+
+    Attributes:
+        task: The task's name.
+        expected: Name of the robot the task was built for.
+        actual: Name of the robot it was given.
+    """
+
+    def __init__(self, task: str, expected: str, actual: str, difference: str):
+        self.task = task
+        self.expected = expected
+        self.actual = actual
+        super().__init__(
+            f"task {task!r}: built for robot {expected!r}, got robot {actual!r} ({difference}); "
+            "build the task with the robot it runs on"
+        )
+
+
+class InvalidModelFile(InvalidInput):
+    """A robot description file (URDF, SRDF) cannot be read.
+
+    It is missing, malformed or empty, or names a mesh that cannot be found.
+
+    Attributes:
+        path: The file.
+        reason: What the parser reported.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        self.reason = reason
+        super().__init__(f"robot file {path!r}: expected a readable robot description, {reason}")
 
 
 class InvalidPlane(InvalidInput):

@@ -12,8 +12,15 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from ._validation import all_finite, as_vector, is_rotation
-from .exceptions import InvalidFrame, InvalidInput, InvalidJoint, NonFiniteValue
+from ._validation import (
+    as_se3,
+    as_vector,
+    check_name,
+    check_number,
+    check_positive,
+    check_type,
+)
+from .exceptions import InvalidFrame, InvalidInput, InvalidJoint, InvalidParameter
 from .geometry.plane import Plane
 
 _REFERENCES = {
@@ -100,10 +107,17 @@ class Robot:
         home: A reference configuration (defaults to the neutral one).
         self_collision: Add the self-collision pairs of non-adjacent links.
         source: Where the model comes from.
+        mjcf: The MJCF text of the same robot, if it has one (for the MuJoCo worlds).
 
     The robot holds ``q``; :meth:`update` sets it and recomputes frame placements and
     Jacobians, which every task then reads. Obstacles added with :meth:`add_box` or
     :meth:`add_plane` are paired with every robot geometry that moves.
+
+    Raises:
+        InvalidType: ``model`` is not a ``pin.Model``, ``collision_model`` not a
+            ``pin.GeometryModel``, or ``name`` not a string.
+        InvalidShape: ``home`` does not have ``nq`` entries.
+        NonFiniteValue: ``home`` holds NaN or inf.
     """
 
     def __init__(
@@ -117,6 +131,9 @@ class Robot:
         source: str = "",
         mjcf: str | None = None,
     ):
+        check_type("model", model, pin.Model, "a pinocchio.Model")
+        if collision_model is not None:
+            check_type("collision_model", collision_model, pin.GeometryModel, "a pin.GeometryModel")
         self.model = model
         self.data = model.createData()
         self._nq = int(model.nq)  # the model is fixed: read once
@@ -131,7 +148,7 @@ class Robot:
                 if s > 0:
                     joint = model.joints[s]
                     self._support[j, joint.idx_v : joint.idx_v + joint.nv] = 1.0
-        self.name = name
+        self.name = check_name("name", name)
         self.source = source
         self.mjcf = mjcf
         self.collision_model = (
@@ -146,7 +163,7 @@ class Robot:
         for i, frame_name in enumerate(self._frame_names):
             self._frame_ids.setdefault(frame_name, i)
         self._joint_names = [model.names[j] for j in range(1, model.njoints)]
-        self.home = as_vector("home", home, model.nq) if home is not None else pin.neutral(model)
+        self.home = pin.neutral(model) if home is None else home
         self._q = self.home.copy()
         self._frames: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
         if self_collision:
@@ -155,6 +172,20 @@ class Robot:
         self.update(self._q)
 
     # ----------------------------------------------------------------- state
+    @property
+    def home(self) -> NDArray[np.float64]:
+        """A reference configuration ``(nq,)`` [rad] (a copy); set: checked and copied.
+
+        Raises:
+            InvalidShape: Set to something other than ``nq`` entries.
+            NonFiniteValue: Set to values holding NaN or inf.
+        """
+        return self._home.copy()
+
+    @home.setter
+    def home(self, value: ArrayLike) -> None:
+        self._home = as_vector("home", value, self._nq)
+
     @property
     def q(self) -> NDArray[np.float64]:
         """Current configuration (a copy) [rad]."""
@@ -174,6 +205,7 @@ class Robot:
         """Set ``q`` (if given) and recompute frame placements and joint Jacobians.
 
         Raises:
+            InvalidType: ``q`` is not real numbers (text, complex).
             InvalidShape: ``q`` does not have ``nq`` entries.
             NonFiniteValue: ``q`` holds NaN or inf.
         """
@@ -200,9 +232,17 @@ class Robot:
         return state
 
     def integrate(self, qdot: ArrayLike, dt: float) -> NDArray[np.float64]:
-        """Configuration reached from ``q`` by ``qdot`` [rad/s] applied for ``dt`` [s]."""
+        """Configuration reached from ``q`` by ``qdot`` [rad/s] applied for ``dt`` [s].
+
+        Raises:
+            InvalidType: ``qdot`` is not real numbers.
+            InvalidShape: ``qdot`` does not have ``nv`` entries.
+            NonFiniteValue: ``qdot`` holds NaN or inf.
+            InvalidParameter: ``dt`` is not a finite number > 0.
+        """
+        step = check_positive("dt", dt, unit="s")
         v = as_vector("qdot", qdot, self.nv)  # a copy
-        v *= float(dt)
+        v *= step
         if self._vector_space:  # pin.integrate's result for such joints, without its call
             v += self._q
             return v
@@ -215,10 +255,18 @@ class Robot:
     def random_configuration(
         self, rng: np.random.Generator, margin: float = 0.0
     ) -> NDArray[np.float64]:
-        """A configuration drawn uniformly within the joint limits shrunk by ``margin`` [rad]."""
+        """A configuration drawn uniformly within the joint limits shrunk by ``margin`` [rad].
+
+        Raises:
+            InvalidType: ``rng`` is not a ``numpy.random.Generator``.
+            InvalidInput: ``margin`` is not a finite number between 0 and half the smallest
+                joint range.
+        """
+        check_type("rng", rng, np.random.Generator, "a numpy.random.Generator")
+        margin = check_positive("margin", margin, allow_zero=True, unit="rad")
         lower = np.maximum(self.lower, -np.pi) + margin
         upper = np.minimum(self.upper, np.pi) - margin
-        if margin < 0 or np.any(lower > upper):
+        if np.any(lower > upper):
             raise InvalidInput(
                 f"margin: expected 0 ≤ margin ≤ half the smallest joint range, got {margin}"
             )
@@ -286,19 +334,36 @@ class Robot:
         fid = self.frame_id(name)
         return pin.getFrameJacobian(self.model, self.data, fid, _reference(reference))
 
-    def point_jacobian(self, joint: int, point: NDArray[np.float64]) -> NDArray[np.float64]:
+    def point_jacobian(self, joint: int, point: ArrayLike) -> NDArray[np.float64]:
         """``(3, nv)`` Jacobian of the world velocity of a point rigidly attached to a joint.
 
         Args:
-            joint: Joint index (0, the world, gives zeros).
+            joint: Pinocchio joint index, ``0 ≤ joint < model.njoints`` (0, the world,
+                gives zeros).
             point: The point, world coordinates [m].
+
+        Raises:
+            InvalidJoint: ``joint`` is not an integer index of a joint of the model (the
+                error lists them).
+            InvalidShape: ``point`` is not 3 coordinates.
+            NonFiniteValue: ``point`` holds NaN or inf.
         """
+        count = self.model.njoints
+        if (
+            isinstance(joint, (bool, np.bool_))
+            or not isinstance(joint, (int, np.integer))
+            or not 0 <= joint < count
+        ):
+            names = [f"{j} ({self.model.names[j]})" for j in range(count)]
+            raise InvalidJoint(joint, names)
+        p = as_vector("point", point, 3)
+        joint = int(joint)
         if joint == 0:
             return np.zeros((3, self.nv))
         jac = pin.getJointJacobian(
             self.model, self.data, joint, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
-        r = point - self.data.oMi[joint].translation
+        r = p - self.data.oMi[joint].translation
         # v_point = v_origin + ω × r = v_origin − [r]× ω
         return jac[:3] - pin.skew(r) @ jac[3:]
 
@@ -324,7 +389,13 @@ class Robot:
 
         Returns:
             The names of the removed pairs (also appended to ``excluded_pairs``).
+
+        Raises:
+            InvalidShape: ``q`` does not have ``nq`` entries.
+            NonFiniteValue: ``q`` holds NaN or inf.
+            InvalidParameter: ``margin`` is not a finite number.
         """
+        margin = check_number("margin", margin, unit="m")
         saved = self.q
         self.update(q)
         geoms = self.collision_model.geometryObjects
@@ -415,6 +486,7 @@ class Robot:
         return reach
 
     def _add_obstacle(self, name: str, shape: coal.CollisionGeometry, placement: pin.SE3) -> int:
+        check_name("name", name)
         if self.collision_model.existGeometryName(name):
             raise InvalidInput(f"obstacle {name!r}: a geometry of that name already exists")
         obj = pin.GeometryObject(name, 0, 0, placement, shape)
@@ -432,38 +504,55 @@ class Robot:
         Args:
             name: Unique geometry name.
             size: Full side lengths ``(x, y, z)`` [m], each > 0.
-            placement: ``T_w_box`` of the box centre (identity if None).
+            placement: ``T_w_box`` of the box centre, a ``pin.SE3`` or a 4×4 homogeneous
+                matrix (identity if None).
 
         Returns:
             The geometry index.
+
+        Raises:
+            InvalidType: ``name`` is not a non-empty string, or ``placement`` neither a
+                ``pin.SE3`` nor a matrix.
+            InvalidInput: A geometry of that name exists, or ``placement`` is not a rigid
+                transform.
+            InvalidShape: ``size`` is not 3 lengths, or ``placement`` not 4×4.
+            NonFiniteValue: ``size`` or ``placement`` holds NaN or inf.
+            InvalidParameter: A side length is not > 0.
         """
         s = as_vector("size", size, 3)
-        if np.any(s <= 0):
-            raise InvalidInput(f"size: expected three side lengths > 0 [m], got {s.tolist()}")
-        return self._add_obstacle(name, coal.Box(*s), placement or pin.SE3.Identity())
+        if not np.all(s > 0):
+            raise InvalidParameter("size", s.tolist(), "three side lengths > 0 [m]")
+        T = pin.SE3.Identity() if placement is None else as_se3("placement", placement)
+        return self._add_obstacle(name, coal.Box(*s), T)
 
     def add_plane(self, name: str, plane: Plane) -> int:
-        """Add a half-space obstacle: the material side (``δ < 0``) of ``plane``."""
+        """Add a half-space obstacle: the material side (``δ < 0``) of ``plane``.
+
+        Raises:
+            InvalidType: ``name`` is not a non-empty string, or ``plane`` not a Plane.
+            InvalidInput: A geometry of that name exists.
+        """
+        check_type("plane", plane, Plane, "a taskqp.Plane")
         shape = coal.Halfspace(np.asarray(plane.normal, float), -plane.offset)
         return self._add_obstacle(name, shape, pin.SE3.Identity())
 
-    def move_obstacle(self, name: str, placement: pin.SE3) -> None:
+    def move_obstacle(self, name: str, placement: pin.SE3 | NDArray[np.float64]) -> None:
         """Place an obstacle anew in the world (e.g. where a sensor now sees it).
+
+        Args:
+            name: The obstacle's name.
+            placement: Its new ``T_w_obstacle``, a ``pin.SE3`` or a 4×4 homogeneous matrix.
 
         Raises:
             InvalidInput: Unknown obstacle, or ``placement`` is not a rigid transform.
+            InvalidShape: ``placement`` is a matrix that is not 4×4.
             NonFiniteValue: ``placement`` holds NaN or inf.
         """
         gid = self._obstacle_ids.get(name) if isinstance(name, str) else None
         if gid is None:
             raise InvalidInput(f"obstacle {name!r}: expected one of {self.obstacles}")
-        if not isinstance(placement, pin.SE3):
-            raise InvalidInput(f"placement: expected a pin.SE3, got {type(placement).__name__}")
+        placement = as_se3("placement", placement)
         R, t = placement.rotation, placement.translation
-        if not (all_finite(R) and all_finite(t)):
-            raise NonFiniteValue("placement")
-        if not is_rotation(R):
-            raise InvalidInput("placement: expected a rotation matrix (orthonormal, det = +1)")
         obj = self.collision_model.geometryObjects[gid]
         before = pin.SE3(obj.placement)  # (the attribute is a reference into the model)
         obj.placement = placement  # copied in
@@ -487,15 +576,44 @@ class Robot:
         """Names of the robot's own collision geometries."""
         return [self.collision_model.geometryObjects[g].name for g in self._robot_geometries]
 
+    @property
+    def pair_names(self) -> list[tuple[str, str]]:
+        """The two geometry names of each collision pair, in pair index order."""
+        return [(name1, name2) for name1, name2, _j1, _j2 in self._pairs]
+
+    def _check_pairs(self, indices: Sequence[int]) -> None:
+        """Every index an integer in ``[0, number of pairs)``.
+
+        Raises:
+            InvalidInput: One is not (the error says which, and the valid range).
+        """
+        count = len(self._pairs)
+        expected = f"collision pair indices, integers in [0, {count - 1}]"
+        try:
+            flat = not isinstance(indices, (str, bytes)) and np.ndim(indices) == 1
+        except ValueError:  # a ragged nesting
+            flat = False
+        if not flat:
+            raise InvalidParameter("pairs", indices, expected)
+        for k in indices:
+            if isinstance(k, (bool, np.bool_)) or not isinstance(k, (int, np.integer)):
+                raise InvalidParameter("pairs", k, expected)
+            if not 0 <= k < count:
+                raise InvalidParameter("pairs", k, expected)
+
     def distances(
         self, pairs: Iterable[int] | None = None, max_distance: float | None = None
     ) -> list[Distance]:
         """Signed distances, witness points and normals of collision pairs at the current ``q``.
 
         Args:
-            pairs: Pair indices (all pairs if None).
+            pairs: Pair indices, integers in ``[0, number of pairs)`` (all pairs if None).
             max_distance: If given, only the pairs closer than this [m] are returned, and a
                 broad phase skips the pairs whose geometries' bounds are farther apart.
+
+        Raises:
+            InvalidParameter: A pair index is not one of the robot's pairs, or
+                ``max_distance`` is not a finite number.
 
         With ``max_distance``, the broad phase keeps the pairs within ``max_distance +
         SKIN`` and reuses that list while the robot's motion since it was made (bounded by
@@ -506,7 +624,12 @@ class Robot:
         their points went to the bounds. The
         result is the same as a fresh computation of every pair, at a fraction of the cost.
         """
-        indices: Sequence[int] = range(len(self._pairs)) if pairs is None else list(pairs)
+        if pairs is None:
+            indices: Sequence[int] = range(len(self._pairs))
+        else:
+            check_type("pairs", pairs, Iterable, "an iterable of pair indices")
+            indices = list(pairs)
+            self._check_pairs(indices)
         if max_distance is not None:
             return [self._distance(*near) for near in self.near_pairs(indices, max_distance)]
         self._update_geometry()
@@ -549,21 +672,32 @@ class Robot:
         distance is computed again. A candidate whose last exact distance, less twice the
         motion bound since, is still beyond ``max_distance`` is not computed again (it
         cannot have come closer).
+
+        Raises:
+            InvalidParameter: A pair index is not one of the robot's pairs, or
+                ``max_distance`` is not a finite number (checked when the pair list and
+                the distance are new: the candidates kept for them stand for the check).
         """
         self._update_geometry()
-        if not len(indices):
-            return []
-        max_distance = float(max_distance)
         out: list[tuple[int, float, coal.DistanceResult]] = []
         reach = self._reach
         if reach is None:  # no motion bound: a fresh broad phase each time
+            max_distance = check_number("max_distance", max_distance, unit="m")
+            self._check_pairs(indices)
             for k in self._broad_phase(np.asarray(indices, dtype=int), max_distance):
                 result = pin.computeDistance(self.collision_model, self.collision_data, k)
                 if result.min_distance < max_distance:
                     out.append((k, float(result.min_distance), result))
             return out
-        key = (tuple(indices), max_distance)
-        cached = self._candidates.get(key)
+        try:
+            key = (tuple(indices), max_distance)
+            cached = self._candidates.get(key)
+        except TypeError:  # not an iterable of hashable values: refused just below
+            cached = None
+        if cached is None:  # a new pair list or distance: checked once
+            max_distance = check_number("max_distance", max_distance, unit="m")
+            self._check_pairs(indices)
+            key = (tuple(indices), max_distance)
         q = self._q  # replaced, never written in place, by update: safe to keep
         travel = self._travel
         # written so that a NaN anywhere rebuilds (and recomputes) rather than skips

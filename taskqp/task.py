@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
-from ._validation import check_positive
+from ._validation import check_positive, check_type
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -70,12 +70,20 @@ class Task(ABC):
     An equality task asks for the reference behaviour ``ė* = −λ e`` (paper eq. 9), that is
     the rows ``J q̇ = −λ e``. Inequality tasks override :meth:`linearize`.
 
+    ``gain``, ``weight``, ``name`` and ``max_rate`` may be set again between steps; each is
+    checked when set, as in the constructor.
+
     Args:
         gain: ``λ ≥ 0`` [1/s].
         weight: Weight ``≥ 0`` of the task's rows within their priority level.
         name: Name shown in reports (the class name by default).
         max_rate: If set, each row's ``|ė*|`` is capped at this rate [error units/s], so a
             large error is closed at a bounded speed (and exponentially at the end).
+
+    Raises:
+        InvalidParameter: ``gain`` or ``weight`` negative or not finite, ``max_rate`` not
+            None nor a finite number > 0.
+        InvalidType: ``name`` neither None nor a string.
     """
 
     inequality: ClassVar[bool] = False
@@ -87,10 +95,39 @@ class Task(ABC):
         name: str | None = None,
         max_rate: float | None = None,
     ):
-        self.gain = check_positive("gain", gain, allow_zero=True)
+        self.gain = gain
         self.weight = weight
-        self.name = name or type(self).__name__
-        self.max_rate = None if max_rate is None else check_positive("max_rate", max_rate)
+        self.name = name  # None: the class name
+        self.max_rate = max_rate
+
+    @property
+    def gain(self) -> float:
+        """``λ ≥ 0`` [1/s] of ``ė* = −λ e``."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        self._gain = check_positive("gain", value, allow_zero=True, unit="1/s")
+
+    @property
+    def max_rate(self) -> float | None:
+        """Cap on each row's ``|ė*|`` [error units/s], or None for no cap."""
+        return self._max_rate
+
+    @max_rate.setter
+    def max_rate(self, value: float | None) -> None:
+        self._max_rate = None if value is None else check_positive("max_rate", value)
+
+    @property
+    def name(self) -> str:
+        """Name shown in reports; set to None: the class name."""
+        return self._name
+
+    @name.setter
+    def name(self, value: str | None) -> None:
+        if value is not None:
+            check_type("name", value, str, "a string or None")
+        self._name = value or type(self).__name__
 
     def desired_rates(self, errors: list[float]) -> NDArray[np.float64]:
         """:meth:`desired_rate` of a few errors given as floats, in scalars.

@@ -121,6 +121,7 @@ def test_changed_settings_take_effect(lwr4: tq.Robot) -> None:
     assert task.linearize(lwr4).lower[1] == pytest.approx(2.0 * before)
     task.influence = 0.1  # now d = 0.11 is outside the influence distance
     assert np.isneginf(task.linearize(lwr4).lower[1])
-    task.influence = 0.01  # below security: refused when the rows are next built
     with pytest.raises(tq.InvalidInput, match="security"):
-        task.linearize(lwr4)
+        task.influence = 0.01  # below security: refused when set, the setting kept
+    assert task.influence == 0.1
+    assert np.isneginf(task.linearize(lwr4).lower[1])

@@ -8,15 +8,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..exceptions import InvalidInput
-from ..task import InequalityTask, Rows, shared_full
-from .damper import check_damper
+from .._validation import RobotBinding, check_type
+from ..exceptions import InvalidInput, InvalidType
+from ..robot import Robot
+from ..task import Rows, shared_full
+from .damper import DamperTask
 
 if TYPE_CHECKING:
-    from ..robot import Distance, Robot
+    from ..robot import Distance
 
 
-class CollisionAvoidance(InequalityTask):
+class CollisionAvoidance(DamperTask):
     r"""Keep collision pairs apart.
 
     For each pair closer than ``d_i``, with witness points ``p₁``, ``p₂`` and the unit
@@ -39,6 +41,13 @@ class CollisionAvoidance(InequalityTask):
         security: ``d_s`` [m].
         weight: Weight of the slack within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``robot`` is not a :class:`~taskqp.Robot`, ``pairs`` not a selection
+            name nor pairs of names, or ``exclude`` not a collection of names.
+        InvalidInput: Unknown selection, geometry names or pairs.
+        InvalidParameter: A damper setting is not a finite number in its range.
+        WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
 
     def __init__(
@@ -52,12 +61,16 @@ class CollisionAvoidance(InequalityTask):
         weight: float = 1.0,
         name: str | None = None,
     ):
-        xi, d_i, d_s = check_damper(gain, influence, security)
-        super().__init__(xi, weight, name)
-        self.influence = d_i
-        self.security = d_s
-        self.pairs = self._select(robot, pairs, set(exclude))
+        check_type("robot", robot, Robot, "a taskqp.Robot")
+        super().__init__(gain, influence, security, weight, name)
+        self._pairs = self._select(robot, pairs, _names("exclude", exclude))
+        self._binding = RobotBinding(robot, self._pairs)
         self._upper: dict[int, np.ndarray] = {}  # read-only +inf rows, per row count
+
+    @property
+    def pairs(self) -> list[int]:
+        """Indices of the selected pairs in the robot's pair list (a copy)."""
+        return list(self._pairs)
 
     @staticmethod
     def _select(
@@ -74,7 +87,7 @@ class CollisionAvoidance(InequalityTask):
         chosen = []
         wanted: set[frozenset[str]] | None = None
         if not isinstance(pairs, str):
-            wanted = {frozenset(p) for p in pairs}
+            wanted = {frozenset(_names("pairs", p, 2)) for p in _items("pairs", pairs)}
             missing = set(wanted)
         elif pairs not in ("all", "environment", "self"):
             raise InvalidInput(
@@ -99,7 +112,8 @@ class CollisionAvoidance(InequalityTask):
 
     def distances(self, robot: Robot) -> list[Distance]:
         """The selected pairs' distances at the current state (all of them)."""
-        return robot.distances(self.pairs)
+        self._binding.check(robot, self.name)
+        return robot.distances(self._pairs)
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
@@ -115,8 +129,13 @@ class CollisionAvoidance(InequalityTask):
         return sides.rows(robot, 1)[0]
 
     def linearize(self, robot: Robot) -> Rows:
-        """One row per pair closer than ``d_i``: ``ḋ ≥ −ξ (d − d_s)/(d_i − d_s)``."""
-        near = robot.near_pairs(self.pairs, self.influence)
+        """One row per pair closer than ``d_i``: ``ḋ ≥ −ξ (d − d_s)/(d_i − d_s)``.
+
+        Raises:
+            WrongRobot: ``robot`` is another model than the task was built for.
+        """
+        self._binding.check(robot, self.name)
+        near = robot.near_pairs(self._pairs, self.influence)
         m = len(near)
         if not m:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
@@ -140,6 +159,22 @@ class CollisionAvoidance(InequalityTask):
                 sides.add(i, 1.0 / norm, n, result.getNearestPoint2(), joint2)
         upper = shared_full(self._upper, m, np.inf)
         return Rows(sides.rows(robot, m), np.array(lower), upper, self.row_weights(m))
+
+
+def _items(name: str, value: object) -> list[object]:
+    """The entries of a collection given for ``name`` (a list, tuple or set; not a string)."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise InvalidType(name, "a collection (list, tuple, set)", value)
+    return list(value)
+
+
+def _names(name: str, value: object, count: int | None = None) -> set[str]:
+    """Geometry names given for ``name``: strings, ``count`` of them if given."""
+    items = _items(name, value)
+    if (count is not None and len(items) != count) or not all(isinstance(v, str) for v in items):
+        what = f"{count} geometry names" if count is not None else "geometry names (strings)"
+        raise InvalidType(name, what, value)
+    return {str(v) for v in items}
 
 
 class _Sides:

@@ -6,17 +6,86 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import check_positive
-from ..exceptions import InvalidInput
+from ..exceptions import InvalidParameter
+from ..task import InequalityTask
 
 
 def check_damper(gain: float, influence: float, security: float) -> tuple[float, float, float]:
-    """Validate ``ξ > 0`` and ``d_i > d_s ≥ 0``."""
+    """Validate ``ξ > 0`` and ``d_i > d_s ≥ 0``.
+
+    Raises:
+        InvalidParameter: One is not a finite number in its range, or ``d_i ≤ d_s``.
+    """
     xi = check_positive("gain", gain)
     d_i = check_positive("influence", influence)
     d_s = check_positive("security", security, allow_zero=True)
     if d_i <= d_s:
-        raise InvalidInput(f"influence: expected a distance > security ({d_s}), got {d_i}")
+        raise InvalidParameter("influence", d_i, f"a distance > security ({d_s})")
     return xi, d_i, d_s
+
+
+class DamperTask(InequalityTask):
+    """An inequality task in velocity-damper form, with its three settings.
+
+    ``gain`` ``ξ``, ``influence`` ``d_i`` and ``security`` ``d_s`` are checked whenever one
+    is set (``ξ > 0``, ``d_i > d_s ≥ 0``).
+
+    Args:
+        gain: ``ξ`` (the rate at ``d_i``).
+        influence: ``d_i``, the distance at which the damper starts acting.
+        security: ``d_s``, the distance kept.
+        weight: Weight of the slack within the level.
+        name: Name in reports.
+
+    Raises:
+        InvalidParameter: A setting is not a finite number in its range, or ``d_i ≤ d_s``.
+    """
+
+    def __init__(
+        self,
+        gain: float,
+        influence: float,
+        security: float,
+        weight: float = 1.0,
+        name: str | None = None,
+    ):
+        xi, self._influence, self._security = check_damper(gain, influence, security)
+        super().__init__(xi, weight, name)
+
+    @property
+    def gain(self) -> float:
+        """``ξ > 0``, the rate allowed toward the limit at ``d_i``."""
+        return self._gain
+
+    @gain.setter
+    def gain(self, value: float) -> None:
+        self._gain = check_positive("gain", value)
+
+    @property
+    def influence(self) -> float:
+        """``d_i > d_s``: the distance at which the damper starts acting."""
+        return self._influence
+
+    @influence.setter
+    def influence(self, value: float) -> None:
+        d_i = check_positive("influence", value)
+        if d_i <= self._security:
+            raise InvalidParameter("influence", d_i, f"a distance > security ({self._security})")
+        self._influence = d_i
+
+    @property
+    def security(self) -> float:
+        """``0 ≤ d_s < d_i``: the distance kept."""
+        return self._security
+
+    @security.setter
+    def security(self, value: float) -> None:
+        d_s = check_positive("security", value, allow_zero=True)
+        if d_s >= self._influence:
+            raise InvalidParameter(
+                "security", d_s, f"a distance >= 0 and < influence ({self._influence})"
+            )
+        self._security = d_s
 
 
 def damper_bound(

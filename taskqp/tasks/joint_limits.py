@@ -6,15 +6,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._validation import RobotBinding
 from ..exceptions import InvalidInput
-from ..task import InequalityTask, Rows
-from .damper import check_damper
+from ..task import Rows
+from .damper import DamperTask
 
 if TYPE_CHECKING:
     from ..robot import Robot
 
 
-class JointLimits(InequalityTask):
+class JointLimits(DamperTask):
     r"""Keep every joint within its limits.
 
     With ``d⁻ = q − q_min`` and ``d⁺ = q_max − q`` (per joint), the rows
@@ -34,6 +35,12 @@ class JointLimits(InequalityTask):
         security: ``d_s`` [rad], distance kept from the limit.
         weight: Weight of the slack within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
+        InvalidInput: The robot has joints with ``nq ≠ nv``.
+        InvalidParameter: A damper setting is not a finite number in its range.
+        WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
 
     def __init__(
@@ -45,15 +52,14 @@ class JointLimits(InequalityTask):
         weight: float = 1.0,
         name: str | None = None,
     ):
+        binding = RobotBinding(robot)  # checks that it is a Robot
         if robot.nq != robot.nv:
             raise InvalidInput(
                 f"robot {robot.name!r}: JointLimits expects nq == nv (revolute and prismatic "
                 f"joints), got nq={robot.nq}, nv={robot.nv}"
             )
-        xi, d_i, d_s = check_damper(gain, influence, security)
-        super().__init__(xi, weight, name)
-        self.influence = d_i
-        self.security = d_s
+        super().__init__(gain, influence, security, weight, name)
+        self._binding = binding
         self._lower = robot.lower
         self._upper = robot.upper
         self._index = np.flatnonzero(np.isfinite(self._lower) & np.isfinite(self._upper))
@@ -67,7 +73,7 @@ class JointLimits(InequalityTask):
 
     def _prepare(self, key: tuple[float, float, float]) -> None:
         """The damper bound is affine in q: ``−ξ(d − d_s)/(d_i − d_s) = offset − k q``."""
-        xi, d_i, d_s = check_damper(*key)
+        xi, d_i, d_s = key  # checked when set
         k = xi / (d_i - d_s)
         self._k = k
         self._lower_offset = k * (d_s + self._lo)  # from d = q − q_min
@@ -81,7 +87,12 @@ class JointLimits(InequalityTask):
         self._key = key
 
     def linearize(self, robot: Robot) -> Rows:
-        """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints."""
+        """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints.
+
+        Raises:
+            WrongRobot: ``robot`` is another model than the task was built for.
+        """
+        self._binding.check(robot, self.name)
         key = (self.gain, self.influence, self.security)
         if key != self._key:  # set at the first step, and again if a setting changed
             self._prepare(key)
