@@ -8,23 +8,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import is_rotation
-from ..exceptions import InvalidInput
+from .._validation import as_rotation, check_name
 from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
-
-
-def _as_rotation(value: ArrayLike) -> NDArray[np.float64]:
-    R = np.array(value, dtype=float)
-    if R.shape != (3, 3):
-        raise InvalidInput(f"target: expected a 3×3 rotation matrix, got shape {R.shape}")
-    if not np.all(np.isfinite(R)):
-        raise InvalidInput("target: expected finite values, got NaN or inf")
-    if not is_rotation(R):
-        raise InvalidInput("target: expected a rotation matrix (orthonormal, det = +1)")
-    return R
 
 
 class FrameOrientation(Task):
@@ -40,6 +28,13 @@ class FrameOrientation(Task):
         gain: ``λ`` [1/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``frame`` is not a non-empty string, or ``target`` not real numbers.
+        InvalidShape: ``target`` is not 3×3.
+        NonFiniteValue: ``target`` holds NaN or inf.
+        InvalidParameter: ``target`` is not a rotation.
+        InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
     def __init__(
@@ -51,12 +46,21 @@ class FrameOrientation(Task):
         name: str | None = None,
     ):
         super().__init__(gain, weight, name)
-        self.frame = str(frame)
-        self.target = _as_rotation(target)
+        self.frame = check_name("frame", frame)
+        self.target = target
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """The target rotation ``R*`` ``(3, 3)``, world frame; set: checked and copied."""
+        return self._target
+
+    @target.setter
+    def target(self, value: ArrayLike) -> None:
+        self._target = as_rotation("target", value)
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the target rotation (copied)."""
-        self.target = _as_rotation(target)
+        self.target = target
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``log3(R*ᵀ R)`` [rad], shape ``(3,)``."""

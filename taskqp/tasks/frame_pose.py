@@ -8,29 +8,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._validation import is_rotation
-from ..exceptions import InvalidInput
+from .._validation import as_se3, check_name
 from ..task import Rows, Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
-
-
-def _as_se3(name: str, value: pin.SE3 | NDArray[np.float64]) -> pin.SE3:
-    """A copy of an SE3 (or a 4×4 homogeneous matrix), checked finite and rigid."""
-    if isinstance(value, pin.SE3):
-        T = pin.SE3(value)
-    else:
-        M = np.asarray(value, dtype=float)
-        if M.shape != (4, 4):
-            raise InvalidInput(f"{name}: expected a pin.SE3 or a 4×4 matrix, got shape {M.shape}")
-        T = pin.SE3(M)
-    R = T.rotation
-    if not (np.isfinite(T.translation).all() and np.isfinite(R).all()):
-        raise InvalidInput(f"{name}: expected finite values, got NaN or inf")
-    if not is_rotation(R):
-        raise InvalidInput(f"{name}: expected a rotation matrix (orthonormal, det = +1)")
-    return T
 
 
 class FramePose(Task):
@@ -48,28 +30,40 @@ class FramePose(Task):
         gain: ``λ`` [1/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``frame`` is not a non-empty string, or ``target`` neither a
+            ``pin.SE3`` nor a matrix.
+        InvalidShape: ``target`` is a matrix that is not 4×4.
+        NonFiniteValue: ``target`` holds NaN or inf.
+        InvalidParameter: ``target`` is not a rigid transform.
+        InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
     def __init__(
         self,
         frame: str,
-        target: pin.SE3,
+        target: pin.SE3 | NDArray[np.float64],
         gain: float = 1.0,
         weight: float = 1.0,
         name: str | None = None,
     ):
         super().__init__(gain, weight, name)
-        self.frame = str(frame)
-        self._target = _as_se3("target", target)
+        self.frame = check_name("frame", frame)
+        self.target = target
 
     @property
     def target(self) -> pin.SE3:
-        """Target placement (a copy)."""
+        """Target placement (a copy); set: a ``pin.SE3`` or a 4×4 matrix, checked and copied."""
         return pin.SE3(self._target)
 
-    def set_target(self, target: pin.SE3) -> None:
+    @target.setter
+    def target(self, value: pin.SE3 | NDArray[np.float64]) -> None:
+        self._target = as_se3("target", value)
+
+    def set_target(self, target: pin.SE3 | NDArray[np.float64]) -> None:
         """Replace the target placement (copied)."""
-        self._target = _as_se3("target", target)
+        self.target = target
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``log6(T*⁻¹ T)`` [m, rad], shape ``(6,)``."""

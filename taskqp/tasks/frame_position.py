@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_vector
+from .._validation import as_vector, check_name
 from ..task import Task
 
 if TYPE_CHECKING:
@@ -28,6 +28,12 @@ class FramePosition(Task):
         gain: ``λ`` [1/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``frame`` is not a non-empty string, or ``target`` not real numbers.
+        InvalidShape: ``target`` is not 3 coordinates.
+        NonFiniteValue: ``target`` holds NaN or inf.
+        InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
     def __init__(
@@ -39,12 +45,21 @@ class FramePosition(Task):
         name: str | None = None,
     ):
         super().__init__(gain, weight, name)
-        self.frame = str(frame)
-        self.target = as_vector("target", target, 3)
+        self.frame = check_name("frame", frame)
+        self.target = target
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """The target position ``p*`` [m], world frame; set: checked and copied."""
+        return self._target
+
+    @target.setter
+    def target(self, value: ArrayLike) -> None:
+        self._target = as_vector("target", value, 3)
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the target position [m] (copied)."""
-        self.target = as_vector("target", target, 3)
+        self.target = target
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``p − p*`` [m], shape ``(3,)``."""

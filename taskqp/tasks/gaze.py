@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._kernels import gaze_rows
-from .._validation import as_vector
+from .._validation import as_vector, check_name
 from ..exceptions import InvalidInput
 from ..task import Rows, Task
 
@@ -37,6 +37,14 @@ class Gaze(Task):
         gain: ``λ`` [1/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``frame`` is not a non-empty string, or ``target`` or ``axis`` not
+            real numbers.
+        InvalidShape: ``target`` or ``axis`` is not 3 coordinates.
+        NonFiniteValue: ``target`` or ``axis`` holds NaN or inf.
+        InvalidInput: ``axis`` is zero; (when evaluated) the frame is at the target.
+        InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
     def __init__(
@@ -49,7 +57,7 @@ class Gaze(Task):
         name: str | None = None,
     ):
         super().__init__(gain, weight, name)
-        self.frame = str(frame)
+        self.frame = check_name("frame", frame)
         self.target = target
         self.axis = axis
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from ..exceptions import InvalidInput
+from .._validation import RobotBinding, check_number
 from ..task import Rows, Task
 
 if TYPE_CHECKING:
@@ -27,6 +27,12 @@ class JointVelocity(Task):
         velocity: Desired joint speed ``ω`` [rad/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
+        InvalidJoint: ``joint`` is not a joint of the robot (the error lists them).
+        InvalidParameter: ``velocity`` is not a finite number.
+        WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
 
     def __init__(
@@ -37,25 +43,46 @@ class JointVelocity(Task):
         weight: float = 1.0,
         name: str | None = None,
     ):
+        self._binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(1.0, weight, name)
-        self.index = robot.joint_velocity_index(joint)
+        self._index = robot.joint_velocity_index(joint)
         self._nv = robot.nv
-        speed = float(velocity)
-        if not np.isfinite(speed):
-            raise InvalidInput(f"velocity: expected a finite speed [rad/s], got {velocity!r}")
-        self.velocity = speed
+        self.velocity = velocity
+
+    @property
+    def index(self) -> int:
+        """Index of the joint in ``q̇`` (fixed at construction)."""
+        return self._index
+
+    @property
+    def velocity(self) -> float:
+        """The joint speed ``ω`` asked for [rad/s]; set: checked."""
+        return self._velocity
+
+    @velocity.setter
+    def velocity(self, value: float) -> None:
+        self._velocity = check_number("velocity", value, unit="rad/s")
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """Zero: a velocity task has no position error, shape ``(1,)``."""
         return np.zeros(1)
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """The selection row ``e_jᵀ``, shape ``(1, nv)``."""
+        """The selection row ``e_jᵀ``, shape ``(1, nv)``.
+
+        Raises:
+            WrongRobot: ``robot`` is another model than the task was built for.
+        """
+        self._binding.check(robot, self.name)
         J = np.zeros((1, robot.nv))
-        J[0, self.index] = 1.0
+        J[0, self._index] = 1.0
         return J
 
     def linearize(self, robot: Robot) -> Rows:
-        """The row ``q̇_j = ω``."""
-        target = np.array([self.velocity])
+        """The row ``q̇_j = ω``.
+
+        Raises:
+            WrongRobot: ``robot`` is another model than the task was built for.
+        """
+        target = np.array([self._velocity])
         return Rows(self.jacobian(robot), target, target, self.row_weights(1))

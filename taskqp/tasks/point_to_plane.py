@@ -8,20 +8,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._kernels import point_plane_rows
-from .._validation import as_points
+from .._validation import as_points, check_name, check_number, check_type
 from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
 from ..task import Rows, Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
-
-
-def _finite(name: str, value: float) -> float:
-    number = float(value)
-    if not np.isfinite(number):
-        raise InvalidInput(f"{name}: expected a finite distance [m], got {value!r}")
-    return number
 
 
 class PointToPlane(Task):
@@ -50,6 +43,18 @@ class PointToPlane(Task):
             the task is evaluated after :meth:`set_plane` (or after construction).
         name: Name in reports.
         max_rate: Cap on ``|δ̇*|`` [m/s] (None: no cap).
+
+    ``point`` (``points``), ``plane``, ``plane_frame``, ``target``, ``gain``, ``weight`` and
+    ``max_rate`` may be set again between steps, each checked when set.
+
+    Raises:
+        InvalidType: ``frame`` or ``plane_frame`` is not a non-empty string, ``point`` not
+            real numbers, or ``plane`` not a :class:`~taskqp.Plane`.
+        InvalidShape: ``point`` is not one point ``(3,)``.
+        NonFiniteValue: ``point`` holds NaN or inf.
+        InvalidParameter: ``target`` is not a finite number, or a gain, weight or rate is
+            out of its range.
+        InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
     def __init__(
@@ -65,13 +70,41 @@ class PointToPlane(Task):
         max_rate: float | None = None,
     ):
         super().__init__(gain, weight, name, max_rate)
-        self.frame = str(frame)
+        self.frame = check_name("frame", frame)
         self.points = point
-        self.target = _finite("target", target)
+        self.target = target
         self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
-        self.plane_frame = str(plane_frame)
+        self._plane_frame = check_name("plane_frame", plane_frame)
         self._world_plane: Plane | None = None
         self.set_plane(plane)
+
+    @property
+    def target(self) -> float:
+        """Desired signed distance ``d*`` [m]; set: checked."""
+        return self._target
+
+    @target.setter
+    def target(self, value: float) -> None:
+        self._target = check_number("target", value, unit="m")
+
+    @property
+    def plane(self) -> Plane:
+        """The plane in ``plane_frame`` coordinates; set: as :meth:`set_plane` without a robot."""
+        return self._plane
+
+    @plane.setter
+    def plane(self, value: Plane) -> None:
+        self.set_plane(value)
+
+    @property
+    def plane_frame(self) -> str:
+        """``"world"`` or the robot frame the plane is measured in; set: re-anchored."""
+        return self._plane_frame
+
+    @plane_frame.setter
+    def plane_frame(self, value: str) -> None:
+        self._plane_frame = check_name("plane_frame", value)
+        self.set_plane(self._plane)
 
     @property
     def points(self) -> NDArray[np.float64]:
@@ -101,11 +134,13 @@ class PointToPlane(Task):
             plane: The plane in ``plane_frame`` coordinates.
             robot: If given and the plane is measured in a robot frame, anchor it in the
                 world at the robot's current pose now; otherwise at the next evaluation.
+
+        Raises:
+            InvalidType: ``plane`` is not a :class:`~taskqp.Plane`.
         """
-        if not isinstance(plane, Plane):
-            raise InvalidInput(f"plane: expected a taskqp.Plane, got {type(plane).__name__}")
-        self.plane = plane
-        self._world_plane = plane if self.plane_frame == "world" else None
+        check_type("plane", plane, Plane, "a taskqp.Plane")
+        self._plane = plane
+        self._world_plane = plane if self._plane_frame == "world" else None
         if robot is not None:
             self.world_plane(robot)
 
@@ -151,6 +186,6 @@ class PointToPlane(Task):
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
         delta, A = self._rows(robot)
-        goal = self.target
+        goal = self._target
         target = self.desired_rates([d - goal for d in delta.tolist()])
         return Rows(A, target, target, self.row_weights(target.size))

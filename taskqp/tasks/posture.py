@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_vector
+from .._validation import RobotBinding, as_vector
 from ..task import Rows, Task
 
 if TYPE_CHECKING:
@@ -29,6 +29,13 @@ class Posture(Task):
         gain: ``λ`` [1/s].
         weight: Weight within the level.
         name: Name in reports.
+
+    Raises:
+        InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
+        InvalidShape: ``target`` does not have ``nq`` entries.
+        NonFiniteValue: ``target`` holds NaN or inf.
+        WrongRobot: (from :meth:`linearize`, :meth:`error`, :meth:`jacobian`) evaluated on
+            another robot than its own.
     """
 
     def __init__(
@@ -39,6 +46,7 @@ class Posture(Task):
         weight: float = 1.0,
         name: str | None = None,
     ):
+        self._binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(gain, weight, name)
         self._nq = robot.nq
         # nq == nv: every joint is Euclidean (revolute, prismatic), q ⊖ q* = q − q* and J = I
@@ -46,24 +54,36 @@ class Posture(Task):
         if robot.nq == robot.nv:
             self._identity = np.eye(robot.nv)
             self._identity.setflags(write=False)
-        self.target = as_vector("target", robot.home if target is None else target, robot.nq)
+        self.target = robot.home if target is None else target
+
+    @property
+    def target(self) -> NDArray[np.float64]:
+        """The reference configuration ``q*`` ``(nq,)`` [rad]; set: checked and copied."""
+        return self._target
+
+    @target.setter
+    def target(self, value: ArrayLike) -> None:
+        self._target = as_vector("target", value, self._nq)
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the reference configuration (copied)."""
-        self.target = as_vector("target", target, self._nq)
+        self.target = target
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``q ⊖ q*`` [rad], shape ``(nv,)``."""
+        self._binding.check(robot, self.name)
         return np.array(pin.difference(robot.model, self.target, robot.q))
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """``∂(q ⊖ q*)/∂q``, shape ``(nv, nv)``."""
+        self._binding.check(robot, self.name)
         return np.array(
             pin.dDifference(robot.model, self.target, robot.q, pin.ArgumentPosition.ARG1)
         )
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
+        self._binding.check(robot, self.name)
         q = robot._q  # read, not kept (update replaces it, never writes it in place)
         if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
             target = self.desired_rate(q - self.target)
