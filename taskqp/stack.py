@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .exceptions import InvalidInput
+from ._validation import check_type
+from .exceptions import InvalidInput, InvalidType
+from .robot import Robot
 from .task import Rows, Task
-
-if TYPE_CHECKING:
-    from .robot import Robot
 
 
 class LevelRows:
@@ -101,15 +99,34 @@ class Stack:
     Tasks can be disabled and enabled between control steps (the paper activates its
     sub-tasks at 0, 2 and 4 s); a level whose tasks are all disabled is kept, empty, so
     level indices stay stable in reports.
+
+    Raises:
+        InvalidType: ``levels`` is not a sequence of levels, or a level holds something
+            other than tasks.
+        InvalidInput: A task appears twice in the stack.
     """
 
     def __init__(self, levels: Sequence[Task | Sequence[Task]]):
+        if isinstance(levels, (str, bytes, Task)) or not isinstance(levels, Sequence):
+            raise InvalidType("levels", "a sequence of levels (tasks or lists of tasks)", levels)
         self.levels: list[list[Task]] = []
+        seen: dict[int, int] = {}  # id of each task -> its level
         for k, level in enumerate(levels):
-            tasks = [level] if isinstance(level, Task) else list(level)
+            if isinstance(level, Task):
+                tasks = [level]
+            elif isinstance(level, Sequence) and not isinstance(level, (str, bytes)):
+                tasks = list(level)
+            else:
+                raise InvalidType(f"level {k}", "a Task or a sequence of Task objects", level)
             for t in tasks:
                 if not isinstance(t, Task):
                     raise InvalidInput(f"level {k}: expected Task objects, got {type(t).__name__}")
+                if id(t) in seen:
+                    raise InvalidInput(
+                        f"level {k}: task {t.name!r} is already in level {seen[id(t)]}; "
+                        "expected each task once (make a second task for a second level)"
+                    )
+                seen[id(t)] = k
             self.levels.append(tasks)
         self._disabled: set[int] = set()
 
@@ -125,32 +142,62 @@ class Stack:
         return [t for level in self.levels for t in level]
 
     def _check(self, task: Task) -> None:
+        check_type("task", task, Task, "a Task of the stack")
         if not any(task is t for t in self.tasks):
             raise InvalidInput(f"task {task.name!r} is not in the stack")
 
     def enable(self, task: Task) -> None:
-        """Switch a task on."""
+        """Switch a task on.
+
+        Raises:
+            InvalidType: ``task`` is not a Task.
+            InvalidInput: The task is not in the stack.
+        """
         self._check(task)
         self._disabled.discard(id(task))
 
     def disable(self, task: Task) -> None:
-        """Switch a task off: it contributes no rows until enabled again."""
+        """Switch a task off: it contributes no rows until enabled again.
+
+        Raises:
+            InvalidType: ``task`` is not a Task.
+            InvalidInput: The task is not in the stack.
+        """
         self._check(task)
         self._disabled.add(id(task))
 
     def is_enabled(self, task: Task) -> bool:
-        """Whether a task contributes rows."""
+        """Whether a task contributes rows.
+
+        Raises:
+            InvalidType: ``task`` is not a Task.
+            InvalidInput: The task is not in the stack.
+        """
+        self._check(task)
         return id(task) not in self._disabled
 
     def level_of(self, task: Task) -> int:
-        """Priority level of a task."""
+        """Priority level of a task.
+
+        Raises:
+            InvalidType: ``task`` is not a Task.
+            InvalidInput: The task is not in the stack.
+        """
+        check_type("task", task, Task, "a Task of the stack")
         for k, level in enumerate(self.levels):
             if any(task is t for t in level):
                 return k
         raise InvalidInput(f"task {task.name!r} is not in the stack")
 
     def build(self, robot: Robot) -> list[LevelRows]:
-        """Linearize every enabled task at the robot's state, level by level."""
+        """Linearize every enabled task at the robot's state, level by level.
+
+        Raises:
+            InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
+            WrongRobot: A task built for another robot is in the stack.
+        """
+        if not isinstance(robot, Robot):
+            raise InvalidType("robot", "a taskqp.Robot", robot)
         nv = robot.nv
         disabled = self._disabled
         out = []

@@ -24,9 +24,27 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_points, check_positive
-from ..exceptions import InvalidInput, InvalidShape, NonFiniteValue
+from .._validation import (
+    as_points,
+    check_integer,
+    check_name,
+    check_number,
+    check_positive,
+    check_type,
+    real_array,
+)
+from ..exceptions import (
+    InvalidInput,
+    InvalidParameter,
+    InvalidShape,
+    InvalidType,
+    NonFiniteValue,
+)
 from .plane import Plane
+
+MAX_COORDINATE = 1e12
+"""Largest coordinate [m] of a cloud's point: far beyond any sensor's range, and small
+enough that the fits' sums of squares and cross products of cross products stay finite."""
 
 
 class DegenerateCloud(InvalidInput):
@@ -64,11 +82,26 @@ class PlaneFit:
 
 
 def _cloud(points: ArrayLike, minimum: int = 3) -> NDArray[np.float64]:
-    P = np.asarray(points, dtype=float)
+    """The cloud as a ``(k, 3)`` float array: real, finite, within ``MAX_COORDINATE``.
+
+    Raises:
+        InvalidType: Not real numbers (text, complex).
+        InvalidShape: Not ``(k, 3)``.
+        NonFiniteValue: A coordinate is NaN or infinite.
+        InvalidParameter: A coordinate is beyond ``MAX_COORDINATE``.
+        DegenerateCloud: Fewer than ``minimum`` points.
+    """
+    if type(points) is np.ndarray and points.dtype == np.float64:
+        P = points  # a sensor's cloud: no copy
+    else:
+        P = real_array("points", points, ("k", 3))
     if P.ndim != 2 or P.shape[1] != 3:
         raise InvalidShape("points", ("k", 3), P.shape)
-    if not np.isfinite(P).all():
-        raise NonFiniteValue("points")
+    largest = float(np.abs(P).max()) if P.size else 0.0
+    if not largest <= MAX_COORDINATE:  # NaN compares False
+        if not np.isfinite(P).all():
+            raise NonFiniteValue("points")
+        raise InvalidParameter("points", largest, f"coordinates within ±{MAX_COORDINATE:g} [m]")
     if P.shape[0] < minimum:
         raise DegenerateCloud(f"expected at least {minimum} points", P.shape[0])
     return P
@@ -268,7 +301,7 @@ def extract_planes(
         min_inliers: A plane with fewer inliers is not reported (and the search stops).
         iterations: RANSAC triplets per plane.
         origin: The sensor origin in the cloud's frame: each normal points toward it.
-        rng: Random generator (seeded default if None).
+        rng: Random generator (``numpy.random.Generator``; a seeded default if None).
         search_points: If given and the cloud is larger, the planes are searched for on
             every s-th point (s the smallest stride that leaves at most this many; in a
             depth image's row-major order, every row, and every s-th column when s divides
@@ -287,13 +320,23 @@ def extract_planes(
 
     Raises:
         DegenerateCloud: The cloud is empty.
+        InvalidType: ``points`` is not real numbers, ``rng`` not a generator, or
+            ``hints`` not a sequence of planes.
         NonFiniteValue: A coordinate is NaN or infinite.
+        InvalidParameter: A coordinate is beyond ``MAX_COORDINATE``; ``max_planes``,
+            ``min_inliers`` or ``iterations`` is not an integer in its range (≥ 1, ≥ 3,
+            ≥ 1), or ``threshold`` not a finite number > 0.
         InvalidInput: ``search_points`` is not None or an integer of at least 3, or a hint
             is not a :class:`Plane`.
         InvalidShape: ``origin`` is not one point.
     """
     P = _cloud(points, minimum=1)
-    t = check_positive("threshold", threshold)
+    check_integer("max_planes", max_planes, 1)
+    check_integer("min_inliers", min_inliers, 3)
+    check_integer("iterations", iterations, 1)
+    if rng is not None:
+        check_type("rng", rng, np.random.Generator, "a numpy.random.Generator or None")
+    t = check_positive("threshold", threshold, unit="m")
     o = as_points("origin", origin)
     if o.shape[0] != 1:
         raise InvalidShape("origin", (3,), np.shape(origin))
@@ -383,6 +426,8 @@ def _duplicate(
 
 
 def _check_hints(hints: Sequence[Plane]) -> list[Plane]:
+    if isinstance(hints, (str, bytes, Plane)) or not isinstance(hints, Sequence):
+        raise InvalidType("hints", "a sequence of taskqp.Plane", hints)
     out = list(hints)
     for k, hint in enumerate(out):
         if not isinstance(hint, Plane):
@@ -503,12 +548,28 @@ class PlaneTracker:
     _points: dict[str, NDArray[np.float64]] = field(init=False)
 
     def __post_init__(self) -> None:
-        check_positive("max_angle", self.max_angle)
-        check_positive("max_offset", self.max_offset)
-        if not 0.0 < self.smoothing <= 1.0:
-            raise InvalidInput(f"smoothing: expected a weight in (0, 1], got {self.smoothing}")
+        check_type("expected", self.expected, Mapping, "a mapping of names to taskqp.Plane")
+        for name, plane in self.expected.items():
+            check_name("expected (a name)", name)
+            check_type(f"expected[{name!r}]", plane, Plane, "a taskqp.Plane")
+        self._check_settings()
+        reference = as_points("reference", self.reference)
+        if reference.shape[0] != 1:
+            raise InvalidShape("reference", (3,), reference.shape)
         self.planes = {name: TrackedPlane(p) for name, p in self.expected.items()}
-        self._points = {name: p.project(self.reference)[0] for name, p in self.expected.items()}
+        self._points = {name: p.project(reference)[0] for name, p in self.expected.items()}
+
+    def _check_settings(self) -> None:
+        """The scalar settings, at construction and at each update (they may be set between).
+
+        Raises:
+            InvalidParameter: One is not a number (an integer for ``min_inliers``) in its
+                range.
+        """
+        check_positive("max_angle", self.max_angle, unit="deg")
+        check_positive("max_offset", self.max_offset, unit="m")
+        check_integer("min_inliers", self.min_inliers, 3)
+        check_number("smoothing", self.smoothing, 0.0, 1.0, low_open=True)
 
     def _blend(self, tracked: TrackedPlane, measured: Plane, name: str) -> Plane:
         """``(1 − α)·estimate + α·measurement`` of the normal and of the reference point."""
@@ -526,8 +587,19 @@ class PlaneTracker:
         on_new = _project(measured, point)
         return Plane.from_unit(normal, -float(normal @ ((1.0 - a) * on_old + a * on_new)))
 
-    def update(self, fits: list[PlaneFit]) -> dict[str, TrackedPlane]:
-        """Match the fits of one frame; unmatched names are marked lost (and keep their plane)."""
+    def update(self, fits: Sequence[PlaneFit]) -> dict[str, TrackedPlane]:
+        """Match the fits of one frame; unmatched names are marked lost (and keep their plane).
+
+        Raises:
+            InvalidType: ``fits`` is not a sequence of :class:`PlaneFit` (as
+                :func:`extract_planes` returns); the tracker is left unchanged.
+            InvalidParameter: A setting changed since construction is out of its range.
+        """
+        self._check_settings()
+        if isinstance(fits, (str, bytes, PlaneFit)) or not isinstance(fits, Sequence):
+            raise InvalidType("fits", "a sequence of PlaneFit (as extract_planes returns)", fits)
+        for k, fit in enumerate(fits):
+            check_type(f"fits[{k}]", fit, PlaneFit, "a PlaneFit (as extract_planes returns)")
         usable = [f for f in fits if f.count >= self.min_inliers]
         names = list(self.planes)
         pairs = []

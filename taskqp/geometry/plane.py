@@ -9,8 +9,21 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_points
-from ..exceptions import InvalidPlane
+from .._validation import as_points, as_se3
+from ..exceptions import InvalidPlane, InvalidShape
+
+
+def _one_point(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    """One finite 3-vector (``(3,)`` or ``(1, 3)``).
+
+    Raises:
+        InvalidShape: Not one point.
+        NonFiniteValue: It holds NaN or inf.
+    """
+    points = as_points(name, value)
+    if points.shape[0] != 1:
+        raise InvalidShape(name, (3,), points.shape)
+    return points[0]
 
 
 @dataclass(frozen=True, init=False)
@@ -27,7 +40,8 @@ class Plane:
         d: Offset, in the same scale as ``(a, b, c)`` [m × |(a, b, c)|].
 
     Raises:
-        InvalidPlane: The normal ``(a, b, c)`` is zero or a coefficient is not finite.
+        InvalidPlane: The normal ``(a, b, c)`` is zero, a coefficient is not a finite real
+            number, or the offset ``d / |(a, b, c)|`` is not finite (a plane at infinity).
     """
 
     normal: NDArray[np.float64]
@@ -36,18 +50,27 @@ class Plane:
     def __init__(self, a: float, b: float, c: float, d: float):
         coefficients = (a, b, c, d)
         try:
+            if any(isinstance(x, (str, bytes, complex, np.complexfloating)) for x in coefficients):
+                raise TypeError
             values = [float(x) for x in coefficients]
         except (TypeError, ValueError) as exc:
             raise InvalidPlane(coefficients) from exc
         if not all(math.isfinite(x) for x in values):
             raise InvalidPlane(values)
-        norm = math.sqrt(values[0] ** 2 + values[1] ** 2 + values[2] ** 2)
+        # hypot: no overflow of the squares (1e200) nor underflow (1e-200) on the way
+        norm = math.hypot(values[0], values[1], values[2])
         if norm < 1e-12:
+            raise InvalidPlane(values)
+        if not math.isfinite(norm):  # every coefficient finite, the norm beyond 1.8e308
+            values = [x / 4.0 for x in values]
+            norm = math.hypot(values[0], values[1], values[2])
+        offset = values[3] / norm
+        if not math.isfinite(offset):
             raise InvalidPlane(values)
         normal = np.array(values[:3]) / norm
         normal.setflags(write=False)
         object.__setattr__(self, "normal", normal)
-        object.__setattr__(self, "offset", values[3] / norm)
+        object.__setattr__(self, "offset", offset)
 
     @classmethod
     def from_unit(cls, normal: NDArray[np.float64], offset: float) -> Plane:
@@ -64,12 +87,18 @@ class Plane:
 
     @classmethod
     def from_point_normal(cls, point: ArrayLike, normal: ArrayLike) -> Plane:
-        """Plane through ``point`` [m] with normal ``normal`` (normalized here)."""
-        p = as_points("point", point)[0]
-        n = as_points("normal", normal)[0]
-        norm = float(np.linalg.norm(n))
+        """Plane through ``point`` [m] with normal ``normal`` (normalized here).
+
+        Raises:
+            InvalidShape: ``point`` or ``normal`` is not one 3-vector.
+            NonFiniteValue: One holds NaN or inf.
+            InvalidPlane: ``normal`` is zero.
+        """
+        p = _one_point("point", point)
+        n = _one_point("normal", normal)
+        norm = math.hypot(*n.tolist())
         if norm < 1e-12:
-            raise InvalidPlane((*n, 0.0))
+            raise InvalidPlane((*n.tolist(), 0.0))
         n = n / norm
         return cls(n[0], n[1], n[2], -float(n @ p))
 
@@ -97,17 +126,30 @@ class Plane:
         """The plane expressed in another frame.
 
         Args:
-            transform: ``T_ab``, mapping coordinates of this plane's frame ``b`` to frame ``a``.
+            transform: ``T_ab``, mapping coordinates of this plane's frame ``b`` to frame
+                ``a``: a ``pin.SE3`` or a 4×4 homogeneous matrix.
 
         Returns:
             The plane in frame ``a``: ``n_a = R n_b``, ``d_a = d_b − n_a·p``.
+
+        Raises:
+            InvalidInput: ``transform`` is not a finite rigid transform.
         """
+        if not isinstance(transform, pin.SE3):
+            transform = as_se3("transform", transform)
         n = transform.rotation @ self.normal
         return Plane(n[0], n[1], n[2], self.offset - float(n @ transform.translation))
 
     def oriented_toward(self, point: ArrayLike) -> Plane:
-        """This plane, flipped if needed so that ``point`` lies on its positive (free) side."""
-        return self if self.signed_distance(point)[0] >= 0.0 else self.flipped()
+        """This plane, flipped if needed so that ``point`` lies on its positive (free) side.
+
+        Raises:
+            InvalidShape: ``point`` is not one 3-vector.
+            NonFiniteValue: It holds NaN or inf.
+        """
+        return (
+            self if self.signed_distance(_one_point("point", point))[0] >= 0.0 else self.flipped()
+        )
 
     def __repr__(self) -> str:
         a, b, c = self.normal
