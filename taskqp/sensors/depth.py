@@ -20,16 +20,19 @@ the same values: the same image, in less time (the bodies the rays cannot see ar
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_positive
-from ..exceptions import InvalidInput
+from .._validation import check_integer, check_name, check_number, check_positive, check_type
+from ..exceptions import InvalidInput, InvalidParameter
 
 NOISE_MODELS = ("none", "kinect")
+MAX_RESOLUTION = (320, 240)
+"""Largest depth image ``(width, height)`` [px] the sensor casts rays for."""
 
 # geom types a copy can be compiled from their size alone (no mesh, height field or SDF)
 _PRIMITIVES = {
@@ -45,6 +48,25 @@ _PRIMITIVES = {
 }
 
 
+def check_resolution(name: str, value: object) -> tuple[int, int]:
+    """A depth image size ``(width, height)`` [px]: two integers, up to ``MAX_RESOLUTION``.
+
+    Raises:
+        InvalidParameter: Not two integers within ``1…320 × 1…240``.
+    """
+    width, height = MAX_RESOLUTION
+    expected = f"(width, height), two integers from 1×1 up to {width}×{height}"
+    if isinstance(value, (str, bytes)) or not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise InvalidParameter(name, value, expected)
+    w, h = value
+    ok = all(
+        isinstance(n, (int, np.integer)) and not isinstance(n, (bool, np.bool_)) for n in (w, h)
+    )
+    if not (ok and 1 <= w <= width and 1 <= h <= height):
+        raise InvalidParameter(name, tuple(value), expected)
+    return int(w), int(h)
+
+
 @dataclass(frozen=True)
 class Intrinsics:
     """Pinhole intrinsics [px].
@@ -56,6 +78,10 @@ class Intrinsics:
         fy: Focal length along y [px].
         cx: Principal point x [px].
         cy: Principal point y [px].
+
+    Raises:
+        InvalidParameter: ``(width, height)`` is not two integers up to 320×240, a focal
+            length is not a finite number > 0, or a principal point not finite.
     """
 
     width: int
@@ -65,14 +91,25 @@ class Intrinsics:
     cx: float
     cy: float
 
+    def __post_init__(self) -> None:
+        check_resolution("resolution", (self.width, self.height))
+        check_positive("fx", self.fx, unit="px")
+        check_positive("fy", self.fy, unit="px")
+        check_number("cx", self.cx, unit="px")
+        check_number("cy", self.cy, unit="px")
+
     @classmethod
     def from_fov(cls, width: int = 80, height: int = 60, fov_deg: float = 58.0) -> Intrinsics:
-        """Square pixels and a horizontal field of view ``fov_deg`` (Kinect: 58°)."""
-        if not (1 <= width <= 320 and 1 <= height <= 240):
-            raise InvalidInput(f"resolution: expected up to 320×240, got {width}×{height}")
-        fov = check_positive("fov_deg", fov_deg)
-        if fov >= 180.0:
-            raise InvalidInput(f"fov_deg: expected a value in (0, 180), got {fov}")
+        """Square pixels and a horizontal field of view ``fov_deg`` (Kinect: 58°).
+
+        Raises:
+            InvalidParameter: ``(width, height)`` is not two integers up to 320×240, or
+                ``fov_deg`` not a finite number in (0, 180).
+        """
+        check_resolution("resolution", (width, height))
+        fov = check_number(
+            "fov_deg", fov_deg, 0.0, 180.0, low_open=True, high_open=True, unit="deg"
+        )
         f = 0.5 * width / np.tan(np.radians(fov) / 2)
         return cls(width, height, f, f, (width - 1) / 2, (height - 1) / 2)
 
@@ -97,7 +134,12 @@ class Noise:
         kind: ``"none"`` or ``"kinect"``.
         dropout: Fraction of rays with no return, in [0, 1).
         outliers: Fraction of returns replaced by a random depth in range, in [0, 1).
-        lateral_px: Lateral jitter of the Kinect model [px].
+        lateral_px: Lateral jitter of the Kinect model [px], ``≥ 0``.
+
+    Raises:
+        InvalidInput: ``kind`` is not a noise model.
+        InvalidParameter: A rate is not a finite number in [0, 1), or ``lateral_px`` not
+            a finite number ≥ 0.
     """
 
     kind: str = "none"
@@ -106,14 +148,13 @@ class Noise:
     lateral_px: float = 0.8
 
     def __post_init__(self) -> None:
-        if self.kind not in NOISE_MODELS:
+        if not isinstance(self.kind, str) or self.kind not in NOISE_MODELS:
             raise InvalidInput(
                 f"noise: expected one of {', '.join(NOISE_MODELS)}, got {self.kind!r}"
             )
         for name in ("dropout", "outliers"):
-            rate = getattr(self, name)
-            if not 0.0 <= rate < 1.0:
-                raise InvalidInput(f"{name}: expected a rate in [0, 1), got {rate}")
+            check_number(name, getattr(self, name), 0.0, 1.0, high_open=True)
+        check_positive("lateral_px", self.lateral_px, allow_zero=True, unit="px")
 
     @staticmethod
     def axial_sigma(z: NDArray[np.float64]) -> NDArray[np.float64]:
@@ -157,9 +198,19 @@ class DepthSensor:
             ``model`` always. The images are the same: the copy is made again when the
             model's geoms or ``geomgroup`` have changed since (checked at each capture).
 
+    ``intrinsics``, ``near``, ``far``, ``noise`` and ``geomgroup`` may be set again
+    between captures, each checked when set.
+
     Attributes:
         scene: The static copy ``(model, data)`` the rays are cast in, or None (in
             ``model``).
+
+    Raises:
+        InvalidType: ``model`` or ``data`` is not MuJoCo's, ``site`` not a name,
+            ``intrinsics`` not :class:`Intrinsics` or ``noise`` not :class:`Noise`.
+        InvalidInput: No such site, or ``geomgroup`` not six flags 0 or 1.
+        InvalidParameter: ``near`` or ``far`` not a finite number > 0, ``far ≤ near``, or
+            ``seed`` not an integer ≥ 0.
     """
 
     def __init__(
@@ -175,34 +226,105 @@ class DepthSensor:
         seed: int = 0,
         static_scene: bool = True,
     ):
+        check_type("model", model, mujoco.MjModel, "a mujoco.MjModel")
+        check_type("data", data, mujoco.MjData, "a mujoco.MjData")
         self.model = model
         self.data = data
-        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site)
+        self.site_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, check_name("site", site))
         if self.site_id < 0:
             names = [model.site(i).name for i in range(model.nsite)]
             raise InvalidInput(f"site {site!r} not in the model; sites: {', '.join(names)}")
-        self.intrinsics = intrinsics or Intrinsics.from_fov()
-        self.near = check_positive("near", near)
-        self.far = check_positive("far", far)
-        if self.far <= self.near:
-            raise InvalidInput(f"far: expected a range > near ({self.near} m), got {self.far}")
+        self.scene: tuple[mujoco.MjModel, mujoco.MjData] | None = None
+        self._scene_key = b""
+        self.static_scene = bool(static_scene)
+        self._far = math.inf  # until set: near is checked against it, then far against near
+        self.near = near
+        self.far = far
         self.noise = noise or Noise()
-        self.geomgroup = np.array(geomgroup, dtype=np.uint8)
-        self.rng = np.random.default_rng(seed)
-        self._rays = self.intrinsics.rays()
+        self.rng = np.random.default_rng(check_integer("seed", seed, 0))
+        self._geomgroup = self._checked_groups(geomgroup)
+        self.intrinsics = intrinsics or Intrinsics.from_fov()  # the rays, then the scene
+
+    @property
+    def intrinsics(self) -> Intrinsics:
+        """Pinhole intrinsics; set: the rays are made again."""
+        return self._intrinsics
+
+    @intrinsics.setter
+    def intrinsics(self, value: Intrinsics) -> None:
+        check_type("intrinsics", value, Intrinsics, "a taskqp.sensors.Intrinsics")
+        self._intrinsics = value
+        self._rays = value.rays()
         self._unit_depth = self._rays / self._rays[:, 2:3]  # each ray scaled to z = 1
         self._count = self._rays.shape[0]
         self._geomid = np.zeros(self._count, dtype=np.int32)
         self._dist = np.zeros(self._count)
-        self.static_scene = bool(static_scene)
-        self.scene: tuple[mujoco.MjModel, mujoco.MjData] | None = None
-        self._scene_key = b""
+        self._scene_key = b""  # the static copy's buffers follow the ray count
         self._refresh_scene()
+
+    @property
+    def near(self) -> float:
+        """Closest depth returned [m], ``0 < near < far``."""
+        return self._near
+
+    @near.setter
+    def near(self, value: float) -> None:
+        near = check_positive("near", value, unit="m")
+        if near >= self._far:
+            raise InvalidParameter("near", near, f"a depth < far ({self._far} m)")
+        self._near = near
+
+    @property
+    def far(self) -> float:
+        """Farthest depth returned [m], ``> near``."""
+        return self._far
+
+    @far.setter
+    def far(self, value: float) -> None:
+        far = check_positive("far", value, unit="m")
+        if far <= self._near:
+            raise InvalidParameter("far", far, f"a range > near ({self._near} m)")
+        self._far = far
+
+    @property
+    def noise(self) -> Noise:
+        """The noise model."""
+        return self._noise
+
+    @noise.setter
+    def noise(self, value: Noise) -> None:
+        check_type("noise", value, Noise, "a taskqp.sensors.Noise")
+        self._noise = value
+
+    @property
+    def geomgroup(self) -> NDArray[np.uint8]:
+        """The geom groups the rays see, six flags 0 or 1 (edits in place take effect).
+
+        Set: checked and copied; edited in place: checked at the next capture.
+        """
+        return self._geomgroup
+
+    @geomgroup.setter
+    def geomgroup(self, value: tuple[int, ...]) -> None:
+        self._geomgroup = self._checked_groups(value)
+
+    @staticmethod
+    def _checked_groups(value: object) -> NDArray[np.uint8]:
+        try:
+            groups = np.asarray(value) if not isinstance(value, (str, bytes)) else np.zeros(0)
+        except ValueError:  # a ragged nesting
+            groups = np.zeros(0)
+        if groups.shape != (mujoco.mjNGROUP,) or not np.isin(groups, (0, 1)).all():
+            raise InvalidInput(
+                f"geomgroup: expected {mujoco.mjNGROUP} flags 0 or 1 (MuJoCo's geom groups), "
+                f"got {value!r}"
+            )
+        return groups.astype(np.uint8)
 
     def _model_key(self) -> bytes:
         """What decides which geoms the rays hit and where: groups, visibility, placement."""
         m = self.model
-        arrays = [self.geomgroup, m.geom_group, m.geom_matid, m.geom_rgba, m.mat_rgba]
+        arrays = [self._geomgroup, m.geom_group, m.geom_matid, m.geom_rgba, m.mat_rgba]
         arrays += [m.geom_bodyid, m.geom_type, m.geom_pos, m.geom_quat, m.geom_size]
         return b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)
 
@@ -213,6 +335,7 @@ class DepthSensor:
             return
         key = self._model_key()
         if key != self._scene_key:
+            self._checked_groups(self._geomgroup)  # edited in place since it was set
             self.scene = self._static_scene()
             self._scene_key = key
 
@@ -224,7 +347,7 @@ class DepthSensor:
             group = min(max(int(m.geom_group[g]), 0), mujoco.mjNGROUP - 1)
             material = int(m.geom_matid[g])
             alpha = m.mat_rgba[material, 3] if material >= 0 else m.geom_rgba[g, 3]
-            if self.geomgroup[group] and alpha != 0:
+            if self._geomgroup[group] and alpha != 0:
                 out.append(g)
         return out
 
@@ -270,7 +393,7 @@ class DepthSensor:
             data,
             np.ascontiguousarray(T[:3, 3]),
             world_rays.ravel(),
-            self.geomgroup,
+            self._geomgroup,
             1,
             -1,
             self._geomid if self.scene is None else self._scene_geomid,

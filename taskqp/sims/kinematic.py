@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import check_positive
+from .._validation import as_times, check_integer, check_positive
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..schemes import SchemeConfig, SolveResult, solve
@@ -64,8 +64,8 @@ class ScenarioConfig:
             check_positive("standoff", self.standoff, allow_zero=True)
         check_positive("duration", self.duration)
         check_positive("dt", self.dt)
-        if len(self.activation) != 3:
-            raise InvalidInput(f"activation: expected 3 times [s], got {self.activation!r}")
+        self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
+        check_integer("seed", self.seed, 0)
 
     @property
     def approach_standoff(self) -> float:

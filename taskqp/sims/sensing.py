@@ -43,6 +43,7 @@ from ..geometry.plane import Plane
 from ..robot import Robot
 from ..schemes import solve
 from ..sensors import DepthSensor, Intrinsics, Noise
+from ..sensors.depth import check_resolution
 from ..stack import Stack
 from ..tasks import (
     CollisionAvoidance,
@@ -56,7 +57,7 @@ from ..tasks import (
 from .corner import MATES, Corner, make_corner
 from .kinematic import SUBTASKS, KinematicResult, ScenarioConfig, StepLog, approach
 from .perception import PIPELINES, ParallelPerception, Percept, Perception
-from .world import Occluder, World, structure_boxes
+from .world import Occluder, World, check_occluders, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
 
@@ -129,6 +130,10 @@ class SensingConfig(ScenarioConfig):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("sensor_rate", self.sensor_rate)
         check_search_points(self.search_points)
+        self.resolution = check_resolution("resolution", self.resolution)
+        self.occluders = check_occluders("occluders", self.occluders)
+        Noise(self.noise, self.dropout, self.outliers)  # the noise settings, checked there
+        Intrinsics.from_fov(*self.resolution, self.fov)  # and the field of view
 
 
 @dataclass

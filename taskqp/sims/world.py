@@ -21,6 +21,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from .._validation import as_vector, check_name, check_positive, check_type
+from ..exceptions import InvalidInput, InvalidParameter, InvalidType
 from ..robots.description import ArmDescription, to_mjcf_body
 from .corner import Corner
 
@@ -33,12 +35,39 @@ class Occluder:
     """A box that hides part of the scene from the sensor (seen by it, not by the robot).
 
     Attributes:
-        center: Centre in the world [m].
-        size: Full side lengths [m].
+        center: Centre in the world [m] (stored as three floats).
+        size: Full side lengths [m], each > 0 (stored as three floats).
+
+    Raises:
+        InvalidType: ``center`` or ``size`` is not real numbers.
+        InvalidShape: One is not three numbers.
+        NonFiniteValue: One holds NaN or inf.
+        InvalidParameter: A side length is not > 0.
     """
 
     center: tuple[float, float, float]
     size: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        center = as_vector("center", self.center, 3)
+        size = as_vector("size", self.size, 3)
+        if not np.all(size > 0):
+            raise InvalidParameter("size", size.tolist(), "three side lengths > 0 [m]")
+        object.__setattr__(self, "center", tuple(center.tolist()))
+        object.__setattr__(self, "size", tuple(size.tolist()))
+
+
+def check_occluders(name: str, value: object) -> tuple[Occluder, ...]:
+    """A collection of :class:`Occluder`, as a tuple.
+
+    Raises:
+        InvalidType: Not a collection of Occluder objects (the error names the entry).
+    """
+    if isinstance(value, (str, bytes, Occluder)) or not isinstance(value, (list, tuple)):
+        raise InvalidType(name, "a list or tuple of Occluder(center, size)", value)
+    for k, occ in enumerate(value):
+        check_type(f"{name}[{k}]", occ, Occluder, "an Occluder(center, size)")
+    return tuple(value)
 
 
 def _quat(rotation: NDArray[np.float64]) -> str:
@@ -58,8 +87,19 @@ def structure_boxes(
     The free region is ``x < 0, y < 0, z > 0``: the shelf's top is the plane ``z = 0``,
     wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``. The shelf reaches ``depth``
     from wall 1 (toward the robot) and ``width`` from wall 2; the walls rise ``height``.
+
+    Raises:
+        InvalidParameter: A size is not a finite number > 0.
     """
-    t, D, W, H = thickness, depth, width, height
+    t, D, W, H = (
+        check_positive(name, value, unit="m")
+        for name, value in (
+            ("thickness", thickness),
+            ("depth", depth),
+            ("width", width),
+            ("height", height),
+        )
+    )
     return {
         "shelf": (
             np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
@@ -82,7 +122,16 @@ def world_mjcf(
     thickness: float = 0.03,
     occluders: Sequence[Occluder] = (),
 ) -> str:
-    """MJCF text of the robot, the true corner structure, a floor and optional occluders."""
+    """MJCF text of the robot, the true corner structure, a floor and optional occluders.
+
+    Raises:
+        InvalidType: ``desc`` is not an ArmDescription, ``corner`` not a Corner, or
+            ``occluders`` not a collection of :class:`Occluder`.
+        InvalidParameter: ``thickness`` is not a finite number > 0.
+    """
+    check_type("desc", desc, ArmDescription, "a taskqp.robots.ArmDescription")
+    check_type("corner", corner, Corner, "a taskqp.sims.Corner")
+    occluders = check_occluders("occluders", occluders)
     T = corner.true
     lines = [
         f'<mujoco model="{desc.name}_corner">',
@@ -134,14 +183,28 @@ class World:
         self._qadr = np.array([self.model.joint(j.name).qposadr[0] for j in desc.joints], dtype=int)
 
     def set_q(self, q: ArrayLike, time: float | None = None) -> None:
-        """Write the joint configuration and update the kinematics."""
-        self.data.qpos[self._qadr] = np.asarray(q, dtype=float)
+        """Write the joint configuration and update the kinematics.
+
+        Raises:
+            InvalidShape: ``q`` does not have one entry per joint.
+            NonFiniteValue: ``q`` holds NaN or inf.
+            InvalidParameter: ``time`` is not a finite number >= 0.
+        """
+        self.data.qpos[self._qadr] = as_vector("q", q, self._qadr.size)
         if time is not None:
-            self.data.time = time
+            self.data.time = check_positive("time", time, allow_zero=True, unit="s")
         mujoco.mj_kinematics(self.model, self.data)
 
     def site_pose(self, name: str) -> NDArray[np.float64]:
-        """``T_w_site`` as a 4×4 matrix."""
+        """``T_w_site`` as a 4×4 matrix.
+
+        Raises:
+            InvalidInput: No site of that name (the error lists them).
+        """
+        check_name("name", name)
+        if mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name) < 0:
+            names = [self.model.site(i).name for i in range(self.model.nsite)]
+            raise InvalidInput(f"site {name!r} not in the model; sites: {', '.join(names)}")
         site = self.model.site(name)
         T = np.eye(4)
         T[:3, :3] = self.data.site_xmat[site.id].reshape(3, 3)
