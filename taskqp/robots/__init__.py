@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from .._validation import check_type
 from ..exceptions import UnknownRobot
 from ..robot import Robot
 from . import iiwa14, lwr4, panda
@@ -24,9 +25,12 @@ def load(name_or_path: str | Path) -> Robot:
     """Load a robot by name (``"lwr4"``, ``"iiwa14"``, ``"panda"``) or from a URDF path.
 
     Raises:
+        InvalidType: ``name_or_path`` is neither a string nor a path.
         UnknownRobot: The name is not known and is not an existing ``.urdf`` file; the
             error lists the known names.
+        InvalidModelFile: The URDF file cannot be read (malformed, empty, a missing mesh).
     """
+    check_type("name_or_path", name_or_path, (str, Path), "a robot name or a URDF path")
     key = str(name_or_path)
     if key in _LOADERS:
         return _LOADERS[key]()

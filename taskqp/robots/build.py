@@ -10,7 +10,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import InvalidJoint, TaskQPError
+from .._validation import as_vector, check_number, check_type
+from ..exceptions import InvalidJoint, InvalidModelFile, InvalidType, TaskQPError
 from ..robot import Robot
 from .description import ArmDescription, Box, Capsule, to_mjcf, to_urdf
 
@@ -20,7 +21,11 @@ def from_description(desc: ArmDescription) -> Robot:
 
     The URDF holds each capsule as a cylinder and two spheres (URDF has no capsule); the
     coal geometry uses true capsules of the same table entries.
+
+    Raises:
+        InvalidType: ``desc`` is not an :class:`ArmDescription`.
     """
+    check_type("desc", desc, ArmDescription, "a taskqp.robots.ArmDescription")
     urdf = to_urdf(desc)
     model = pin.buildModelFromXML(urdf)
     geometry = pin.GeometryModel()
@@ -96,19 +101,36 @@ def from_urdf(
         home: Home configuration of the reduced model.
         name: Robot name (the URDF file stem by default).
         convex: Replace collision meshes by their convex hulls (fast, robust distances).
+
+    Raises:
+        InvalidModelFile: The URDF or SRDF file is missing, malformed or empty, or names a
+            mesh that cannot be found (the parser's message is in the error).
+        InvalidJoint: A locked joint is not in the model (the error lists them).
+        InvalidParameter: A locked joint's value is not a finite number.
+        InvalidShape: ``home`` does not have one entry per remaining joint.
     """
+    check_type("path", path, (str, Path), "a URDF file path (str or pathlib.Path)")
     path = Path(path)
+    if not path.is_file():
+        raise InvalidModelFile(str(path), "got no such file")
+    if isinstance(package_dirs, (str, Path)):
+        raise InvalidType("package_dirs", "a list of folders", package_dirs)
     dirs = [str(p) for p in package_dirs] or [str(path.parent)]
-    model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
+    try:
+        model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
+    except ValueError as exc:  # pinocchio's error for every parsing and mesh problem
+        raise InvalidModelFile(str(path), f"got: {exc}") from exc
+    if model.njoints < 2:
+        raise InvalidModelFile(str(path), "got a model without joints")
     if locked_joints:
         q_ref = pin.neutral(model)
         ids = []
         for joint, value in locked_joints.items():
-            if not model.existJointName(joint):
+            if not isinstance(joint, str) or not model.existJointName(joint):
                 raise InvalidJoint(joint, [model.names[j] for j in range(1, model.njoints)])
             jid = model.getJointId(joint)
             ids.append(jid)
-            q_ref[model.idx_qs[jid]] = value
+            q_ref[model.idx_qs[jid]] = check_number(f"locked_joints[{joint!r}]", value)
         model, (collision,) = pin.buildReducedModel(model, [collision], ids, q_ref)
     if convex:
         for obj in collision.geometryObjects:
@@ -126,12 +148,17 @@ def from_urdf(
     for k in reversed(adjacent):
         collision.removeCollisionPair(collision.collisionPairs[k])
     if srdf is not None:
-        pin.removeCollisionPairs(model, collision, str(srdf))
+        if not Path(srdf).is_file():
+            raise InvalidModelFile(str(srdf), "got no such file")
+        try:
+            pin.removeCollisionPairs(model, collision, str(srdf))
+        except (ValueError, RuntimeError) as exc:  # pinocchio's parsing errors
+            raise InvalidModelFile(str(srdf), f"got: {exc}") from exc
     robot = Robot(
         model,
         collision,
         name=name or path.stem,
-        home=np.array(home) if home is not None else None,
+        home=as_vector("home", home, model.nq) if home is not None else None,
         self_collision=False,
         source=str(path),
     )

@@ -14,7 +14,30 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._validation import (
+    as_rotation,
+    as_vector,
+    check_integer,
+    check_name,
+    check_number,
+    check_positive,
+    check_type,
+)
+from ..exceptions import InvalidInput, InvalidParameter
+
 Vec3 = tuple[float, float, float]
+
+
+def _check_all(name: str, value: object, cls: type, what: str) -> None:
+    """A tuple of ``cls`` instances.
+
+    Raises:
+        InvalidType: Not a tuple, or an entry not a ``cls``.
+    """
+    check_type(name, value, tuple, f"a tuple of {what}")
+    items: tuple[object, ...] = value  # type: ignore[assignment]  # a tuple: checked above
+    for k, item in enumerate(items):
+        check_type(f"{name}[{k}]", item, cls, what)
 
 
 @dataclass(frozen=True)
@@ -24,6 +47,11 @@ class Capsule:
     a: Vec3
     b: Vec3
     radius: float
+
+    def __post_init__(self) -> None:
+        as_vector("a", self.a, 3)
+        as_vector("b", self.b, 3)
+        check_positive("radius", self.radius, unit="m")
 
     @property
     def length(self) -> float:
@@ -48,6 +76,11 @@ class Box:
 
     size: Vec3
     center: Vec3 = (0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if not np.all(as_vector("size", self.size, 3) > 0):
+            raise InvalidParameter("size", self.size, "three side lengths > 0 [m]")
+        as_vector("center", self.center, 3)
 
 
 @dataclass(frozen=True)
@@ -78,6 +111,20 @@ class ArmJoint:
     mass: float
     capsules: tuple[Capsule, ...] = ()
 
+    def __post_init__(self) -> None:
+        check_name("name", self.name)
+        check_name("link", self.link)
+        as_vector("origin", self.origin, 3)
+        axis = as_vector("axis", self.axis, 3)
+        if sorted(np.abs(axis).tolist()) != [0.0, 0.0, 1.0]:
+            raise InvalidParameter("axis", self.axis, "a signed coordinate axis, e.g. (0, -1, 0)")
+        lower = check_number("lower", self.lower, unit="rad")
+        check_number("upper", self.upper, lower, low_open=True, unit="rad")
+        check_positive("velocity", self.velocity, unit="rad/s")
+        check_positive("effort", self.effort, allow_zero=True, unit="N·m")
+        check_positive("mass", self.mass, unit="kg")
+        _check_all("capsules", self.capsules, Capsule, "Capsule")
+
 
 @dataclass(frozen=True)
 class FixedFrame:
@@ -104,6 +151,14 @@ class FixedFrame:
     rgba: tuple[float, float, float, float] = (0.3, 0.3, 0.35, 1.0)
     camera: bool = False
 
+    def __post_init__(self) -> None:
+        check_name("name", self.name)
+        check_name("parent", self.parent)
+        as_vector("translation", self.translation, 3)
+        as_rotation("rotation", self.rotation)
+        _check_all("boxes", self.boxes, Box, "Box")
+        _check_all("capsules", self.capsules, Capsule, "Capsule")
+
     def placement(self) -> pin.SE3:
         """``T_parent_frame``."""
         return pin.SE3(np.array(self.rotation, dtype=float), np.array(self.translation))
@@ -122,6 +177,11 @@ class PartGeometry:
 
     FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 
+    def __post_init__(self) -> None:
+        check_name("frame", self.frame)
+        if not np.all(as_vector("half", self.half, 3) > 0):
+            raise InvalidParameter("half", self.half, "three half extents > 0 [m]")
+
     def face_normal(self, face: str) -> NDArray[np.float64]:
         """Outward unit normal of a face, in the part frame."""
         axis, sign = self._axis(face)
@@ -134,9 +194,13 @@ class PartGeometry:
 
         One point is the face centre; two lie along the face's longer side; three form a
         triangle. ``inset`` scales them toward the centre (1 = on the edges).
+
+        Raises:
+            InvalidInput: ``face`` is not one of :attr:`FACES`.
+            InvalidParameter: ``k`` is not 1, 2 or 3, or ``inset`` not in ``(0, 1]``.
         """
-        if k not in (1, 2, 3):
-            raise ValueError(f"k: expected 1, 2 or 3 points per face, got {k!r}")
+        check_integer("k (points per face)", k, 1, 3)
+        inset = check_number("inset", inset, 0.0, 1.0, low_open=True)
         axis, sign = self._axis(face)
         others = [i for i in range(3) if i != axis]
         long_ax, short_ax = sorted(others, key=lambda i: -self.half[i])
@@ -153,8 +217,8 @@ class PartGeometry:
         return np.array([centre + u + v, centre - u + v, centre - v])
 
     def _axis(self, face: str) -> tuple[int, float]:
-        if face not in self.FACES:
-            raise ValueError(f"face: expected one of {', '.join(self.FACES)}, got {face!r}")
+        if not isinstance(face, str) or face not in self.FACES:
+            raise InvalidInput(f"face: expected one of {', '.join(self.FACES)}, got {face!r}")
         return "xyz".index(face[1]), 1.0 if face[0] == "+" else -1.0
 
 
@@ -173,6 +237,29 @@ class ArmDescription:
     links: tuple[str, ...] = field(init=False)
 
     def __post_init__(self) -> None:
+        check_name("name", self.name)
+        check_name("base_link", self.base_link)
+        _check_all("joints", self.joints, ArmJoint, "ArmJoint")
+        if not self.joints:
+            raise InvalidInput("joints: expected at least one ArmJoint, got none")
+        _check_all("base_capsules", self.base_capsules, Capsule, "Capsule")
+        _check_all("frames", self.frames, FixedFrame, "FixedFrame")
+        names = [self.base_link] + [j.link for j in self.joints] + [f.name for f in self.frames]
+        repeated = sorted({n for n in names if names.count(n) > 1})
+        if repeated:
+            raise InvalidInput(f"links: expected unique link and frame names, got {repeated} twice")
+        joints = [j.name for j in self.joints]
+        if len(set(joints)) != len(joints):
+            raise InvalidInput(f"joints: expected unique joint names, got {joints}")
+        for f in self.frames:
+            if f.parent not in names:
+                raise InvalidInput(
+                    f"frames: {f.name!r} is attached to {f.parent!r}; expected one of {names}"
+                )
+        if self.home:
+            as_vector("home", self.home, len(self.joints))
+        if self.part is not None:
+            check_type("part", self.part, PartGeometry, "a PartGeometry or None")
         object.__setattr__(self, "links", tuple(j.link for j in self.joints))
 
 
