@@ -581,8 +581,8 @@ class Robot:
         """The two geometry names of each collision pair, in pair index order."""
         return [(name1, name2) for name1, name2, _j1, _j2 in self._pairs]
 
-    def _check_pairs(self, indices: Sequence[int]) -> None:
-        """Every index an integer in ``[0, number of pairs)``.
+    def _check_pairs(self, indices: Sequence[int]) -> list[int]:
+        """The indices as Python ints, each checked to be in ``[0, number of pairs)``.
 
         Raises:
             InvalidInput: One is not (the error says which, and the valid range).
@@ -600,6 +600,7 @@ class Robot:
                 raise InvalidParameter("pairs", k, expected)
             if not 0 <= k < count:
                 raise InvalidParameter("pairs", k, expected)
+        return [int(k) for k in indices]
 
     def distances(
         self, pairs: Iterable[int] | None = None, max_distance: float | None = None
@@ -628,8 +629,7 @@ class Robot:
             indices: Sequence[int] = range(len(self._pairs))
         else:
             check_type("pairs", pairs, Iterable, "an iterable of pair indices")
-            indices = list(pairs)
-            self._check_pairs(indices)
+            indices = self._check_pairs(list(pairs))
         if max_distance is not None:
             return [self._distance(*near) for near in self.near_pairs(indices, max_distance)]
         self._update_geometry()
