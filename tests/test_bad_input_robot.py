@@ -354,7 +354,7 @@ def test_point_jacobian_accepts_every_joint_of_the_model(robot: tq.Robot) -> Non
 
 
 def test_integrate_accepts_a_small_positive_step(robot: tq.Robot) -> None:
-    """dt = 1e-9 and an integer step work beside the refused 0 and negative steps."""
+    """A step of 1e-9 s and an integer step work beside the refused 0 and negative steps."""
     qdot = np.ones(7)
     np.testing.assert_allclose(robot.integrate(qdot, 1e-9), robot.q + 1e-9)
     np.testing.assert_allclose(robot.integrate(qdot, 1), robot.q + 1.0)
@@ -389,9 +389,9 @@ def test_a_rigid_4x4_placement_is_the_same_as_its_se3() -> None:
 def test_robot_constructor_refuses_wrong_types() -> None:
     """Robot() names a model, a collision model, a home or a name of the wrong kind."""
     model = tq.robots.load("lwr4").model
-    with pytest.raises(tq.InvalidType, match="model: expected a pinocchio.Model, got NoneType"):
+    with pytest.raises(tq.InvalidType, match=r"model: expected a pinocchio\.Model, got NoneType"):
         tq.Robot(None)  # type: ignore[arg-type]
-    with pytest.raises(tq.InvalidType, match="collision_model: expected a pin.GeometryModel"):
+    with pytest.raises(tq.InvalidType, match=r"collision_model: expected a pin\.GeometryModel"):
         tq.Robot(model, "capsules")  # type: ignore[arg-type]
     with pytest.raises(tq.InvalidShape, match=r"home: expected shape \(7,\), got \(2,\)"):
         tq.Robot(model, home=[1.0, 2.0])

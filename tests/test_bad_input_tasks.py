@@ -380,7 +380,7 @@ def test_a_task_on_another_robot_is_refused(request, lwr4: tq.Robot, task: str, 
     if task in ("speed", "posture"):  # the tasks whose error and Jacobian read the robot
         with pytest.raises(tq.WrongRobot, match="built for robot 'lwr4'"):
             t.jacobian(robot)
-    with pytest.raises(tq.InvalidType, match="robot: expected a taskqp.Robot, got str"):
+    with pytest.raises(tq.InvalidType, match=r"robot: expected a taskqp\.Robot, got str"):
         t.linearize("lwr4")  # type: ignore[arg-type]
 
 
