@@ -28,6 +28,7 @@ from .exceptions import (
 
 if TYPE_CHECKING:
     from .robot import Robot
+    from .task import Task
 
 _INF = math.inf
 _NOT_NUMBERS = (bool, np.bool_, str, bytes, complex, np.complexfloating)
@@ -344,8 +345,8 @@ class RobotBinding:
             return None
         return [names[k] for k in self._pairs]
 
-    def check(self, robot: object, task: str) -> None:
-        """Raise unless ``robot`` is the robot the task was built for (or the same model).
+    def check(self, robot: object, task: Task) -> None:
+        """Raise unless ``robot`` is the robot ``task`` was built for (or the same model).
 
         Raises:
             InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
@@ -360,8 +361,9 @@ class RobotBinding:
         signature = robot_signature(robot)
         for key, value in self._signature.items():
             if signature[key] != value:
-                raise WrongRobot(task, str(self._signature["name"]), robot.name, f"{key} differ")
+                expected = str(self._signature["name"])
+                raise WrongRobot(task.name, expected, robot.name, f"{key} differ")
         if self._names(robot) != self._pair_names:
             expected = str(self._signature["name"])
-            raise WrongRobot(task, expected, robot.name, "collision pairs differ")
+            raise WrongRobot(task.name, expected, robot.name, "collision pairs differ")
         self._robot = robot  # the same model: the next calls take the identity test

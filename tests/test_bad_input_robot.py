@@ -16,7 +16,15 @@ import pytest
 import taskqp as tq
 from taskqp.robots import from_description, from_urdf
 from taskqp.robots.build import example_robot_data_dir
-from taskqp.robots.description import ArmDescription, ArmJoint, Capsule, PartGeometry
+from taskqp.robots.description import (
+    ArmDescription,
+    ArmJoint,
+    Capsule,
+    PartGeometry,
+    to_mjcf_body,
+    to_urdf,
+    vertical_chain,
+)
 
 NAN = float("nan")
 INF = float("inf")
@@ -611,6 +619,30 @@ DESCRIPTION_CASES: dict[str, tuple[Callable[[], object], type[Exception], str]] 
         lambda: PartGeometry("part", (0.1, 0.1, 0.1)).face_points("+w"),
         tq.InvalidInput,
         r"face: expected one of \+x, -x, \+y, -y, \+z, -z, got '\+w'",
+    ),
+    "vertical_chain tables of other lengths": (
+        lambda: vertical_chain(
+            (0.1, 0.2),
+            0.05,
+            ((0, 0, 1),) * 2,
+            (90.0,),
+            (60.0,) * 2,
+            (1.0,) * 2,
+            (1.0,) * 2,
+            (0.05,) * 2,
+        ),
+        tq.InvalidInput,
+        r"expected 2 entries \(one per origin\) in every table, got \{'limits_deg': 1\}",
+    ),
+    "to_urdf of a name": (
+        lambda: to_urdf("lwr4"),  # type: ignore[arg-type]
+        tq.InvalidType,
+        "desc: expected a taskqp.robots.ArmDescription, got str",
+    ),
+    "to_mjcf_body prefix 5": (
+        lambda: to_mjcf_body(ArmDescription("arm", "base", (_joint(),)), prefix=5),
+        tq.InvalidType,
+        "prefix: expected a string, got int 5",
     ),
     "face_points inset 2": (
         lambda: PartGeometry("part", (0.1, 0.1, 0.1)).face_points("+z", 3, inset=2.0),

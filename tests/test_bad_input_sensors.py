@@ -148,6 +148,11 @@ CASES: dict[str, tuple[Callable[[Scene], object], type[Exception], str]] = {
         tq.InvalidType,
         "intrinsics: expected a taskqp.sensors.Intrinsics, got str",
     ),
+    "render_depth camera 5": (
+        lambda s: _sensor(s).render_depth(camera=5),
+        tq.InvalidType,
+        "camera: expected a non-empty name",
+    ),
     "noise text": (
         lambda s: _sensor(s, noise="kinect"),
         tq.InvalidType,

@@ -183,7 +183,11 @@ class PartGeometry:
             raise InvalidParameter("half", self.half, "three half extents > 0 [m]")
 
     def face_normal(self, face: str) -> NDArray[np.float64]:
-        """Outward unit normal of a face, in the part frame."""
+        """Outward unit normal of a face, in the part frame.
+
+        Raises:
+            InvalidInput: ``face`` is not one of :attr:`FACES`.
+        """
         axis, sign = self._axis(face)
         normal = np.zeros(3)
         normal[axis] = sign
@@ -278,9 +282,25 @@ def vertical_chain(
     Joint ``i`` sits ``origins_z[i]`` [m] above joint ``i − 1`` (or the base); the last link
     ends ``flange_z`` [m] after the last joint. Each link gets one capsule along its segment.
     Limits are symmetric, ``±limits_deg`` [deg], and velocity limits are in [deg/s].
+
+    Raises:
+        InvalidInput: The per-joint tables do not all have one entry per joint.
     """
     deg = np.pi / 180.0
     n = len(origins_z)
+    tables = {
+        "axes": axes,
+        "limits_deg": limits_deg,
+        "velocity_deg": velocity_deg,
+        "effort": effort,
+        "mass": mass,
+        "radii": radii,
+    }
+    uneven = {name: len(t) for name, t in tables.items() if len(t) != n}
+    if uneven:
+        raise InvalidInput(
+            f"vertical_chain: expected {n} entries (one per origin) in every table, got {uneven}"
+        )
     joints = []
     for i in range(n):
         length = origins_z[i + 1] if i < n - 1 else flange_z
@@ -340,7 +360,12 @@ def _urdf_box(b: Box) -> str:
 
 
 def to_urdf(desc: ArmDescription) -> str:
-    """URDF text of the arm, for Pinocchio (capsules as cylinder + spheres)."""
+    """URDF text of the arm, for Pinocchio (capsules as cylinder + spheres).
+
+    Raises:
+        InvalidType: ``desc`` is not an :class:`ArmDescription`.
+    """
+    check_type("desc", desc, ArmDescription, "a taskqp.robots.ArmDescription")
     out = [f'<?xml version="1.0"?>\n<robot name="{desc.name}">']
     out.append(f'<link name="{desc.base_link}">')
     out.append(
@@ -397,7 +422,12 @@ def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
     Joints get ``prefix + name``; fixed frames become welded bodies holding a site of the
     frame's name, so ``data.site(name)`` gives the same pose as Pinocchio's frame. Every
     geom is in group ``ROBOT_GROUP``.
+
+    Raises:
+        InvalidType: ``desc`` is not an :class:`ArmDescription`, or ``prefix`` not a string.
     """
+    check_type("desc", desc, ArmDescription, "a taskqp.robots.ArmDescription")
+    check_type("prefix", prefix, str, "a string")
     children: dict[str, list[FixedFrame]] = {}
     for f in desc.frames:
         children.setdefault(f.parent, []).append(f)
@@ -452,7 +482,11 @@ def to_mjcf_body(desc: ArmDescription, prefix: str = "") -> str:
 
 
 def to_mjcf(desc: ArmDescription) -> str:
-    """A complete MJCF model of the arm alone on the ground, angles in radians."""
+    """A complete MJCF model of the arm alone on the ground, angles in radians.
+
+    Raises:
+        InvalidType: ``desc`` is not an :class:`ArmDescription`.
+    """
     return "\n".join(
         [
             f'<mujoco model="{desc.name}">',

@@ -428,9 +428,12 @@ class DepthSensor:
             ``(height, width)`` depths [m] along the optical axis, NaN beyond ``far``.
 
         Raises:
+            InvalidType: ``camera`` is neither None nor a name.
             InvalidInput: No such camera, or no OpenGL context can be made here.
         """
-        name = camera or self.model.site(self.site_id).name
+        name = (
+            self.model.site(self.site_id).name if camera is None else check_name("camera", camera)
+        )
         cam = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_CAMERA, name)
         if cam < 0:
             raise InvalidInput(f"camera {name!r} not in the model")

@@ -112,7 +112,7 @@ class CollisionAvoidance(DamperTask):
 
     def distances(self, robot: Robot) -> list[Distance]:
         """The selected pairs' distances at the current state (all of them)."""
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         return robot.distances(self._pairs)
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
@@ -134,7 +134,7 @@ class CollisionAvoidance(DamperTask):
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         near = robot.near_pairs(self._pairs, self.influence)
         m = len(near)
         if not m:

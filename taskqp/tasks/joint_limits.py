@@ -92,7 +92,7 @@ class JointLimits(DamperTask):
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         key = (self.gain, self.influence, self.security)
         if key != self._key:  # set at the first step, and again if a setting changed
             self._prepare(key)

@@ -73,7 +73,7 @@ class JointVelocity(Task):
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         J = np.zeros((1, robot.nv))
         J[0, self._index] = 1.0
         return J

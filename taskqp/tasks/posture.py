@@ -71,19 +71,19 @@ class Posture(Task):
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``q ⊖ q*`` [rad], shape ``(nv,)``."""
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         return np.array(pin.difference(robot.model, self.target, robot.q))
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """``∂(q ⊖ q*)/∂q``, shape ``(nv, nv)``."""
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         return np.array(
             pin.dDifference(robot.model, self.target, robot.q, pin.ArgumentPosition.ARG1)
         )
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         q = robot._q  # read, not kept (update replaces it, never writes it in place)
         if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
             target = self.desired_rate(q - self.target)

@@ -77,5 +77,5 @@ class VelocityLimits(InequalityTask):
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
-        self._binding.check(robot, self.name)
+        self._binding.check(robot, self)
         return Rows(self._A, self._lower, self._upper, self.row_weights(self._A.shape[0]), box=True)
