@@ -138,17 +138,17 @@ class Task(ABC):
         """
         if getattr(self.desired_rate, "__func__", None) is not Task.desired_rate:
             return self.desired_rate(np.array(errors))
-        gain = -float(self.gain)  # as numpy would: float64, whatever type was assigned
-        if self.max_rate is None:
+        gain = -self._gain  # a float, checked when set
+        if self._max_rate is None:
             return np.array([gain * e for e in errors])
-        cap = float(self.max_rate)
+        cap = self._max_rate
         low = -cap
         return np.array([min(max(gain * e, low), cap) for e in errors])
 
     def desired_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """``ė* = −λ e``, capped at ``max_rate`` if set."""
-        rate = -self.gain * e
-        cap = self.max_rate
+        rate = -self._gain * e
+        cap = self._max_rate
         if cap is not None:  # two in-place ufuncs: cheaper than np.clip on small arrays
             np.minimum(rate, cap, out=rate)
             np.maximum(rate, -cap, out=rate)

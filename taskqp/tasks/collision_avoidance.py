@@ -135,14 +135,14 @@ class CollisionAvoidance(DamperTask):
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        near = robot.near_pairs(self._pairs, self.influence)
+        near = robot.near_pairs(self._pairs, self._influence)
         m = len(near)
         if not m:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
         pairs = robot._pairs
         # the damper bound (see damper_bound), per row: every pair here is within d_i
-        xi, d_s = self.gain, self.security
-        slope = xi / (self.influence - d_s)
+        xi, d_s = self._gain, self._security  # checked when set
+        slope = xi / (self._influence - d_s)
         lower = []
         sides = _Sides()
         for i, (k, distance, result) in enumerate(near):

@@ -93,7 +93,7 @@ class JointLimits(DamperTask):
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        key = (self.gain, self.influence, self.security)
+        key = (self._gain, self._influence, self._security)  # checked when set
         if key != self._key:  # set at the first step, and again if a setting changed
             self._prepare(key)
         # read, not kept (update replaces robot._q, never writes it in place)
