@@ -362,8 +362,8 @@ class RobotBinding:
         for key, value in self._signature.items():
             if signature[key] != value:
                 expected = str(self._signature["name"])
-                raise WrongRobot(task.name, expected, robot.name, f"{key} differ")
+                raise WrongRobot(task.name, expected, robot.name, key)
         if self._names(robot) != self._pair_names:
             expected = str(self._signature["name"])
-            raise WrongRobot(task.name, expected, robot.name, "collision pairs differ")
+            raise WrongRobot(task.name, expected, robot.name, "collision pairs")
         self._robot = robot  # the same model: the next calls take the identity test

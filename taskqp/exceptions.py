@@ -103,15 +103,17 @@ class WrongRobot(InvalidInput):
         task: The task's name.
         expected: Name of the robot the task was built for.
         actual: Name of the robot it was given.
+        difference: What differs between the two (``"name"``, ``"joints"``, ...).
     """
 
     def __init__(self, task: str, expected: str, actual: str, difference: str):
         self.task = task
         self.expected = expected
         self.actual = actual
+        self.difference = difference
         super().__init__(
-            f"task {task!r}: built for robot {expected!r}, got robot {actual!r} ({difference}); "
-            "build the task with the robot it runs on"
+            f"task {task!r}: built for robot {expected!r}, got robot {actual!r} (they differ "
+            f"in {difference}); build the task with the robot it runs on"
         )
 
 

@@ -119,8 +119,7 @@ class Stack:
             else:
                 raise InvalidType(f"level {k}", "a Task or a sequence of Task objects", level)
             for t in tasks:
-                if not isinstance(t, Task):
-                    raise InvalidInput(f"level {k}: expected Task objects, got {type(t).__name__}")
+                check_type(f"level {k}", t, Task, "Task objects")
                 if id(t) in seen:
                     raise InvalidInput(
                         f"level {k}: task {t.name!r} is already in level {seen[id(t)]}; "

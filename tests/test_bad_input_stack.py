@@ -45,8 +45,8 @@ CASES: dict[str, tuple[Callable[[tq.Robot], object], type[Exception], str]] = {
     ),
     "a level holding 5": (
         lambda r: tq.Stack([[TASK, 5]]),
-        tq.InvalidInput,
-        "level 0: expected Task objects, got int",
+        tq.InvalidType,
+        "level 0: expected Task objects, got int 5",
     ),
     "a task in two levels": (
         lambda r: tq.Stack([[TASK], [OTHER, TASK]]),

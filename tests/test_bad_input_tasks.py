@@ -374,7 +374,7 @@ def test_a_task_on_another_robot_is_refused(request, lwr4: tq.Robot, task: str, 
     robot: tq.Robot = request.getfixturevalue(other)
     robot.update(robot.home)
     t = _tasks(lwr4)[task]
-    message = rf"task '{t.name}': built for robot 'lwr4', got robot '{other}' \(name differ\)"
+    message = rf"task '{t.name}': built for robot 'lwr4', got robot '{other}' \(they differ in name"
     with pytest.raises(tq.WrongRobot, match=message):
         t.linearize(robot)
     if task in ("speed", "posture"):  # the tasks whose error and Jacobian read the robot
@@ -402,5 +402,5 @@ def test_collision_task_refuses_a_robot_with_other_pairs(lwr4: tq.Robot) -> None
     task = CollisionAvoidance(walled, pairs="self")
     bare = tq.robots.load("lwr4")
     bare.exclude_pairs_in_contact(bare.home, margin=0.05)  # fewer self pairs, shifted indices
-    with pytest.raises(tq.WrongRobot, match="collision pairs differ"):
+    with pytest.raises(tq.WrongRobot, match=r"\(they differ in collision pairs\)"):
         task.linearize(bare)
