@@ -195,13 +195,13 @@ def test_unwritable_out_fails_before_the_run(
         (["--resolution", "80.5x60"], "argument --resolution: expected WxH in pixels"),
         (["--resolution", "80x60x3"], "argument --resolution: expected WxH in pixels"),
         (["--resolution=-80x60"], "argument --resolution: expected WxH in pixels"),
-        (["--resolution", "0x0"], "resolution: expected up to 320×240, got 0×0"),
-        (["--resolution", "400x300"], "resolution: expected up to 320×240, got 400×300"),
+        (["--resolution", "0x0"], "from 1×1 up to 320×240, got (0, 0)"),
+        (["--resolution", "400x300"], "from 1×1 up to 320×240, got (400, 300)"),
         (["--duration", "1e9"], "argument --duration: expected seconds in (0, 600]"),
         (["--duration", "nan"], "argument --duration: expected seconds in (0, 600]"),
         (["--duration", "0"], "argument --duration: expected seconds in (0, 600]"),
-        (["--calib-rot", "-5"], "calib_rot: expected a finite value >= 0, got -5.0"),
-        (["--dropout", "2"], "dropout: expected a rate in [0, 1), got 2.0"),
+        (["--calib-rot", "-5"], "calib_rot: expected a finite number >= 0, got -5.0"),
+        (["--dropout", "2"], "dropout: expected a finite number in [0, 1), got 2.0"),
     ],
 )
 def test_bad_values_exit_2_with_a_named_error(

@@ -350,13 +350,13 @@ def solve_native(
     DAQP solves the whole stack in one call. If its answer leaves a level other than the
     last unmet (a row off by more than ``feasibility_tol`` of its scale), DAQP solves
     again the levels down to that one alone. The whole stack's answer is kept if it does
-    as well on that level (its residual within 1e-6 relative); otherwise the levels below
-    broke it (DAQP softens each level by ``rho_soft``, which at the edges, targets far
-    beyond the limits, can leave a level above them violated), and the answer is that of
-    the levels down to it alone, with the levels below solved by the cascade on
-    ``"daqp"``; should DAQP fail on them alone, the cascade solves that level too, from
-    DAQP's ``q̇`` (which meets every level above it). A level's residual is thus the
-    same with the levels below it removed.
+    as well on that level (its residual within 1e-6 relative). Otherwise the levels below
+    broke it: DAQP softens each level by ``rho_soft``, and the levels below can then leave
+    one above them off, by up to 2.5 times a row's scale (benchmarks/native_softening.py),
+    so no gap is too large to check. The answer is then that of the levels down to it
+    alone, with the levels below solved by the cascade on ``"daqp"``; should DAQP fail on
+    them alone, the cascade solves that level too, from DAQP's ``q̇`` (which meets every
+    level above it). A level's residual is thus the same with the levels below it removed.
 
     An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
     unit norm and ignores task weights (see docs/schemes.md); the cascade's back-ends
