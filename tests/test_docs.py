@@ -1,4 +1,8 @@
-"""The documented examples run as written (every python block of each docs page, in order)."""
+"""The documented examples run as written (every python block of each docs page, in order).
+
+A line ``print(expression)  # True`` (or ``# False``) states what it prints: the test
+checks that it prints that.
+"""
 
 from __future__ import annotations
 
@@ -12,16 +16,49 @@ matplotlib.use("Agg")
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 PAGES = sorted(p.name for p in DOCS.glob("*.md"))
+STATED = re.compile(r"^(\s*)print\((.*)\)\s+#\s*(True|False)\b.*$")
+
+
+def checked(block: str) -> tuple[str, int]:
+    """The block with each stated print turned into a check of what it prints."""
+    lines, count = [], 0
+    for line in block.splitlines():
+        match = STATED.match(line)
+        if match:
+            indent, expression, expected = match.groups()
+            line = f"{indent}_stated({expression}, {expected!r}, {expression!r})"
+            count += 1
+        lines.append(line)
+    return "\n".join(lines) + "\n", count
+
+
+def _stated(value: object, expected: str, expression: str) -> None:
+    print(value)
+    assert str(value) == expected, f"{expression} printed {value}, the page says {expected}"
 
 
 @pytest.mark.parametrize("page", PAGES)
 def test_page_examples_run(page: str, capsys: pytest.CaptureFixture[str]) -> None:
-    """Each page's python blocks run in one namespace, top to bottom, without error."""
+    """Each page's python blocks run in one namespace, top to bottom, and print what they say."""
     blocks = re.findall(r"```python\n(.*?)```", (DOCS / page).read_text(), re.S)
-    namespace: dict[str, object] = {"__name__": f"docs_{page}"}
+    namespace: dict[str, object] = {"__name__": f"docs_{page}", "_stated": _stated}
     for k, block in enumerate(blocks):
+        code, _count = checked(block)
         try:
-            exec(compile(block, f"{page}[block {k}]", "exec"), namespace)
+            exec(compile(code, f"{page}[block {k}]", "exec"), namespace)
         except Exception as exc:  # name the block in the failure
             raise AssertionError(f"{page}, python block {k} failed: {exc!r}") from exc
     capsys.readouterr()
+
+
+def test_stated_prints_are_found() -> None:
+    """The pages state five results, and each is turned into a check."""
+    total = 0
+    for page in PAGES:
+        for block in re.findall(r"```python\n(.*?)```", (DOCS / page).read_text(), re.S):
+            total += checked(block)[1]
+    assert total >= 5
+    code, count = checked("print(1 == 2)  # True\n")
+    assert count == 1 and "_stated(1 == 2, 'True', '1 == 2')" in code
+    with pytest.raises(AssertionError, match="1 == 2 printed False, the page says True"):
+        exec(code, {"_stated": _stated})

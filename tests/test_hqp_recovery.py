@@ -144,3 +144,29 @@ def test_solve_checks_its_arguments(home: tq.Robot) -> None:
         tq.solve(home, [[task]])  # type: ignore[arg-type]
     with pytest.raises(tq.InvalidInput, match="config: expected a SchemeConfig, got dict"):
         tq.solve(home, tq.Stack([[task]]), config={})  # type: ignore[arg-type]
+
+
+def test_a_level_no_back_end_solves_is_failed_and_stops_the_cascade(
+    home: tq.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Every back-end failing on a level: 'solver_failed', the levels below 'skipped'.
+
+    q̇ is the level's closed-form step shortened to the rows held above (A1 at its speed
+    limit, not beyond), and nothing below moves.
+    """
+    import taskqp.schemes.hqp as hqp
+
+    monkeypatch.setattr(hqp, "solve_qp", lambda *args, **kwargs: (None, "refused"))
+    stack = tq.Stack(
+        [
+            [tq.tasks.VelocityLimits(home)],
+            [tq.tasks.JointVelocity(home, "A1", 5.0)],
+            [tq.tasks.JointVelocity(home, "A2", 0.3)],
+        ]
+    )
+    res = tq.solve(home, stack, solver="daqp")
+    assert [lv.status for lv in res.levels] == ["optimal", "solver_failed", "skipped"]
+    assert res.infeasible_levels == [1, 2]
+    assert res.qdot[0] == pytest.approx(home.velocity_limits[0], rel=1e-9)
+    np.testing.assert_allclose(res.qdot[1:], 0.0, atol=1e-12)
+    assert "no back-end solved it" in res.recoveries[-1]

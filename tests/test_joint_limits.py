@@ -125,3 +125,31 @@ def test_changed_settings_take_effect(lwr4: tq.Robot) -> None:
         task.influence = 0.01  # below security: refused when set, the setting kept
     assert task.influence == 0.1
     assert np.isneginf(task.linearize(lwr4).lower[1])
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+@pytest.mark.parametrize("direction", [1.0, -1.0])
+def test_a_closed_loop_driven_into_a_limit_stops_at_its_security_distance(
+    lwr4: tq.Robot, solver: str, direction: float
+) -> None:
+    """A3 driven at 1 rad/s toward its upper (lower) limit under the limit levels, 1 kHz.
+
+    It gets to the limit minus the security distance ``d_s`` (within 1 mrad) and never past
+    it, nor past its speed limit; the joint motion is then reported infeasible.
+    """
+    limits = tq.tasks.JointLimits(lwr4)
+    speed = tq.tasks.VelocityLimits(lwr4)
+    drive = tq.tasks.JointVelocity(lwr4, "A3", direction * 1.0)
+    stack = tq.Stack([[limits, speed], [drive]])
+    q = lwr4.home.copy()
+    q[2] = lwr4.upper[2] - 0.5 if direction > 0 else lwr4.lower[2] + 0.5
+    lwr4.update(q)
+    stop = lwr4.upper[2] - limits.security if direction > 0 else lwr4.lower[2] + limits.security
+    result = None
+    for _ in range(3000):
+        result = tq.solve(lwr4, stack, solver=solver)
+        assert np.all(np.abs(result.qdot) <= lwr4.velocity_limits * (1 + 1e-9))
+        lwr4.update(lwr4.integrate(result.qdot, 1e-3))
+        assert direction * (lwr4.q[2] - stop) <= 1e-9  # never past d_s from the limit
+    assert abs(lwr4.q[2] - stop) < 1e-3
+    assert result is not None and result.levels[1].status == "infeasible"
