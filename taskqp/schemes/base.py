@@ -201,6 +201,11 @@ class SchemeConfig:
             ``"infeasible"`` otherwise; the cascade holds the rows of a level it met to
             this tolerance, whatever the levels below ask.
         damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).
+        singular_threshold: ``ε`` of the variable damping (:func:`variable_damping`):
+            singular values below it are damped, the others inverted exactly
+            [row units / (rad/s)], > 0.
+        singular_damping: ``λ_max`` of the variable damping, its value at ``σ = 0``
+            [row units / (rad/s)], ≥ 0 (0 = none).
         level_weights: Weights of the levels in the weighted scheme (default ``1e-3**k``).
         weighted_regularization: ``ε`` of ``½ε‖q̇‖²`` in the weighted scheme's single QP [—].
         solver_options: Keyword arguments passed to the QP back-end, checked against the
@@ -215,13 +220,22 @@ class SchemeConfig:
     rank_tol: float = 1e-9
     feasibility_tol: float = 1e-9
     damping: float = 0.0
+    singular_threshold: float = 1e-3
+    singular_damping: float = 1e-3
     level_weights: tuple[float, ...] | None = None
     solver_options: dict[str, object] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for name in ("regularization", "weighted_regularization", "rank_tol", "damping"):
+        for name in (
+            "regularization",
+            "weighted_regularization",
+            "rank_tol",
+            "damping",
+            "singular_damping",
+        ):
             setattr(self, name, check_positive(name, getattr(self, name), allow_zero=True))
         self.feasibility_tol = check_positive("feasibility_tol", self.feasibility_tol)
+        self.singular_threshold = check_positive("singular_threshold", self.singular_threshold)
         if self.level_weights is not None:
             weights = tuple(
                 check_positive(f"level_weights[{k}]", w, allow_zero=True)
@@ -235,6 +249,22 @@ class SchemeConfig:
                 "solver_options: expected a dict of option names to values, got "
                 f"{self.solver_options!r}"
             )
+
+
+def variable_damping(s: NDArray[np.float64], config: SchemeConfig) -> NDArray[np.float64]:
+    r"""``λ²(σ)`` of singular values ``s``: the variable damping of Chiaverini (1997).
+
+    .. math::
+
+        λ^2(σ) = λ_{max}^2 \max\left(0,\; 1 − (σ/ε)^2\right)
+
+    with ``ε = singular_threshold`` and ``λ_max = singular_damping``: zero for ``σ ≥ ε``, so a
+    level whose singular values are all above ``ε`` is solved exactly; below, the damped
+    inverse ``σ / (σ² + λ²)`` stays under ``1/ε`` (with the defaults ``λ_max = ε``), so a
+    level adds at most its target over ``ε`` to ``‖q̇‖``, at any configuration.
+    """
+    ratio = s / config.singular_threshold
+    return config.singular_damping**2 * np.maximum(0.0, 1.0 - ratio * ratio)
 
 
 def row_scales(

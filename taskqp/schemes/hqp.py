@@ -36,7 +36,7 @@ from .._kernels import daqp_rows, plain, worst_violations
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
-from .base import Outcome, SchemeConfig, relative_gaps
+from .base import Outcome, SchemeConfig, relative_gaps, variable_damping
 from .qp import daqp, installed_solvers, solve_qp  # daqp: None where it is not installed
 
 NATIVE = "daqp_native"
@@ -53,16 +53,26 @@ _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
 
 
 def _lstsq_step(
-    A: NDArray[np.float64], r: NDArray[np.float64], rank_tol: float
-) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Minimum-norm least-squares ``y`` of ``A y ≈ r`` and an orthonormal null-space basis of A."""
+    A: NDArray[np.float64], r: NDArray[np.float64], config: SchemeConfig
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The damped least-squares ``y`` of ``A y ≈ r``, its damping, and the null space of A.
+
+    With ``A = U Σ Vᵀ`` over the singular values above ``rank_tol · max(1, σ_max)``:
+    ``y = V g(Σ) Uᵀ r`` with ``g(σ) = σ / (σ² + λ²(σ))`` (:func:`variable_damping`), the
+    minimizer of ``‖A y − r‖² + Σ λ²(σᵢ) (vᵢ·y)²``. Returns ``y``, the damping as the matrix
+    ``R = V diag(λ²) Vᵀ`` of that cost, and an orthonormal basis of the null space of ``A``
+    (the exact one, damped or not: no lower level moves a fixed row).
+    """
     n = A.shape[1]
     if A.shape[0] == 0:
-        return np.zeros(n), np.eye(n)
+        return np.zeros(n), np.zeros((n, n)), np.eye(n)
     U, s, Vt = np.linalg.svd(A, full_matrices=True)
-    rank = int(np.sum(s > rank_tol * max(1.0, s[0] if s.size else 0.0)))
-    y = Vt[:rank].T @ ((U[:, :rank].T @ r) / s[:rank])
-    return y, Vt[rank:].T
+    rank = int(np.sum(s > config.rank_tol * max(1.0, s[0] if s.size else 0.0)))
+    kept = s[:rank]
+    lam2 = variable_damping(kept, config)
+    y = Vt[:rank].T @ ((U[:, :rank].T @ r) * (kept / (kept * kept + lam2)))
+    R = (Vt[:rank].T * lam2) @ Vt[:rank]
+    return y, R, Vt[rank:].T
 
 
 def _keep_held(
@@ -121,14 +131,18 @@ def _no_worse(
     end: NDArray[np.float64],
     start: NDArray[np.float64],
     regularization: float,
+    damping: NDArray[np.float64],
+    origin: NDArray[np.float64],
 ) -> bool:
     """Whether the level's cost at ``end`` is at most its cost at ``start`` (to rounding).
 
-    The cost is the one the level's QP minimizes, ``½ Σ wᵢ rᵢ² + ½ε‖q̇‖²`` over the
-    rows' violations ``rᵢ`` (an inequality's slack at its best). Its change is computed as
-    ``½ Σ wᵢ (r_end − r_start)(r_end + r_start)``, each difference taken as ``aᵢ·(end −
-    start)`` where both points lie on the same side of the row's box, so that it is exact
-    even when the violations are far larger than the step (a target of 1e29, say).
+    The cost is the one the level's QP minimizes, ``½ Σ wᵢ rᵢ² + ½ sᵀ D s + ½ε‖q̇‖²`` over
+    the rows' violations ``rᵢ`` (an inequality's slack at its best), with ``D`` the
+    damping of the step ``s = q̇ − origin`` (:func:`_lstsq_step`). The change of its first
+    term is computed as ``½ Σ wᵢ (r_end − r_start)(r_end + r_start)``, each difference
+    taken as ``aᵢ·(end − start)`` where both points lie on the same side of the row's box,
+    so that it is exact even when the violations are far larger than the step (a target
+    of 1e29, say).
     """
     A, lower, upper, w = rows.A[keep], rows.lower[keep], rows.upper[keep], rows.weight[keep]
     v_end, v_start = A @ end, A @ start
@@ -138,8 +152,10 @@ def _no_worse(
     difference = np.where(same_side, A @ (end - start), r_end - r_start)
     terms = w * difference * (r_end + r_start)
     ridge = regularization * float((end - start) @ (end + start))
-    change = 0.5 * (float(np.sum(terms)) + ridge)
-    scale = 0.5 * (float(np.sum(np.abs(terms))) + abs(ridge))
+    s_end, s_start = end - origin, start - origin
+    damped = float(s_end @ damping @ s_end - s_start @ damping @ s_start)
+    change = 0.5 * (float(np.sum(terms)) + ridge + damped)
+    scale = 0.5 * (float(np.sum(np.abs(terms))) + abs(ridge) + abs(damped))
     return change <= 1e-9 * scale + 1e-15
 
 
@@ -199,7 +215,7 @@ class _Cascade:
             fixed.append(rows.A[eq])
             self._hold(rows, eq, ineq, np.eye(self.Z.shape[1]))
         A_eq = np.vstack(fixed) if fixed else np.zeros((0, self.Z.shape[0]))
-        _y, null = _lstsq_step(A_eq @ self.Z, np.zeros(A_eq.shape[0]), self.config.rank_tol)
+        _y, _R, null = _lstsq_step(A_eq @ self.Z, np.zeros(A_eq.shape[0]), self.config)
         self.Z = self.Z @ null
 
     def solve(self, level: LevelRows) -> tuple[object, object]:
@@ -214,7 +230,7 @@ class _Cascade:
         AZ_eq = (A_eq @ Z) * sw[:, None]
         r_eq = (rows.lower[eq] - A_eq @ qdot) * sw
         r = Z.shape[1]
-        y, null = _lstsq_step(AZ_eq, r_eq, config.rank_tol)
+        y, R, null = _lstsq_step(AZ_eq, r_eq, config)
         # tie-break: the smallest ‖q̇‖, not the smallest step (they differ after a QP level)
         y -= null @ (null.T @ (Z.T @ qdot))
         candidate = qdot + Z @ y
@@ -226,7 +242,7 @@ class _Cascade:
         ):
             m_in = A_in.shape[0]
             P = np.zeros((r + m_in, r + m_in))
-            P[:r, :r] = AZ_eq.T @ AZ_eq + config.regularization * np.eye(r)
+            P[:r, :r] = AZ_eq.T @ AZ_eq + R + config.regularization * np.eye(r)
             P[r:, r:] = np.diag(rows.weight[ineq])
             q = np.zeros(r + m_in)
             q[:r] = -AZ_eq.T @ r_eq + config.regularization * (Z.T @ qdot)
@@ -243,6 +259,7 @@ class _Cascade:
             # a point every back-end's answer must do at least as well as: the closed-form
             # step, shortened to the held rows (it is feasible, if not optimal)
             floor = _keep_held(qdot, candidate, HA, held_lo, held_up, tol)
+            D = Z @ R @ Z.T  # the damping of the level's step, in q̇
             best, chosen, notes = floor, "", []
             for solver in self.solvers:
                 options = {**_CASCADE_OPTIONS.get(solver, {})}
@@ -253,7 +270,7 @@ class _Cascade:
                     notes.append(f"{solver} found no solution ({raw})")
                     continue
                 kept = _keep_held(qdot, qdot + Z @ x[:r], HA, held_lo, held_up, tol)
-                if _no_worse(rows, eq | ineq, kept, best, config.regularization):
+                if _no_worse(rows, eq | ineq, kept, best, config.regularization, D, qdot):
                     best, chosen = kept, solver
                 else:
                     notes.append(f"{solver} did worse than {chosen or 'the closed-form step'}")
@@ -342,6 +359,21 @@ def _residual(rows: Rows, part: slice, qdot: NDArray[np.float64]) -> float:
     return float(np.linalg.norm(value - np.clip(value, rows.lower[part], rows.upper[part])))
 
 
+def _damped_bound(rows: Rows, config: SchemeConfig) -> float:
+    """A bound on ``‖q̇‖`` where the variable damping has nothing to damp: ``Σ |bᵢ| / ε``.
+
+    ``bᵢ`` is each row's larger finite bound in magnitude, ``ε`` the singular threshold. A
+    level whose singular values are all above ``ε`` adds at most its targets over ``ε`` to
+    ``‖q̇‖``; DAQP's hierarchical mode, which does not damp, leaves ``‖q̇‖`` above this only
+    where a level is nearly singular. Infinite without damping (``singular_damping = 0``).
+    """
+    if config.singular_damping == 0.0:
+        return float("inf")
+    lower = np.where(np.isfinite(rows.lower), np.abs(rows.lower), 0.0)
+    upper = np.where(np.isfinite(rows.upper), np.abs(rows.upper), 0.0)
+    return float(np.sum(np.maximum(lower, upper))) / config.singular_threshold
+
+
 def solve_native(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], Outcome, str]:
@@ -357,6 +389,9 @@ def solve_native(
     alone, with the levels below solved by the cascade on ``"daqp"``; should DAQP fail on
     them alone, the cascade solves that level too, from DAQP's ``q̇`` (which meets every
     level above it). A level's residual is thus the same with the levels below it removed.
+
+    DAQP does not damp: an answer with ``‖q̇‖`` above :func:`_damped_bound` (a nearly
+    singular level) is solved again by the cascade on ``"daqp"``, which damps.
 
     An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
     unit norm and ignores task weights (see docs/schemes.md); the cascade's back-ends
@@ -386,6 +421,16 @@ def solve_native(
         qdot, outcome = solve_cascade(levels, nv, "daqp", config)
         outcome.raw = {lv.index: f"{NATIVE} exit flag {flag}" for lv in levels}
         outcome.recoveries.insert(0, f"{NATIVE} failed (exit flag {flag}): the cascade on daqp")
+        return qdot, outcome, f"{NATIVE}->daqp"
+    bound = _damped_bound(rows, config)
+    if float(np.linalg.norm(x)) > bound:  # DAQP does not damp: the damped cascade
+        qdot, outcome = solve_cascade(levels, nv, "daqp", config)
+        outcome.stacked = rows
+        outcome.recoveries.insert(
+            0,
+            f"{NATIVE}: ‖q̇‖ = {np.linalg.norm(x):.3g} beyond the damped bound {bound:.3g} "
+            "(a singular level): the cascade on daqp, damped",
+        )
         return qdot, outcome, f"{NATIVE}->daqp"
     nonempty = [lv for lv in levels if lv.size]
     worst = worst_violations(
