@@ -17,11 +17,13 @@ inliers as lost instead of inventing one.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import (
@@ -61,6 +63,18 @@ class DegenerateCloud(InvalidInput):
         super().__init__(f"point cloud of {count} points: {reason}")
 
 
+OUTLINE_DIRECTIONS = 8
+"""In-plane directions of a fit's footprint (its outer inliers both ways along each, evenly
+spread over 180°): the smallest width they give is within ``1 − cos(90°/8)`` (2 %) of the
+footprint's smallest width."""
+
+PATCH_CELL = 0.03
+"""Cell of the grid on which a fit's footprint is its largest connected patch [m]: wider
+than the gaps between a depth image's neighbouring points on a surface seen at a slant.
+A plane's inliers are the points near the whole infinite plane, which holds stray points of
+other surfaces where they cross it (the floor beside a wall's foot), apart from its patch."""
+
+
 @dataclass(frozen=True)
 class PlaneFit:
     """A plane fitted to points.
@@ -69,16 +83,85 @@ class PlaneFit:
         plane: The plane (normal toward the sensor origin when extracted).
         inliers: Indices of the points within the threshold, into the cloud given.
         rms: Root-mean-square distance of the inliers to the plane [m].
+        outline: ``(2m, 3)`` inliers that bound the footprint, in the plane's frame (see
+            :func:`footprint`); None when not known. An affine function of the points (a
+            signed distance to another plane) is smallest and largest over the footprint's
+            convex hull at its vertices, which the outline samples.
+        extent: The footprint's smallest width [m] (see :func:`footprint`; 0 when not
+            known).
     """
 
     plane: Plane
     inliers: NDArray[np.intp]
     rms: float
+    outline: NDArray[np.float64] | None = None
+    extent: float = 0.0
 
     @property
     def count(self) -> int:
         """Number of inliers."""
         return int(self.inliers.size)
+
+    def transformed(self, transform: pin.SE3) -> PlaneFit:
+        """The fit in another frame (``T_ab`` maps this fit's frame ``b`` to ``a``)."""
+        outline = None
+        if self.outline is not None:  # p_a = R p_b + t
+            outline = self.outline @ transform.rotation.T + transform.translation
+        plane = self.plane.transformed(transform)
+        return PlaneFit(plane, self.inliers, self.rms, outline, self.extent)
+
+
+def footprint(
+    points: NDArray[np.float64], normal: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], float]:
+    """``(outline, extent)`` of a planar cloud: its patch's outer points, its smallest width.
+
+    The patch is the largest 8-connected set of occupied cells of a grid of
+    :data:`PATCH_CELL` in the plane (:func:`_largest_patch`). With ``(u, v)`` an
+    orthonormal basis of the plane and ``e_k = cos θ_k u + sin θ_k v``, ``θ_k = kπ/m``
+    (``m`` = :data:`OUTLINE_DIRECTIONS`), row ``k`` of the outline is the patch's point of
+    largest ``e_k·p`` and row ``m + k`` its point of smallest; the extent is
+    ``min_k (max e_k·p − min e_k·p)`` over the patch [m].
+
+    Args:
+        points: ``(k, 3)`` points of the plane, ``k ≥ 1``.
+        normal: The plane's unit normal.
+    """
+    u = np.cross(normal, (1.0, 0.0, 0.0) if abs(normal[0]) < 0.9 else (0.0, 1.0, 0.0))
+    u /= np.linalg.norm(u)
+    v = np.cross(normal, u)
+    patch = points[_largest_patch(points @ np.array((u, v)).T, PATCH_CELL)]
+    theta = np.pi * np.arange(OUTLINE_DIRECTIONS) / OUTLINE_DIRECTIONS
+    directions = np.outer(np.cos(theta), u) + np.outer(np.sin(theta), v)  # (m, 3)
+    along = patch @ directions.T  # (k, m)
+    widths = along.max(axis=0) - along.min(axis=0)
+    outer = np.concatenate((along.argmax(axis=0), along.argmin(axis=0)))
+    return patch[outer], float(widths.min())
+
+
+def _largest_patch(coords: NDArray[np.float64], cell: float) -> NDArray[np.bool_]:
+    """Which 2-D points lie in the largest 8-connected patch of occupied ``cell`` cells.
+
+    Each occupied cell starts with its own label and takes the largest label among its
+    occupied neighbours until none changes: the labels are then the connected patches'.
+    """
+    ij = ((coords - coords.min(axis=0)) // cell).astype(np.intp)
+    shape = tuple(ij.max(axis=0) + 1)
+    occupied = np.zeros(shape, dtype=bool)
+    occupied[ij[:, 0], ij[:, 1]] = True
+    labels = np.where(occupied, np.arange(occupied.size).reshape(shape), -1)
+    while True:
+        padded = np.pad(labels, 1, constant_values=-1)
+        spread = labels.copy()
+        for di in (0, 1, 2):
+            for dj in (0, 1, 2):
+                np.maximum(spread, padded[di : di + shape[0], dj : dj + shape[1]], out=spread)
+        spread[~occupied] = -1
+        if np.array_equal(spread, labels):
+            break
+        labels = spread
+    counts = np.bincount(labels[ij[:, 0], ij[:, 1]])
+    return labels[ij[:, 0], ij[:, 1]] == counts.argmax()
 
 
 def _cloud(points: ArrayLike, minimum: int = 3) -> NDArray[np.float64]:
@@ -119,7 +202,9 @@ def fit_plane(points: ArrayLike, collinear_tol: float = 1e-6) -> PlaneFit:
     """
     P = _cloud(points)
     normal, offset, rms = _fit(P, collinear_tol)
-    return PlaneFit(Plane.from_unit(normal, offset), np.arange(P.shape[0]), rms)
+    return PlaneFit(
+        Plane.from_unit(normal, offset), np.arange(P.shape[0]), rms, *footprint(P, normal)
+    )
 
 
 _PARALLEL = math.cos(math.radians(30.0))
@@ -204,7 +289,11 @@ def ransac_plane(
         return fit_plane(P)
     normal, offset, rms = found
     inliers = np.flatnonzero(np.abs(np.dot(P, normal) + offset) < t)
-    return PlaneFit(Plane.from_unit(normal, offset), inliers, rms)
+    if not inliers.size:
+        return PlaneFit(Plane.from_unit(normal, offset), inliers, rms)
+    return PlaneFit(
+        Plane.from_unit(normal, offset), inliers, rms, *footprint(P.take(inliers, 0), normal)
+    )
 
 
 def _ransac(
@@ -395,7 +484,7 @@ def extract_planes(
     # the largest first (the hinted ones were taken first)
     found.sort(key=lambda f: -f[2].size)
     return [
-        PlaneFit(Plane.from_unit(nrm, off), inl, rms)
+        PlaneFit(Plane.from_unit(nrm, off), inl, rms, *footprint(P.take(inl, axis=0), nrm))
         for nrm, off, inl, rms in found
         if inl.size >= min_inliers
     ]
@@ -518,12 +607,42 @@ class TrackedPlane:
 class PlaneTracker:
     """Matches extracted planes to named expected planes, frame after frame.
 
-    Matching is by normal direction: each expected plane takes the unmatched fit whose
-    normal is closest, if within ``max_angle`` [deg] of the current estimate (the one it had
-    in the previous frame, or the expected one) and if the fit passes within ``max_offset``
-    [m] of the estimate's reference point. The reference point starts at ``reference`` (the
-    expected plane's point closest to it) and follows the plane. All planes must be in the
-    same frame (the world, for a moving sensor).
+    A fit is a candidate for a name when it passes the name's gates:
+
+    1. **window**: its normal is within ``max_angle`` [deg] of the current estimate (the
+       plane of the last match, or the expected one) and it passes within ``max_offset``
+       [m] of the estimate's reference point. At the first match the estimate is the
+       expected plane: the window is the calibration's stated uncertainty. The reference
+       point starts at ``reference`` (the expected plane's point closest to it) and
+       follows the plane;
+    2. **continuity** (``max_turn``, ``max_jump``; once the name has been matched): the
+       planes are static in their frame (the world, for a moving sensor), so between two
+       matches a plane moves only by the error of its estimate: within ``max_turn`` [deg]
+       of the estimate and ``max_jump`` [m] of its reference point;
+    3. **extent** (``min_extent``): its footprint (:attr:`PlaneFit.extent`) is at least
+       ``min_extent`` [m] wide, as a structure's plane is in view and a small object's
+       face is not.
+
+    Of the assignments of the candidates (each name one fit or none, each fit one name),
+    the frame keeps the one that matches the most names, then with the smallest sum of
+    angles to the estimates, among those whose planes fit the structure's model together:
+
+    4. **mutual geometry** (``max_skew``): any two of its planes make the angle of their
+       expected planes, within ``max_skew`` [deg];
+    5. **contact** (``max_gap``): the planes of the structure meet along their edges (a
+       corner's faces do), each on the free side of the others: for planes ``i`` and
+       ``j``, the footprint of ``i`` comes up to ``j`` from its free side,
+       ``|min_{p ∈ outline_i} δ_j(p)| ≤ max_gap``. A surface in front of the structure (a
+       box's top above the shelf: the walls pass below it) or behind it (the floor: the
+       walls end above it) fails;
+    6. **acquisition** (``acquire_together``): until the first match, only an assignment
+       of every name counts, so that a plane is first taken only with the others that
+       confirm it (a name's first match is checked by 4–5 against the others).
+
+    In 4 and 5 the other planes are those matched in the frame and the estimates of the
+    names matched in an earlier frame and not in this one (in 5, only the matched plane's
+    footprint against such an estimate). A name without a match is lost for the frame and
+    keeps its estimate; a gate whose setting is None (or ``min_extent`` 0) is not applied.
 
     Args:
         expected: Name → expected plane.
@@ -536,6 +655,15 @@ class PlaneTracker:
             alone). For a static structure seen from a moving sensor, a plane in the world
             does not move, so ``α < 1`` averages the noise of successive frames. The first
             match replaces the expected plane whole.
+        max_turn: Continuity: largest normal change from the estimate [deg], or None.
+        max_jump: Continuity: largest distance of a fit from the estimate's reference point
+            [m], or None.
+        min_extent: Smallest footprint width of a fit [m] (0: any).
+        max_skew: Mutual geometry: largest change of the angle between two planes from the
+            angle between their expected planes [deg], or None.
+        max_gap: Contact: how far a plane's footprint may stay from, or pass, each other
+            plane [m], or None.
+        acquire_together: Acquisition: the first match takes every name at once.
     """
 
     expected: Mapping[str, Plane]
@@ -544,6 +672,12 @@ class PlaneTracker:
     min_inliers: int = 30
     reference: tuple[float, float, float] = (0.0, 0.0, 0.0)
     smoothing: float = 1.0
+    max_turn: float | None = None
+    max_jump: float | None = None
+    min_extent: float = 0.0
+    max_skew: float | None = None
+    max_gap: float | None = None
+    acquire_together: bool = False
     planes: dict[str, TrackedPlane] = field(init=False)
     _points: dict[str, NDArray[np.float64]] = field(init=False)
 
@@ -570,6 +704,15 @@ class PlaneTracker:
         check_positive("max_offset", self.max_offset, unit="m")
         check_integer("min_inliers", self.min_inliers, 3)
         check_number("smoothing", self.smoothing, 0.0, 1.0, low_open=True)
+        check_positive("min_extent", self.min_extent, allow_zero=True, unit="m")
+        for name, unit in (
+            ("max_turn", "deg"),
+            ("max_jump", "m"),
+            ("max_skew", "deg"),
+            ("max_gap", "m"),
+        ):
+            if getattr(self, name) is not None:
+                check_positive(name, getattr(self, name), unit=unit)
 
     def _blend(self, tracked: TrackedPlane, measured: Plane, name: str) -> Plane:
         """``(1 − α)·estimate + α·measurement`` of the normal and of the reference point."""
@@ -587,6 +730,78 @@ class PlaneTracker:
         on_new = _project(measured, point)
         return Plane.from_unit(normal, -float(normal @ ((1.0 - a) * on_old + a * on_new)))
 
+    def _candidates(self, name: str, fits: Sequence[PlaneFit]) -> dict[int, float]:
+        """Gates 1–3: index → angle to the estimate [deg] of each fit that passes them."""
+        tracked = self.planes[name]
+        point = self._points[name]
+        out = {}
+        for j, fit in enumerate(fits):
+            angle = _angle(tracked.plane, fit.plane)
+            gap = abs(float(fit.plane.normal @ point) + fit.plane.offset)
+            if angle > self.max_angle or gap > self.max_offset or fit.extent < self.min_extent:
+                continue
+            if tracked.matches and (
+                (self.max_turn is not None and angle > self.max_turn)
+                or (self.max_jump is not None and gap > self.max_jump)
+            ):
+                continue
+            out[j] = angle
+        return out
+
+    def _fits_with(self, name: str, fit: PlaneFit, other: str, plane: Plane) -> bool:
+        """Gates 4–5 of a fit for ``name`` against the plane of ``other``, one way."""
+        if self.max_skew is not None:
+            expected = _angle(self.expected[name], self.expected[other])
+            if abs(_angle(fit.plane, plane) - expected) > self.max_skew:
+                return False
+        if self.max_gap is not None:
+            if fit.outline is None:
+                return False  # no footprint to show the contact
+            nearest = float(np.min(fit.outline @ plane.normal)) + plane.offset
+            if abs(nearest) > self.max_gap:
+                return False
+        return True
+
+    def _assign(self, fits: Sequence[PlaneFit]) -> dict[str, int]:
+        """The frame's assignment, name → index into ``fits`` (gates 1–6)."""
+        names = list(self.planes)
+        candidates = {name: self._candidates(name, fits) for name in names}
+        seen = [name for name in names if self.planes[name].matches]
+        # gates 4–5 for every pair of candidates, both ways, and against the estimates seen
+        pair = {
+            (a, j, b, k): self._fits_with(a, fits[j], b, fits[k].plane)
+            and self._fits_with(b, fits[k], a, fits[j].plane)
+            for a, b in itertools.combinations(names, 2)
+            for j in candidates[a]
+            for k in candidates[b]
+            if j != k
+        }
+        held = {
+            (a, j, b): self._fits_with(a, fits[j], b, self.planes[b].plane)
+            for a in names
+            for j in candidates[a]
+            for b in seen
+            if b != a
+        }
+        best: dict[str, int] = {}
+        best_key = (0, 0.0)
+        for combo in itertools.product(*([None, *candidates[n]] for n in names)):
+            chosen = {n: j for n, j in zip(names, combo, strict=True) if j is not None}
+            if len(set(chosen.values())) < len(chosen):
+                continue  # a fit for two names
+            if self.acquire_together and not seen and 0 < len(chosen) < len(names):
+                continue
+            if not all(
+                pair[(a, j, b, k)] for (a, j), (b, k) in itertools.combinations(chosen.items(), 2)
+            ):
+                continue
+            if not all(held[(a, j, b)] for a, j in chosen.items() for b in seen if b not in chosen):
+                continue
+            key = (len(chosen), -sum(candidates[n][j] for n, j in chosen.items()))
+            if key > best_key:
+                best, best_key = chosen, key
+        return best
+
     def update(self, fits: Sequence[PlaneFit]) -> dict[str, TrackedPlane]:
         """Match the fits of one frame; unmatched names are marked lost (and keep their plane).
 
@@ -601,36 +816,21 @@ class PlaneTracker:
         for k, fit in enumerate(fits):
             check_type(f"fits[{k}]", fit, PlaneFit, "a PlaneFit (as extract_planes returns)")
         usable = [f for f in fits if f.count >= self.min_inliers]
-        names = list(self.planes)
-        pairs = []
-        if usable:
-            # every (name, fit) at once: normal angles and offsets at the reference points
-            estimates = np.array([self.planes[n].plane.normal for n in names])
-            normals = np.array([f.plane.normal for f in usable])
-            offsets = np.array([f.plane.offset for f in usable])
-            cosines = np.clip(estimates @ normals.T, -1.0, 1.0)
-            angles = np.degrees(np.arccos(cosines))
-            points = np.array([self._points[n] for n in names])
-            gaps = np.abs(points @ normals.T + offsets)
-            ok = (angles <= self.max_angle) & (gaps <= self.max_offset)
-            for i, j in zip(*np.nonzero(ok), strict=True):
-                pairs.append((float(angles[i, j]), names[i], int(j)))
-        pairs.sort()
-        taken_names: set[str] = set()
-        taken_fits: set[int] = set()
-        for _angle_deg, name, j in pairs:
-            if name in taken_names or j in taken_fits:
-                continue
-            taken_names.add(name)
-            taken_fits.add(j)
-            tracked = self.planes[name]
-            tracked.plane = self._blend(tracked, usable[j].plane, name)
-            self._points[name] = _project(tracked.plane, self._points[name])
-            tracked.matches += 1
-            tracked.fit = usable[j]
-            tracked.lost_frames = 0
+        matched = self._assign(usable)
         for name, tracked in self.planes.items():
-            if name not in taken_names:
+            if name not in matched:
                 tracked.fit = None
                 tracked.lost_frames += 1
+                continue
+            fit = usable[matched[name]]
+            tracked.plane = self._blend(tracked, fit.plane, name)
+            self._points[name] = _project(tracked.plane, self._points[name])
+            tracked.matches += 1
+            tracked.fit = fit
+            tracked.lost_frames = 0
         return self.planes
+
+
+def _angle(a: Plane, b: Plane) -> float:
+    """The angle between two planes' normals [deg]."""
+    return math.degrees(math.acos(min(1.0, max(-1.0, float(a.normal @ b.normal)))))

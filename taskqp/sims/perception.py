@@ -105,7 +105,7 @@ class Perception:
                 search_points=self.search_points,
                 hints=[p.transformed(T_sw) for p in self._previous] if self.predict else (),
             )
-        world_fits = [PlaneFit(f.plane.transformed(T_ws), f.inliers, f.rms) for f in fits]
+        world_fits = [f.transformed(T_ws) for f in fits]
         self._previous = [f.plane for f in world_fits]
         return Percept(world_fits, t1 - t0, time.perf_counter() - t1)
 

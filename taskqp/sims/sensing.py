@@ -298,6 +298,16 @@ def run_sensing(
         min_inliers=cfg.min_inliers,
         reference=tuple(corner.believed.translation),
         smoothing=cfg.plane_smoothing,
+        # what the structure's planes hold frame after frame (the corner is static, its
+        # faces orthogonal, each seen over more than 5 cm and meeting the other two along
+        # an edge), with margins over the sensor's noise: a surface that breaks one of
+        # them is no structure plane, whatever its place within the calibration window
+        max_turn=4.0,
+        max_jump=0.015,
+        min_extent=0.05,
+        max_skew=6.0,
+        max_gap=0.05,
+        acquire_together=True,
     )
     subtasks = {
         name: PlaneToPlane(

@@ -28,6 +28,8 @@ from .corner import Corner
 
 STRUCTURE_GROUP = 0
 OCCLUDER_GROUP = 2
+# the free face of each structure box: (box axis, sign) of its outward normal
+STRUCTURE_FACES = {"shelf": (2, 1.0), "wall1": (0, -1.0), "wall2": (1, -1.0)}
 
 
 @dataclass(frozen=True)
@@ -210,3 +212,19 @@ class World:
         T[:3, :3] = self.data.site_xmat[site.id].reshape(3, 3)
         T[:3, 3] = self.data.site_xpos[site.id]
         return T
+
+    def structure_faces(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """``(unit normal, point)`` of the free face of each structure box, in the world.
+
+        Read from the compiled model (each box's position, orientation and half sizes; the
+        boxes are geoms of the world body): the ground truth the sensor sees, apart from
+        the code that builds the controller's planes.
+        """
+        faces = {}
+        for name, (axis, sign) in STRUCTURE_FACES.items():
+            geom = self.model.geom(name)
+            rotation = np.zeros(9)
+            mujoco.mju_quat2Mat(rotation, geom.quat)
+            normal = sign * rotation.reshape(3, 3)[:, axis]
+            faces[name] = (normal, geom.pos + geom.size[axis] * normal)
+        return faces
