@@ -39,7 +39,7 @@ def cases() -> dict[str, dict]:
     return out
 
 
-def true_distances(result, occluders) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
+def true_distances(result, occluders) -> dict[str, np.ndarray]:
     """Per sub-task, ``(N, k)`` distances of the part's points to the structure's faces."""
     from taskqp import robots
 
