@@ -144,8 +144,11 @@ def _largest_patch(coords: NDArray[np.float64], cell: float) -> NDArray[np.bool_
 
     Each occupied cell starts with its own label and takes the largest label among its
     occupied neighbours until none changes: the labels are then the connected patches'.
+    A cloud wider than 256 cells takes cells of its width over 256 (a bounded grid).
     """
-    ij = ((coords - coords.min(axis=0)) // cell).astype(np.intp)
+    low = coords.min(axis=0)
+    cell = max(cell, float(np.max(coords.max(axis=0) - low)) / 256)
+    ij = ((coords - low) // cell).astype(np.intp)
     shape = tuple(ij.max(axis=0) + 1)
     occupied = np.zeros(shape, dtype=bool)
     occupied[ij[:, 0], ij[:, 1]] = True
