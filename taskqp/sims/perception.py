@@ -14,6 +14,7 @@ Two pipelines run the same :class:`Perception`:
 from __future__ import annotations
 
 import multiprocessing
+import signal
 import time
 import traceback
 from dataclasses import dataclass
@@ -261,7 +262,10 @@ def _serve(
     end of the file when the parent dies, however it dies, so the worker never outlives it.
     The worker's BLAS and OpenMP run on one thread: a large product (a 160 × 120 frame's
     plane fits) would otherwise take the loop's core too, and slow the control by 20 %.
+    It ignores Ctrl-C, which the terminal sends the whole process group: the loop stops it
+    (and says so) once it is interrupted itself.
     """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     parent_end.close()
     with threadpool_limits(limits=1):
         if rehearse is not None:
