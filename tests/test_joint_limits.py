@@ -58,14 +58,6 @@ def test_start_outside_returns_inside(lwr4: tq.Robot, scheme: str) -> None:
     assert lwr4.q[0] <= lwr4.upper[0]
 
 
-def test_projector_refuses_inequalities(lwr4: tq.Robot) -> None:
-    """The projector raises InequalityNotSupported naming the task and its level."""
-    stack = tq.Stack([[tq.tasks.Posture(lwr4)], [tq.tasks.JointLimits(lwr4)]])
-    with pytest.raises(tq.InequalityNotSupported) as info:
-        tq.solve(lwr4, stack, scheme="projector")
-    assert info.value.level == 1 and info.value.task == "JointLimits"
-
-
 def test_bad_parameters(lwr4: tq.Robot) -> None:
     """Negative gain, influence ≤ security are refused with the expected value."""
     with pytest.raises(tq.InvalidGain, match="gain"):

@@ -1,15 +1,49 @@
-"""Projector recursion: strict priority, rank tolerance, damping, the paper's corrected eq. 13."""
+"""Projector: the corrected eq. 13, damping at singularities, bounds saturated in the null space."""
 
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
-from _helpers import equality
+from _helpers import RowsTask, closed_loop, equality, random_q
 
 import taskqp as tq
-from taskqp.schemes.projector import pseudo_inverse
+from taskqp.schemes import SchemeConfig
+from taskqp.schemes.projector import Damping, Saturation, pseudo_inverse
 
 NV = 7
+DEFAULTS = Damping.of(SchemeConfig())
+UNDAMPED = SchemeConfig(rank_tol=0.0, singular_damping=0.0)
+TOL = SchemeConfig().feasibility_tol  # how far past a bound a row still counts as met
+
+
+def moore_penrose(levels: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, float]:
+    """The plain recursion with ``np.linalg.pinv``, and the smallest non-zero singular value.
+
+    The reference the damped recursion is held to where no singular value is below its
+    threshold.
+    """
+    qdot, P = np.zeros(NV), np.eye(NV)
+    smallest = np.inf
+    for J, target in levels:
+        JP = J @ P
+        s = np.linalg.svd(JP, compute_uv=False)
+        cutoff = 1e-9 * max(1.0, s[0])  # the schemes' rank rule
+        smallest = min(smallest, s[s > cutoff].min(initial=np.inf))
+        JP_pinv = np.linalg.pinv(JP, rcond=cutoff / s[0]) if s[0] > cutoff else 0 * JP.T
+        qdot = qdot + JP_pinv @ (target - J @ qdot)
+        P = P - JP_pinv @ JP
+    return qdot, float(smallest)
+
+
+def rows_of(stack: tq.Stack, robot: tq.Robot) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each level's equality rows and targets."""
+    return [(lv.rows.A, lv.rows.lower) for lv in stack.build(robot) if lv.rows.size]
+
+
+def velocity_box(limits: np.ndarray, name: str = "speeds") -> RowsTask:
+    """``−v ≤ q̇ ≤ v`` as rows (any robot of 7 joints)."""
+    return RowsTask(np.eye(NV), -limits, limits, name)
 
 
 def test_matches_the_two_level_formula(lwr4: tq.Robot) -> None:
@@ -23,6 +57,48 @@ def test_matches_the_two_level_formula(lwr4: tq.Robot) -> None:
     P1 = np.eye(NV) - J1p @ J1
     expected = q1 + np.linalg.pinv(J2 @ P1) @ (e2 - J2 @ q1)
     np.testing.assert_allclose(res.qdot, expected, atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_well_conditioned_stacks_are_the_moore_penrose_recursion(lwr4: tq.Robot, seed: int) -> None:
+    """No singular value below the threshold: the damped recursion is the plain one (1e-9).
+
+    Random levels of 1–4 rows, up to 12 rows in all (the later levels then infeasible).
+    """
+    rng = np.random.default_rng(seed)
+    sizes = rng.integers(1, 5, size=rng.integers(2, 6))
+    stack = tq.Stack(
+        [
+            [equality(rng.normal(size=(m, NV)), rng.normal(size=m), f"L{k}")]
+            for k, m in enumerate(sizes[:5])
+        ]
+    )
+    expected, smallest = moore_penrose(rows_of(stack, lwr4))
+    assert smallest > 10 * DEFAULTS.threshold  # the stack is well-conditioned
+    res = tq.solve(lwr4, stack, scheme="projector")
+    np.testing.assert_allclose(
+        res.qdot, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max())
+    )
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_the_paper_stack_is_the_moore_penrose_recursion(lwr4: tq.Robot, seed: int) -> None:
+    """Plane-to-plane levels 3 + 2 + 1 and a joint motion at a random state: unchanged (1e-9)."""
+    lwr4.update(random_q(lwr4, seed, margin=0.4))
+    rng = np.random.default_rng(seed)
+    part = lwr4.part  # type: ignore[attr-defined]
+    levels: list[list[tq.tasks.Task]] = []
+    for face, k in (("+z", 3), ("+x", 2), ("-y", 1)):
+        plane = tq.Plane(*rng.normal(size=3), rng.uniform(-1, 1))
+        levels.append([tq.tasks.PlaneToPlane("part", part.face_points(face, k), plane, 0.01)])
+    levels.append([tq.tasks.JointVelocity(lwr4, "A3", 0.3)])
+    stack = tq.Stack(levels)
+    expected, smallest = moore_penrose(rows_of(stack, lwr4))
+    assert smallest > DEFAULTS.threshold
+    res = tq.solve(lwr4, stack, scheme="projector")
+    np.testing.assert_allclose(
+        res.qdot, expected, rtol=0, atol=1e-9 * max(1.0, np.abs(expected).max())
+    )
 
 
 def test_lower_level_does_not_disturb_higher(lwr4: tq.Robot) -> None:
@@ -45,27 +121,227 @@ def test_redundant_rows_are_handled_by_the_rank_tolerance(lwr4: tq.Robot) -> Non
     assert twice.levels[1].status == "optimal"
 
 
-def test_damping_bounds_the_velocity_near_a_singularity(lwr4: tq.Robot) -> None:
-    """Near a singular Jacobian, damping keeps ‖q̇‖ bounded while the plain inverse explodes."""
-    q = np.zeros(NV)
-    q[3] = 0.01  # arm almost straight up: moving the flange up is nearly impossible
-    lwr4.update(q)
-    target = lwr4.frame_placement("flange").translation + np.array([0.0, 0.0, 0.05])
-    stack = tq.Stack([[tq.tasks.FramePosition("flange", target, gain=1.0)]])
-    plain = tq.solve(lwr4, stack, scheme="projector", config=tq.schemes.SchemeConfig(rank_tol=0))
-    damped = tq.solve(lwr4, stack, scheme="projector", config=tq.schemes.SchemeConfig(damping=0.05))
-    assert np.linalg.norm(damped.qdot) < 5.0
-    assert np.linalg.norm(plain.qdot) > 10 * np.linalg.norm(damped.qdot)
+def test_gains_are_bounded_and_exact_above_the_threshold() -> None:
+    """g(σ) = 1/σ for σ ≥ ε; below, g ≤ 1/ε (defaults λ_max = ε) and g → 0 as σ → 0."""
+    eps = DEFAULTS.threshold
+    above = np.geomspace(eps, 1e3, 50)
+    np.testing.assert_allclose(DEFAULTS.gains(above), 1.0 / above, rtol=1e-15)
+    below = np.geomspace(1e-15, eps, 200)
+    gains = DEFAULTS.gains(below)
+    assert np.all(gains <= 1.0 / eps * (1 + 1e-12))
+    assert gains[0] < 1e-6
+    assert np.all(np.diff(gains) > 0)  # no jump: the gain grows with σ up to ε
 
 
 def test_pseudo_inverse_properties() -> None:
-    """The rank-tolerant inverse satisfies the Penrose conditions on a rank-2 matrix."""
+    """On a well-conditioned rank-2 matrix: the Moore–Penrose inverse, Penrose conditions."""
     rng = np.random.default_rng(3)
     M = rng.normal(size=(4, 2)) @ rng.normal(size=(2, 6))
-    Mp = pseudo_inverse(M, 1e-9)
+    Mp = pseudo_inverse(M, DEFAULTS)
     np.testing.assert_allclose(M @ Mp @ M, M, atol=1e-10)
     np.testing.assert_allclose(Mp @ M @ Mp, Mp, atol=1e-10)
     np.testing.assert_allclose(Mp, np.linalg.pinv(M), atol=1e-10)
+
+
+def _singular_stack(robot: tq.Robot, joint: int, angle: float) -> tq.Stack:
+    """The flange asked to move 5 cm along each axis, at ``q = 0`` with one joint at ``angle``.
+
+    ``q = 0`` is the arm stretched straight up: A4 and A6 near 0 put the elbow and the wrist
+    at a singularity.
+    """
+    q = np.zeros(NV)
+    q[joint] = angle
+    robot.update(q)
+    target = robot.frame_placement("flange").translation + 0.05
+    return tq.Stack([[tq.tasks.FramePosition("flange", target, gain=1.0)]])
+
+
+@pytest.mark.parametrize("joint", [3, 5])
+def test_qdot_is_bounded_at_singular_configurations(lwr4: tq.Robot, joint: int) -> None:
+    """Toward a singularity ‖q̇‖ stays under ‖ė*‖/ε, where the plain inverse grows without bound."""
+    for angle in (1e-2, 1e-4, 1e-6, 1e-8):
+        stack = _singular_stack(lwr4, joint, angle)
+        rate = np.linalg.norm(stack.build(lwr4)[0].rows.lower)
+        damped = tq.solve(lwr4, stack, scheme="projector")
+        assert np.all(np.isfinite(damped.qdot))
+        assert np.linalg.norm(damped.qdot) <= rate / DEFAULTS.threshold
+    plain = tq.solve(lwr4, stack, scheme="projector", config=UNDAMPED)
+    assert np.linalg.norm(plain.qdot) > 1e4  # the bound is the damping's, not the stack's
+
+
+@pytest.mark.parametrize("joint", [3, 5])
+def test_qdot_is_within_the_velocity_limits_at_singular_configurations(
+    lwr4: tq.Robot, joint: int
+) -> None:
+    """With the velocity limits in level 0, |q̇| ≤ v_max at and near a singularity."""
+    for angle in (0.0, 1e-4, 1e-8):
+        stack = _singular_stack(lwr4, joint, angle)
+        limited = tq.Stack([[tq.tasks.VelocityLimits(lwr4)], *stack.levels])
+        res = tq.solve(lwr4, limited, scheme="projector")
+        assert np.all(np.abs(res.qdot) <= lwr4.velocity_limits + TOL)
+
+
+def _rank_deficient_level(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """``(J, ė*)``: ``m`` rows of rank ``r < m``, blurred by noise of 1e-12 to 1e-3."""
+    m = int(rng.integers(2, 5))
+    r = int(rng.integers(1, m))
+    J = rng.normal(size=(m, r)) @ rng.normal(size=(r, NV))
+    J += 10.0 ** rng.uniform(-12, -3) * rng.normal(size=(m, NV))
+    return J, 10.0 * rng.normal(size=m)
+
+
+@pytest.mark.parametrize("seed", range(30))
+def test_random_rank_deficient_stacks_give_a_finite_bounded_qdot(lwr4: tq.Robot, seed: int) -> None:
+    """Nearly rank-deficient levels: q̇ finite, under the bound the damping guarantees.
+
+    Each level adds at most ``‖ė* − J q̇‖ / ε ≤ (‖ė*‖ + ‖J‖ ‖q̇‖) / ε`` to ``‖q̇‖``; with the
+    velocity limits on top, |q̇| ≤ v.
+    """
+    rng = np.random.default_rng(seed)
+    levels = [_rank_deficient_level(rng) for _ in range(int(rng.integers(1, 4)))]
+    stack = tq.Stack([[equality(J, e, f"L{k}")] for k, (J, e) in enumerate(levels)])
+    res = tq.solve(lwr4, stack, scheme="projector")
+    bound = 0.0
+    for J, e in levels:
+        bound += (np.linalg.norm(e) + np.linalg.norm(J, 2) * bound) / DEFAULTS.threshold
+    assert np.all(np.isfinite(res.qdot)) and np.linalg.norm(res.qdot) <= bound
+    v = rng.uniform(0.5, 2.0, size=NV)
+    limited = tq.solve(lwr4, tq.Stack([[velocity_box(v)], *stack.levels]), scheme="projector")
+    assert np.all(np.abs(limited.qdot) <= v + TOL)
+
+
+def test_inactive_bounds_change_nothing(lwr4: tq.Robot) -> None:
+    """Limits far from reached: the same q̇ as without them, and as HQP (1e-6)."""
+    lwr4.update(lwr4.home)
+    reach = tq.tasks.FramePosition("flange", lwr4.frame_placement("flange").translation + 0.02)
+    posture = tq.tasks.Posture(lwr4)
+    limits = [tq.tasks.JointLimits(lwr4), tq.tasks.VelocityLimits(lwr4)]
+    stack = tq.Stack([limits, [reach], [posture]])
+    res = tq.solve(lwr4, stack, scheme="projector")
+    free = tq.solve(lwr4, tq.Stack([[reach], [posture]]), scheme="projector")
+    np.testing.assert_allclose(res.qdot, free.qdot, atol=1e-12)
+    np.testing.assert_allclose(res.qdot, tq.solve(lwr4, stack).qdot, atol=1e-6)
+    assert res.levels[0].raw_status is None  # nothing saturated, nothing scaled
+
+
+def test_a_saturated_joint_is_held_at_its_bound(lwr4: tq.Robot) -> None:
+    """A1 asked at 5 rad/s under its 1.92 rad/s limit: held at the limit, A2's level met."""
+    lwr4.update(lwr4.home)
+    first = tq.tasks.JointVelocity(lwr4, "A1", 5.0)
+    second = tq.tasks.JointVelocity(lwr4, "A2", 0.5)
+    stack = tq.Stack([[tq.tasks.VelocityLimits(lwr4)], [first], [second]])
+    res = tq.solve(lwr4, stack, scheme="projector")
+    v = lwr4.velocity_limits
+    np.testing.assert_allclose(res.qdot, [v[0], 0.5, 0, 0, 0, 0, 0], atol=1e-12)
+    assert res.levels[1].raw_status == Saturation(((0, 0),), 1.0)  # at level 1, A1's row
+    assert [lv.status for lv in res.levels] == ["optimal", "infeasible", "optimal"]
+
+
+def test_saturation_below_a_level_leaves_it_as_it_was(lwr4: tq.Robot) -> None:
+    """A bound reached because of level 2 is saturated for level 2: level 1 is unchanged.
+
+    Strict priority under saturation (SNS, per level): level 1's residual with level 2 in
+    the stack equals its residual without it.
+    """
+    lwr4.update(lwr4.home)
+    target = lwr4.frame_placement("flange").translation + [0.05, -0.03, 0.02]
+    reach = tq.tasks.FramePosition("flange", target, gain=2.0)
+    speeds = tq.tasks.VelocityLimits(lwr4)
+    alone = tq.solve(lwr4, tq.Stack([[speeds], [reach]]), scheme="projector")
+    push = tq.tasks.JointVelocity(lwr4, "A2", 10.0)
+    both = tq.solve(lwr4, tq.Stack([[speeds], [reach], [push]]), scheme="projector")
+    assert alone.levels[1].residual < 1e-10
+    assert both.levels[1].residual < 1e-10
+    assert alone.levels[1].raw_status is None
+    assert both.levels[2].raw_status is not None  # a joint was saturated at level 2
+    assert np.all(np.abs(both.qdot) <= lwr4.velocity_limits + TOL)
+
+
+def test_an_inequality_at_a_lower_level_bounds_the_levels_below(lwr4: tq.Robot) -> None:
+    """x0 + x1 = 1 (level 0), x0 ≤ 0.2 (level 1), x = 5 (level 2): q̇ = (0.2, 0.8, 5, …), as HQP."""
+    e = np.eye(NV)
+    stack = tq.Stack(
+        [
+            [equality(e[0] + e[1], [1.0], "sum")],
+            [RowsTask(e[0], [-np.inf], [0.2], "cap")],
+            [equality(e, np.full(NV, 5.0), "far")],
+        ]
+    )
+    res = tq.solve(lwr4, stack, scheme="projector")
+    np.testing.assert_allclose(res.qdot, [0.2, 0.8, 5, 5, 5, 5, 5], atol=1e-12)
+    np.testing.assert_allclose(res.qdot, tq.solve(lwr4, stack).qdot, atol=1e-6)
+
+
+def test_conflicting_bounds_scale_qdot_keeping_its_direction(lwr4: tq.Robot) -> None:
+    """ḋ = q̇₀ + q̇₁ ≥ 10 under |q̇| ≤ 1 cannot be met: the level's step is scaled into the limits.
+
+    The rows are saturated in turn (the distance, then q̇₁ and q̇₀, past their limits once
+    the distance is held), as one equality block solved in the least-squares sense; the
+    step toward that solution is cut where the first limit is reached (SNS's task scaling).
+    """
+    e = np.eye(NV)
+    v = np.ones(NV)
+    stack = tq.Stack([[RowsTask(e[0] + e[1], [10.0], [np.inf], "distance"), velocity_box(v)]])
+    res = tq.solve(lwr4, stack, scheme="projector")
+    record = res.levels[0].raw_status
+    assert isinstance(record, Saturation) and record.rows == ((0, 0), (0, 2), (0, 1))
+    held = np.vstack([e[0] + e[1], e[1], e[0]])
+    unscaled = np.linalg.lstsq(held, [10.0, 1.0, 1.0], rcond=None)[0]  # (11/3, 11/3, 0…)
+    np.testing.assert_allclose(res.qdot, record.scale * unscaled, atol=1e-12)
+    assert record.scale == pytest.approx(3 / 11)
+    assert np.all(np.abs(res.qdot) <= v + TOL)
+    assert res.levels[0].status == "infeasible"
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_joint_limit_is_never_crossed(lwr4: tq.Robot, side: float) -> None:
+    """A lower-priority push toward either limit stops before it, at q_lim ∓ d_s."""
+    q = lwr4.home.copy()
+    q[2] = (lwr4.upper[2] - 0.3) if side > 0 else (lwr4.lower[2] + 0.3)
+    lwr4.update(q)
+    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, security=0.01)
+    push = tq.tasks.JointVelocity(lwr4, "A3", side * 1.0)
+    stack = tq.Stack([[limits, tq.tasks.VelocityLimits(lwr4)], [push]])
+    path = []
+    for _ in range(150):
+        res = tq.solve(lwr4, stack, scheme="projector")
+        lwr4.update(lwr4.integrate(res.qdot, 0.01))
+        path.append(lwr4.q[2])
+    margin = (lwr4.upper[2] - np.max(path)) if side > 0 else (np.min(path) - lwr4.lower[2])
+    assert margin >= 0.01 - 1e-6
+    assert margin < 0.02  # it did get close: the check is not vacuous
+
+
+def test_start_outside_returns_inside(lwr4: tq.Robot) -> None:
+    """Starting 0.02 rad beyond a limit, the joint comes back within the limits."""
+    q = lwr4.home.copy()
+    q[0] = lwr4.upper[0] + 0.02
+    lwr4.update(q)
+    stack = tq.Stack([[tq.tasks.JointLimits(lwr4), tq.tasks.VelocityLimits(lwr4)]])
+    closed_loop(lwr4, stack, 100, 0.01, scheme="projector")
+    assert lwr4.q[0] <= lwr4.upper[0]
+
+
+def test_the_arm_stops_before_the_wall() -> None:
+    """A position target behind a wall: the collision rows keep d ≥ d_s; without them, contact."""
+    robot = tq.robots.load("lwr4")
+    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6])))
+    avoid = tq.tasks.CollisionAvoidance(
+        robot, pairs="environment", influence=0.08, security=0.01, gain=0.3
+    )
+    reach = tq.tasks.FramePosition("flange", [1.0, 0.0, 0.6], gain=3.0)
+    limits = [tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot)]
+    for top, reaches_it in (([*limits, avoid], False), (limits, True)):
+        robot.update(robot.home)
+        closest = np.inf
+        for _ in range(300):
+            res = tq.solve(robot, tq.Stack([top, [reach]]), scheme="projector")
+            robot.update(robot.integrate(res.qdot, 0.01))
+            closest = min(closest, min(d.distance for d in avoid.distances(robot)))
+        if reaches_it:
+            assert closest < 0.0
+        else:
+            assert 0.01 - 2e-3 <= closest < 0.03  # pressed toward the wall, kept off it
 
 
 def test_zero_gain_task_holds_its_error(lwr4: tq.Robot) -> None:
@@ -78,3 +354,24 @@ def test_zero_gain_task_holds_its_error(lwr4: tq.Robot) -> None:
     assert np.linalg.norm(res.qdot) > 0.1
     with pytest.raises(tq.InvalidGain):
         tq.tasks.FramePosition("flange", [0, 0, 0], gain=-0.1)
+
+
+@pytest.mark.parametrize(
+    ("setting", "value", "message"),
+    [
+        ("damping", -0.1, "damping: expected a finite value >= 0, got -0.1"),
+        ("damping", np.inf, "damping: expected a finite value >= 0, got inf"),
+        ("singular_threshold", np.nan, "singular_threshold: expected a finite value > 0, got nan"),
+        ("singular_threshold", 0.0, "singular_threshold: expected a finite value > 0, got 0.0"),
+        ("singular_damping", -1e-3, "singular_damping: expected a finite value >= 0, got -0.001"),
+        ("rank_tol", np.nan, "rank_tol: expected a finite value >= 0, got nan"),
+        ("feasibility_tol", -1.0, "feasibility_tol: expected a finite value >= 0, got -1.0"),
+    ],
+)
+def test_bad_settings_are_named(lwr4: tq.Robot, setting: str, value: float, message: str) -> None:
+    """A setting out of range raises InvalidGain naming it, its range and the value."""
+    stack = tq.Stack([[equality(np.eye(NV)[0], [1.0])]])
+    with pytest.raises(tq.InvalidGain) as info:
+        tq.solve(lwr4, stack, scheme="projector", config=SchemeConfig(**{setting: value}))
+    assert str(info.value) == message
+    assert info.value.name == setting

@@ -177,6 +177,10 @@ class SchemeConfig:
         rank_tol: Singular values below ``rank_tol · max(1, σ_max)`` count as zero.
         feasibility_tol: A row violated by more than this counts as not met.
         damping: Damping ``μ`` of the projector's pseudo-inverses (0 = none).
+        singular_threshold: ``ε`` of the projector's variable damping: singular values
+            below it are damped, the others inverted exactly [row units / (rad/s)], > 0.
+        singular_damping: ``λ_max`` of the projector's variable damping, its value at
+            ``σ = 0`` [row units / (rad/s)], ≥ 0 (0 = none).
         level_weights: Weights of the levels in the weighted scheme (default ``1e-3**k``).
         weighted_regularization: ``ε`` of ``½ε‖q̇‖²`` in the weighted scheme's single QP [—].
         solver_options: Keyword arguments passed to the QP back-end.
@@ -187,6 +191,8 @@ class SchemeConfig:
     rank_tol: float = 1e-9
     feasibility_tol: float = 1e-7
     damping: float = 0.0
+    singular_threshold: float = 1e-3
+    singular_damping: float = 1e-3
     level_weights: tuple[float, ...] | None = None
     solver_options: dict[str, object] = field(default_factory=dict)
 

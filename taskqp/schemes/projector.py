@@ -1,61 +1,356 @@
-"""Null-space projector recursion (paper eq. 10–13, corrected; Siciliano & Slotine 1991).
+r"""Null-space projector recursion with damped inverses, and hard rows by saturation.
 
-::
+**Recursion** (paper eq. 10–13, corrected; Siciliano & Slotine 1991). With ``Jᵢ``, ``ėᵢ*``
+the equality rows and targets of level ``i``, each row scaled by the square root of its
+weight, and ``Jᵢ Pᵢ₋₁ = Uᵢ Σᵢ Vᵢᵀ`` its SVD over the singular values above the rank
+tolerance (one SVD per level):
 
-    q̇₁ = J₁⁺ ė₁*,                              P₁ = I − J₁⁺ J₁
-    q̇ᵢ = q̇ᵢ₋₁ + (Jᵢ Pᵢ₋₁)⁺ (ėᵢ* − Jᵢ q̇ᵢ₋₁),    Pᵢ = Pᵢ₋₁ − (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)
+.. math::
 
-The pseudo-inverse drops singular values below the rank tolerance; with a damping
-``μ > 0`` it is the damped least-squares inverse ``σ / (σ² + μ²)``. Equality tasks only.
+    \dot q_0 = 0, \quad P_0 = I, \qquad
+    \dot q_i = \dot q_{i-1} + V_i\, G(Σ_i)\, U_i^T (\dot e_i^* − J_i \dot q_{i-1}), \qquad
+    P_i = P_{i-1} − V_i V_i^T
+
+``V G(Σ) Uᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
+``Vᵢ Vᵢᵀ = (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)``: ``Pᵢ`` is the exact projector on the null space of
+levels ``1…i`` whether or not they are damped, so a level never disturbs a higher one.
+
+**Damping** (the variable damping factor of Chiaverini 1997, after Maciejewski & Klein
+1988, applied to every singular value below the threshold ``ε``). Each kept ``σ`` is
+inverted as
+
+.. math::
+
+    g(σ) = \frac{σ}{σ^2 + λ^2(σ)}, \qquad
+    λ^2(σ) = μ^2 + λ_{max}^2 \max\!\left(0,\; 1 − (σ/ε)^2\right)
+
+with ``μ`` the uniform damping (``SchemeConfig.damping``, 0 by default), ``ε``
+(``singular_threshold``) and ``λ_max`` (``singular_damping``). With ``μ = 0``, ``g(σ) = 1/σ``
+for ``σ ≥ ε``: a stack whose levels' singular values are all above ``ε`` is the
+Moore–Penrose recursion. With the defaults ``λ_max = ε``, ``g(σ) = σ/ε²`` below ``ε``, so
+``g ≤ 1/ε`` everywhere: each level adds at most ``‖ėᵢ* − Jᵢ q̇ᵢ₋₁‖ / ε`` to ``‖q̇‖``.
+
+**Inequality rows** (saturation in the null space, SNS: Flacco, De Luca & Khatib 2012).
+An inequality row ``l ≤ a q̇ ≤ u`` of level ``k`` (joint and velocity limits, collision
+distances) bounds the solution of level ``k`` and of every level below; the recursion
+itself sees equalities only. Each level ``k``, from ``(q̇, P)`` of the levels above and no
+row held:
+
+1. takes its step to ``(q̇', P')``: first the held rows at their bounds, ``a q̇ = b`` (one
+   block per level they belong to, highest first), then its equality rows;
+2. holds at its bound a row past it both at ``q̇`` and at ``q̇'`` (a joint or distance
+   pushed back out, or a level's bound that the levels above already exceed), the one
+   farthest past, of the highest level, and goes back to 1;
+3. otherwise finds ``s``, the fraction of the step at which the first row leaves its
+   bounds (1 if none does): SNS's task scaling factor. The step of largest ``s`` so far is
+   kept. If ``s < 1``, the row reached first, SNS's most critical one, is *saturated*: held
+   at that bound, and back to 1;
+4. keeps ``q̇ + s (q̇' − q̇)`` and ``P'`` of the step kept.
+
+Rows count as within their bounds to ``feasibility_tol``. A saturated joint is Flacco et
+al.'s: its velocity is fixed at its bound, and the level is met as far as it can be with the
+other joints, in the null space of the levels above; a collision distance is saturated the
+same way. A row saturated at a level stays so for the levels below, which act in its null
+space; each row is held at most once per level, so the loop ends. ``s < 1`` only where the
+held rows cannot all be met (they conflict, with each other or with higher levels, or are
+damped); the level's step then keeps its direction. A row within its bounds at ``q̇ = 0`` (a
+velocity limit, say) is within them after every level: with the velocity limits in the
+stack, ``|q̇| ≤ v_max`` at any configuration. Where no bound is reached, this is the
+recursion above.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from ..exceptions import InequalityNotSupported
+from .._validation import check_positive
 from ..stack import LevelRows
 from .base import Outcome, SchemeConfig
 
+_F64 = NDArray[np.float64]
 
-def pseudo_inverse(
-    M: NDArray[np.float64], rank_tol: float, damping: float = 0.0
-) -> NDArray[np.float64]:
-    """Moore–Penrose (or damped) pseudo-inverse with the schemes' rank rule."""
+
+@dataclass(frozen=True)
+class Damping:
+    """The damped inverse's settings, checked (see the module docstring).
+
+    Attributes:
+        rank_tol: Singular values ``σ ≤ rank_tol · max(1, σ_max)`` count as zero.
+        damping: Uniform damping ``μ ≥ 0`` [row units / (rad/s)].
+        threshold: ``ε > 0``, below which singular values are damped [row units / (rad/s)].
+        singular_damping: ``λ_max ≥ 0``, the variable damping at ``σ = 0``
+            [row units / (rad/s)].
+    """
+
+    rank_tol: float
+    damping: float
+    threshold: float
+    singular_damping: float
+
+    @classmethod
+    def of(cls, config: SchemeConfig) -> Damping:
+        """The settings of a :class:`SchemeConfig`.
+
+        Raises:
+            InvalidGain: A setting is negative or not finite (``singular_threshold``: not
+                > 0); the error names it, the expected range and the value received.
+        """
+        return cls(
+            check_positive("rank_tol", config.rank_tol, allow_zero=True),
+            check_positive("damping", config.damping, allow_zero=True),
+            check_positive("singular_threshold", config.singular_threshold),
+            check_positive("singular_damping", config.singular_damping, allow_zero=True),
+        )
+
+    def gains(self, s: _F64) -> _F64:
+        """``g(σ) = σ / (σ² + λ²(σ))`` of kept singular values ``s`` (all > 0)."""
+        lam2 = self.damping**2 + self.singular_damping**2 * np.maximum(
+            0.0, 1.0 - (s / self.threshold) ** 2
+        )
+        return s / (s**2 + lam2)
+
+
+def damped_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
+    """``(U, g, Vᵀ)`` of ``M = U Σ Vᵀ`` over its kept singular values, ``g = g(Σ)``.
+
+    ``Vᵀᵀ diag(g) Uᵀ`` is the damped inverse ``M^#`` and ``V Vᵀ`` the projector on the
+    row space of ``M`` (rank by the rank tolerance).
+    """
+    U, s, Vt = np.linalg.svd(M, full_matrices=False)
+    rank = int(np.count_nonzero(s > settings.rank_tol * max(1.0, float(s[0]))))
+    return U[:, :rank], settings.gains(s[:rank]), Vt[:rank]
+
+
+def pseudo_inverse(M: _F64, settings: Damping) -> _F64:
+    """The damped inverse ``M^# = V diag(g(σ)) Uᵀ`` (Moore–Penrose where ``σ ≥ ε``, μ = 0)."""
     if M.shape[0] == 0:
         return np.zeros((M.shape[1], 0))
-    U, s, Vt = np.linalg.svd(M, full_matrices=False)
-    keep = s > rank_tol * max(1.0, float(s[0]))
-    inv = np.where(keep, s / (s**2 + damping**2) if damping > 0 else 1.0 / np.where(keep, s, 1), 0)
-    return (Vt.T * inv) @ U.T
+    U, g, Vt = damped_svd(M, settings)
+    return (Vt.T * g) @ U.T
 
 
-def check_equality_only(levels: Sequence[LevelRows]) -> None:
-    """Raise :class:`InequalityNotSupported` if any enabled row is an inequality."""
-    for level in levels:
-        for task, rows in zip(level.tasks, level.slices, strict=True):
-            if task.inequality or not np.all(level.rows.is_equality[rows]):
-                raise InequalityNotSupported("projector", task.name, level.index)
+def level_step(qdot: _F64, P: _F64, J: _F64, target: _F64, settings: Damping) -> tuple[_F64, _F64]:
+    """One step of the recursion: ``(q̇ᵢ, Pᵢ)`` from ``(q̇ᵢ₋₁, Pᵢ₋₁)`` and rows ``(Jᵢ, ėᵢ*)``."""
+    if J.shape[0] == 0:
+        return qdot, P
+    U, g, Vt = damped_svd(J @ P, settings)
+    return qdot + Vt.T @ (g * (U.T @ (target - J @ qdot))), P - Vt.T @ Vt
+
+
+@dataclass(frozen=True)
+class Saturation:
+    """What the projector did at one level (its raw status).
+
+    Attributes:
+        rows: The rows saturated at this level, in order, each as ``(level, index)``: its
+            own level and its index in that level's rows.
+        scale: The fraction ``s ∈ [0, 1]`` of the level's step kept (1: all of it).
+    """
+
+    rows: tuple[tuple[int, int], ...]
+    scale: float
+
+
+class BoundRows:
+    """The inequality rows of every level with a finite bound and a weight > 0.
+
+    Each row is scaled, with its bounds, by the square root of its weight.
+
+    Attributes:
+        level: ``(r,)`` the level of each row.
+        index: ``(r,)`` its index in its level's rows.
+        A: ``(r, nv)`` the rows.
+        lower: ``(r,)`` their lower bounds.
+        upper: ``(r,)`` their upper bounds.
+        saturated: ``(r,)`` whether each row was saturated at a level solved so far: the
+            levels below act in its null space.
+    """
+
+    def __init__(self, levels: Sequence[LevelRows], nv: int):
+        level, index, A, lower, upper = [], [], [], [], []
+        for lv in levels:
+            rows = lv.rows
+            if rows.size == 0:
+                continue
+            bounded = np.isfinite(rows.lower) | np.isfinite(rows.upper)
+            rows_index = np.flatnonzero(~rows.is_equality & bounded & (rows.weight > 0))
+            if rows_index.size == 0:
+                continue
+            root = np.sqrt(rows.weight[rows_index])
+            level.append(np.full(rows_index.size, lv.index))
+            index.append(rows_index)
+            A.append(rows.A[rows_index] * root[:, None])
+            lower.append(rows.lower[rows_index] * root)
+            upper.append(rows.upper[rows_index] * root)
+        self.level = np.concatenate(level) if level else np.zeros(0, dtype=np.intp)
+        self.index = np.concatenate(index) if index else np.zeros(0, dtype=np.intp)
+        self.A = np.concatenate(A) if A else np.zeros((0, nv))
+        self.lower = np.concatenate(lower) if lower else np.zeros(0)
+        self.upper = np.concatenate(upper) if upper else np.zeros(0)
+        self.saturated = np.zeros(self.level.size, dtype=bool)
+
+    @property
+    def size(self) -> int:
+        """Number of rows."""
+        return int(self.level.size)
+
+    def blocks(self, held: dict[int, float]) -> list[tuple[_F64, _F64]]:
+        """Held rows ``{row: bound}`` as ``(A, b)`` blocks, one per level, highest first."""
+        rows = np.array(list(held), dtype=np.intp)
+        bounds = np.array(list(held.values()))
+        levels = self.level[rows]
+        return [
+            (self.A[rows[levels == lv]], bounds[levels == lv]) for lv in np.unique(levels).tolist()
+        ]
+
+    def excess(self, value: _F64) -> _F64:
+        """How far each row is past its bounds at ``A q̇ = value`` (negative: within them)."""
+        return np.maximum(self.lower - value, value - self.upper)
+
+    def past(
+        self, before: _F64, after: _F64, free: NDArray[np.bool_], tol: float
+    ) -> tuple[int, float] | None:
+        """A ``free`` row past a bound by more than ``tol`` before and after a step, and that bound.
+
+        Such a row (a joint or distance pushed back out, or a level's bound that the levels
+        above already exceed) cannot be met by shortening the step; the one farthest past,
+        of the highest level, is returned.
+        """
+        excess = np.minimum(self.excess(before), self.excess(after))
+        candidates = free & (excess > tol)
+        if not candidates.any():
+            return None
+        highest = self.level[candidates].min()
+        k = int(np.argmax(np.where(candidates & (self.level == highest), excess, -np.inf)))
+        return k, float(self.lower[k] if after[k] < self.lower[k] else self.upper[k])
+
+    def crossings(
+        self, before: _F64, after: _F64, force: NDArray[np.bool_], tol: float
+    ) -> tuple[_F64, _F64]:
+        """Per row, the fraction of a step where it leaves its bounds (± ``tol``), and that bound.
+
+        The fraction is ``inf`` for a row not in ``force``, past a bound before the step, or
+        within its bounds all along it.
+        """
+        low, high = self.lower - tol, self.upper + tol
+        inside = force & (low <= before) & (before <= high)
+        over = inside & (after > high)
+        under = inside & (after < low)
+        change = after - before
+        fraction = np.full(self.size, np.inf)
+        fraction[over] = (high - before)[over] / change[over]
+        fraction[under] = (low - before)[under] / change[under]
+        return fraction, np.where(under, self.lower, self.upper)
+
+    def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
+        """The record of a level at which ``rows`` were saturated."""
+        pairs = zip(self.level[rows].tolist(), self.index[rows].tolist(), strict=True)
+        return Saturation(tuple(pairs), scale)
+
+
+Step = tuple[_F64, _F64, _F64]  # (q̇, P, A q̇ of the bounded rows)
+
+
+def saturated_step(
+    qdot: _F64,
+    P: _F64,
+    value: _F64,
+    rows: tuple[_F64, _F64],
+    bounds: BoundRows,
+    level: int,
+    settings: Damping,
+    tol: float,
+) -> tuple[Step, float, list[int]]:
+    """One level's step under the bounds of its level and those above (steps 1–3 above).
+
+    Args:
+        qdot: ``q̇`` of the levels above.
+        P: Their null-space projector.
+        value: The bounded rows at ``q̇``.
+        rows: The level's equality rows and targets, weighted.
+        bounds: Every level's bounded rows.
+        level: The level's index.
+        settings: The damped inverse's settings.
+        tol: How far past a bound a row still counts as within it.
+
+    Returns:
+        The step ``(q̇', P', A q̇')``, the fraction ``s`` of it to keep, and the rows
+        saturated for it, in order.
+    """
+
+    def step(held: dict[int, float]) -> Step:
+        after = qdot, P
+        for block in bounds.blocks(held) if held else ():
+            after = level_step(*after, *block, settings)
+        after = level_step(*after, *rows, settings)
+        return after[0], after[1], bounds.A @ after[0]
+
+    force = bounds.level <= level
+    held: dict[int, float] = {}
+    result = step(held)
+    best: tuple[float, Step, list[int]] | None = None
+    while bounds.size:
+        free = force & ~bounds.saturated
+        free[list(held)] = False
+        past = bounds.past(value, result[2], free, tol)
+        if past is not None:  # held at its bound first: no shorter step meets it
+            held[past[0]] = past[1]
+            result = step(held)
+            continue
+        fraction, crossed = bounds.crossings(value, result[2], force, tol)
+        scale = min(1.0, float(fraction.min()))
+        if best is None or scale > best[0]:
+            best = scale, result, list(held)
+        if scale >= 1.0:
+            break
+        # the most critical row, the first the step reaches, is saturated there (SNS)
+        fraction[~free] = np.inf
+        k = int(np.argmin(fraction))
+        if not np.isfinite(fraction[k]):
+            break
+        held[k] = float(crossed[k])
+        result = step(held)
+    if best is None:
+        return result, 1.0, []
+    return best[1], best[0], best[2]
 
 
 def solve_projector(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], Outcome]:
-    """Run the recursion over the levels, highest priority first."""
-    check_equality_only(levels)
-    qdot = np.zeros(nv)
-    P = np.eye(nv)
+    """Run the recursion over the levels, highest first, saturating the bounds it reaches.
+
+    Raises:
+        InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
+    """
+    settings = Damping.of(config)
+    tol = check_positive("feasibility_tol", config.feasibility_tol, allow_zero=True)
+    bounds = BoundRows(levels, nv)
+    qdot, P = np.zeros(nv), np.eye(nv)
+    value = np.zeros(bounds.size)  # the bounded rows at q̇
+    records: dict[int, Saturation] = {}
     for level in levels:
         rows = level.rows
-        if rows.size:
-            sw = np.sqrt(rows.weight)
-            J = rows.A * sw[:, None]
-            target = rows.lower * sw
-            JP = J @ P
-            JP_pinv = pseudo_inverse(JP, config.rank_tol, config.damping)
-            qdot = qdot + JP_pinv @ (target - J @ qdot)
-            P = P - JP_pinv @ JP
-    return qdot, Outcome()
+        if rows.size == 0:
+            continue
+        equal = rows.is_equality
+        equalities = _scaled(rows.A[equal], rows.lower[equal], rows.weight[equal])
+        (new_qdot, P, after), scale, held = saturated_step(
+            qdot, P, value, equalities, bounds, level.index, settings, tol
+        )
+        if scale < 1.0 or held:
+            records[level.index] = bounds.saturation(held, scale)
+        bounds.saturated[held] = True
+        qdot = qdot + scale * (new_qdot - qdot)
+        value = value + scale * (after - value)
+    return qdot, Outcome(raw=records or None)
+
+
+def _scaled(A: _F64, target: _F64, weight: _F64) -> tuple[_F64, _F64]:
+    """``(√w A, √w b)``: rows and targets weighted within their level."""
+    root = np.sqrt(weight)
+    return A * root[:, None], target * root

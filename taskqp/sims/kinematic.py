@@ -173,9 +173,7 @@ def paper_stack(
         subtasks[name] = PlaneToPlane(
             part.frame, part.face_points(face, k), planes[name], target, config.gain, name=name
         )
-    levels: list[list] = []
-    if config.scheme != "projector":
-        levels.append([JointLimits(robot), VelocityLimits(robot)])
+    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot)]]
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:

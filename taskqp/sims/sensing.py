@@ -87,15 +87,15 @@ class SensingConfig(ScenarioConfig):
             False: each frame is searched from scratch.
         plane_smoothing: Weight of a new frame in each plane's estimate (1: no smoothing);
             the structure is static, so its planes in the world can be averaged.
-        collision: Collision avoidance against the measured structure (hqp only).
+        collision: Collision avoidance against the measured structure.
         occluders: Boxes in the world that the sensor sees but the robot does not.
         pipeline: ``"sequential"`` (each frame's planes reach the controller at capture)
             or ``"parallel"`` (capture and extraction in a worker process on another core,
             the planes arriving one sensor period after capture; see
             :mod:`taskqp.sims.perception`).
 
-    ``scheme`` is ``"hqp"`` or ``"projector"``; the projector runs without the top level of
-    limits and collision avoidance, which it cannot take.
+    ``scheme`` is ``"hqp"`` or ``"projector"``; both run the same stack (the projector
+    saturates the inequality rows, see :mod:`taskqp.schemes.projector`).
     """
 
     scenario: str = "shelf"
@@ -306,25 +306,23 @@ def run_sensing(
         )
         for name in SUBTASKS
     }
-    levels: list[list] = []
     avoidance: CollisionAvoidance | None = None
-    if cfg.scheme == "hqp":
-        top: list = [JointLimits(robot), VelocityLimits(robot)]
-        if cfg.collision:
-            _add_structure(robot, corner.believed, thickness)
-            # The held part is left out: its approach to the structure is what the plane
-            # tasks prescribe (to 1 cm); the links and the gripper are kept clear of it.
-            # Off until the sensor has seen the three planes: the believed pose is wrong.
-            avoidance = CollisionAvoidance(
-                robot,
-                pairs="environment",
-                exclude=[g for g in robot.geometry_names if g.startswith("part_")],
-                influence=0.02,
-                security=0.003,
-                gain=0.3,
-            )
-            top.append(avoidance)
-        levels.append(top)
+    top: list = [JointLimits(robot), VelocityLimits(robot)]
+    if cfg.collision:
+        _add_structure(robot, corner.believed, thickness)
+        # The held part is left out: its approach to the structure is what the plane
+        # tasks prescribe (to 1 cm); the links and the gripper are kept clear of it.
+        # Off until the sensor has seen the three planes: the believed pose is wrong.
+        avoidance = CollisionAvoidance(
+            robot,
+            pairs="environment",
+            exclude=[g for g in robot.geometry_names if g.startswith("part_")],
+            influence=0.02,
+            security=0.003,
+            gain=0.3,
+        )
+        top.append(avoidance)
+    levels: list[list] = [top]
     levels += [[subtasks[name]] for name in SUBTASKS]
     if cfg.scenario == "redundancy":
         levels.append([JointVelocity(robot, "A3", cfg.joint_speed, name="joint motion")])
@@ -332,10 +330,9 @@ def run_sensing(
     # and the configuration stays near the approach one with whatever freedom is left
     gaze = Gaze("sensor", corner.believed.translation, gain=2.0, name="gaze")
     gaze.max_rate = 0.3  # turn the view gently [1/s]
-    # in the same level, a tighter speed box: the view is worth slow joint motion only (the
-    # projector takes equalities only: there the gaze level is the gaze alone)
-    gentle = [VelocityLimits(robot, scale=0.15, name="gentle")] if cfg.scheme == "hqp" else []
-    levels.append([gaze, *gentle])
+    # in the same level, a tighter speed box: the view is worth slow joint motion only
+    gentle = VelocityLimits(robot, scale=0.15, name="gentle")
+    levels.append([gaze, gentle])
     levels.append([Posture(robot, robot.q, gain=1.0, name="posture")])
     stack = Stack(levels)
     if avoidance is not None:
