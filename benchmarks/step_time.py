@@ -3,7 +3,7 @@
 1. The paper stack on the LWR4+ (level 0 joint and velocity limits; levels 1–3 shelf,
    wall 1, wall 2 with 3 + 2 + 1 distances; level 4 a speed on joint A3), replayed on the
    same 2000 states of a closed loop, under ``hqp`` (DAQP's native mode and the cascade on
-   every installed back-end), ``projector`` (no limits level: equality tasks only) and
+   every installed back-end), ``projector`` (the limits saturated in the null space) and
    ``weighted``.
 2. The common Panda stack (frame pose + joint and velocity limits + posture at low weight,
    weighted) against placo on the same stack and the same moving target. Moving the target
@@ -78,14 +78,13 @@ def paper(steps: int) -> None:
     for i in range(steps):
         states[i] = robot.q
         robot.update(robot.integrate(tq.solve(robot, stack).qdot, 1e-3))
-    projector_stack = tq.Stack(stack.levels[1:])
     variants: list[tuple[str, tq.Stack, str, str | None]] = [
         ("hqp daqp_native", stack, "hqp", tq.schemes.NATIVE)
     ]
     for name in tq.available_solvers("hqp"):
         if name != tq.schemes.NATIVE:
             variants.append((f"hqp cascade {name}", stack, "hqp", name))
-    variants.append(("projector (no limits)", projector_stack, "projector", None))
+    variants.append(("projector", stack, "projector", None))
     variants.append(("weighted daqp", stack, "weighted", "daqp"))
     print(f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose)")
     print(HEADER)

@@ -68,7 +68,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import check_positive
-from ..stack import LevelRows
+from ..stack import LevelRows, stack_rows
+from ..task import Rows
 from .base import Outcome, SchemeConfig
 
 _F64 = NDArray[np.float64]
@@ -156,13 +157,13 @@ class Saturation:
 
 
 class BoundRows:
-    """The inequality rows of every level with a finite bound and a weight > 0.
+    """The inequality rows of a stack with a finite bound and a weight > 0, in level order.
 
     Each row is scaled, with its bounds, by the square root of its weight.
 
     Attributes:
+        rows: ``(r,)`` their indices in the stacked rows of every level.
         level: ``(r,)`` the level of each row.
-        index: ``(r,)`` its index in its level's rows.
         A: ``(r, nv)`` the rows.
         lower: ``(r,)`` their lower bounds.
         upper: ``(r,)`` their upper bounds.
@@ -170,28 +171,16 @@ class BoundRows:
             levels below act in its null space.
     """
 
-    def __init__(self, levels: Sequence[LevelRows], nv: int):
-        level, index, A, lower, upper = [], [], [], [], []
-        for lv in levels:
-            rows = lv.rows
-            if rows.size == 0:
-                continue
-            bounded = np.isfinite(rows.lower) | np.isfinite(rows.upper)
-            rows_index = np.flatnonzero(~rows.is_equality & bounded & (rows.weight > 0))
-            if rows_index.size == 0:
-                continue
-            root = np.sqrt(rows.weight[rows_index])
-            level.append(np.full(rows_index.size, lv.index))
-            index.append(rows_index)
-            A.append(rows.A[rows_index] * root[:, None])
-            lower.append(rows.lower[rows_index] * root)
-            upper.append(rows.upper[rows_index] * root)
-        self.level = np.concatenate(level) if level else np.zeros(0, dtype=np.intp)
-        self.index = np.concatenate(index) if index else np.zeros(0, dtype=np.intp)
-        self.A = np.concatenate(A) if A else np.zeros((0, nv))
-        self.lower = np.concatenate(lower) if lower else np.zeros(0)
-        self.upper = np.concatenate(upper) if upper else np.zeros(0)
-        self.saturated = np.zeros(self.level.size, dtype=bool)
+    def __init__(self, stacked: Rows, root: _F64, sizes: Sequence[int], levels: Sequence[int]):
+        """Select the rows of ``stacked``, every level's rows, ``root = √weight``."""
+        bounded = np.isfinite(stacked.lower) | np.isfinite(stacked.upper)
+        self.rows = np.flatnonzero(~stacked.is_equality & bounded & (stacked.weight > 0))
+        self.level = np.repeat(levels, sizes)[self.rows]
+        self.A = stacked.A[self.rows] * root[self.rows, None]
+        self.lower = stacked.lower[self.rows] * root[self.rows]
+        self.upper = stacked.upper[self.rows] * root[self.rows]
+        self.saturated = np.zeros(self.rows.size, dtype=bool)
+        self._starts = dict(zip(levels, np.cumsum([0, *sizes[:-1]]).tolist(), strict=True))
 
     @property
     def size(self) -> int:
@@ -208,8 +197,12 @@ class BoundRows:
         ]
 
     def excess(self, value: _F64) -> _F64:
-        """How far each row is past its bounds at ``A q̇ = value`` (negative: within them)."""
-        return np.maximum(self.lower - value, value - self.upper)
+        """How far each row is past its bounds at ``A q̇ = value`` (negative: within them).
+
+        ``value`` may hold the first rows only.
+        """
+        n = value.shape[0]
+        return np.maximum(self.lower[:n] - value, value - self.upper[:n])
 
     def past(
         self, before: _F64, after: _F64, free: NDArray[np.bool_], tol: float
@@ -248,8 +241,11 @@ class BoundRows:
 
     def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
         """The record of a level at which ``rows`` were saturated."""
-        pairs = zip(self.level[rows].tolist(), self.index[rows].tolist(), strict=True)
-        return Saturation(tuple(pairs), scale)
+        levels = self.level[rows].tolist()
+        index = [
+            r - self._starts[lv] for r, lv in zip(self.rows[rows].tolist(), levels, strict=True)
+        ]
+        return Saturation(tuple(zip(levels, index, strict=True)), scale)
 
 
 Step = tuple[_F64, _F64, _F64]  # (q̇, P, A q̇ of the bounded rows)
@@ -261,7 +257,7 @@ def saturated_step(
     value: _F64,
     rows: tuple[_F64, _F64],
     bounds: BoundRows,
-    level: int,
+    force: int,
     settings: Damping,
     tol: float,
 ) -> tuple[Step, float, list[int]]:
@@ -272,8 +268,8 @@ def saturated_step(
         P: Their null-space projector.
         value: The bounded rows at ``q̇``.
         rows: The level's equality rows and targets, weighted.
-        bounds: Every level's bounded rows.
-        level: The level's index.
+        bounds: The stack's bounded rows.
+        force: How many of them bound this level (those of this level and above: the first).
         settings: The damped inverse's settings.
         tol: How far past a bound a row still counts as within it.
 
@@ -289,19 +285,21 @@ def saturated_step(
         after = level_step(*after, *rows, settings)
         return after[0], after[1], bounds.A @ after[0]
 
-    force = bounds.level <= level
     held: dict[int, float] = {}
     result = step(held)
+    if force == 0 or bounds.excess(result[2][:force]).max() <= tol:
+        return result, 1.0, []  # no bound reached: the plain step
+    in_force = np.arange(bounds.size) < force
     best: tuple[float, Step, list[int]] | None = None
-    while bounds.size:
-        free = force & ~bounds.saturated
+    while True:
+        free = in_force & ~bounds.saturated
         free[list(held)] = False
         past = bounds.past(value, result[2], free, tol)
         if past is not None:  # held at its bound first: no shorter step meets it
             held[past[0]] = past[1]
             result = step(held)
             continue
-        fraction, crossed = bounds.crossings(value, result[2], force, tol)
+        fraction, crossed = bounds.crossings(value, result[2], in_force, tol)
         scale = min(1.0, float(fraction.min()))
         if best is None or scale > best[0]:
             best = scale, result, list(held)
@@ -314,8 +312,6 @@ def saturated_step(
             break
         held[k] = float(crossed[k])
         result = step(held)
-    if best is None:
-        return result, 1.0, []
     return best[1], best[0], best[2]
 
 
@@ -329,28 +325,34 @@ def solve_projector(
     """
     settings = Damping.of(config)
     tol = check_positive("feasibility_tol", config.feasibility_tol, allow_zero=True)
-    bounds = BoundRows(levels, nv)
+    stacked = stack_rows(levels, nv)
+    root = np.sqrt(stacked.weight)
+    equal = stacked.is_equality
+    A = stacked.A * root[:, None]
+    target = np.where(equal, stacked.lower, 0.0) * root
+    sizes = [lv.size for lv in levels]
+    bounds = BoundRows(stacked, root, sizes, [lv.index for lv in levels])
+    forces = np.searchsorted(bounds.level, [lv.index for lv in levels], side="right").tolist()
     qdot, P = np.zeros(nv), np.eye(nv)
     value = np.zeros(bounds.size)  # the bounded rows at q̇
     records: dict[int, Saturation] = {}
-    for level in levels:
-        rows = level.rows
-        if rows.size == 0:
+    end = 0
+    for level, size, force in zip(levels, sizes, forces, strict=True):
+        start, end = end, end + size
+        if size == 0:
             continue
-        equal = rows.is_equality
-        equalities = _scaled(rows.A[equal], rows.lower[equal], rows.weight[equal])
+        equalities = (A[start:end], target[start:end])
+        if not equal[start:end].all():
+            mask = equal[start:end]
+            equalities = (equalities[0][mask], equalities[1][mask])
         (new_qdot, P, after), scale, held = saturated_step(
-            qdot, P, value, equalities, bounds, level.index, settings, tol
+            qdot, P, value, equalities, bounds, force, settings, tol
         )
         if scale < 1.0 or held:
             records[level.index] = bounds.saturation(held, scale)
-        bounds.saturated[held] = True
-        qdot = qdot + scale * (new_qdot - qdot)
-        value = value + scale * (after - value)
-    return qdot, Outcome(raw=records or None)
-
-
-def _scaled(A: _F64, target: _F64, weight: _F64) -> tuple[_F64, _F64]:
-    """``(√w A, √w b)``: rows and targets weighted within their level."""
-    root = np.sqrt(weight)
-    return A * root[:, None], target * root
+            bounds.saturated[held] = True
+            qdot = qdot + scale * (new_qdot - qdot)
+            value = value + scale * (after - value)
+        else:
+            qdot, value = new_qdot, after
+    return qdot, Outcome(raw=records or None, stacked=stacked)
