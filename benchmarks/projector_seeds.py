@@ -6,7 +6,8 @@ per seed, from the trajectory:
 
 - ``limit margin``: the smallest distance of a joint to its position limit [deg]
   (negative: past it);
-- ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run (≤ 1: within the limits);
+- ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run (≤ 1: within the limits; the
+  criterion is ``|q̇ᵢ| ≤ v_max,i`` to the schemes' ``feasibility_tol``, 1e-7 rad/s);
 - ``clearance``: the smallest signed distance of the links, the gripper, the sensor and
   the held part to the *true* structure boxes [mm] (negative: penetration), computed after
   the run by :func:`taskqp.sims.clearance.true_clearance`;
@@ -15,7 +16,7 @@ per seed, from the trajectory:
 - ``lost``: how many sub-tasks ever lost their plane.
 
 Then a summary: the worst of each over the seeds, and how many seeds meet every criterion
-(limit margin ≥ 0, speed ≤ 1, clearance ≥ 0, final error ≤ 1 mm).
+(limit margin ≥ 0, speed within the limits, clearance ≥ 0, final error ≤ 1 mm).
 
 Usage: ``python benchmarks/projector_seeds.py [--scenario shelf|redundancy] [--seeds N]
 [--first K] [--scheme projector|hqp]`` (seeds K…K+N−1; ``--scheme hqp`` holds the HQP to the
@@ -30,8 +31,11 @@ import time
 import numpy as np
 
 import taskqp as tq
+from taskqp.schemes import SchemeConfig
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
 from taskqp.sims.clearance import true_clearance
+
+TOL = SchemeConfig().feasibility_tol
 
 
 def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
@@ -41,6 +45,7 @@ def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
     return {
         "limit margin": float(np.degrees(margin.min())),
         "speed": float(np.max(np.abs(result.qdot) / robot.velocity_limits)),
+        "over": float(np.max(np.abs(result.qdot) - robot.velocity_limits)),
         "clearance": float(true_clearance(result.corner, result.q).min() * 1e3),
         "final error": final * 1e3,
         "lost": float(sum(int(v.any()) for v in result.lost.values())),
@@ -51,7 +56,7 @@ def meets(row: dict[str, float]) -> bool:
     """Every criterion of the issue: within limits, no penetration, within 1 mm at the end."""
     return (
         row["limit margin"] >= 0.0
-        and row["speed"] <= 1.0 + 1e-9
+        and row["over"] <= TOL
         and row["clearance"] >= 0.0
         and row["final error"] <= 1.0
     )
