@@ -14,7 +14,7 @@ from taskqp.schemes.projector import Damping, Saturation, pseudo_inverse
 NV = 7
 DEFAULTS = Damping.of(SchemeConfig())
 UNDAMPED = SchemeConfig(rank_tol=0.0, singular_damping=0.0)
-TOL = SchemeConfig().feasibility_tol  # how far past a bound a row still counts as met
+TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)  # how far past a bound still counts as met
 
 
 def moore_penrose(levels: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, float]:

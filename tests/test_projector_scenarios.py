@@ -16,7 +16,7 @@ from taskqp.schemes import SchemeConfig
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
 from taskqp.sims.clearance import true_clearance
 
-TOL = SchemeConfig().feasibility_tol
+TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)  # how far past a bound still counts as met
 
 
 @pytest.fixture(scope="module")

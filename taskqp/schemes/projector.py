@@ -1,4 +1,4 @@
-r"""Null-space projector recursion with damped inverses, and hard rows by saturation.
+r"""Null-space projector recursion: damped inverses, inequality rows saturated in the null space.
 
 **Recursion** (paper eq. 10–13, corrected; Siciliano & Slotine 1991). With ``Jᵢ``, ``ėᵢ*``
 the equality rows and targets of level ``i``, each row scaled by the square root of its
@@ -8,10 +8,10 @@ tolerance (one SVD per level):
 .. math::
 
     \dot q_0 = 0, \quad P_0 = I, \qquad
-    \dot q_i = \dot q_{i-1} + V_i\, G(Σ_i)\, U_i^T (\dot e_i^* − J_i \dot q_{i-1}), \qquad
+    \dot q_i = \dot q_{i-1} + V_i\, g(Σ_i)\, U_i^T (\dot e_i^* − J_i \dot q_{i-1}), \qquad
     P_i = P_{i-1} − V_i V_i^T
 
-``V G(Σ) Uᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
+``Vᵢ g(Σᵢ) Uᵢᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
 ``Vᵢ Vᵢᵀ = (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)``: ``Pᵢ`` is the exact projector on the null space of
 levels ``1…i`` whether or not they are damped, so a level never disturbs a higher one.
 
@@ -54,9 +54,9 @@ same way. A row saturated at a level stays so for the levels below, which act in
 space; each row is held at most once per level, so the loop ends. ``s < 1`` only where the
 held rows cannot all be met (they conflict, with each other or with higher levels, or are
 damped); the level's step then keeps its direction. A row within its bounds at ``q̇ = 0`` (a
-velocity limit, say) is within them after every level: with the velocity limits in the
-stack, ``|q̇| ≤ v_max`` at any configuration. Where no bound is reached, this is the
-recursion above.
+velocity limit, say) is within them (to ``feasibility_tol``) after every level: with the
+velocity limits in the stack, ``|q̇| ≤ v_max`` at any configuration. Where no bound is
+reached, this is the recursion above.
 """
 
 from __future__ import annotations
@@ -109,10 +109,11 @@ class Damping:
 
     def gains(self, s: _F64) -> _F64:
         """``g(σ) = σ / (σ² + λ²(σ))`` of kept singular values ``s`` (all > 0)."""
+        s2 = s * s
         lam2 = self.damping**2 + self.singular_damping**2 * np.maximum(
-            0.0, 1.0 - (s / self.threshold) ** 2
+            0.0, 1.0 - s2 / self.threshold**2
         )
-        return s / (s**2 + lam2)
+        return s / (s2 + lam2)
 
 
 def damped_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
@@ -204,40 +205,28 @@ class BoundRows:
         n = value.shape[0]
         return np.maximum(self.lower[:n] - value, value - self.upper[:n])
 
-    def past(
-        self, before: _F64, after: _F64, free: NDArray[np.bool_], tol: float
-    ) -> tuple[int, float] | None:
-        """A ``free`` row past a bound by more than ``tol`` before and after a step, and that bound.
-
-        Such a row (a joint or distance pushed back out, or a level's bound that the levels
-        above already exceed) cannot be met by shortening the step; the one farthest past,
-        of the highest level, is returned.
-        """
-        excess = np.minimum(self.excess(before), self.excess(after))
-        candidates = free & (excess > tol)
-        if not candidates.any():
-            return None
+    def farthest_past(self, excess: _F64, candidates: NDArray[np.bool_]) -> int:
+        """Among ``candidates``, the row farthest past a bound, of the highest level."""
         highest = self.level[candidates].min()
-        k = int(np.argmax(np.where(candidates & (self.level == highest), excess, -np.inf)))
-        return k, float(self.lower[k] if after[k] < self.lower[k] else self.upper[k])
+        return int(np.argmax(np.where(candidates & (self.level == highest), excess, -np.inf)))
 
-    def crossings(
-        self, before: _F64, after: _F64, force: NDArray[np.bool_], tol: float
-    ) -> tuple[_F64, _F64]:
-        """Per row, the fraction of a step where it leaves its bounds (± ``tol``), and that bound.
+    def nearest_bound(self, k: int, value: _F64) -> float:
+        """The bound of row ``k`` that ``value`` is past (its lower one if below it)."""
+        return float(self.lower[k] if value[k] < self.lower[k] else self.upper[k])
 
-        The fraction is ``inf`` for a row not in ``force``, past a bound before the step, or
-        within its bounds all along it.
+    def crossings(self, before: _F64, after: _F64, crossing: NDArray[np.bool_], tol: float) -> _F64:
+        """Per row, the fraction of a step where it leaves its bounds (± ``tol``).
+
+        ``crossing``: the rows within them before the step and past them after it; ``inf``
+        for the others.
         """
-        low, high = self.lower - tol, self.upper + tol
-        inside = force & (low <= before) & (before <= high)
-        over = inside & (after > high)
-        under = inside & (after < low)
         change = after - before
+        over = crossing & (after > self.upper)
+        under = crossing & (after < self.lower)
         fraction = np.full(self.size, np.inf)
-        fraction[over] = (high - before)[over] / change[over]
-        fraction[under] = (low - before)[under] / change[under]
-        return fraction, np.where(under, self.lower, self.upper)
+        fraction[over] = (self.upper + tol - before)[over] / change[over]
+        fraction[under] = (self.lower - tol - before)[under] / change[under]
+        return fraction
 
     def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
         """The record of a level at which ``rows`` were saturated."""
@@ -283,34 +272,32 @@ def saturated_step(
         for block in bounds.blocks(held) if held else ():
             after = level_step(*after, *block, settings)
         after = level_step(*after, *rows, settings)
-        return after[0], after[1], bounds.A @ after[0]
+        return after[0], after[1], bounds.A @ after[0] if bounds.size else value
 
     held: dict[int, float] = {}
     result = step(held)
     if force == 0 or bounds.excess(result[2][:force]).max() <= tol:
         return result, 1.0, []  # no bound reached: the plain step
     in_force = np.arange(bounds.size) < force
+    free = in_force & ~bounds.saturated  # rows that may be held at this level
+    past_before = in_force & (bounds.excess(value) > tol)
     best: tuple[float, Step, list[int]] | None = None
     while True:
-        free = in_force & ~bounds.saturated
-        free[list(held)] = False
-        past = bounds.past(value, result[2], free, tol)
-        if past is not None:  # held at its bound first: no shorter step meets it
-            held[past[0]] = past[1]
-            result = step(held)
-            continue
-        fraction, crossed = bounds.crossings(value, result[2], in_force, tol)
-        scale = min(1.0, float(fraction.min()))
-        if best is None or scale > best[0]:
-            best = scale, result, list(held)
-        if scale >= 1.0:
-            break
-        # the most critical row, the first the step reaches, is saturated there (SNS)
-        fraction[~free] = np.inf
-        k = int(np.argmin(fraction))
-        if not np.isfinite(fraction[k]):
-            break
-        held[k] = float(crossed[k])
+        past_after = bounds.excess(result[2]) > tol
+        still_past = free & past_before & past_after
+        if still_past.any():  # held at its bound first: no shorter step meets it
+            k = bounds.farthest_past(bounds.excess(result[2]), still_past)
+        else:
+            fraction = bounds.crossings(value, result[2], in_force & ~past_before & past_after, tol)
+            scale = min(1.0, float(fraction.min()))
+            if best is None or scale > best[0]:
+                best = scale, result, list(held)
+            fraction[~free] = np.inf
+            if scale >= 1.0 or not np.isfinite(fraction.min()):
+                break
+            k = int(np.argmin(fraction))  # the most critical row, the first the step reaches (SNS)
+        held[k] = bounds.nearest_bound(k, result[2])
+        free[k] = False
         result = step(held)
     return best[1], best[0], best[2]
 
@@ -331,18 +318,21 @@ def solve_projector(
     A = stacked.A * root[:, None]
     target = np.where(equal, stacked.lower, 0.0) * root
     sizes = [lv.size for lv in levels]
+    # each level's count of inequality rows, from the running count over the stacked rows
+    running = np.concatenate(([0], np.cumsum(~equal)))
+    unequal = np.diff(running[np.cumsum([0, *sizes])]).tolist()
     bounds = BoundRows(stacked, root, sizes, [lv.index for lv in levels])
     forces = np.searchsorted(bounds.level, [lv.index for lv in levels], side="right").tolist()
     qdot, P = np.zeros(nv), np.eye(nv)
     value = np.zeros(bounds.size)  # the bounded rows at q̇
     records: dict[int, Saturation] = {}
     end = 0
-    for level, size, force in zip(levels, sizes, forces, strict=True):
+    for level, size, force, inequalities in zip(levels, sizes, forces, unequal, strict=True):
         start, end = end, end + size
         if size == 0:
             continue
         equalities = (A[start:end], target[start:end])
-        if not equal[start:end].all():
+        if inequalities:  # the level's equality rows only
             mask = equal[start:end]
             equalities = (equalities[0][mask], equalities[1][mask])
         (new_qdot, P, after), scale, held = saturated_step(
