@@ -173,7 +173,14 @@ class BoundRows:
     """
 
     def __init__(self, stacked: Rows, root: _F64, sizes: Sequence[int], levels: Sequence[int]):
-        """Select the rows of ``stacked``, every level's rows, ``root = √weight``."""
+        """Select the bounded rows of a stack.
+
+        Args:
+            stacked: Every level's rows, stacked in level order.
+            root: ``√weight`` of each stacked row.
+            sizes: Each level's number of rows.
+            levels: Each level's index.
+        """
         bounded = np.isfinite(stacked.lower) | np.isfinite(stacked.upper)
         self.rows = np.flatnonzero(~stacked.is_equality & bounded & (stacked.weight > 0))
         self.level = np.repeat(levels, sizes)[self.rows]
