@@ -72,7 +72,7 @@ def test_redundancy_moves_the_joint_and_keeps_the_positioning() -> None:
 
 
 def test_projector_scheme_runs_the_experiment() -> None:
-    """The reference scheme (no limits level) also converges on the sensed planes."""
+    """The reference scheme (under the same limits and collision level) converges too."""
     result = run_sensing(SensingConfig(scheme="projector", noise="none", seed=2, **FAST))
     for name, err in result.final_errors().items():
         assert np.max(np.abs(err)) < 5e-4, name

@@ -1,7 +1,8 @@
 """Schemes that turn a :class:`~taskqp.Stack` into joint velocities.
 
 - ``"hqp"``: hierarchical QP, strict priority, equalities and inequalities at any level;
-- ``"projector"``: the null-space projector recursion (equality tasks only);
+- ``"projector"``: the null-space projector recursion, damped, with inequality rows
+  saturated in the null space (SNS);
 - ``"weighted"``: one QP with weights per level.
 """
 
@@ -75,7 +76,6 @@ def solve(
         InvalidSolverOption: ``config.solver_options`` names an option the back-end does
             not accept (the message lists those it does).
         InvalidInput: ``robot``, ``stack`` or ``config`` is not of its type.
-        InequalityNotSupported: The projector was given an inequality task.
         SolverFailed: A back-end returned a non-finite vector (never expected: a level
             that no back-end solves is reported as ``"solver_failed"`` and the weighted
             scheme returns ``q̇ = 0``; if DAQP's native mode fails, the cascade takes over).
