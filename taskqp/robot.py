@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Union
@@ -422,14 +423,22 @@ class Robot:
         return removed
 
     def _new_collision_data(self) -> None:
-        """Fresh coal data after the pairs changed, with a tight GJK tolerance.
+        """Fresh coal data after the pairs changed, with a tight GJK tolerance and no warm start.
 
         The default tolerance (1e-6) leaves witness points and distances noisy at the
-        1e-8 m level, enough to blur the distance derivative on flat features.
+        1e-8 m level, enough to blur the distance derivative on flat features. GJK starts
+        from its default guess at every call, not from the previous call's answer: where
+        the witness points are not unique (a capsule parallel to a face) a warm start
+        returns other points, so the distances, witness points and normals, and the rows
+        built from them, are a function of the current placements alone.
         """
         self.collision_data = pin.GeometryData(self.collision_model)
         for request in self.collision_data.distanceRequests:
             request.gjk_tolerance = GJK_TOLERANCE
+            request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+            with warnings.catch_warnings():  # the flag is deprecated, and still read by coal
+                warnings.simplefilter("ignore", DeprecationWarning)
+                request.enable_cached_gjk_guess = False
         self._geometry_stale = True
         # what distances() needs of each pair and geometry, read once from the models
         geoms = self.collision_model.geometryObjects

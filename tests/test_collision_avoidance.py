@@ -255,3 +255,56 @@ def test_move_obstacle_refuses_a_bad_placement(walled: tq.Robot) -> None:
     assert after.keys() == before.keys()
     for k, value in after.items():
         assert value == pytest.approx(before[k], abs=1e-12)
+
+
+def _cornered() -> tq.Robot:
+    """A fresh LWR4+ holding its part, with the scenario's shelf and two walls near the tool."""
+    from taskqp.sims.corner import make_corner
+    from taskqp.sims.world import structure_boxes
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.1, 10.0, 1).believed
+    for name, (centre, half) in structure_boxes(0.03).items():
+        robot.add_box(name, 2 * half, pin.SE3(corner.rotation, corner.act(centre)))
+    return robot
+
+
+def test_collision_rows_are_a_function_of_the_state_alone() -> None:
+    """Two linearizations at one state give the same rows, whatever came before.
+
+    Along a random walk near the structure (capsules and boxes meet face to face, where
+    witness points are not unique), with the structure nudged and moved: each state's rows,
+    taken twice, equal those of a second robot that reaches the same state from another
+    configuration and computes every pair without a broad phase.
+    """
+    walker, other = _cornered(), _cornered()
+    influence = 0.05
+    task = tq.tasks.CollisionAvoidance(walker, influence=influence)
+    check = tq.tasks.CollisionAvoidance(other, influence=influence)
+    rng = np.random.default_rng(7)
+    q = walker.home
+    rows = 0
+    for step in range(400):
+        q = np.clip(q + rng.normal(scale=0.02, size=walker.nv), walker.lower, walker.upper)
+        walker.update(q)
+        if step % 9 == 0:  # the structure seen elsewhere: small moves and, once, a far one
+            for name in walker.obstacles:
+                gid = walker.collision_model.getGeometryId(name)
+                placement = walker.collision_model.geometryObjects[gid].placement
+                scale = 0.2 if step == 198 else 2e-3
+                placement = pin.exp6(pin.Motion(rng.normal(scale=scale, size=6))) * placement
+                walker.move_obstacle(name, placement)
+                other.move_obstacle(name, placement)
+        first, second = task.linearize(walker), task.linearize(walker)
+        other.update(walker.random_configuration(rng))  # another history
+        other.distances()
+        other.update(q)
+        near = [d for d in other.distances(check.pairs) if d.distance < influence]
+        A = np.array([check.distance_jacobian(other, d) for d in near]).reshape(-1, other.nv)
+        lower = damper_bound(np.array([d.distance for d in near]), 0.3, influence, 0.005)
+        for rows_ in (first, second):
+            assert rows_.A.shape == A.shape
+            np.testing.assert_allclose(rows_.A, A, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(rows_.lower, lower, rtol=0, atol=1e-12)
+        rows += len(near)
+    assert rows > 200  # pairs within reach were there to linearize
