@@ -111,7 +111,9 @@ def _execute(args: argparse.Namespace, title: str) -> int:
     else:
         result = run_kinematic(config, progress=args.progress)
     print(report.table(result))
-    outcome = verdict.evaluate(result, robots.load("lwr4"), calibration)
+    outcome = verdict.evaluate(
+        result, robots.load("lwr4"), calibration, clearance=result.clearance or None
+    )
     print(outcome.text())
     if out is not None:
         files = report.write(result, out, plots=not args.no_plots, verdict=outcome)

@@ -102,6 +102,10 @@ class KinematicResult:
         corner: The believed and true corner.
         scheme: Scheme used.
         solver: Back-end used.
+        infeasible: Levels reported infeasible at some step.
+        clearance: Per pair category (``"self"``, ``"links_structure"``,
+            ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
+            against the true structure (:func:`taskqp.sims.sensing.true_clearance`).
     """
 
     times: NDArray[np.float64]
@@ -116,6 +120,7 @@ class KinematicResult:
     scheme: str
     solver: str
     infeasible: list[int] = field(default_factory=list)
+    clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def final_errors(self) -> dict[str, NDArray[np.float64]]:
         """Final distance minus target [m], per sub-task and point."""
@@ -149,13 +154,20 @@ def approach(
 
     The approach pose is the believed target backed off by ``standoff`` [m] from each plane,
     so that a calibration error of up to that size does not put the part in the structure.
+
+    Raises:
+        ApproachInCollision: The pose reached puts the robot in contact with itself or
+            with the true structure (:func:`taskqp.sims.sensing.check_approach`).
     """
+    from .sensing import check_approach
+
     part = robot.part  # type: ignore[attr-defined]
     target = part_target(corner.believed, np.asarray(part.half), standoff)
     pose = FramePose(part.frame, target, gain=5.0)
     stack = Stack([[JointLimits(robot), VelocityLimits(robot)], [pose]])
     for _ in range(steps):
         robot.update(robot.integrate(solve(robot, stack).qdot, dt))
+    check_approach(robot, corner)
 
 
 def paper_stack(
@@ -289,7 +301,10 @@ def run_kinematic(
             progress(float(t), cfg.duration)
             next_report += 0.5
     log.replay(robot, part_frame, subtasks)
-    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation))
+    from .sensing import true_clearance
+
+    clearance = true_clearance(robot, log.q, corner)
+    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation), clearance=clearance)
 
 
 def print_progress(t: float, duration: float) -> None:

@@ -15,8 +15,11 @@ sensor only:
    corner, so that the three planes stay in view, and a posture task takes what is left;
 4. when all three planes are seen, the structure's collision boxes move to the measured
    corner, so that collision avoidance (top level, with the joint and velocity limits) acts
-   on what the sensor sees; it keeps the links and the gripper clear, not the held part,
-   whose approach the plane tasks prescribe.
+   on what the sensor sees; it keeps the links, the gripper, the sensor and the held part
+   3 mm clear of it (below the part's nearest target, 1 cm), and the robot 3 mm clear of
+   itself from the start. The approach pose is checked against the true structure and the
+   robot itself (:func:`check_approach`), and the true clearance of each pair category is
+   recorded after the run (:func:`true_clearance`).
 
 Joints are integrated kinematically at the control rate (1 kHz by default). The capture and
 the extraction run in the loop (``pipeline="sequential"``) or in a worker process beside it
@@ -36,7 +39,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import check_positive
-from ..exceptions import InvalidInput
+from ..exceptions import InvalidInput, TaskQPError
 from ..geometry import PlaneTracker
 from ..geometry.fitting import check_search_points
 from ..geometry.plane import Plane
@@ -278,7 +281,7 @@ def run_sensing(
     robot = robots.load("lwr4")
     part = robot.part  # type: ignore[attr-defined]
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
-    thickness = 0.03
+    thickness = THICKNESS
     world = World(robot.description, corner, thickness, cfg.occluders)  # type: ignore[attr-defined]
     approach(robot, corner, cfg.approach_standoff)
     width, height = cfg.resolution
@@ -317,18 +320,21 @@ def run_sensing(
         top: list = [JointLimits(robot), VelocityLimits(robot)]
         if cfg.collision:
             _add_structure(robot, corner.believed, thickness)
-            # The held part is left out: its approach to the structure is what the plane
-            # tasks prescribe (to 1 cm); the links and the gripper are kept clear of it.
-            # Off until the sensor has seen the three planes: the believed pose is wrong.
+            # The links, the gripper, the sensor and the held part against the structure:
+            # d_s = 3 mm is below the part's nearest target (1 cm), so the damper never
+            # pushes the part back from a plane it approaches. Off until the sensor has
+            # seen the three planes: the believed pose is wrong.
             avoidance = CollisionAvoidance(
-                robot,
-                pairs="environment",
-                exclude=[g for g in robot.geometry_names if g.startswith("part_")],
-                influence=0.02,
-                security=0.003,
-                gain=0.3,
+                robot, pairs="environment", influence=0.02, security=0.003, gain=0.3
             )
             top.append(avoidance)
+        # the robot against itself (the pairs of adjacent links and those touching at home
+        # are not in the robot's list): true at every step, on from the start
+        top.append(
+            CollisionAvoidance(
+                robot, pairs="self", influence=0.02, security=0.003, gain=0.3, name="self"
+            )
+        )
         levels.append(top)
     levels += [[subtasks[name]] for name in SUBTASKS]
     if cfg.scenario == "redundancy":
@@ -455,6 +461,7 @@ def run_sensing(
             lost[name][start:end] = flag
     # the true and the believed distances, from the trajectory
     log.replay(robot, part.frame, truth, each=_beliefs(subtasks, held, meas_d))
+    clearance = true_clearance(robot, log.q, corner)
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=meas_d,
@@ -463,4 +470,107 @@ def run_sensing(
         time_split=split,
         wall_time=wall,
         startup_time=startup_time,
+        clearance=clearance,
     )
+
+
+CLEARANCE_RANGE = 0.1
+"""Clearances are resolved up to this distance [m]; a larger one is recorded as this value."""
+
+THICKNESS = 0.03
+"""Thickness of the scenarios' shelf and walls [m]."""
+
+
+def pair_categories(robot: Robot) -> dict[str, list[int]]:
+    """The robot's collision pairs by category, as indices into its pair list.
+
+    ``"self"``: two geometries of the robot (with its tool and part); ``"links_structure"``:
+    a link, the gripper or the sensor with a ``structure_*`` obstacle; ``"part_structure"``:
+    the held part (geometries named after its frame) with one. Pairs with other obstacles
+    (occluders the robot is given) are in no category.
+    """
+    part = robot.part.frame  # type: ignore[attr-defined]
+    own = set(robot.geometry_names)
+    out: dict[str, list[int]] = {"self": [], "links_structure": [], "part_structure": []}
+    for k, (first, second) in enumerate(robot.pair_names):
+        if first in own and second in own:
+            out["self"].append(k)
+            continue
+        mine, other = (first, second) if first in own else (second, first)
+        if other.startswith("structure_"):
+            held = mine.startswith(f"{part}_")
+            out["part_structure" if held else "links_structure"].append(k)
+    return out
+
+
+def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICKNESS) -> Robot:
+    """A second robot of the same model and geometry, with the structure at ``corner_frame``.
+
+    It has the robot's own geometries and self pairs (the pairs filtered out of the robot's
+    list stay out) and none of its obstacles; the structure boxes are paired with every
+    moving geometry. The robot itself is not changed.
+    """
+    source = robot.collision_model
+    geometry = pin.GeometryModel()
+    ids = {}
+    for name in robot.geometry_names:
+        ids[name] = geometry.addGeometryObject(
+            source.geometryObjects[source.getGeometryId(name)].copy()
+        )
+    for first, second in robot.pair_names:
+        if first in ids and second in ids:
+            geometry.addCollisionPair(pin.CollisionPair(ids[first], ids[second]))
+    twin = Robot(robot.model, geometry, name=robot.name, home=robot.home, self_collision=False)
+    twin.part = robot.part  # type: ignore[attr-defined]
+    _add_structure(twin, corner_frame, thickness)
+    return twin
+
+
+def true_clearance(robot: Robot, q: NDArray[np.float64], corner: Corner) -> dict[str, NDArray]:
+    """Per pair category (:func:`pair_categories`), the smallest true clearance at each step.
+
+    Computed from the logged configurations ``q`` ``(N, nq)`` against the TRUE structure
+    (not the one the controller measured), after the run: ``(N,)`` signed distances [m],
+    negative where two geometries penetrate, capped at :data:`CLEARANCE_RANGE`.
+    """
+    truth = with_structure(robot, corner.true)
+    categories = pair_categories(truth)
+    of_pair = {k: name for name, pairs in categories.items() for k in pairs}
+    out = {name: np.full(len(q), CLEARANCE_RANGE) for name in categories}
+    for i, qi in enumerate(q):
+        truth.update(qi)
+        for d in truth.distances(max_distance=CLEARANCE_RANGE):
+            values = out[of_pair[d.pair]]
+            values[i] = min(values[i], d.distance)
+    return out
+
+
+class ApproachInCollision(TaskQPError):
+    """The approach pose puts two geometries in contact: the run does not start.
+
+    Attributes:
+        names: The two geometry names.
+        distance: Their signed distance [m] (< 0: penetration).
+    """
+
+    def __init__(self, names: tuple[str, str], distance: float):
+        self.names = names
+        self.distance = distance
+        super().__init__(
+            f"approach pose in collision: {names[0]} and {names[1]} at "
+            f"{distance * 1e3:.1f} mm (the calibration error exceeds the standoff, or the "
+            "arm folds onto itself); refusing to start"
+        )
+
+
+def check_approach(robot: Robot, corner: Corner, clearance: float = 0.0) -> None:
+    """Refuse an approach pose closer than ``clearance`` [m] to itself or the true structure.
+
+    Raises:
+        ApproachInCollision: A pair is closer (the closest such pair is named).
+    """
+    truth = with_structure(robot, corner.true)
+    truth.update(robot.q)
+    closest = min(truth.distances(), key=lambda d: d.distance)
+    if closest.distance < clearance:
+        raise ApproachInCollision(closest.names, closest.distance)
