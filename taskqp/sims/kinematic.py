@@ -22,7 +22,14 @@ from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
-from ..tasks import FramePose, JointLimits, JointVelocity, PlaneToPlane, VelocityLimits
+from ..tasks import (
+    CollisionAvoidance,
+    FramePose,
+    JointLimits,
+    JointVelocity,
+    PlaneToPlane,
+    VelocityLimits,
+)
 from .corner import MATES, Corner, make_corner, part_target
 
 SUBTASKS = ("shelf", "wall1", "wall2")
@@ -173,7 +180,7 @@ def approach(
 def paper_stack(
     robot: Robot, corner: Corner, config: KinematicConfig
 ) -> tuple[Stack, dict[str, PlaneToPlane], JointVelocity | None]:
-    """Level 0: joint and velocity limits; levels 1–3: shelf, wall 1, wall 2; level 4 optional.
+    """Levels: limits and self collision; shelf, wall 1, wall 2; a 4th sub-task (optional).
 
     The planes are the true ones (the kinematic loop measures them perfectly).
     """
@@ -187,7 +194,14 @@ def paper_stack(
         )
     levels: list[list] = []
     if config.scheme != "projector":
-        levels.append([JointLimits(robot), VelocityLimits(robot)])
+        # and the robot, its tool and the part 3 mm clear of themselves and of the true
+        # structure (known here, as the planes are)
+        from .sensing import THICKNESS, _add_structure
+
+        if not any(name.startswith("structure_") for name in robot.obstacles):
+            _add_structure(robot, corner.true, THICKNESS)
+        clear = CollisionAvoidance(robot, influence=0.02, security=0.003, gain=0.3)
+        levels.append([JointLimits(robot), VelocityLimits(robot), clear])
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:
