@@ -155,14 +155,13 @@ def test_calibration_beyond_recovery_is_refused_before_the_run(
 def test_forced_calibration_beyond_recovery_fails_its_verdict(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """With --force the run goes ahead, and its verdict fails on the calibration (exit 1)."""
+    """With --force at 1 m / 90° the approach pose is in collision: exit 2, naming the pair."""
     args = ["demo", "--calib-trans", "1", "--calib-rot", "90", "--force", "--quiet"]
     args += ["--noise", "none", "--resolution", "40x30", "--duration", "0.3", "--no-plots"]
-    assert main([*args, "--out", str(tmp_path)]) == EXIT_FAILED
-    assert "calibration      FAILED" in capsys.readouterr().out
-    verdict = _strict_json(tmp_path / "summary.json")["verdict"]
-    assert "calibration" in verdict["failed"]
-    assert verdict["checks"]["calibration"]["passed"] is False
+    assert main([*args, "--out", str(tmp_path / "results")]) == EXIT_ERROR
+    captured = capsys.readouterr()
+    assert "approach pose in collision: link5_capsule0 and gripper_box0" in captured.err
+    assert not (tmp_path / "results").exists()  # the run never started
 
 
 @pytest.mark.parametrize("blocker", ["file above", "file at"])

@@ -11,6 +11,7 @@ from taskqp.sims.kinematic import approach
 from taskqp.sims.sensing import (
     ApproachInCollision,
     SensingConfig,
+    check_approach,
     pair_categories,
     run_sensing,
     true_clearance,
@@ -42,8 +43,9 @@ def test_clearance_is_negative_where_the_part_is_in_the_shelf() -> None:
     """The recorded clearance is the true one: a pose pushed 4 cm into the planes reads < 0."""
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.0, 0.0, 0)
+    approach(robot, corner, standoff=-0.05)
     with pytest.raises(ApproachInCollision, match="approach pose in collision: "):
-        approach(robot, corner, standoff=-0.05)
+        check_approach(robot, corner)
     clearance = true_clearance(robot, robot.q[None, :], corner)
     assert clearance["part_structure"][0] < -0.02
 

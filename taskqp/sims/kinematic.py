@@ -162,19 +162,15 @@ def approach(
     The approach pose is the believed target backed off by ``standoff`` [m] from each plane,
     so that a calibration error of up to that size does not put the part in the structure.
 
-    Raises:
-        ApproachInCollision: The pose reached puts the robot in contact with itself or
-            with the true structure (:func:`taskqp.sims.sensing.check_approach`).
+    The scenario runs check the pose reached before they start
+    (:func:`taskqp.sims.sensing.check_approach`).
     """
-    from .sensing import check_approach
-
     part = robot.part  # type: ignore[attr-defined]
     target = part_target(corner.believed, np.asarray(part.half), standoff)
     pose = FramePose(part.frame, target, gain=5.0)
     stack = Stack([[JointLimits(robot), VelocityLimits(robot)], [pose]])
     for _ in range(steps):
         robot.update(robot.integrate(solve(robot, stack).qdot, dt))
-    check_approach(robot, corner)
 
 
 def paper_stack(
@@ -295,6 +291,9 @@ def run_kinematic(
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
     approach(robot, corner, cfg.approach_standoff)
+    from .sensing import check_approach
+
+    check_approach(robot, corner)  # refuses to start in contact
     stack, subtasks, _joint_motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():

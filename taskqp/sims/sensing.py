@@ -284,6 +284,7 @@ def run_sensing(
     thickness = THICKNESS
     world = World(robot.description, corner, thickness, cfg.occluders)  # type: ignore[attr-defined]
     approach(robot, corner, cfg.approach_standoff)
+    check_approach(robot, corner)  # refuses to start in contact
     width, height = cfg.resolution
     sensor = DepthSensor(
         world.model,
