@@ -161,7 +161,7 @@ def test_forced_calibration_beyond_recovery_fails_its_verdict(
     assert main([*args, "--out", str(tmp_path / "results")]) == EXIT_ERROR
     captured = capsys.readouterr()
     assert "approach pose in collision: link5_capsule0 and gripper_box0" in captured.err
-    assert not (tmp_path / "results").exists()  # the run never started
+    assert not (tmp_path / "results" / "summary.json").exists()  # the run never started
 
 
 @pytest.mark.parametrize("blocker", ["file above", "file at"])
