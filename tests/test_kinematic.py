@@ -16,7 +16,7 @@ FAST = {"dt": 5e-3, "duration": 6.0}
 @pytest.mark.parametrize("scheme", ["hqp", "projector"])
 def test_every_distance_reaches_its_target(scheme: str, seed: int) -> None:
     """From a 10 cm / 10° calibration error, every final distance is within 0.5 mm."""
-    if scheme == "hqp" and seed == 1:  # strict: passes again once fixed, and then fails here
+    if scheme == "hqp" and seed == 1:  # known: remove this line once wall 2 converges
         pytest.xfail("held 3 mm off link 5, the gripper blocks wall 2: no elbow motion frees it")
     result = run_kinematic(KinematicConfig(scheme=scheme, seed=seed, **FAST))
     for name, err in result.final_errors().items():
