@@ -22,7 +22,14 @@ from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
-from ..tasks import FramePose, JointLimits, JointVelocity, PlaneToPlane, VelocityLimits
+from ..tasks import (
+    CollisionAvoidance,
+    FramePose,
+    JointLimits,
+    JointVelocity,
+    PlaneToPlane,
+    VelocityLimits,
+)
 from .corner import MATES, Corner, make_corner, part_target
 
 SUBTASKS = ("shelf", "wall1", "wall2")
@@ -102,6 +109,10 @@ class KinematicResult:
         corner: The believed and true corner.
         scheme: Scheme used.
         solver: Back-end used.
+        infeasible: Levels reported infeasible at some step.
+        clearance: Per pair category (``"self"``, ``"links_structure"``,
+            ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
+            against the true structure (:func:`taskqp.sims.sensing.true_clearance`).
     """
 
     times: NDArray[np.float64]
@@ -116,6 +127,7 @@ class KinematicResult:
     scheme: str
     solver: str
     infeasible: list[int] = field(default_factory=list)
+    clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
     def final_errors(self) -> dict[str, NDArray[np.float64]]:
         """Final distance minus target [m], per sub-task and point."""
@@ -149,6 +161,9 @@ def approach(
 
     The approach pose is the believed target backed off by ``standoff`` [m] from each plane,
     so that a calibration error of up to that size does not put the part in the structure.
+
+    The scenario runs check the pose reached before they start
+    (:func:`taskqp.sims.sensing.check_approach`).
     """
     part = robot.part  # type: ignore[attr-defined]
     target = part_target(corner.believed, np.asarray(part.half), standoff)
@@ -161,7 +176,7 @@ def approach(
 def paper_stack(
     robot: Robot, corner: Corner, config: KinematicConfig
 ) -> tuple[Stack, dict[str, PlaneToPlane], JointVelocity | None]:
-    """Level 0: joint and velocity limits; levels 1–3: shelf, wall 1, wall 2; level 4 optional.
+    """Levels: limits and self collision; shelf, wall 1, wall 2; a 4th sub-task (optional).
 
     The planes are the true ones (the kinematic loop measures them perfectly).
     """
@@ -173,7 +188,14 @@ def paper_stack(
         subtasks[name] = PlaneToPlane(
             part.frame, part.face_points(face, k), planes[name], target, config.gain, name=name
         )
-    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot)]]
+    # level 0: the limits, and the robot, its tool and the part 3 mm clear of themselves
+    # and of the true structure (known here, as the planes are)
+    from .sensing import THICKNESS, _add_structure
+
+    if not any(name.startswith("structure_") for name in robot.obstacles):
+        _add_structure(robot, corner.true, THICKNESS)
+    clear = CollisionAvoidance(robot, influence=0.02, security=0.003, gain=0.3)
+    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot), clear]]
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:
@@ -267,6 +289,9 @@ def run_kinematic(
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
     approach(robot, corner, cfg.approach_standoff)
+    from .sensing import check_approach
+
+    check_approach(robot, corner)  # refuses to start in contact
     stack, subtasks, _joint_motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     for task in subtasks.values():
@@ -287,7 +312,10 @@ def run_kinematic(
             progress(float(t), cfg.duration)
             next_report += 0.5
     log.replay(robot, part_frame, subtasks)
-    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation))
+    from .sensing import true_clearance
+
+    clearance = true_clearance(robot, log.q, corner)
+    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation), clearance=clearance)
 
 
 def print_progress(t: float, duration: float) -> None:
