@@ -19,6 +19,7 @@ import numpy as np
 
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.corner import MATES
+from taskqp.sims.sensing import ApproachInCollision
 from taskqp.sims.world import Occluder, World
 
 SHELF_TOP = 0.30  # the believed shelf's height [m]
@@ -58,11 +59,19 @@ def true_distances(result, occluders) -> dict[str, np.ndarray]:
     return out
 
 
-def run(job: tuple[str, dict, int, float, tuple[int, int]]) -> tuple[str, int, float, str, float]:
-    """``(case, seed, worst final error [mm], lost at the end, worst |measured − true| [mm])``."""
+def run(
+    job: tuple[str, dict, int, float, tuple[int, int]],
+) -> tuple[str, int, float | None, str, float]:
+    """``(case, seed, worst final error [mm], lost at the end, worst |measured − true| [mm])``.
+
+    The error is None for a run that refused to start (its approach pose in collision).
+    """
     name, settings, seed, duration, resolution = job
     config = SensingConfig(seed=seed, duration=duration, resolution=resolution, **settings)
-    result = run_sensing(config)
+    try:
+        result = run_sensing(config)
+    except ApproachInCollision:
+        return name, seed, None, "refused to start: approach in collision", 0.0
     truth = true_distances(result, config.occluders)
     final = max(float(np.max(np.abs(d[-1] - MATES[n][2]))) for n, d in truth.items())
     lost = ",".join(n for n, flags in result.lost.items() if flags[-1]) or "-"
@@ -92,7 +101,8 @@ def main() -> None:
     print("| case | seed | worst final error [mm] | lost at the end | max measured − true [mm] |")
     print("|---|---|---|---|---|")
     for name, seed, final, lost, gap in rows:
-        print(f"| {name} | {seed} | {final:.1f} | {lost} | {gap:.1f} |")
+        error = "-" if final is None else f"{final:.1f}"
+        print(f"| {name} | {seed} | {error} | {lost} | {gap:.1f} |")
 
 
 if __name__ == "__main__":

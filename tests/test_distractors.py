@@ -15,6 +15,7 @@ import taskqp as tq
 from taskqp.geometry import PlaneTracker, extract_planes
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.corner import MATES
+from taskqp.sims.sensing import ApproachInCollision
 from taskqp.sims.world import Occluder, World
 
 GATES = {
@@ -127,9 +128,8 @@ def _true_distances(result, occluders) -> dict[str, np.ndarray]:  # type: ignore
     ("settings", "duration"),
     [
         ({"occluders": (Occluder((0.45, 0.10, 0.37), (0.14, 0.14, 0.14)),)}, 3.0),
-        ({"calib_trans": 0.30, "calib_rot": 30.0}, 2.0),
     ],
-    ids=["14 cm box", "floor at 30 cm / 30 deg"],
+    ids=["14 cm box"],
 )
 def test_a_matched_plane_is_the_true_one_with_a_distractor_in_view(
     settings: dict, duration: float
@@ -144,3 +144,16 @@ def test_a_matched_plane_is_the_true_one_with_a_distractor_in_view(
     for name, measured in result.measured.items():
         held = ~result.lost[name]
         assert np.all(np.abs(measured[held] - truth[name][held]) < 0.02), name
+
+
+def test_the_floor_case_refuses_to_start() -> None:
+    """At 30 cm / 30°, the floor in the shelf's window, the run refuses to start.
+
+    Its approach folds the arm onto itself: the error names the pair, and nothing is driven
+    toward any plane.
+
+    The tracker's refusal of the floor itself is tested above, on a frame with the floor in
+    the shelf's window and the shelf out of view.
+    """
+    with pytest.raises(ApproachInCollision, match="link5_capsule0 and gripper_box0"):
+        run_sensing(SensingConfig(seed=0, duration=2.0, calib_trans=0.30, calib_rot=30.0))
