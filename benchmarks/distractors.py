@@ -20,7 +20,7 @@ import numpy as np
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.corner import MATES
 from taskqp.sims.sensing import ApproachInCollision
-from taskqp.sims.world import Occluder, World
+from taskqp.sims.world import Occluder, true_distances
 
 SHELF_TOP = 0.30  # the believed shelf's height [m]
 PLACES = {"middle": (0.45, 0.10), "by wall 1": (0.57, 0.05), "by wall 2": (0.45, 0.22)}
@@ -40,25 +40,6 @@ def cases() -> dict[str, dict]:
     return out
 
 
-def true_distances(result, occluders) -> dict[str, np.ndarray]:
-    """Per sub-task, ``(N, k)`` distances of the part's points to the structure's faces."""
-    from taskqp import robots
-
-    robot = robots.load("lwr4")
-    part = robot.part  # type: ignore[attr-defined]
-    world = World(robot.description, result.corner, occluders=occluders)  # type: ignore[attr-defined]
-    faces = world.structure_faces()
-    points = {n: part.face_points(face, k) for n, (face, k, _target) in MATES.items()}
-    out = {n: np.zeros((result.q.shape[0], p.shape[0])) for n, p in points.items()}
-    for i, q in enumerate(result.q):
-        world.set_q(q)
-        T = world.site_pose(part.frame)
-        for name, (normal, on_face) in faces.items():
-            world_points = points[name] @ T[:3, :3].T + T[:3, 3]
-            out[name][i] = (world_points - on_face) @ normal
-    return out
-
-
 def run(
     job: tuple[str, dict, int, float, tuple[int, int]],
 ) -> tuple[str, int, float | None, str, float]:
@@ -72,7 +53,7 @@ def run(
         result = run_sensing(config)
     except ApproachInCollision:
         return name, seed, None, "refused to start: approach in collision", 0.0
-    truth = true_distances(result, config.occluders)
+    truth = true_distances(result.q, result.corner, config.occluders)
     final = max(float(np.max(np.abs(d[-1] - MATES[n][2]))) for n, d in truth.items())
     lost = ",".join(n for n, flags in result.lost.items() if flags[-1]) or "-"
     gap = 0.0

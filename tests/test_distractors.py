@@ -14,9 +14,8 @@ import pytest
 import taskqp as tq
 from taskqp.geometry import PlaneTracker, extract_planes
 from taskqp.sims import SensingConfig, run_sensing
-from taskqp.sims.corner import MATES
 from taskqp.sims.sensing import ApproachInCollision
-from taskqp.sims.world import Occluder, World
+from taskqp.sims.world import Occluder, true_distances
 
 GATES = {
     "max_turn": 4.0,
@@ -108,22 +107,6 @@ def test_the_floor_within_the_window_is_not_taken_for_the_shelf(gated: bool) -> 
     assert shelf.lost is gated
 
 
-def _true_distances(result, occluders) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
-    """Per sub-task, the part's points' distances to the structure's faces in the model."""
-    robot = tq.robots.load("lwr4")
-    part = robot.part  # type: ignore[attr-defined]
-    world = World(robot.description, result.corner, occluders=occluders)  # type: ignore[attr-defined]
-    faces = world.structure_faces()
-    points = {n: part.face_points(face, k) for n, (face, k, _t) in MATES.items()}
-    out = {n: np.zeros((result.q.shape[0], p.shape[0])) for n, p in points.items()}
-    for i, q in enumerate(result.q):
-        world.set_q(q)
-        T = world.site_pose(part.frame)
-        for name, (normal, on_face) in faces.items():
-            out[name][i] = (points[name] @ T[:3, :3].T + T[:3, 3] - on_face) @ normal
-    return out
-
-
 @pytest.mark.parametrize(
     ("settings", "duration"),
     [
@@ -140,7 +123,7 @@ def test_a_matched_plane_is_the_true_one_with_a_distractor_in_view(
     """
     config = SensingConfig(seed=0, duration=duration, resolution=(80, 60), **settings)
     result = run_sensing(config)
-    truth = _true_distances(result, config.occluders)
+    truth = true_distances(result.q, result.corner, config.occluders)
     for name, measured in result.measured.items():
         held = ~result.lost[name]
         assert np.all(np.abs(measured[held] - truth[name][held]) < 0.02), name

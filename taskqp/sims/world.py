@@ -228,3 +228,29 @@ class World:
             normal = sign * rotation.reshape(3, 3)[:, axis]
             faces[name] = (normal, geom.pos + geom.size[axis] * normal)
         return faces
+
+
+def true_distances(
+    q: NDArray[np.float64], corner: Corner, occluders: Sequence[Occluder] = ()
+) -> dict[str, NDArray[np.float64]]:
+    """Per sub-task, ``(N, k)`` distances of the part's points to the true structure's faces.
+
+    Ground truth apart from the controller: the part's pose is MuJoCo's (its site in the
+    world model, at each ``q`` of an LWR4+ run), and each face is the model's
+    (:meth:`World.structure_faces`), not a :class:`~taskqp.Plane` of the tasks.
+    """
+    from .. import robots
+    from .corner import MATES
+
+    robot = robots.load("lwr4")
+    part = robot.part  # type: ignore[attr-defined]
+    world = World(robot.description, corner, occluders=occluders)  # type: ignore[attr-defined]
+    faces = world.structure_faces()
+    points = {n: part.face_points(face, k) for n, (face, k, _target) in MATES.items()}
+    out = {n: np.zeros((q.shape[0], p.shape[0])) for n, p in points.items()}
+    for i, qi in enumerate(q):
+        world.set_q(qi)
+        T = world.site_pose(part.frame)
+        for name, (normal, on_face) in faces.items():
+            out[name][i] = (points[name] @ T[:3, :3].T + T[:3, 3] - on_face) @ normal
+    return out
