@@ -7,7 +7,7 @@ per seed, from the trajectory:
 - ``limit margin``: the smallest distance of a joint to its position limit [deg]
   (negative: past it);
 - ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run (≤ 1: within the limits; the
-  criterion is ``|q̇ᵢ| ≤ v_max,i`` to the schemes' ``feasibility_tol``, 1e-7 rad/s);
+  criterion is ``|q̇ᵢ| ≤ v_max,i`` to the schemes' ``feasibility_tol`` of the limit, 1e-9);
 - ``clearance``: the smallest signed distance of the links, the gripper, the sensor and
   the held part to the *true* structure boxes [mm] (negative: penetration), computed after
   the run by :func:`taskqp.sims.clearance.true_clearance`;
@@ -35,7 +35,8 @@ from taskqp.schemes import SchemeConfig
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
 from taskqp.sims.clearance import true_clearance
 
-TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)  # the tolerance, to rounding
+# the tolerance, relative to a row's scale (here the limit), to rounding
+TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)
 
 
 def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
@@ -45,7 +46,7 @@ def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
     return {
         "limit margin": float(np.degrees(margin.min())),
         "speed": float(np.max(np.abs(result.qdot) / robot.velocity_limits)),
-        "over": float(np.max(np.abs(result.qdot) - robot.velocity_limits)),
+        "over": float(np.max(np.abs(result.qdot) / robot.velocity_limits - 1.0)),
         "clearance": float(true_clearance(result.corner, result.q).min() * 1e3),
         "final error": final * 1e3,
         "lost": float(sum(int(v.any()) for v in result.lost.values())),
