@@ -188,10 +188,8 @@ class _Cascade:
         keep = (rows.weight > 0.0) & ~np.isnan(rows.lower) & ~np.isnan(rows.upper)
         return rows.is_equality & keep, ~rows.is_equality & keep
 
-    def _hold(
-        self, rows: Rows, eq: NDArray[np.bool_], ineq: NDArray[np.bool_], null: NDArray[np.float64]
-    ) -> None:
-        """Fix the level's equality rows (``Z ← Z N``) and hold its inequality rows."""
+    def _hold(self, rows: Rows, ineq: NDArray[np.bool_]) -> None:
+        """Hold the level's inequality rows in their box shifted by the slack they need."""
         if np.any(ineq):
             A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
             value = A_in @ self.qdot
@@ -199,7 +197,6 @@ class _Cascade:
             self.held_A = np.vstack([self.held_A, A_in])
             self.held_lower = np.concatenate([self.held_lower, l_in + shift])
             self.held_upper = np.concatenate([self.held_upper, u_in + shift])
-        self.Z = self.Z @ null
 
     def adopt(self, levels: Sequence[LevelRows], qdot: NDArray[np.float64]) -> None:
         """Take ``qdot``, which meets these levels within tolerance, as their solution.
@@ -213,7 +210,7 @@ class _Cascade:
             rows = level.rows
             eq, ineq = self._split(rows)
             fixed.append(rows.A[eq])
-            self._hold(rows, eq, ineq, np.eye(self.Z.shape[1]))
+            self._hold(rows, ineq)
         A_eq = np.vstack(fixed) if fixed else np.zeros((0, self.Z.shape[0]))
         _y, _R, null = _lstsq_step(A_eq @ self.Z, np.zeros(A_eq.shape[0]), self.config)
         self.Z = self.Z @ null
@@ -285,7 +282,8 @@ class _Cascade:
                 self.recoveries.append(f"level {level.index}: {'; '.join(notes)}; {chosen} kept")
             candidate = best
         self.qdot = candidate
-        self._hold(rows, eq, ineq, null)
+        self._hold(rows, ineq)
+        self.Z = Z @ null  # the level's equality rows fixed: no level below moves them
         return raw, None
 
 
