@@ -68,7 +68,11 @@ def test_bad_parameters(lwr4: tq.Robot) -> None:
 
 @pytest.mark.parametrize("seed", range(10))
 def test_rows_match_finite_differences_of_the_limit_distances(arm: tq.Robot, seed: int) -> None:
-    """A equals the finite-difference Jacobian of the distances q − q_min (and q_max − q)."""
+    """A equals the finite-difference Jacobian of the distances q − q_min (and q_max − q).
+
+    The configuration is moved by the robot's own integration, a unit joint speed for ±h
+    seconds: the distance each row bounds, as the loop moves it.
+    """
     from _helpers import random_q
 
     task = tq.tasks.JointLimits(arm)
@@ -78,9 +82,9 @@ def test_rows_match_finite_differences_of_the_limit_distances(arm: tq.Robot, see
     h = 1e-6
     fd = np.zeros_like(A)
     for i in range(arm.nv):
-        dq = np.zeros(arm.nv)
-        dq[i] = h
-        fd[:, i] = ((q + dq - arm.lower) - (q - dq - arm.lower)) / (2 * h)
+        e = np.eye(arm.nv)[i]
+        ahead, behind = arm.integrate(e, h), arm.integrate(-e, h)
+        fd[:, i] = ((ahead - arm.lower) - (behind - arm.lower)) / (2 * h)
     np.testing.assert_allclose(A, fd, atol=1e-9)
 
 

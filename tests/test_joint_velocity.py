@@ -54,12 +54,18 @@ def test_bad_input(lwr4: tq.Robot) -> None:
 
 @pytest.mark.parametrize("seed", range(10))
 def test_row_matches_finite_differences_of_the_joint(arm: tq.Robot, seed: int) -> None:
-    """The row equals the finite-difference gradient of the joint's position."""
+    """The row equals the finite-difference gradient of the joint's position.
+
+    Moved by the robot's own integration, a unit speed of each joint for ±h seconds.
+    """
     from _helpers import random_q
 
     q = random_q(arm, seed)
     arm.update(q)
     task = tq.tasks.JointVelocity(arm, arm.joint_names[3], 0.1)
     h = 1e-6
-    fd = np.array([(q + h * e)[3] - (q - h * e)[3] for e in np.eye(arm.nv)]) / (2 * h)
+    index = arm.joint_velocity_index(arm.joint_names[3])
+    fd = np.array([(arm.integrate(e, h) - arm.integrate(-e, h))[index] for e in np.eye(arm.nv)]) / (
+        2 * h
+    )
     np.testing.assert_allclose(task.jacobian(arm)[0], fd, atol=1e-9)
