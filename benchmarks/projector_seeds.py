@@ -9,8 +9,8 @@ per seed, from the trajectory:
 - ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run (≤ 1: within the limits; the
   criterion is ``|q̇ᵢ| ≤ v_max,i`` to the schemes' ``feasibility_tol`` of the limit, 1e-9);
 - ``clearance``: the smallest signed distance of the links, the gripper, the sensor and
-  the held part to the *true* structure boxes [mm] (negative: penetration), computed after
-  the run by :func:`taskqp.sims.clearance.true_clearance`;
+  the held part to the *true* structure boxes [mm] (negative: penetration), as the run
+  records it after the loop (``result.clearance``, :func:`taskqp.sims.sensing.true_clearance`);
 - ``final error``: the largest ``|d − d*|`` of the sub-tasks' true distances at the end
   [mm];
 - ``lost``: how many sub-tasks ever lost their plane.
@@ -33,7 +33,6 @@ import numpy as np
 import taskqp as tq
 from taskqp.schemes import SchemeConfig
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
-from taskqp.sims.clearance import true_clearance
 
 # the tolerance, relative to a row's scale (here the limit), to rounding
 TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)
@@ -47,7 +46,10 @@ def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
         "limit margin": float(np.degrees(margin.min())),
         "speed": float(np.max(np.abs(result.qdot) / robot.velocity_limits)),
         "over": float(np.max(np.abs(result.qdot) / robot.velocity_limits - 1.0)),
-        "clearance": float(true_clearance(result.corner, result.q).min() * 1e3),
+        "clearance": min(
+            float(result.clearance[name].min()) * 1e3
+            for name in ("links_structure", "part_structure")
+        ),
         "final error": final * 1e3,
         "lost": float(sum(int(v.any()) for v in result.lost.values())),
     }

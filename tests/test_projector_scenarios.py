@@ -14,7 +14,6 @@ import pytest
 import taskqp as tq
 from taskqp.schemes import SchemeConfig
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
-from taskqp.sims.clearance import true_clearance
 
 TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)  # how far past a bound still counts as met
 
@@ -31,7 +30,8 @@ def assert_safe(result: SensingResult, robot: tq.Robot) -> None:
     """No joint past its limit, |q̇| ≤ v_max, no geometry in the true structure, at any step."""
     assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
     assert np.all(np.abs(result.qdot) <= robot.velocity_limits + TOL)
-    assert true_clearance(result.corner, result.q).min() >= 0.0
+    structure = ("links_structure", "part_structure")  # recorded after the run, true boxes
+    assert min(result.clearance[name].min() for name in structure) >= 0.0
 
 
 def assert_converged(result: SensingResult, tol: float = 1e-3) -> None:
