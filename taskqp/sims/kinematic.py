@@ -190,10 +190,10 @@ def paper_stack(
         )
     # level 0: the limits, and the robot, its tool and the part 3 mm clear of themselves
     # and of the true structure (known here, as the planes are)
-    from .sensing import THICKNESS, _add_structure
+    from .sensing import THICKNESS, add_structure
 
     if not any(name.startswith("structure_") for name in robot.obstacles):
-        _add_structure(robot, corner.true, THICKNESS)
+        add_structure(robot, corner.true, THICKNESS)
     clear = CollisionAvoidance(robot, influence=0.02, security=0.003, gain=0.3)
     levels: list[list] = [[JointLimits(robot), VelocityLimits(robot), clear]]
     levels += [[subtasks[name]] for name in SUBTASKS]

@@ -225,7 +225,8 @@ def _boxes(thickness: float) -> dict[str, tuple[NDArray[np.float64], NDArray[np.
     return boxes
 
 
-def _add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
+def add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
+    """Add the shelf and wall boxes at ``corner_frame`` as the robot's obstacles; their names."""
     names = []
     for name, placement, half in _structure_placements(corner_frame, thickness):
         robot.add_box(name, 2 * half, placement)
@@ -328,7 +329,7 @@ def run_sensing(
     avoidance: CollisionAvoidance | None = None
     top: list = [JointLimits(robot), VelocityLimits(robot)]
     if cfg.collision:
-        _add_structure(robot, corner.believed, thickness)
+        add_structure(robot, corner.believed, thickness)
         # The links, the gripper, the sensor and the held part against the structure:
         # d_s = 3 mm is below the part's nearest target (1 cm), so the damper never
         # pushes the part back from a plane it approaches. Off until the sensor has
@@ -530,7 +531,7 @@ def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICK
             geometry.addCollisionPair(pin.CollisionPair(ids[first], ids[second]))
     twin = Robot(robot.model, geometry, name=robot.name, home=robot.home, self_collision=False)
     twin.part = robot.part  # type: ignore[attr-defined]
-    _add_structure(twin, corner_frame, thickness)
+    add_structure(twin, corner_frame, thickness)
     return twin
 
 
