@@ -382,8 +382,8 @@ def solve_native(
     again the levels down to that one alone. The whole stack's answer is kept if it does
     as well on that level (its residual within 1e-6 relative). Otherwise the levels below
     broke it: DAQP softens each level by ``rho_soft``, and the levels below can then leave
-    one above them off, by up to 2.5 times a row's scale (benchmarks/native_softening.py),
-    so no gap is too large to check. The answer is then that of the levels down to it
+    one above them off (benchmarks/native_softening.py); the check takes no threshold on
+    the gap, it runs at every such level. The answer is then that of the levels down to it
     alone, with the levels below solved by the cascade on ``"daqp"``; should DAQP fail on
     them alone, the cascade solves that level too, from DAQP's ``q̇`` (which meets every
     level above it). A level's residual is thus the same with the levels below it removed.
