@@ -337,9 +337,18 @@ def solve_cascade(
 
 
 def _prefix_answer(
-    prefix: Sequence[LevelRows], rows: Rows, options: dict[str, object], tol: float
+    prefix: Sequence[LevelRows],
+    rows: Rows,
+    options: dict[str, object],
+    tol: float,
+    all_met: bool = False,
 ) -> NDArray[np.float64] | None:
-    """DAQP's answer for the levels of ``prefix`` alone, if it meets all but the last."""
+    """DAQP's answer for the levels of ``prefix`` alone, if it meets all but the last.
+
+    ``all_met``: if it meets them all, the last one included.
+    """
+    if not prefix:
+        return None
     sizes = np.array([lv.size for lv in prefix], np.intp)
     m = int(sizes.sum())
     A_p, lower_p, upper_p = plain(rows.A[:m]), plain(rows.lower[:m]), plain(rows.upper[:m])
@@ -348,7 +357,8 @@ def _prefix_answer(
     if flag not in (1, 2) or not all_finite(alone):
         return None
     worst = worst_violations(A_p, lower_p, upper_p, alone, sizes)
-    return alone if bool(np.all(worst[:-1] <= tol)) else None
+    met = worst if all_met else worst[:-1]
+    return alone if bool(np.all(met <= tol)) else None
 
 
 def _residual(rows: Rows, part: slice, qdot: NDArray[np.float64]) -> float:
@@ -372,6 +382,42 @@ def _damped_bound(rows: Rows, config: SchemeConfig) -> float:
     return float(np.sum(np.maximum(lower, upper))) / config.singular_threshold
 
 
+def _weighs_rows(level: LevelRows) -> bool:
+    """Whether the level's tasks give its rows different weights (DAQP ignores weights)."""
+    weights = [w for part in level.parts for w in part.weight.tolist() if w > 0.0]
+    return bool(weights) and max(weights) > min(weights)
+
+
+def _cascade_from(
+    levels: Sequence[LevelRows],
+    above: Sequence[LevelRows],
+    rows: Rows,
+    nv: int,
+    config: SchemeConfig,
+    options: dict[str, object],
+    gap: float,
+) -> tuple[NDArray[np.float64], Outcome, str]:
+    """The cascade on ``"daqp"`` from the first level after ``above``, which DAQP met.
+
+    The levels ``above`` are held as DAQP solves them alone (the levels below, softened,
+    can leave them off within the tolerance); should DAQP not meet them alone, the cascade
+    solves the whole stack.
+    """
+    alone = _prefix_answer(above, rows, options, config.feasibility_tol, all_met=True)
+    index = next(lv.index for lv in levels if lv.size and all(lv is not a for a in above))
+    start = (index, alone) if above and alone is not None else None
+    qdot, outcome = solve_cascade(levels, nv, "daqp", config, start=start)
+    outcome.stacked = rows
+    held = "the levels above held as DAQP solves them alone" if start else "from the top"
+    outcome.recoveries.insert(
+        0,
+        f"level {index}: its tasks weigh their rows differently, which {NATIVE} ignores, "
+        f"and it is not met (off by {gap:.3g} of a row's scale): the cascade on daqp "
+        f"solved it and the levels below, {held}",
+    )
+    return qdot, outcome, f"{NATIVE}+daqp"
+
+
 def solve_native(
     levels: Sequence[LevelRows], nv: int, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], Outcome, str]:
@@ -392,8 +438,11 @@ def solve_native(
     singular level) is solved again by the cascade on ``"daqp"``, which damps.
 
     An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
-    unit norm and ignores task weights (see docs/schemes.md); the cascade's back-ends
-    give the weighted least-squares answer.
+    unit norm and ignores task weights (see docs/schemes.md). Where the first level its
+    answer leaves unmet holds rows of different weights (a :class:`~taskqp.tasks.Damping`
+    beside a task, say), that compromise is not the level's: the cascade on ``"daqp"``
+    solves it and the levels below, the levels above held as DAQP solves them alone
+    (:func:`_cascade_from`), and gives the weighted least-squares answer.
 
     Returns:
         ``(q̇, outcome, solver)``: ``solver`` is ``"daqp_native"`` when DAQP's answer was
@@ -443,6 +492,8 @@ def solve_native(
         return x, Outcome(int(flag), stacked=rows), NATIVE
     first = unmet[0]
     unmet_at = [lv.index for lv in nonempty].index(first)
+    if _weighs_rows(nonempty[unmet_at]):  # a compromise DAQP cannot weigh: the cascade
+        return _cascade_from(levels, nonempty[:unmet_at], rows, nv, config, opts, worst[unmet_at])
     if unmet_at == len(nonempty) - 1:  # the last level: none below it could break it
         return x, Outcome(int(flag), stacked=rows), NATIVE
     # DAQP again on the levels down to the unmet one alone: is it at its own optimum?

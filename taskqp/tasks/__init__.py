@@ -2,6 +2,7 @@
 
 from ..task import InequalityTask, Rows, Task
 from .collision_avoidance import CollisionAvoidance
+from .damping import Damping
 from .frame_orientation import FrameOrientation
 from .frame_pose import FramePose
 from .frame_position import FramePosition
@@ -15,6 +16,7 @@ from .velocity_limits import VelocityLimits
 
 __all__ = [
     "CollisionAvoidance",
+    "Damping",
     "FrameOrientation",
     "FramePose",
     "FramePosition",
