@@ -64,10 +64,15 @@ def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     if not args.kinematic:
         Noise(args.noise, args.dropout, args.outliers)
 
+    duration = args.duration
+    if duration is None:  # the redundancy run goes on until the 4th sub-task has stopped
+        duration = 10.0 if args.scenario == "redundancy" else 6.0
     shared = {  # the fields of ScenarioConfig, common to both loops
         "scheme": args.scheme,
         "solver": args.solver,
-        "duration": args.duration,
+        "duration": duration,
+        "activation_mode": args.activation_mode,
+        "activation": (0.0, 0.0, 0.0) if args.together else (0.0, 2.0, 4.0),
         "calib_trans": args.calib_trans,
         "calib_rot": args.calib_rot,
         "seed": args.seed,
@@ -187,8 +192,20 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
     p.add_argument(
         "--duration",
         type=_duration,
-        default=6.0,
-        help=f"seconds [default 6, at most {MAX_DURATION:g}]",
+        default=None,
+        help=f"seconds [default 6, 10 for redundancy; at most {MAX_DURATION:g}]",
+    )
+    p.add_argument(
+        "--activation-mode",
+        default="held",
+        choices=["held", "enabled"],
+        help="a sub-task before its time: in the stack with its distance held (the paper's "
+        "reading, default), or out of it",
+    )
+    p.add_argument(
+        "--together",
+        action="store_true",
+        help="start the three sub-tasks together at 0 s (the paper's Fig. 4b), not at 0, 2, 4 s",
     )
     p.add_argument(
         "--pipeline",

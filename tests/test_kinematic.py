@@ -10,7 +10,10 @@ from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, run_kinematic
 
 FAST = {"dt": 5e-3, "duration": 6.0}
-SEED_1 = "held 3 mm off link 5, the gripper blocks wall 2: no elbow motion frees it"
+SEED_1 = (
+    "seed 1's target leaves the tool within 3 mm of link 5 in every arm posture "
+    "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
+)
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -47,21 +50,6 @@ def test_limits_hold_during_the_run() -> None:
     result = run_kinematic(KinematicConfig(seed=2, **FAST), robot=robot)
     assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
     assert np.all(np.abs(result.qdot) <= robot.velocity_limits + 1e-6)  # solver tolerance
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="A3 turned positive drives the arm into the structure, now a hard level: it "
-    "stays put (the paper's 4th sub-task turns the arm away from the structure: to redo)",
-)
-def test_redundancy_moves_the_joint_and_keeps_the_part() -> None:
-    """The 4th sub-task moves A3 until it conflicts; the positioning stays (paper Fig. 5)."""
-    robot = tq.robots.load("lwr4")
-    base = run_kinematic(KinematicConfig(seed=1, **FAST))
-    extra = run_kinematic(KinematicConfig(seed=1, redundancy=True, **FAST), robot=robot)
-    assert abs(extra.q[-1, 2] - base.q[-1, 2]) > 0.3
-    for name, err in extra.final_errors().items():
-        assert np.max(np.abs(err)) < 5e-4, name
 
 
 def test_calibration_error_is_exact() -> None:

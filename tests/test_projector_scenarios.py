@@ -23,7 +23,10 @@ def robot() -> tq.Robot:
     return tq.robots.load("lwr4")
 
 
-SEED_1 = "held 3 mm off link 5, the sensor blocks wall 2: no elbow motion frees it"
+SEED_1 = (
+    "seed 1's target leaves the tool within 3 mm of link 5 in every arm posture "
+    "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
+)
 
 
 def assert_safe(result: SensingResult, robot: tq.Robot) -> None:
@@ -59,15 +62,14 @@ def test_shelf_under_the_projector_is_safe_and_converges(
 
 
 def test_redundancy_under_the_projector_is_safe_and_converges(robot: tq.Robot) -> None:
-    """``taskqp run redundancy --scheme projector``: A3 driven until a hard level stops it.
+    """``taskqp run redundancy --scheme projector``: A1 driven until the hierarchy stops it.
 
-    A joint limit or a collision distance (the robot's own, or the links' to the structure)
-    comes within 2 mm of its bound, and holds.
+    Safe all along, and the damped projector brings the joint to rest where its motion
+    becomes incompatible with the positioning, as the HQP does.
     """
     config = SensingConfig(scenario="redundancy", scheme="projector", noise="kinect", seed=0)
     result = run_sensing(config)
     assert_safe(result, robot)
     assert_converged(result)
-    margin = np.minimum(result.q - robot.lower, robot.upper - result.q)
-    clear = min(result.clearance["self"].min(), result.clearance["links_structure"].min())
-    assert margin.min() < 0.02 or clear < 0.003 + 0.002  # the checks bite
+    jm = result.joint_motion
+    assert jm is not None and jm.ended_by == "hierarchy", jm

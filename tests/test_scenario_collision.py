@@ -70,8 +70,9 @@ def test_no_collision_over_the_whole_run(runs: dict, seed: int) -> None:
             1,
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="held 3 mm off link 5, the sensor blocks wall 2 (ends 7.5 mm off): "
-                "the hierarchy finds no elbow motion that frees it",
+                reason="its target leaves the tool within 3 mm of link 5 in every arm "
+                "posture (test_seed_1_target_leaves_no_safe_posture_to_the_arm): held "
+                "3 mm off, the part stops short of wall 2",
             ),
         ),
         2,
@@ -81,3 +82,56 @@ def test_the_run_still_converges(runs: dict, seed: int) -> None:
     """Every true final distance within 1 mm of its target."""
     errors = runs[seed].final_errors()
     assert max(float(np.max(np.abs(e))) for e in errors.values()) < 1e-3
+
+
+def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
+    """Why seed 1 stops short: at its target the tool is within 3 mm of link 5 in every posture.
+
+    The part is brought to seed 1's true target with the limits alone (no self-collision
+    rows), and the arm is then walked along its whole self-motion (the one direction the
+    six distances leave, the elbow turning about the shoulder–wrist axis, A4 fixed): the
+    sensor box or the gripper is never 3 mm clear of the link-5 capsule (1.3 mm at best),
+    the security distance the collision level keeps. The hierarchy stops the part short of
+    wall 2 instead: no controller can do better from this posture (elbow A4 > 0, wrist
+    A6 < 0; the other postures are a reconfiguration away).
+    """
+    from taskqp.sims.kinematic import KinematicConfig, paper_stack
+
+    robot = tq.robots.load("lwr4")
+    corner = make_corner(0.10, 10.0, 1)
+    approach(robot, corner, KinematicConfig().approach_standoff)
+    stack, subtasks, _ = paper_stack(robot, corner, KinematicConfig(seed=1))
+    limits = tq.Stack([[tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot)]]
+                      + [list(level) for level in stack.levels[1:]])  # fmt: skip
+    for _ in range(1500):
+        robot.update(robot.integrate(tq.solve(robot, limits).qdot, 4e-3))
+    for task in subtasks.values():
+        assert np.max(np.abs(task.distance(robot) - task.target)) < 1e-6
+    truth = with_structure(robot, corner.true)
+    self_pairs = set(pair_categories(truth)["self"])
+
+    def self_clearance(q: np.ndarray) -> float:
+        truth.update(q)
+        return min(d.distance for d in truth.distances(max_distance=0.1) if d.pair in self_pairs)
+
+    def positioning(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        robot.update(q)
+        J = np.vstack([task.jacobian(robot) for task in subtasks.values()])
+        e = np.concatenate([task.distance(robot) - task.target for task in subtasks.values()])
+        return J, e
+
+    start = robot.q
+    best = -np.inf
+    for sign in (1.0, -1.0):
+        q, previous = start.copy(), None
+        for k in range(1300):  # 6.5 rad of self-motion each way: the whole loop
+            J, e = positioning(q)
+            n = np.linalg.svd(J)[2][-1]
+            n = sign * n if previous is None else (n if n @ previous > 0 else -n)
+            previous = n
+            if k % 10 == 0:
+                best = max(best, self_clearance(q))
+            q = robot.integrate((n + np.linalg.pinv(J) @ (-50.0 * e)) * 0.005, 1.0)
+        J, e = positioning(q)
+        assert np.max(np.abs(e)) < 1e-5  # the walk kept the part at its target (10 µm)
+    assert 0.0 < best < 0.003

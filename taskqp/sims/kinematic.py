@@ -17,13 +17,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import as_times, check_integer, check_positive
+from .._validation import as_times, check_integer, check_number, check_positive
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
 from ..tasks import (
     CollisionAvoidance,
+    Damping,
     FramePose,
     JointLimits,
     JointVelocity,
@@ -31,8 +32,10 @@ from ..tasks import (
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner, part_target
+from .redundancy import JointMotion, holds, motion_level, what_ended
 
 SUBTASKS = ("shelf", "wall1", "wall2")
+ACTIVATION_MODES = ("held", "enabled")
 
 
 @dataclass
@@ -45,11 +48,22 @@ class ScenarioConfig:
         duration: Simulated time after the approach [s].
         dt: Control period [s].
         gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
+        max_rate: Cap on each distance's rate [m/s]: a large error is closed at a bounded
+            speed, which keeps the joints below their limits and the higher sub-tasks still
+            (None: no cap).
         activation: Activation time of each sub-task [s] (paper: 0, 2, 4 s).
         calib_trans: Calibration error, translation [m].
         calib_rot: Calibration error, rotation [deg].
         seed: Draws the directions of the calibration error.
-        joint_speed: Speed of the redundancy sub-task on A3 [rad/s].
+        activation_mode: How a sub-task waits for its activation time: ``"held"`` (the
+            paper's reading, §4: "activated by releasing the distance error"; in the stack
+            from the start with its distance held, ``ė* = 0``, until its release) or
+            ``"enabled"`` (out of the stack until its time).
+        joint: Joint of the redundancy sub-task (the 4th; :mod:`taskqp.sims.redundancy`).
+        joint_speed: Its speed [rad/s].
+        joint_damping: Damping ``μ`` of its level (:class:`~taskqp.tasks.Damping`).
+        hold_tol: The 4th sub-task starts once the three are released and every distance
+            (as the controller measures it) is within this of its target [m].
         standoff: Approach pose distance added to every target [m] (None: the
             calibration translation plus 3 cm).
     """
@@ -59,14 +73,27 @@ class ScenarioConfig:
     duration: float = 6.0
     dt: float = 1e-3
     gain: float = 5.0
+    max_rate: float | None = 0.3
     activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
     calib_trans: float = 0.10
     calib_rot: float = 10.0
     seed: int = 0
-    joint_speed: float = 0.3
+    activation_mode: str = "held"
+    joint: str = "A1"
+    joint_speed: float = -0.3
+    joint_damping: float = 0.1
+    hold_tol: float = 5e-4
     standoff: float | None = None
 
     def __post_init__(self) -> None:
+        if self.activation_mode not in ACTIVATION_MODES:
+            raise InvalidInput(
+                f"activation_mode: expected one of {', '.join(ACTIVATION_MODES)}, "
+                f"got {self.activation_mode!r}"
+            )
+        check_number("joint_speed", self.joint_speed, unit="rad/s")
+        check_positive("joint_damping", self.joint_damping)
+        check_positive("hold_tol", self.hold_tol, unit="m")
         if self.standoff is not None:
             check_positive("standoff", self.standoff, allow_zero=True)
         check_positive("duration", self.duration)
@@ -85,12 +112,10 @@ class KinematicConfig(ScenarioConfig):
     """Settings of the kinematic run (known planes, no sensor).
 
     Attributes:
-        redundancy: Add the paper's 4th sub-task, a positive speed on one joint.
-        joint: Joint of that sub-task.
+        redundancy: Add the paper's 4th sub-task, a speed on one joint.
     """
 
     redundancy: bool = False
-    joint: str = "A3"
 
 
 @dataclass
@@ -113,6 +138,8 @@ class KinematicResult:
         clearance: Per pair category (``"self"``, ``"links_structure"``,
             ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
             against the true structure (:func:`taskqp.sims.sensing.true_clearance`).
+        activation_mode: ``"held"`` or ``"enabled"`` (:class:`ScenarioConfig`).
+        joint_motion: What the 4th sub-task did (None: no 4th sub-task).
     """
 
     times: NDArray[np.float64]
@@ -128,6 +155,14 @@ class KinematicResult:
     solver: str
     infeasible: list[int] = field(default_factory=list)
     clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    activation_mode: str = "held"
+    joint_motion: JointMotion | None = None
+
+    def moved_after(self, name: str, start: float) -> float:
+        """Largest change of a sub-task's distances from time ``start`` [s] to the end [m]."""
+        first = int(np.searchsorted(self.times, start - 1e-12))
+        d = self.distances[name][first:]
+        return float(np.max(np.abs(d - d[0]))) if d.size else 0.0
 
     def final_errors(self) -> dict[str, NDArray[np.float64]]:
         """Final distance minus target [m], per sub-task and point."""
@@ -139,9 +174,7 @@ class KinematicResult:
         Measured from the activation of wall 1 to the end: under strict priority the lower
         sub-tasks cannot move the higher one (paper Fig. 4c).
         """
-        start = int(np.searchsorted(self.times, self.activation["wall1"]))
-        shelf = self.distances["shelf"][start:]
-        return float(np.max(np.abs(shelf - shelf[0]))) if shelf.size else 0.0
+        return self.moved_after("shelf", self.activation["wall1"])
 
     def convergence_time(self, name: str, tol: float = 5e-4) -> float:
         """Time after activation when a sub-task's error last leaves ``tol`` [s] (nan: never in)."""
@@ -175,10 +208,11 @@ def approach(
 
 def paper_stack(
     robot: Robot, corner: Corner, config: KinematicConfig
-) -> tuple[Stack, dict[str, PlaneToPlane], JointVelocity | None]:
+) -> tuple[Stack, dict[str, PlaneToPlane], tuple[JointVelocity, Damping] | None]:
     """Levels: limits and self collision; shelf, wall 1, wall 2; a 4th sub-task (optional).
 
-    The planes are the true ones (the kinematic loop measures them perfectly).
+    The planes are the true ones (the kinematic loop measures them perfectly). The 4th
+    sub-task's level (:func:`taskqp.sims.redundancy.motion_level`) is returned apart.
     """
     part = robot.part  # type: ignore[attr-defined]
     planes = corner.planes("true")
@@ -186,7 +220,13 @@ def paper_stack(
     for name in SUBTASKS:
         face, k, target = MATES[name]
         subtasks[name] = PlaneToPlane(
-            part.frame, part.face_points(face, k), planes[name], target, config.gain, name=name
+            part.frame,
+            part.face_points(face, k),
+            planes[name],
+            target,
+            config.gain,
+            name=name,
+            max_rate=config.max_rate,
         )
     # level 0: the limits, and the robot, its tool and the part 3 mm clear of themselves
     # and of the true structure (known here, as the planes are)
@@ -199,8 +239,8 @@ def paper_stack(
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:
-        extra = JointVelocity(robot, config.joint, config.joint_speed, name="joint motion")
-        levels.append([extra])
+        extra = motion_level(robot, config.joint, config.joint_speed, config.joint_damping)
+        levels.append(list(extra))
     return Stack(levels), subtasks, extra
 
 
@@ -292,18 +332,24 @@ def run_kinematic(
     from .sensing import check_approach
 
     check_approach(robot, corner)  # refuses to start in contact
-    stack, subtasks, _joint_motion = paper_stack(robot, corner, cfg)
+    stack, subtasks, motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
-    for task in subtasks.values():
-        stack.disable(task)
+    releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
+    if motion is not None:
+        for task in motion:
+            stack.disable(task)
+    motion_start: float | None = None
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     settings = SchemeConfig()
     part_frame = robot.part.frame  # type: ignore[attr-defined]
     next_report = 0.0
     for i, t in enumerate(log.times):
-        for name, task in subtasks.items():
-            if t >= activation[name] - 1e-12:
-                stack.enable(task)
+        releases.at(float(t))
+        if motion is not None and motion_start is None and releases.all_released:
+            if holds(robot, subtasks, cfg.hold_tol):
+                for task in motion:
+                    stack.enable(task)
+                motion_start = float(t)
         start = time.perf_counter()
         result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
         log.record(i, robot, result, time.perf_counter() - start)
@@ -311,11 +357,77 @@ def run_kinematic(
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
+    joint_motion = None
+    if motion is not None:
+        joint_motion = what_ended(
+            robot, stack, motion[0], cfg.joint, motion_start, cfg.scheme, cfg.solver
+        )
     log.replay(robot, part_frame, subtasks)
     from .sensing import true_clearance
 
     clearance = true_clearance(robot, log.q, corner)
-    return KinematicResult(**log.result_fields(corner, cfg.scheme, activation), clearance=clearance)
+    return KinematicResult(
+        **log.result_fields(corner, cfg.scheme, activation),
+        clearance=clearance,
+        activation_mode=cfg.activation_mode,
+        joint_motion=joint_motion,
+    )
+
+
+class Releases:
+    """When the sub-tasks act: their activation times, in either mode.
+
+    ``"held"``: every sub-task is in the stack from the start with gain 0, so that its
+    distance is held (``ė* = 0``), and gets its gain at its time (the paper's "releasing
+    the distance error"). ``"enabled"``: a sub-task is out of the stack until its time. A
+    sub-task whose plane is lost (:meth:`hold`) has gain 0 whatever its state.
+    """
+
+    def __init__(
+        self,
+        stack: Stack,
+        subtasks: dict[str, PlaneToPlane],
+        activation: dict[str, float],
+        mode: str,
+        gain: float,
+    ):
+        self.stack = stack
+        self.subtasks = subtasks
+        self.pending = dict(activation)  # the sub-tasks still to release, and when [s]
+        self.held = mode == "held"
+        self.gain = gain
+        self.lost = dict.fromkeys(subtasks, False)
+        for task in subtasks.values():
+            if self.held:
+                task.gain = 0.0
+            else:
+                stack.disable(task)
+
+    @property
+    def all_released(self) -> bool:
+        """Whether every sub-task has reached its time."""
+        return not self.pending
+
+    def released(self, name: str) -> bool:
+        """Whether sub-task ``name`` has reached its time."""
+        return name not in self.pending
+
+    def at(self, t: float) -> None:
+        """Release the sub-tasks whose time is ``t`` [s] or earlier."""
+        for name in [n for n, start in self.pending.items() if t >= start - 1e-12]:
+            del self.pending[name]
+            if not self.held:
+                self.stack.enable(self.subtasks[name])
+            self._set_gain(name)
+
+    def hold(self, name: str, lost: bool) -> None:
+        """Whether sub-task ``name``'s plane is lost: then it holds (gain 0)."""
+        self.lost[name] = lost
+        self._set_gain(name)
+
+    def _set_gain(self, name: str) -> None:
+        acting = self.released(name) and not self.lost[name]
+        self.subtasks[name].gain = self.gain if acting else 0.0
 
 
 def print_progress(t: float, duration: float) -> None:

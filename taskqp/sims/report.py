@@ -69,6 +69,8 @@ def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str
             for name in SUBTASKS
         },
         "shelf_motion_after_wall1_activation_mm": None if motion is None else motion * 1e3,
+        "activation_mode": result.activation_mode,
+        "joint_motion": _joint_motion(result),
         "levels_not_met_at_some_step": result.infeasible,
         "step_time_us": {
             "median": float(np.median(result.step_times) * 1e6),
@@ -80,6 +82,21 @@ def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str
     if verdict is not None:
         figures["verdict"] = verdict.as_dict()
     return _json_ready(figures)
+
+
+def _joint_motion(result: KinematicResult) -> dict[str, Any] | None:
+    """The 4th sub-task's figures (None: no 4th sub-task)."""
+    jm = result.joint_motion
+    if jm is None:
+        return None
+    links = result.clearance.get("links_structure")
+    moved = None if jm.start is None else result.moved_after("shelf", jm.start) * 1e3
+    return jm.as_dict() | {
+        "shelf_motion_after_start_mm": moved,
+        "smallest_link_structure_distance_mm": (
+            None if links is None or not links.size else float(links.min()) * 1e3
+        ),
+    }
 
 
 def _json_ready(value: Any) -> Any:
@@ -154,6 +171,21 @@ def table(result: KinematicResult) -> str:
         f"step {np.median(result.step_times) * 1e6:.0f} us median ({result.scheme}, "
         f"{result.solver})"
     )
+    jm = result.joint_motion
+    if jm is not None:
+        if jm.start is None:
+            lines.append(f"4th sub-task ({jm.joint}): not started, the part was never held")
+        else:
+            ended = {
+                "hierarchy": "the hierarchy ended it (the positioning leaves the joint no motion)",
+                "limit": f"a limit ended it ({', '.join(jm.limits)})",
+                "still moving": "still moving at the end",
+            }[jm.ended_by]
+            moved = result.moved_after("shelf", jm.start) * 1e3
+            lines.append(
+                f"4th sub-task ({jm.joint} at {jm.speed:g} rad/s) from {jm.start:.2f} s: "
+                f"{ended}; shelf moved {moved:.4f} mm after it started"
+            )
     return "\n".join(lines)
 
 
@@ -280,4 +312,46 @@ def _plots(result: KinematicResult, out: Path) -> list[Path]:
     files.append(out / "joints.png")
     fig.savefig(files[-1], dpi=120)
     plt.close(fig)
+    if result.joint_motion is not None:
+        files.append(_fig5(result, out, plt))
     return files
+
+
+def _fig5(result: KinematicResult, out: Path, plt: Any) -> Path:
+    """The paper's Fig. 5 form: the 4th sub-task's joint speed, every joint's, the distances."""
+    jm = result.joint_motion
+    assert jm is not None
+    t = result.times
+    j = jm.index
+    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    ax = axes[0]
+    ax.plot(t, result.qdot[:, j], label=f"q̇ of {jm.joint}")
+    if jm.start is not None:
+        asked = np.where(t >= jm.start, jm.speed, 0.0)
+        ax.plot(t, asked, ls="--", color="k", lw=0.8, label="asked")
+    ax.set_ylabel("4th sub-task [rad/s]")
+    ax.set_title(f"4th sub-task ({result.scheme}): ended by {jm.ended_by}")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    ax = axes[1]
+    for k in range(result.qdot.shape[1]):
+        ax.plot(t, result.qdot[:, k], lw=0.8, label=f"A{k + 1}")
+    ax.set_ylabel("joint velocities [rad/s]")
+    ax.legend(ncol=7, fontsize=7, loc="upper right")
+    ax.grid(alpha=0.3)
+    ax = axes[2]
+    for name in SUBTASKS:
+        err = np.max(np.abs(result.distances[name] - result.targets[name]), axis=1) * 1e3
+        ax.semilogy(t, np.maximum(err, 1e-4), label=f"{name} max |d − d*|")
+    ax.set_ylabel("distance error [mm]")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="upper right", fontsize=8)
+    ax.grid(alpha=0.3)
+    for ax in axes:
+        if jm.start is not None:
+            ax.axvline(jm.start, color="grey", ls=":", lw=0.8)
+    fig.tight_layout()
+    path = out / "fig5.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

@@ -52,14 +52,14 @@ from ..tasks import (
     CollisionAvoidance,
     Gaze,
     JointLimits,
-    JointVelocity,
     PlaneToPlane,
     Posture,
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner
-from .kinematic import SUBTASKS, KinematicResult, ScenarioConfig, StepLog, approach
+from .kinematic import SUBTASKS, KinematicResult, Releases, ScenarioConfig, StepLog, approach
 from .perception import PIPELINES, ParallelPerception, Percept, Perception
+from .redundancy import holds, motion_level, what_ended
 from .world import Occluder, World, check_occluders, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
@@ -71,7 +71,7 @@ class SensingConfig(ScenarioConfig):
 
     Attributes:
         scenario: ``"shelf"`` (paper Fig. 4) or ``"redundancy"`` (Fig. 5: a 4th sub-task,
-            a positive speed on joint A3).
+            a speed on one joint once the three hold the part; :mod:`taskqp.sims.redundancy`).
         noise: ``"none"`` or ``"kinect"``.
         dropout: Fraction of missing depth pixels.
         outliers: Fraction of wild depth pixels.
@@ -79,8 +79,6 @@ class SensingConfig(ScenarioConfig):
         fov: Horizontal field of view [deg] (87°, a short-range depth camera's: at 15–30 cm
             the sensor must see the three planes around the part).
         sensor_rate: Depth frames per second [Hz].
-        max_rate: Cap on each distance's rate [m/s]: a large error is closed at a bounded
-            speed, which keeps the joints below their limits and the higher sub-tasks still.
         threshold: RANSAC inlier distance [m].
         min_inliers: Fewest points for a plane to count as seen.
         search_points: The planes are searched for on at most this many points of a frame
@@ -109,7 +107,6 @@ class SensingConfig(ScenarioConfig):
     resolution: tuple[int, int] = (80, 60)
     fov: float = 87.0
     sensor_rate: float = 30.0
-    max_rate: float | None = 0.3
     threshold: float = 0.006
     min_inliers: int = 40
     search_points: int | None = 4800
@@ -347,8 +344,10 @@ def run_sensing(
     )
     levels: list[list] = [top]
     levels += [[subtasks[name]] for name in SUBTASKS]
-    if cfg.scenario == "redundancy":
-        levels.append([JointVelocity(robot, "A3", cfg.joint_speed, name="joint motion")])
+    motion = None
+    if cfg.scenario == "redundancy":  # the 4th sub-task, damped (taskqp.sims.redundancy)
+        motion = motion_level(robot, cfg.joint, cfg.joint_speed, cfg.joint_damping)
+        levels.append(list(motion))
     # below the sub-tasks: the sensor keeps looking at the corner (all three planes in view),
     # and the configuration stays near the approach one with whatever freedom is left
     gaze = Gaze("sensor", corner.believed.translation, gain=2.0, name="gaze")
@@ -361,8 +360,11 @@ def run_sensing(
     if avoidance is not None:
         stack.disable(avoidance)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
-    for task in subtasks.values():
-        stack.disable(task)
+    releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
+    if motion is not None:
+        for task in motion:
+            stack.disable(task)
+    motion_start: float | None = None
 
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     steps = log.times.size
@@ -406,7 +408,6 @@ def run_sensing(
     # after the loop); before the first frame arrives (one period, in parallel) no frame has
     # missed it yet, and the sub-task runs on the believed plane
     lost_from: dict[str, list[tuple[int, bool]]] = {n: [(0, False)] for n in subtasks}
-    pending = {n: activation[n] for n in subtasks}  # sub-tasks still to switch on [s]
 
     def apply(percept: Percept, step: int) -> None:
         """The planes of a frame reach the controller at ``step``."""
@@ -414,10 +415,8 @@ def run_sensing(
         split["extraction"] += percept.extraction
         tracked = tracker.update(percept.fits)
         for name, task in subtasks.items():
-            if tracked[name].lost:
-                task.gain = 0.0  # hold: do not chase a plane that is not there
-            else:
-                task.gain = cfg.gain
+            releases.hold(name, tracked[name].lost)  # do not chase a plane that is not there
+            if not tracked[name].lost:
                 task.set_plane(tracked[name].plane)
             lost_from[name].append((step, tracked[name].lost))
             held[name].append((step, task.plane))  # the plane it holds from this step on
@@ -444,10 +443,13 @@ def run_sensing(
                         apply(percept, i)
                 frames += 1
                 next_frame += period
-            if pending:
-                for name in [n for n, start in pending.items() if t >= start - 1e-12]:
-                    stack.enable(subtasks[name])
-                    del pending[name]
+            releases.at(t)
+            if motion is not None and motion_start is None and releases.all_released:
+                # the 4th sub-task starts once the three hold the part, as measured
+                if not any(releases.lost.values()) and holds(robot, subtasks, cfg.hold_tol):
+                    for task in motion:
+                        stack.enable(task)
+                    motion_start = t
             start = time.perf_counter()
             result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
             elapsed = time.perf_counter() - start
@@ -461,6 +463,11 @@ def run_sensing(
     finally:
         if worker is not None:
             worker.close()
+    joint_motion = None
+    if motion is not None:
+        joint_motion = what_ended(
+            robot, stack, motion[0], cfg.joint, motion_start, cfg.scheme, cfg.solver
+        )
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
@@ -480,6 +487,8 @@ def run_sensing(
         wall_time=wall,
         startup_time=startup_time,
         clearance=clearance,
+        activation_mode=cfg.activation_mode,
+        joint_motion=joint_motion,
     )
 
 
