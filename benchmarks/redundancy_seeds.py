@@ -12,9 +12,10 @@ per run:
 - ``shelf``: the largest change of the true shelf distances after the 4th sub-task started
   [mm];
 - ``links``: the smallest true distance of the links, gripper and sensor to the structure
-  over the run, then at the 4th sub-task's start and at the end [mm]; ``arm``: the same for
-  the arm's links 1–6 alone (the tool and the sensor are held in place with the part: the
-  self-motion moves the arm only); ``self``: the smallest self clearance over the run [mm];
+  over the run, then at the 4th sub-task's start and at the end [mm]; ``elbow``: the same for
+  links 1–4 alone (the tool, the sensor and the wrist are held in place with the part: the
+  self-motion swings the upper arm and the elbow only); ``self``: the smallest self
+  clearance over the run [mm];
 - ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run.
 
 Then per scheme how many runs meet every criterion of the paper's experiment (error ≤ 1 mm,
@@ -54,7 +55,7 @@ class Run:
     lost: bool
     shelf: float | None
     links: tuple[float, float | None, float]
-    arm: tuple[float, float | None, float]
+    elbow: tuple[float, float | None, float]
     contact: bool
     self_clearance: float
     speed: float
@@ -102,29 +103,30 @@ def one(job: tuple[str, int, float, str]) -> Run:
             None if start is None else float(links[start]) * 1e3,
             float(links[-1]) * 1e3,
         ),
-        arm=arm_clearance(r, start),
+        elbow=elbow_clearance(r, start),
         contact=min(float(v.min()) for v in r.clearance.values()) < 0.0,
         self_clearance=float(r.clearance["self"].min()) * 1e3,
         speed=float(np.max(np.abs(r.qdot) / VMAX)),
     )
 
 
-def arm_clearance(r: SensingResult, start: int | None) -> tuple[float, float | None, float]:
-    """The arm's (links 1–6) smallest true distance to the structure [mm].
+def elbow_clearance(r: SensingResult, start: int | None) -> tuple[float, float | None, float]:
+    """The smallest true distance of links 1–4 to the structure [mm].
 
     Over the run (every 10th step), at the 4th sub-task's start and at the end. The tool,
-    the sensor and the part are held in place by the positioning: the self-motion moves
-    the arm's links only.
+    the sensor, the part and the wrist are held in place by the positioning: the
+    self-motion swings the upper arm and the elbow (links 1–4) about the shoulder–wrist
+    axis, and only their distances change.
     """
     truth = with_structure(robots.load("lwr4"), r.corner.true)
-    arm = {f"link{k}_capsule0" for k in range(1, 7)}
+    elbow = {f"link{k}_capsule0" for k in range(1, 5)}
 
     def at(i: int) -> float:
         truth.update(r.q[i])
         return min(
             d.distance
             for d in truth.distances(max_distance=1.0)
-            if set(d.names) & arm and any(n.startswith("structure_") for n in d.names)
+            if set(d.names) & elbow and any(n.startswith("structure_") for n in d.names)
         )
 
     steps = list(range(0, len(r.q), 10)) + [len(r.q) - 1]
@@ -156,12 +158,12 @@ def main() -> None:
     )
     print(
         "| scheme | seed | start s | ended | error mm | lost | shelf mm "
-        "| links min / start / end mm | arm min / start / end mm | self mm | speed |"
+        "| links min / start / end mm | elbow min / start / end mm | self mm | speed |"
     )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lo, at, end = r.links
-        a_lo, a_at, a_end = r.arm
+        a_lo, a_at, a_end = r.elbow
         print(
             f"| {r.scheme} | {r.seed} | {fmt(r.start)} | {r.ended} | {r.error:.3f} "
             f"| {'yes' if r.lost else 'no'} | {fmt(r.shelf, '.3f')} "
