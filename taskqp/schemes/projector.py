@@ -63,6 +63,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import accumulate
 
 import numpy as np
 from numpy.typing import NDArray
@@ -105,15 +106,24 @@ class Damping:
         return s / (s * s + lam2)
 
 
+def kept_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
+    """``(U, Σ, Vᵀ)`` of ``M = U Σ Vᵀ`` over its kept singular values (rank tolerance).
+
+    ``V Vᵀ`` is the projector on the row space of ``M``.
+    """
+    U, s, Vt = np.linalg.svd(M, full_matrices=False)
+    rank = np.count_nonzero(s > settings.rank_tol * max(1.0, s[0]))
+    return U[:, :rank], s[:rank], Vt[:rank]
+
+
 def damped_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
     """``(U, g, Vᵀ)`` of ``M = U Σ Vᵀ`` over its kept singular values, ``g = g(Σ)``.
 
     ``Vᵀᵀ diag(g) Uᵀ`` is the damped inverse ``M^#`` and ``V Vᵀ`` the projector on the
     row space of ``M`` (rank by the rank tolerance).
     """
-    U, s, Vt = np.linalg.svd(M, full_matrices=False)
-    rank = int(np.count_nonzero(s > settings.rank_tol * max(1.0, float(s[0]))))
-    return U[:, :rank], settings.gains(s[:rank]), Vt[:rank]
+    U, s, Vt = kept_svd(M, settings)
+    return U, settings.gains(s), Vt
 
 
 def pseudo_inverse(M: _F64, settings: Damping) -> _F64:
@@ -124,12 +134,31 @@ def pseudo_inverse(M: _F64, settings: Damping) -> _F64:
     return (Vt.T * g) @ U.T
 
 
-def level_step(qdot: _F64, P: _F64, J: _F64, target: _F64, settings: Damping) -> tuple[_F64, _F64]:
-    """One step of the recursion: ``(q̇ᵢ, Pᵢ)`` from ``(q̇ᵢ₋₁, Pᵢ₋₁)`` and rows ``(Jᵢ, ėᵢ*)``."""
-    if J.shape[0] == 0:
-        return qdot, P
-    U, g, Vt = damped_svd(J @ P, settings)
-    return qdot + Vt.T @ (g * (U.T @ (target - J @ qdot))), P - Vt.T @ Vt
+def recursion(
+    qdot: _F64, P: _F64, levels: Sequence[tuple[_F64, _F64]], settings: Damping
+) -> tuple[list[_F64], list[_F64]]:
+    """The recursion over levels ``(Jᵢ, ėᵢ*)`` from ``(q̇, P)``: each level's ``q̇ᵢ`` and ``Pᵢ``.
+
+    ``Pᵢ`` and ``Vᵢ`` depend on the rows only: the projectors come first, one SVD of
+    ``Jᵢ Pᵢ₋₁`` per level, then the gains ``g(Σᵢ)`` of every level at once, then ``q̇ᵢ``.
+    """
+    factors, projectors = [], []
+    for J, _target in levels:
+        if J.shape[0]:
+            U, s, Vt = kept_svd(J @ P, settings)
+            P = P - Vt.T @ Vt
+        else:
+            U, s, Vt = np.zeros((0, 0)), np.zeros(0), np.zeros((0, P.shape[0]))
+        factors.append((U, s, Vt))
+        projectors.append(P)
+    gains = settings.gains(np.concatenate([s for _U, s, _Vt in factors]))
+    velocities, end = [], 0
+    for (J, target), (U, s, Vt) in zip(levels, factors, strict=True):
+        g, end = gains[end : end + s.size], end + s.size
+        if s.size:
+            qdot = qdot + Vt.T @ (g * (U.T @ (target - J @ qdot)))
+        velocities.append(qdot)
+    return velocities, projectors
 
 
 @dataclass(frozen=True)
@@ -173,11 +202,12 @@ class BoundRows:
         bounded = np.isfinite(stacked.lower) | np.isfinite(stacked.upper)
         self.rows = np.flatnonzero(~stacked.is_equality & bounded & (stacked.weight > 0))
         self.level = np.repeat(levels, sizes)[self.rows]
-        self.A = stacked.A[self.rows] * root[self.rows, None]
-        self.lower = stacked.lower[self.rows] * root[self.rows]
-        self.upper = stacked.upper[self.rows] * root[self.rows]
+        scale = root[self.rows]
+        self.A = stacked.A[self.rows] * scale[:, None]
+        self.lower = stacked.lower[self.rows] * scale
+        self.upper = stacked.upper[self.rows] * scale
         self.saturated = np.zeros(self.rows.size, dtype=bool)
-        self._starts = dict(zip(levels, np.cumsum([0, *sizes[:-1]]).tolist(), strict=True))
+        self._sizes, self._levels = sizes, levels
 
     @property
     def size(self) -> int:
@@ -196,10 +226,21 @@ class BoundRows:
     def excess(self, value: _F64) -> _F64:
         """How far each row is past its bounds at ``A q̇ = value`` (negative: within them).
 
-        ``value`` may hold the first rows only.
+        ``value`` is ``(r,)``, or ``(k, r)``: the rows at ``k`` velocities.
         """
-        n = value.shape[0]
-        return np.maximum(self.lower[:n] - value, value - self.upper[:n])
+        return np.maximum(self.lower - value, value - self.upper)
+
+    def first_past(self, values: _F64, forces: NDArray[np.intp], tol: float) -> int | None:
+        """The first of ``k`` levels with a row in force past a bound, if any.
+
+        Args:
+            values: ``(k, r)`` the rows at each level's ``q̇``.
+            forces: ``(k,)`` how many rows bound each level (the first).
+            tol: How far past a bound a row still counts as within it.
+        """
+        in_force = np.arange(self.size) < forces[:, None]
+        past = (in_force & (self.excess(values) > tol)).any(axis=1)
+        return int(np.argmax(past)) if past.any() else None
 
     def farthest_past(self, excess: _F64, candidates: NDArray[np.bool_]) -> int:
         """Among ``candidates``, the row farthest past a bound, of the highest level."""
@@ -226,10 +267,9 @@ class BoundRows:
 
     def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
         """The record of a level at which ``rows`` were saturated."""
+        starts = dict(zip(self._levels, np.cumsum([0, *self._sizes[:-1]]).tolist(), strict=True))
         levels = self.level[rows].tolist()
-        index = [
-            r - self._starts[lv] for r, lv in zip(self.rows[rows].tolist(), levels, strict=True)
-        ]
+        index = [r - starts[lv] for r, lv in zip(self.rows[rows].tolist(), levels, strict=True)]
         return Saturation(tuple(zip(levels, index, strict=True)), scale)
 
 
@@ -241,18 +281,20 @@ def saturated_step(
     P: _F64,
     value: _F64,
     rows: tuple[_F64, _F64],
+    plain: Step,
     bounds: BoundRows,
     force: int,
     settings: Damping,
     tol: float,
 ) -> tuple[Step, float, list[int]]:
-    """One level's step under the bounds of its level and those above (steps 1–3 above).
+    """One level's step under the bounds of its level and those above (steps 2–3 above).
 
     Args:
         qdot: ``q̇`` of the levels above.
         P: Their null-space projector.
         value: The bounded rows at ``q̇``.
         rows: The level's equality rows and targets, weighted.
+        plain: The level's step with no row held (step 1), which reaches a bound.
         bounds: The stack's bounded rows.
         force: How many of them bound this level (those of this level and above: the first).
         settings: The damped inverse's settings.
@@ -264,25 +306,21 @@ def saturated_step(
     """
 
     def step(held: dict[int, float]) -> Step:
-        after = qdot, P
-        for block in bounds.blocks(held) if held else ():
-            after = level_step(*after, *block, settings)
-        after = level_step(*after, *rows, settings)
-        return after[0], after[1], bounds.A @ after[0] if bounds.size else value
+        velocities, projectors = recursion(qdot, P, [*bounds.blocks(held), rows], settings)
+        return velocities[-1], projectors[-1], bounds.A @ velocities[-1]
 
     held: dict[int, float] = {}
-    result = step(held)
-    if force == 0 or bounds.excess(result[2][:force]).max() <= tol:
-        return result, 1.0, []  # no bound reached: the plain step
+    result = plain
     in_force = np.arange(bounds.size) < force
     free = in_force & ~bounds.saturated  # rows that may be held at this level
     past_before = in_force & (bounds.excess(value) > tol)
     best: tuple[float, Step, list[int]] | None = None
     while True:
-        past_after = bounds.excess(result[2]) > tol
+        excess = bounds.excess(result[2])
+        past_after = excess > tol
         still_past = free & past_before & past_after
         if still_past.any():  # held at its bound first: no shorter step meets it
-            k = bounds.farthest_past(bounds.excess(result[2]), still_past)
+            k = bounds.farthest_past(excess, still_past)
         else:
             fraction = bounds.crossings(value, result[2], in_force & ~past_before & past_after, tol)
             scale = min(1.0, float(fraction.min()))
@@ -303,6 +341,10 @@ def solve_projector(
 ) -> tuple[NDArray[np.float64], Outcome]:
     """Run the recursion over the levels, highest first, saturating the bounds it reaches.
 
+    The recursion runs over every level left at once; the bounds are checked at each
+    level's ``q̇`` together, and the first level that reaches one is solved again by
+    :func:`saturated_step`, the recursion going on below it.
+
     Raises:
         InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
     """
@@ -311,34 +353,40 @@ def solve_projector(
     stacked = stack_rows(levels, nv)
     root = np.sqrt(stacked.weight)
     equal = stacked.is_equality
-    A = stacked.A * root[:, None]
-    target = np.where(equal, stacked.lower, 0.0) * root
+    # the equality rows and targets of every level, weighted; level i's are those from
+    # ends[i] to ends[i + 1], ends[i] the count of equality rows before its first row
+    A = stacked.A[equal] * root[equal, None]
+    target = stacked.lower[equal] * root[equal]
     sizes = [lv.size for lv in levels]
-    # each level's count of inequality rows, from the running count over the stacked rows
-    running = np.concatenate(([0], np.cumsum(~equal)))
-    unequal = np.diff(running[np.cumsum([0, *sizes])]).tolist()
+    ends = np.searchsorted(np.flatnonzero(equal), [0, *accumulate(sizes)]).tolist()
     bounds = BoundRows(stacked, root, sizes, [lv.index for lv in levels])
-    forces = np.searchsorted(bounds.level, [lv.index for lv in levels], side="right").tolist()
+    forces = np.searchsorted(bounds.level, [lv.index for lv in levels], side="right")
+    solved = [i for i, size in enumerate(sizes) if size]  # the levels with rows
+    rows = [(A[ends[i] : ends[i + 1]], target[ends[i] : ends[i + 1]]) for i in solved]
     qdot, P = np.zeros(nv), np.eye(nv)
     value = np.zeros(bounds.size)  # the bounded rows at q̇
     records: dict[int, Saturation] = {}
-    end = 0
-    for level, size, force, inequalities in zip(levels, sizes, forces, unequal, strict=True):
-        start, end = end, end + size
-        if size == 0:
-            continue
-        equalities = (A[start:end], target[start:end])
-        if inequalities:  # the level's equality rows only
-            mask = equal[start:end]
-            equalities = (equalities[0][mask], equalities[1][mask])
+    first = 0
+    while first < len(solved):
+        velocities, projectors = recursion(qdot, P, rows[first:], settings)
+        values = np.array(velocities) @ bounds.A.T
+        reached = bounds.first_past(values, forces[solved[first:]], tol)
+        if reached is None:  # no bound reached: the plain recursion
+            qdot = velocities[-1]
+            break
+        if reached:  # the levels above it take their plain steps
+            qdot, P, value = velocities[reached - 1], projectors[reached - 1], values[reached - 1]
+        k = first + reached
+        plain = velocities[reached], projectors[reached], values[reached]
         (new_qdot, P, after), scale, held = saturated_step(
-            qdot, P, value, equalities, bounds, force, settings, tol
+            qdot, P, value, rows[k], plain, bounds, int(forces[solved[k]]), settings, tol
         )
         if scale < 1.0 or held:
-            records[level.index] = bounds.saturation(held, scale)
+            records[levels[solved[k]].index] = bounds.saturation(held, scale)
             bounds.saturated[held] = True
             qdot = qdot + scale * (new_qdot - qdot)
             value = value + scale * (after - value)
         else:
             qdot, value = new_qdot, after
+        first = k + 1
     return qdot, Outcome(raw=records or None, stacked=stacked)
