@@ -9,7 +9,8 @@ from _helpers import RowsTask, closed_loop, equality, random_q
 
 import taskqp as tq
 from taskqp.schemes import SchemeConfig
-from taskqp.schemes.projector import Damping, Saturation, pseudo_inverse
+from taskqp.schemes.projector import BoundRows, Damping, Saturation, pseudo_inverse, recursion
+from taskqp.task import Rows
 
 NV = 7
 DEFAULTS = Damping.of(SchemeConfig())
@@ -143,6 +144,57 @@ def test_pseudo_inverse_properties() -> None:
     np.testing.assert_allclose(M @ Mp @ M, M, atol=1e-10)
     np.testing.assert_allclose(Mp @ M @ Mp, Mp, atol=1e-10)
     np.testing.assert_allclose(Mp, np.linalg.pinv(M), atol=1e-10)
+
+
+def _level(rng: np.random.Generator, singular: list[float]) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``J = U diag(σ) Vᵀ`` of the given singular values, random ``U``, ``V``, and a target."""
+    m = len(singular)
+    U = np.linalg.qr(rng.normal(size=(m, m)))[0]
+    V = np.linalg.qr(rng.normal(size=(NV, m)))[0]
+    return (U * singular) @ V.T, rng.normal(size=m)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_a_pass_of_the_recursion_is_the_level_by_level_formula(seed: int) -> None:
+    """A pass of ``recursion`` is the recursion level by level (1e-9).
+
+    ``q̇ᵢ = q̇ᵢ₋₁ + (JᵢPᵢ₋₁)^# (ėᵢ* − Jᵢq̇ᵢ₋₁)`` and ``Pᵢ = Pᵢ₋₁ − (JᵢPᵢ₋₁)⁺(JᵢPᵢ₋₁)``, damped
+    levels and a level without rows among them, from a random ``q̇`` and the projector of two
+    random rows, as a pass below held rows starts.
+    """
+    rng = np.random.default_rng(seed)
+    B = rng.normal(size=(2, NV))
+    qdot, P = rng.normal(size=NV), np.eye(NV) - np.linalg.pinv(B) @ B
+    eps = DEFAULTS.config.singular_threshold
+    levels = [
+        _level(rng, [1.0, 0.3, 0.5 * eps]),  # one singular value damped
+        (np.zeros((0, NV)), np.zeros(0)),
+        _level(rng, [2.0, 0.1]),
+        _level(rng, [0.2 * eps]),
+    ]
+    velocities, projectors = recursion(qdot, P, levels, DEFAULTS)
+    for (J, target), velocity, projector in zip(levels, velocities, projectors, strict=True):
+        JP = J @ P
+        qdot = qdot + pseudo_inverse(JP, DEFAULTS) @ (target - J @ qdot)
+        if J.shape[0]:
+            s = np.linalg.svd(JP, compute_uv=False)
+            P = P - np.linalg.pinv(JP, rcond=1e-9 * max(1.0, s[0]) / s[0]) @ JP
+        np.testing.assert_allclose(velocity, qdot, rtol=0, atol=1e-9 * np.abs(qdot).max())
+        np.testing.assert_allclose(projector, P, rtol=0, atol=1e-9)
+
+
+def test_the_first_level_past_a_bound_counts_only_the_rows_in_force() -> None:
+    """``first_past``: a row past its bound at a level above its own does not count there."""
+    A = np.eye(4, NV)
+    lower, upper = np.array([-1.0, -1.0, -1.0, 0.5]), np.array([1.0, 1.0, 1.0, 0.5])
+    stacked = Rows(A, lower, upper, np.ones(4))  # levels 0 (rows 0, 1) and 1 (rows 2, 3)
+    bounds = BoundRows(stacked, np.ones(4), [2, 2], [0, 1])
+    assert bounds.size == 3  # the equality row 3 is no bound
+    forces = np.array([2, 3, 3])  # at levels 0, 1 and 1 again
+    values = np.array([[0.0, 0.5, 5.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.1]])
+    assert bounds.first_past(values, forces, 1e-9) == 2
+    assert bounds.first_past(values[:2], forces[:2], 1e-9) is None
+    assert bounds.first_past(values[:2], np.array([3, 3]), 1e-9) == 0
 
 
 def _singular_stack(robot: tq.Robot, joint: int, angle: float) -> tq.Stack:

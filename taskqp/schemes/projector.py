@@ -14,6 +14,9 @@ tolerance (one SVD per level):
 ``Vᵢ g(Σᵢ) Uᵢᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
 ``Vᵢ Vᵢᵀ = (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)``: ``Pᵢ`` is the exact projector on the null space of
 levels ``1…i`` whether or not they are damped, so a level never disturbs a higher one.
+``Pᵢ``, ``Uᵢ``, ``Σᵢ`` and ``Vᵢ`` depend on the rows only, not on ``q̇`` or the damping: a
+pass of :func:`recursion` takes the SVDs level by level, then ``g(Σᵢ)`` of every level at
+once, then ``q̇ᵢ``.
 
 **Damping** (the variable damping factor of Chiaverini 1997, after Maciejewski & Klein
 1988, applied to every singular value below the threshold ``ε``). Each kept ``σ`` is
@@ -56,7 +59,10 @@ held rows cannot all be met (they conflict, with each other or with higher level
 damped); the level's step then keeps its direction. A row within its bounds at ``q̇ = 0`` (a
 velocity limit, say) is within them (to ``feasibility_tol``) after every level: with the
 velocity limits in the stack, ``|q̇| ≤ v_max`` at any configuration. Where no bound is
-reached, this is the recursion above.
+reached, this is the recursion above. The bounds are checked at every level's ``q̇ᵢ`` of a
+pass together; the first level at which a row in force (of that level or above) is past
+one goes on from its step in the pass, step 1 with no row held, to steps 2–4, and a new
+pass runs from the ``(q̇, P)`` it keeps for the levels below.
 """
 
 from __future__ import annotations
