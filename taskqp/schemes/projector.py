@@ -366,9 +366,10 @@ def solve_projector(
     sizes = [lv.size for lv in levels]
     ends = np.searchsorted(np.flatnonzero(equal), [0, *accumulate(sizes)]).tolist()
     bounds = BoundRows(stacked, root, sizes, [lv.index for lv in levels])
-    forces = np.searchsorted(bounds.level, [lv.index for lv in levels], side="right")
     solved = [i for i, size in enumerate(sizes) if size]  # the levels with rows
     rows = [(A[ends[i] : ends[i + 1]], target[ends[i] : ends[i + 1]]) for i in solved]
+    # how many bounded rows bound each of them: those of its level and above
+    forces = np.searchsorted(bounds.level, [levels[i].index for i in solved], side="right")
     qdot, P = np.zeros(nv), np.eye(nv)
     value = np.zeros(bounds.size)  # the bounded rows at q̇
     records: dict[int, Saturation] = {}
@@ -376,7 +377,7 @@ def solve_projector(
     while first < len(solved):
         velocities, projectors = recursion(qdot, P, rows[first:], settings)
         values = np.array(velocities) @ bounds.A.T
-        reached = bounds.first_past(values, forces[solved[first:]], tol)
+        reached = bounds.first_past(values, forces[first:], tol)
         if reached is None:  # no bound reached: the plain recursion
             qdot = velocities[-1]
             break
@@ -385,7 +386,7 @@ def solve_projector(
         k = first + reached
         plain = velocities[reached], projectors[reached], values[reached]
         (new_qdot, P, after), scale, held = saturated_step(
-            qdot, P, value, rows[k], plain, bounds, int(forces[solved[k]]), settings, tol
+            qdot, P, value, rows[k], plain, bounds, int(forces[k]), settings, tol
         )
         if scale < 1.0 or held:
             records[levels[solved[k]].index] = bounds.saturation(held, scale)
