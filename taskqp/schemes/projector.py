@@ -293,7 +293,10 @@ def saturated_step(
     settings: Damping,
     tol: float,
 ) -> tuple[Step, float, list[int]]:
-    """One level's step under the bounds of its level and those above (steps 2–3 above).
+    """One level's step under the bounds of its level and those above (steps 1–3 above).
+
+    It starts from the level's plain step, one that reaches a bound, and takes step 1
+    again for each row it holds.
 
     Args:
         qdot: ``q̇`` of the levels above.
