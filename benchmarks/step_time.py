@@ -71,8 +71,11 @@ def paper(steps: int) -> None:
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.10, 10.0, 0)
     approach(robot, corner, standoff=0.13)
-    config = KinematicConfig(redundancy=True)
-    stack, _subtasks, _ = paper_stack(robot, corner, config)
+    stack, _subtasks, _ = paper_stack(robot, corner, KinematicConfig())
+    # level 4 as the stack this table has always timed: an undamped speed on A3 (the
+    # redundancy scenario's own level, A1 damped, is left out: its Damping rows send DAQP's
+    # native mode to the cascade at every step it is unmet)
+    stack = tq.Stack([*stack.levels, [tq.tasks.JointVelocity(robot, "A3", 0.3)]])
     # the states: a closed loop at 1 kHz under HQP (native)
     states = np.empty((steps, robot.nv))
     for i in range(steps):

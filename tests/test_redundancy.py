@@ -105,6 +105,22 @@ def test_a_limit_that_ends_it_is_named() -> None:
     assert result.q[-1, 6] - robot.lower[6] < 0.05
 
 
+def test_self_collision_that_ends_it_is_named() -> None:
+    """A3 driven positive folds the forearm onto the tool: the self-collision rows end it.
+
+    The collision level (one task for the self and the structure pairs in the kinematic
+    loop) is named, and the robot's own clearance comes to the 3 mm it keeps, and no less.
+    """
+    result = run_kinematic(
+        KinematicConfig(redundancy=True, joint="A3", joint_speed=0.3, seed=0, duration=8.0)
+    )
+    jm = result.joint_motion
+    assert jm.ended_by == "limit" and jm.limits == ("CollisionAvoidance",), jm
+    own = result.clearance["self"]
+    assert own[-1] == pytest.approx(0.003, abs=2e-4)
+    assert float(own.min()) >= 0.003 - 1e-5
+
+
 def test_held_sub_tasks_keep_their_distance_until_released() -> None:
     """Held (the paper's reading), wall 2 stays put before 4 s; enabled, it drifts."""
     held = run_kinematic(KinematicConfig(seed=0, dt=1e-3, activation_mode="held"))
