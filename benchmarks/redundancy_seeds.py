@@ -16,11 +16,12 @@ per run:
   links 1–4 alone (the tool, the sensor and the wrist are held in place with the part: the
   self-motion swings the upper arm and the elbow only); ``self``: the smallest self
   clearance over the run [mm];
-- ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run.
+- ``speed``: the largest ``|q̇ᵢ| / v_max,i`` over the run; ``limit margin``: the smallest
+  distance of a joint to its position limit over the run [deg].
 
 Then per scheme how many runs meet every criterion of the paper's experiment (error ≤ 1 mm,
 no plane lost at the end, shelf moved < 0.5 mm, ended by the hierarchy or a limit, no
-contact, speeds within the limits). Runs go two at a time in worker processes.
+contact, speeds and positions within the limits). Runs go two at a time in worker processes.
 
 Usage: ``python benchmarks/redundancy_seeds.py [--seeds N] [--duration S]
 [--scheme hqp|projector|both] [--activation-mode held|enabled]``.
@@ -39,7 +40,8 @@ from taskqp import robots
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
 from taskqp.sims.sensing import with_structure
 
-VMAX = robots.load("lwr4").velocity_limits
+LWR4 = robots.load("lwr4")
+VMAX = LWR4.velocity_limits
 
 
 @dataclass(frozen=True)
@@ -59,6 +61,7 @@ class Run:
     contact: bool
     self_clearance: float
     speed: float
+    margin: float
 
     @property
     def good(self) -> bool:
@@ -71,6 +74,7 @@ class Run:
             and self.ended_ok
             and not self.contact
             and self.speed <= 1.0 + 1e-9
+            and self.margin >= 0.0
         )
 
 
@@ -107,6 +111,7 @@ def one(job: tuple[str, int, float, str]) -> Run:
         contact=min(float(v.min()) for v in r.clearance.values()) < 0.0,
         self_clearance=float(r.clearance["self"].min()) * 1e3,
         speed=float(np.max(np.abs(r.qdot) / VMAX)),
+        margin=float(np.degrees(np.min(np.minimum(r.q - LWR4.lower, LWR4.upper - r.q)))),
     )
 
 
@@ -158,9 +163,10 @@ def main() -> None:
     )
     print(
         "| scheme | seed | start s | ended | error mm | lost | shelf mm "
-        "| links min / start / end mm | elbow min / start / end mm | self mm | speed |"
+        "| links min / start / end mm | elbow min / start / end mm | self mm | speed "
+        "| limit margin ° |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         lo, at, end = r.links
         a_lo, a_at, a_end = r.elbow
@@ -169,7 +175,7 @@ def main() -> None:
             f"| {'yes' if r.lost else 'no'} | {fmt(r.shelf, '.3f')} "
             f"| {lo:.1f} / {fmt(at, '.1f')} / {end:.1f} "
             f"| {a_lo:.1f} / {fmt(a_at, '.1f')} / {a_end:.1f} | {r.self_clearance:.1f} "
-            f"| {r.speed:.2f} |"
+            f"| {r.speed:.2f} | {r.margin:.1f} |"
         )
     for scheme in schemes:
         mine = [r for r in rows if r.scheme == scheme]

@@ -28,7 +28,10 @@ def test_parallel_pipeline_converges_and_is_deterministic() -> None:
     second = run_sensing(SensingConfig(pipeline="parallel", seed=2, **FAST))
     for name, err in first.final_errors().items():
         assert np.max(np.abs(err)) < 5e-4, (name, err)
-    assert first.decoupling() < 1e-4
+    # at this 5 ms control period the shelf's drift after wall 1 starts is the integration's
+    # (0.24 mm sequentially at seed 0, wall 2 held while wall 1 moves the part; 0.05 mm at
+    # 1 kHz, tests/test_scenarios.py): the planes one frame late add none beyond it
+    assert first.decoupling() < 3e-4
     np.testing.assert_array_equal(first.q, second.q)
     assert "waiting" in first.time_split and first.wall_time > 0.0
 
