@@ -325,7 +325,7 @@ def _fig5(result: KinematicResult, out: Path, plt: Any) -> Path:
     j = jm.index
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     ax = axes[0]
-    ax.plot(t, result.qdot[:, j], label=f"q̇ of {jm.joint}")
+    ax.plot(t, result.qdot[:, j], label=f"{jm.joint} speed")
     if jm.start is not None:
         asked = np.where(t >= jm.start, jm.speed, 0.0)
         ax.plot(t, asked, ls="--", color="k", lw=0.8, label="asked")
