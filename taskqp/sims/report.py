@@ -182,9 +182,15 @@ def table(result: KinematicResult) -> str:
                 "still moving": "still moving at the end",
             }[jm.ended_by]
             moved = result.moved_after("shelf", jm.start) * 1e3
+            links = result.clearance.get("links_structure")
+            closest = (
+                ""
+                if links is None or not links.size
+                else f"; links {float(links.min()) * 1e3:.1f} mm from the structure at closest"
+            )
             lines.append(
                 f"4th sub-task ({jm.joint} at {jm.speed:g} rad/s) from {jm.start:.2f} s: "
-                f"{ended}; shelf moved {moved:.4f} mm after it started"
+                f"{ended}; shelf moved {moved:.4f} mm after it started{closest}"
             )
     return "\n".join(lines)
 
