@@ -90,6 +90,20 @@ def test_inequality_at_a_lower_level_is_respected(lwr4: tq.Robot, solver: str) -
     assert [lv.status for lv in res.levels] == ["optimal", "optimal", "infeasible"]
 
 
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_the_answer_is_the_smallest_q_dot_after_a_qp_level(lwr4: tq.Robot, solver: str) -> None:
+    """x0 + x1 ≥ 2 (level 0, a QP: (1, 1, 0…)), then x1 = 3 (level 1, closed form).
+
+    Every q̇ with x1 = 3 and x0 ≥ −1 is optimal for both levels; the answer is the smallest
+    one, (0, 3, 0…), not the QP's x0 = 1 carried down (the closed-form step's tie-break).
+    """
+    e = np.eye(NV)
+    stack = tq.Stack([[RowsTask(e[0] + e[1], [2.0], [np.inf])], [equality(e[1], [3.0])]])
+    res = tq.solve(lwr4, stack, solver=solver)
+    np.testing.assert_allclose(res.qdot, 3.0 * e[1], atol=1e-6)
+    assert [lv.status for lv in res.levels] == ["optimal", "optimal"]
+
+
 @pytest.mark.parametrize("solver", QP_SOLVERS)
 @pytest.mark.parametrize("seed", range(8))
 def test_native_and_cascade_agree(lwr4: tq.Robot, solver: str, seed: int) -> None:

@@ -115,3 +115,20 @@ def test_lost_planes_hold_their_tasks() -> None:
         assert np.max(np.abs(d[start:] - d[start])) < 5e-4, name
         moved |= bool(np.ptp(result.distances[name]) > 1e-3)
     assert moved  # the lower levels did move the robot: the hold is not a frozen arm
+
+
+def test_the_true_distances_are_the_structures_not_the_controllers() -> None:
+    """``result.distances`` are the part's distances to the true corner's faces.
+
+    Checked against geometry apart from the controller's planes: the part's site and the
+    structure's faces in the MuJoCo world (:func:`taskqp.sims.world.true_distances`), at
+    every 20th logged configuration. The measured distances differ from them (noise).
+    """
+    from taskqp.sims.world import true_distances
+
+    result = run_sensing(SensingConfig(noise="kinect", seed=3, **{**FAST, "duration": 2.0}))
+    steps = slice(None, None, 20)
+    truth = true_distances(result.q[steps], result.corner)
+    for name, d in result.distances.items():
+        np.testing.assert_allclose(d[steps], truth[name], atol=1e-6, err_msg=name)
+        assert np.max(np.abs(result.measured[name][steps] - truth[name])) > 1e-5, name
