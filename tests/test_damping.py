@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _helpers import HQP_SOLVERS, equality, random_q
+from _helpers import HQP_SOLVERS, RowsTask, equality, random_q
 
 import taskqp as tq
 
@@ -65,6 +65,32 @@ def test_level_is_the_damped_least_squares(lwr4: tq.Robot, scheme: str, solver) 
         assert res.levels[1].status == "infeasible"
         if solver == tq.schemes.NATIVE:
             assert res.solver == f"{tq.schemes.NATIVE}+daqp", res.recoveries
+
+
+@pytest.mark.parametrize("solver", HQP_SOLVERS)
+def test_damped_level_below_an_unmet_level_is_weighed(lwr4: tq.Robot, solver) -> None:
+    """x0 ≤ 0.1 (level 0), x0 = 0.3 (level 1, unmet), [q̇_A3 = −0.3, μ q̇ = 0] (level 2).
+
+    The damped level is solved as weighted least squares on every back-end, the native one
+    too although the first level it leaves unmet weighs its rows alike: A3 at
+    −0.3 / (1 + μ²), the other joints but A1 still.
+    """
+    e = np.eye(7)
+    stack = tq.Stack(
+        [
+            [RowsTask(e[0], [-np.inf], [0.1])],
+            [equality(e[0], [0.3])],
+            [tq.tasks.JointVelocity(lwr4, "A3", -0.3), tq.tasks.Damping(lwr4, 0.1)],
+        ]
+    )
+    res = tq.solve(lwr4, stack, solver=solver)
+    expected = np.zeros(7)
+    expected[0], expected[2] = 0.1, -0.3 / (1 + 0.01)
+    np.testing.assert_allclose(res.qdot, expected, atol=1e-7)
+    assert [lv.status for lv in res.levels][1:] == ["infeasible", "infeasible"]
+    # level 0 is met to feasibility_tol, but for ProxQP, which stops at its own tolerance
+    # and leaves the row 1.03e-9 of its scale over (within the cascade's held slack, 1e-10)
+    assert res.levels[0].worst <= (1.1e-9 if solver == "proxqp" else 1e-9)
 
 
 @pytest.mark.parametrize(("scheme", "solver"), SCHEMES)

@@ -11,7 +11,7 @@ from taskqp.sims.kinematic import KinematicConfig, run_kinematic
 
 FAST = {"dt": 5e-3, "duration": 6.0}
 SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 in every arm posture "
+    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
     "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
 )
 

@@ -9,11 +9,11 @@ from _helpers import RowsTask, closed_loop, equality, random_q
 
 import taskqp as tq
 from taskqp.schemes import SchemeConfig
-from taskqp.schemes.projector import BoundRows, Damping, Saturation, pseudo_inverse, recursion
+from taskqp.schemes.projector import BoundRows, DampedInverse, Saturation, pseudo_inverse, recursion
 from taskqp.task import Rows
 
 NV = 7
-DEFAULTS = Damping.of(SchemeConfig())
+DEFAULTS = DampedInverse.of(SchemeConfig())
 UNDAMPED = SchemeConfig(rank_tol=0.0, singular_damping=0.0)
 # how far past a bound still counts as met: the saturated steps hold a row to
 # feasibility_tol, and the rounding of the steps after it adds up to 0.7e-9 over these stacks

@@ -24,7 +24,7 @@ def robot() -> tq.Robot:
 
 
 SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 in every arm posture "
+    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
     "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
 )
 

@@ -158,6 +158,8 @@ def test_cli_reports_what_ended_it_and_starts_all_together(tmp_path) -> None:
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
     assert [summary["subtasks"][n]["activation_s"] for n in SUBTASKS] == [0.0, 0.0, 0.0]
+    # started together, the shelf's motion after wall 1 starts is its own approach: none
+    assert summary["shelf_motion_after_wall1_activation_mm"] is None
     assert summary["activation_mode"] == "held"
     motion = summary["joint_motion"]
     assert motion["joint"] == "A1" and motion["ended_by"] == "hierarchy"

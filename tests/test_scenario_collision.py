@@ -70,8 +70,8 @@ def test_no_collision_over_the_whole_run(runs: dict, seed: int) -> None:
             1,
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="its target leaves the tool within 3 mm of link 5 in every arm "
-                "posture (test_seed_1_target_leaves_no_safe_posture_to_the_arm): held "
+                reason="its target leaves the tool within 3 mm of link 5 all along the "
+                "self-motion (test_seed_1_target_leaves_no_safe_posture_to_the_arm): held "
                 "3 mm off, the part stops short of wall 2",
             ),
         ),
@@ -85,7 +85,7 @@ def test_the_run_still_converges(runs: dict, seed: int) -> None:
 
 
 def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
-    """Why seed 1 stops short: at its target the tool is within 3 mm of link 5 in every posture.
+    """Why seed 1 stops short: at its target the tool is within 3 mm of link 5 in any elbow swing.
 
     The part is brought to seed 1's true target with the limits alone (no self-collision
     rows), and the arm is then walked along its whole self-motion (the one direction the

@@ -14,7 +14,7 @@ FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0}
 # Kinect noise at the default 80×60 image: at 40×30 the shelf estimate is biased by ~2.5 mm
 NOISY = {**FAST, "resolution": (80, 60)}
 SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 in every arm posture "
+    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
     "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
 )
 

@@ -395,25 +395,30 @@ def _cascade_from(
     nv: int,
     config: SchemeConfig,
     options: dict[str, object],
-    gap: float,
+    weighed: int,
+    flag: int,
 ) -> tuple[NDArray[np.float64], Outcome, str]:
     """The cascade on ``"daqp"`` from the first level after ``above``, which DAQP met.
 
-    The levels ``above`` are held as DAQP solves them alone (the levels below, softened,
-    can leave them off within the tolerance); should DAQP not meet them alone, the cascade
-    solves the whole stack.
+    ``weighed`` is the first unmet level whose rows have different weights (this one or one
+    below it: the levels below a compromise start from it). The levels ``above`` are held
+    as DAQP solves them alone (the levels below, softened, can leave them off within the
+    tolerance), and keep DAQP's exit ``flag`` as their raw status; should DAQP not meet
+    them alone, the cascade solves the whole stack.
     """
     alone = _prefix_answer(above, rows, options, config.feasibility_tol, all_met=True)
     index = next(lv.index for lv in levels if lv.size and all(lv is not a for a in above))
     start = (index, alone) if above and alone is not None else None
     qdot, outcome = solve_cascade(levels, nv, "daqp", config, start=start)
     outcome.stacked = rows
+    if start is not None and isinstance(outcome.raw, dict):
+        outcome.raw.update({lv.index: flag for lv in above})
     held = "the levels above held as DAQP solves them alone" if start else "from the top"
     outcome.recoveries.insert(
         0,
-        f"level {index}: its tasks weigh their rows differently, which {NATIVE} ignores, "
-        f"and it is not met (off by {gap:.3g} of a row's scale): the cascade on daqp "
-        f"solved it and the levels below, {held}",
+        f"level {weighed}: its tasks weigh their rows differently, which {NATIVE} ignores, "
+        f"and it is not met: the cascade on daqp solved the stack from level {index}, "
+        f"{held}",
     )
     return qdot, outcome, f"{NATIVE}+daqp"
 
@@ -438,10 +443,10 @@ def solve_native(
     singular level) is solved again by the cascade on ``"daqp"``, which damps.
 
     An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
-    unit norm and ignores task weights (see docs/schemes.md). Where the first level its
-    answer leaves unmet holds rows of different weights (a :class:`~taskqp.tasks.Damping`
-    beside a task, say), that compromise is not the level's: the cascade on ``"daqp"``
-    solves it and the levels below, the levels above held as DAQP solves them alone
+    unit norm and ignores task weights (see docs/schemes.md). Where a level its answer
+    leaves unmet holds rows of different weights (a :class:`~taskqp.tasks.Damping` beside
+    a task, say), that compromise is not the level's: the cascade on ``"daqp"`` solves the
+    stack from the first unmet level, the levels above it held as DAQP solves them alone
     (:func:`_cascade_from`), and gives the weighted least-squares answer.
 
     Returns:
@@ -492,8 +497,11 @@ def solve_native(
         return x, Outcome(int(flag), stacked=rows), NATIVE
     first = unmet[0]
     unmet_at = [lv.index for lv in nonempty].index(first)
-    if _weighs_rows(nonempty[unmet_at]):  # a compromise DAQP cannot weigh: the cascade
-        return _cascade_from(levels, nonempty[:unmet_at], rows, nv, config, opts, worst[unmet_at])
+    weighed = [lv.index for lv in nonempty if lv.index in unmet and _weighs_rows(lv)]
+    if weighed:  # a compromise DAQP cannot weigh, at that level or below: the cascade
+        return _cascade_from(
+            levels, nonempty[:unmet_at], rows, nv, config, opts, weighed[0], int(flag)
+        )
     if unmet_at == len(nonempty) - 1:  # the last level: none below it could break it
         return x, Outcome(int(flag), stacked=rows), NATIVE
     # DAQP again on the levels down to the unmet one alone: is it at its own optimum?

@@ -82,7 +82,7 @@ _F64 = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class Damping:
+class DampedInverse:
     """The damped inverse's settings: those of a :class:`SchemeConfig` (checked there).
 
     Attributes:
@@ -94,7 +94,7 @@ class Damping:
     config: SchemeConfig
 
     @classmethod
-    def of(cls, config: SchemeConfig) -> Damping:
+    def of(cls, config: SchemeConfig) -> DampedInverse:
         """The settings of a :class:`SchemeConfig`."""
         return cls(config)
 
@@ -112,7 +112,7 @@ class Damping:
         return s / (s * s + lam2)
 
 
-def kept_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
+def kept_svd(M: _F64, settings: DampedInverse) -> tuple[_F64, _F64, _F64]:
     """``(U, Σ, Vᵀ)`` of ``M = U Σ Vᵀ`` over its kept singular values (rank tolerance).
 
     ``V Vᵀ`` is the projector on the row space of ``M``.
@@ -122,7 +122,7 @@ def kept_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
     return U[:, :rank], s[:rank], Vt[:rank]
 
 
-def damped_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
+def damped_svd(M: _F64, settings: DampedInverse) -> tuple[_F64, _F64, _F64]:
     """``(U, g, Vᵀ)`` of ``M = U Σ Vᵀ`` over its kept singular values, ``g = g(Σ)``.
 
     ``Vᵀᵀ diag(g) Uᵀ`` is the damped inverse ``M^#`` and ``V Vᵀ`` the projector on the
@@ -132,7 +132,7 @@ def damped_svd(M: _F64, settings: Damping) -> tuple[_F64, _F64, _F64]:
     return U, settings.gains(s), Vt
 
 
-def pseudo_inverse(M: _F64, settings: Damping) -> _F64:
+def pseudo_inverse(M: _F64, settings: DampedInverse) -> _F64:
     """The damped inverse ``M^# = V diag(g(σ)) Uᵀ`` (Moore–Penrose where ``σ ≥ ε``, μ = 0)."""
     if M.shape[0] == 0:
         return np.zeros((M.shape[1], 0))
@@ -141,7 +141,7 @@ def pseudo_inverse(M: _F64, settings: Damping) -> _F64:
 
 
 def recursion(
-    qdot: _F64, P: _F64, levels: Sequence[tuple[_F64, _F64]], settings: Damping
+    qdot: _F64, P: _F64, levels: Sequence[tuple[_F64, _F64]], settings: DampedInverse
 ) -> tuple[list[_F64], list[_F64]]:
     """The recursion over levels ``(Jᵢ, ėᵢ*)`` from ``(q̇, P)``: each level's ``q̇ᵢ`` and ``Pᵢ``.
 
@@ -290,7 +290,7 @@ def saturated_step(
     plain: Step,
     bounds: BoundRows,
     force: int,
-    settings: Damping,
+    settings: DampedInverse,
     tol: float,
 ) -> tuple[Step, float, list[int]]:
     """One level's step under the bounds of its level and those above (steps 1–3 above).
@@ -357,7 +357,7 @@ def solve_projector(
     Raises:
         InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
     """
-    settings = Damping.of(config)
+    settings = DampedInverse.of(config)
     tol = config.feasibility_tol
     stacked = stack_rows(levels, nv)
     root = np.sqrt(stacked.weight)

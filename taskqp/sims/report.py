@@ -39,8 +39,15 @@ def convergence_time(result: KinematicResult, name: str) -> float | None:
 
 
 def shelf_motion(result: KinematicResult) -> float | None:
-    """:meth:`KinematicResult.decoupling` [m]; None if wall 1 never started."""
-    return result.decoupling() if started(result, "wall1") else None
+    """:meth:`KinematicResult.decoupling` [m].
+
+    None if wall 1 never started, or started with the shelf (``--together``): the shelf's
+    own approach is then part of the motion after wall 1 starts, and the figure would say
+    nothing of priority.
+    """
+    if not started(result, "wall1") or result.activation["wall1"] <= result.activation["shelf"]:
+        return None
+    return result.decoupling()
 
 
 def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str, Any]:
@@ -93,6 +100,7 @@ def _joint_motion(result: KinematicResult) -> dict[str, Any] | None:
     moved = None if jm.start is None else result.moved_after("shelf", jm.start) * 1e3
     return jm.as_dict() | {
         "shelf_motion_after_start_mm": moved,
+        # the links, the gripper and the sensor, over the whole run
         "smallest_link_structure_distance_mm": (
             None if links is None or not links.size else float(links.min()) * 1e3
         ),
@@ -162,7 +170,9 @@ def table(result: KinematicResult) -> str:
         )
     trans, rot = result.corner.error
     motion = shelf_motion(result)
-    if motion is None:
+    if motion is None and started(result, "wall1"):
+        shelf = "wall 1 started with the shelf: no shelf motion after it to measure"
+    elif motion is None:
         shelf = f"wall 1 not started (at {result.activation['wall1']:g} s)"
     else:
         shelf = f"shelf moved {motion * 1e3:.4f} mm after wall 1 started"
@@ -183,10 +193,12 @@ def table(result: KinematicResult) -> str:
             }[jm.ended_by]
             moved = result.moved_after("shelf", jm.start) * 1e3
             links = result.clearance.get("links_structure")
+            after = int(np.searchsorted(result.times, jm.start - 1e-12))
             closest = (
                 ""
-                if links is None or not links.size
-                else f"; links {float(links.min()) * 1e3:.1f} mm from the structure at closest"
+                if links is None or not links[after:].size
+                else f"; the links and the tool {float(links[after:].min()) * 1e3:.1f} mm "
+                "from the structure at closest since"
             )
             lines.append(
                 f"4th sub-task ({jm.joint} at {jm.speed:g} rad/s) from {jm.start:.2f} s: "

@@ -31,8 +31,11 @@ class Damping(Task):
     so, and stops smoothly where its joint reaches the end of its self-motion range
     (``taskqp run redundancy``). The scheme's own damping
     (:attr:`~taskqp.SchemeConfig.singular_damping`) acts below ``σ = 10⁻³`` in every level;
-    this one acts in its level only, at any ``σ``, and it always costs: the level is
-    reported ``infeasible`` while any joint moves.
+    this one is set in one level, at any ``σ``, and it always costs: the level is reported
+    ``infeasible`` while any joint moves. Two consequences of its full-rank rows: the
+    level's answer is unique, so no level below it moves anything; and ``μ²‖q̇‖²`` weighs
+    the whole ``q̇`` there, the levels above's share included. A weight set to 0 leaves it
+    out, as for any task.
 
     Args:
         robot: The robot (sets the dimension ``nv``).
