@@ -167,14 +167,15 @@ def test_cli_reports_what_ended_it_and_starts_all_together(tmp_path) -> None:
     assert (out / "fig5.png").stat().st_size > 10_000
 
 
-def test_releases_hold_lost_and_waiting_sub_tasks_in_both_modes(lwr4: tq.Robot) -> None:
+def test_releases_hold_lost_and_waiting_sub_tasks_in_both_modes() -> None:
     """Gain 0 until the release and while the plane is lost; in the stack or out of it."""
     from taskqp.sims.corner import make_corner
     from taskqp.sims.kinematic import Releases
 
     corner = make_corner(0.1, 10.0, 0)
+    robot = tq.robots.load("lwr4")  # paper_stack adds the structure to its robot
     for mode in ("held", "enabled"):
-        stack, subtasks, _ = paper_stack(lwr4, corner, KinematicConfig())
+        stack, subtasks, _ = paper_stack(robot, corner, KinematicConfig())
         releases = Releases(stack, subtasks, {"shelf": 0.0, "wall1": 2.0, "wall2": 4.0}, mode, 5.0)
         wall1 = subtasks["wall1"]
         # held: in the stack with gain 0; enabled: out of it (its gain acts on nothing)
@@ -192,18 +193,18 @@ def test_releases_hold_lost_and_waiting_sub_tasks_in_both_modes(lwr4: tq.Robot) 
         assert releases.all_released and subtasks["wall2"].gain == 5.0
 
 
-def test_what_ended_leaves_the_stack_as_it_was(lwr4: tq.Robot) -> None:
+def test_what_ended_leaves_the_stack_as_it_was() -> None:
     """A disabled top-level task stays disabled, the others enabled, whatever it solves."""
     from taskqp.sims.corner import make_corner
     from taskqp.sims.redundancy import what_ended
 
-    lwr4.update(lwr4.home)
+    robot = tq.robots.load("lwr4")  # paper_stack adds the structure to its robot
     config = KinematicConfig(redundancy=True)
-    stack, _subtasks, motion = paper_stack(lwr4, make_corner(0.1, 10.0, 0), config)
+    stack, _subtasks, motion = paper_stack(robot, make_corner(0.1, 10.0, 0), config)
     top = stack.levels[0]
     stack.disable(top[1])
     before = [stack.is_enabled(task) for task in stack.tasks]
-    jm = what_ended(lwr4, stack, motion[0], "A1", 1.0, "hqp", None)
+    jm = what_ended(robot, stack, motion[0], "A1", 1.0, "hqp", None)
     assert [stack.is_enabled(task) for task in stack.tasks] == before
     assert jm.ended_by in ("hierarchy", "limit", "still moving")
 
