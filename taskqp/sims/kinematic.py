@@ -32,7 +32,7 @@ from ..tasks import (
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner, part_target
-from .redundancy import JointMotion, holds, motion_level, what_ended
+from .redundancy import FourthSubTask, JointMotion, motion_level
 
 SUBTASKS = ("shelf", "wall1", "wall2")
 ACTIVATION_MODES = ("held", "enabled")
@@ -335,21 +335,15 @@ def run_kinematic(
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    if motion is not None:
-        for task in motion:
-            stack.disable(task)
-    motion_start: float | None = None
+    fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     settings = SchemeConfig()
     part_frame = robot.part.frame  # type: ignore[attr-defined]
     next_report = 0.0
     for i, t in enumerate(log.times):
         releases.at(float(t))
-        if motion is not None and motion_start is None and releases.all_released:
-            if holds(robot, subtasks, cfg.hold_tol):
-                for task in motion:
-                    stack.enable(task)
-                motion_start = float(t)
+        if fourth is not None:
+            fourth.update(robot, subtasks, releases.all_acting, float(t))
         start = time.perf_counter()
         result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
         log.record(i, robot, result, time.perf_counter() - start)
@@ -357,11 +351,7 @@ def run_kinematic(
         if progress is not None and t >= next_report:
             progress(float(t), cfg.duration)
             next_report += 0.5
-    joint_motion = None
-    if motion is not None:
-        joint_motion = what_ended(
-            robot, stack, motion[0], cfg.joint, motion_start, cfg.scheme, cfg.solver
-        )
+    joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
     log.replay(robot, part_frame, subtasks)
     from .sensing import true_clearance
 
@@ -407,6 +397,11 @@ class Releases:
     def all_released(self) -> bool:
         """Whether every sub-task has reached its time."""
         return not self.pending
+
+    @property
+    def all_acting(self) -> bool:
+        """Whether every sub-task has reached its time and none has its plane lost."""
+        return self.all_released and not any(self.lost.values())
 
     def released(self, name: str) -> bool:
         """Whether sub-task ``name`` has reached its time."""

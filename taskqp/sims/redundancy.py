@@ -83,6 +83,45 @@ def motion_level(
     )
 
 
+class FourthSubTask:
+    """The 4th sub-task's level in a scenario loop: out of the stack until the part is held.
+
+    Args:
+        stack: The stack that holds the level (:func:`motion_level`), disabled here.
+        level: The level's joint speed and damping.
+        joint: The joint's name.
+        hold_tol: It starts once every sub-task acts and every distance is within this
+            of its target [m] (:func:`holds`).
+
+    Attributes:
+        start: When it started [s] (None: not yet).
+    """
+
+    def __init__(
+        self, stack: Stack, level: tuple[JointVelocity, Damping], joint: str, hold_tol: float
+    ):
+        self.stack = stack
+        self.level = level
+        self.joint = joint
+        self.hold_tol = hold_tol
+        self.start: float | None = None
+        for task in level:
+            stack.disable(task)
+
+    def update(
+        self, robot: Robot, subtasks: dict[str, PlaneToPlane], acting: bool, t: float
+    ) -> None:
+        """Start at ``t`` [s] if the sub-tasks all act (``acting``) and hold the part."""
+        if self.start is None and acting and holds(robot, subtasks, self.hold_tol):
+            for task in self.level:
+                self.stack.enable(task)
+            self.start = t
+
+    def what_ended(self, robot: Robot, scheme: str, solver: str | None) -> JointMotion:
+        """:func:`what_ended` at the robot's current (last) state."""
+        return what_ended(robot, self.stack, self.level[0], self.joint, self.start, scheme, solver)
+
+
 def holds(robot: Robot, subtasks: dict[str, PlaneToPlane], tol: float) -> bool:
     """Whether every distance of every sub-task is within ``tol`` [m] of its target."""
     return all(

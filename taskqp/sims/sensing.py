@@ -59,7 +59,7 @@ from ..tasks import (
 from .corner import MATES, Corner, make_corner
 from .kinematic import SUBTASKS, KinematicResult, Releases, ScenarioConfig, StepLog, approach
 from .perception import PIPELINES, ParallelPerception, Percept, Perception
-from .redundancy import holds, motion_level, what_ended
+from .redundancy import FourthSubTask, motion_level
 from .world import Occluder, World, check_occluders, structure_boxes
 
 SCENARIOS = ("shelf", "redundancy")
@@ -361,10 +361,7 @@ def run_sensing(
         stack.disable(avoidance)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    if motion is not None:
-        for task in motion:
-            stack.disable(task)
-    motion_start: float | None = None
+    fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
 
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     steps = log.times.size
@@ -444,12 +441,8 @@ def run_sensing(
                 frames += 1
                 next_frame += period
             releases.at(t)
-            if motion is not None and motion_start is None and releases.all_released:
-                # the 4th sub-task starts once the three hold the part, as measured
-                if not any(releases.lost.values()) and holds(robot, subtasks, cfg.hold_tol):
-                    for task in motion:
-                        stack.enable(task)
-                    motion_start = t
+            if fourth is not None:  # it starts once the three hold the part, as measured
+                fourth.update(robot, subtasks, releases.all_acting, t)
             start = time.perf_counter()
             result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
             elapsed = time.perf_counter() - start
@@ -463,11 +456,7 @@ def run_sensing(
     finally:
         if worker is not None:
             worker.close()
-    joint_motion = None
-    if motion is not None:
-        joint_motion = what_ended(
-            robot, stack, motion[0], cfg.joint, motion_start, cfg.scheme, cfg.solver
-        )
+    joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
