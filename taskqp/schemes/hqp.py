@@ -391,6 +391,7 @@ def _weighs_rows(level: LevelRows) -> bool:
 def _cascade_from(
     levels: Sequence[LevelRows],
     above: Sequence[LevelRows],
+    first: int,
     rows: Rows,
     nv: int,
     config: SchemeConfig,
@@ -398,17 +399,16 @@ def _cascade_from(
     weighed: int,
     flag: int,
 ) -> tuple[NDArray[np.float64], Outcome, str]:
-    """The cascade on ``"daqp"`` from the first level after ``above``, which DAQP met.
+    """The cascade on ``"daqp"`` from level ``first``, the first DAQP left unmet.
 
-    ``weighed`` is the first unmet level whose rows have different weights (this one or one
-    below it: the levels below a compromise start from it). The levels ``above`` are held
+    ``weighed`` is the first unmet level whose rows have different weights (``first`` or
+    one below it: the levels below a compromise start from it). The levels ``above`` are held
     as DAQP solves them alone (the levels below, softened, can leave them off within the
     tolerance), and keep DAQP's exit ``flag`` as their raw status; should DAQP not meet
     them alone, the cascade solves the whole stack.
     """
     alone = _prefix_answer(above, rows, options, config.feasibility_tol, all_met=True)
-    index = next(lv.index for lv in levels if lv.size and all(lv is not a for a in above))
-    start = (index, alone) if above and alone is not None else None
+    start = (first, alone) if above and alone is not None else None
     qdot, outcome = solve_cascade(levels, nv, "daqp", config, start=start)
     outcome.stacked = rows
     if start is not None and isinstance(outcome.raw, dict):
@@ -417,7 +417,7 @@ def _cascade_from(
     outcome.recoveries.insert(
         0,
         f"level {weighed}: its tasks weigh their rows differently, which {NATIVE} ignores, "
-        f"and it is not met: the cascade on daqp solved the stack from level {index}, "
+        f"and it is not met: the cascade on daqp solved the stack from level {first}, "
         f"{held}",
     )
     return qdot, outcome, f"{NATIVE}+daqp"
@@ -500,7 +500,7 @@ def solve_native(
     weighed = [lv.index for lv in nonempty if lv.index in unmet and _weighs_rows(lv)]
     if weighed:  # a compromise DAQP cannot weigh, at that level or below: the cascade
         return _cascade_from(
-            levels, nonempty[:unmet_at], rows, nv, config, opts, weighed[0], int(flag)
+            levels, nonempty[:unmet_at], first, rows, nv, config, opts, weighed[0], int(flag)
         )
     if unmet_at == len(nonempty) - 1:  # the last level: none below it could break it
         return x, Outcome(int(flag), stacked=rows), NATIVE
