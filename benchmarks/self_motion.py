@@ -22,6 +22,7 @@ from taskqp import robots, solve
 from taskqp.sims import KinematicConfig, run_kinematic
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import approach, paper_stack
+from taskqp.sims.redundancy import self_motion
 from taskqp.sims.sensing import pair_categories, with_structure
 
 ELBOW = [f"link{k}_capsule0" for k in (1, 2, 3, 4)]
@@ -51,12 +52,6 @@ def main() -> None:
                     out[surface] = min(out[surface], d.distance)
         return out, own
 
-    def rows(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        robot.update(q)
-        J = np.vstack([task.jacobian(robot) for task in subtasks.values()])
-        e = np.concatenate([task.distance(robot) - task.target for task in subtasks.values()])
-        return J, e
-
     start = robot.q
     step = 0.005
     print("psi: arc length along the free direction [rad]; distances of links 1–4 [mm]")
@@ -64,11 +59,8 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     extrema: list[tuple[float, str, dict[str, float], float]] = []
     for sign in (1.0, -1.0):
-        q, previous = start.copy(), None
-        for k in range(801):  # 4 rad each way
-            J, e = rows(q)
-            n = np.linalg.svd(J)[2][-1]
-            n = sign * n if previous is None else (n if n @ previous > 0 else -n)
+        previous = None
+        for k, (q, n) in enumerate(self_motion(robot, subtasks, start, sign, step, 800)):
             if previous is not None:  # a sign change, not rounding about zero (A4's entry)
                 flips = (np.sign(n) != np.sign(previous)) & (np.abs(n - previous) > 1e-6)
                 for j in np.flatnonzero(flips):
@@ -82,7 +74,6 @@ def main() -> None:
                     f"| {near['shelf'] * 1e3:.0f} | {near['wall1'] * 1e3:.0f} "
                     f"| {near['wall2'] * 1e3:.0f} | {own * 1e3:.1f} |"
                 )
-            q = robot.integrate((n + np.linalg.pinv(J) @ (-50.0 * e)) * step, 1.0)
     print("\nwhere a joint's entry of the free direction changes sign (its range ends)")
     print("| psi | joint | shelf | wall 1 | wall 2 | self |")
     print("|---|---|---|---|---|---|")

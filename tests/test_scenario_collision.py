@@ -96,6 +96,7 @@ def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
     A6 < 0; the other postures are a reconfiguration away).
     """
     from taskqp.sims.kinematic import KinematicConfig, paper_stack
+    from taskqp.sims.redundancy import self_motion
 
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.10, 10.0, 1)
@@ -114,24 +115,12 @@ def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
         truth.update(q)
         return min(d.distance for d in truth.distances(max_distance=0.1) if d.pair in self_pairs)
 
-    def positioning(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        robot.update(q)
-        J = np.vstack([task.jacobian(robot) for task in subtasks.values()])
-        e = np.concatenate([task.distance(robot) - task.target for task in subtasks.values()])
-        return J, e
-
     start = robot.q
     best = -np.inf
-    for sign in (1.0, -1.0):
-        q, previous = start.copy(), None
-        for k in range(1300):  # 6.5 rad of self-motion each way: the whole loop
-            J, e = positioning(q)
-            n = np.linalg.svd(J)[2][-1]
-            n = sign * n if previous is None else (n if n @ previous > 0 else -n)
-            previous = n
-            if k % 10 == 0:
+    for sign in (1.0, -1.0):  # 6.5 rad of self-motion each way: the whole loop
+        for k, (q, _n) in enumerate(self_motion(robot, subtasks, start, sign, 0.005, 1300)):
+            if k % 10 == 0 and k < 1300:
                 best = max(best, self_clearance(q))
-            q = robot.integrate((n + np.linalg.pinv(J) @ (-50.0 * e)) * 0.005, 1.0)
-        J, e = positioning(q)
-        assert np.max(np.abs(e)) < 1e-5  # the walk kept the part at its target (10 µm)
+        for task in subtasks.values():  # the walk kept the part at its target (10 µm)
+            assert np.max(np.abs(task.distance(robot) - task.target)) < 1e-5
     assert 0.0 < best < 0.003

@@ -20,9 +20,11 @@ that level it would still move; the limits that block it are named).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..robot import Robot
 from ..schemes import solve
@@ -128,6 +130,36 @@ def holds(robot: Robot, subtasks: dict[str, PlaneToPlane], tol: float) -> bool:
         float(np.max(np.abs(task.distance(robot) - task.target))) <= tol
         for task in subtasks.values()
     )
+
+
+def self_motion(
+    robot: Robot,
+    subtasks: dict[str, PlaneToPlane],
+    start: NDArray[np.float64],
+    sign: float,
+    step: float,
+    steps: int,
+) -> Iterator[tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """Walk the one direction the sub-tasks leave free, the part kept at its target.
+
+    From ``start`` ``(nq,)``, ``steps`` steps of arc length ``step`` [rad] along the unit
+    null direction ``n`` of the sub-tasks' stacked Jacobian ``J`` (turned by ``sign`` at the
+    start, then kept continuous), each with the correction ``J⁺(−50 e)`` of the distance
+    errors ``e``. Yields every configuration, the start and the one after each step
+    (``steps + 1`` in all), with its ``n``; the robot is left at the last one.
+    """
+    q = np.array(start, dtype=float)
+    previous: NDArray[np.float64] | None = None
+    for k in range(steps + 1):
+        robot.update(q)
+        J = np.vstack([task.jacobian(robot) for task in subtasks.values()])
+        e = np.concatenate([task.distance(robot) - task.target for task in subtasks.values()])
+        n = np.linalg.svd(J)[2][-1]
+        n = sign * n if previous is None else (n if n @ previous > 0 else -n)
+        previous = n
+        yield q, n
+        if k < steps:
+            q = robot.integrate((n + np.linalg.pinv(J) @ (-50.0 * e)) * step, 1.0)
 
 
 def what_ended(
