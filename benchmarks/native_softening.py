@@ -27,7 +27,7 @@ from taskqp.schemes.base import relative_gaps
 from taskqp.stack import stack_rows
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from test_priority import as_stack, random_stack
+from _helpers import as_stack, random_stack
 
 
 def daqp_hierarchical(robot: tq.Robot, levels: list[list]) -> np.ndarray:

@@ -10,8 +10,8 @@
    (and, for taskqp, integrating q̇) is left out of the timed step.
 
 Usage: ``python benchmarks/step_time.py [--steps N] [--rounds R] [--breakdown]``. Prints
-median and p95 [µs] and the ratio to the first row of each table; the Panda table pools
-``R`` interleaved rounds and prints each round's median too.
+median and p95 [µs] and the ratio to the first row of each table; each table pools ``R``
+interleaved rounds (the Panda table prints each round's median too).
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ HEADER = "| {:<34} | {:>9} | {:>9} | {:>6} |\n|{}|{}|{}|{}|".format(
 )
 
 
-def paper(steps: int) -> None:
+def paper(steps: int, rounds: int) -> None:
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.10, 10.0, 0)
     approach(robot, corner, standoff=0.13)
@@ -81,24 +81,34 @@ def paper(steps: int) -> None:
     for i in range(steps):
         states[i] = robot.q
         robot.update(robot.integrate(tq.solve(robot, stack).qdot, 1e-3))
-    variants: list[tuple[str, tq.Stack, str, str | None]] = [
-        ("hqp daqp_native", stack, "hqp", tq.schemes.NATIVE)
-    ]
+    variants: list[tuple[str, str, str | None]] = [("hqp daqp_native", "hqp", tq.schemes.NATIVE)]
     for name in tq.available_solvers("hqp"):
         if name != tq.schemes.NATIVE:
-            variants.append((f"hqp cascade {name}", stack, "hqp", name))
-    variants.append(("projector", stack, "projector", None))
-    variants.append(("weighted daqp", stack, "weighted", "daqp"))
-    print(f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose)")
+            variants.append((f"hqp cascade {name}", "hqp", name))
+    variants.append(("projector", "projector", None))
+    variants.append(("weighted daqp", "weighted", "daqp"))
+    # the variants take turns state by state, so that the machine's drift falls on each
+    # alike; before each timed step the robot is put back at the state before and the stack
+    # built there (untimed), so that every variant's step starts from the same caches
+    collected: dict[str, list[float]] = {name: [] for name, *_ in variants}
+    for round_ in range(rounds + 1):  # a first round to warm up, untimed
+        for i in range(steps):
+            for name, scheme, backend in variants:
+                robot.update(states[max(i - 1, 0)])
+                stack.build(robot)
+                start = time.perf_counter()
+                robot.update(states[i])
+                tq.solve(robot, stack, scheme=scheme, solver=backend)
+                if round_:
+                    collected[name].append(time.perf_counter() - start)
+    print(
+        f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose), "
+        f"{rounds} rounds, the variants in turn at each state"
+    )
     print(HEADER)
     reference = None
-    for name, st, scheme, backend in variants:
-
-        def step(i: int, st: tq.Stack = st, scheme: str = scheme, backend=backend) -> None:
-            robot.update(states[i])
-            tq.solve(robot, st, scheme=scheme, solver=backend)
-
-        samples = timed(step, steps)
+    for name, times in collected.items():
+        samples = np.array(times)
         print(row(name, samples, reference))
         if reference is None:
             reference = float(np.median(samples) * 1e6)
@@ -282,13 +292,13 @@ def breakdown(steps: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds (Panda)")
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
     parser.add_argument(
         "--breakdown", action="store_true", help="also time each part of the Panda step"
     )
     args = parser.parse_args()
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
-    paper(args.steps)
+    paper(args.steps, args.rounds)
     panda(args.steps, args.rounds)
     if args.breakdown:
         breakdown(args.steps)

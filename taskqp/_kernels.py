@@ -1,9 +1,11 @@
-"""Compiled arithmetic of the tasks read at every control step (numba).
+"""Compiled arithmetic read at every control step (numba).
 
 A task's rows are a few dozen multiply-adds on a frame's pose and Jacobian; written with
 numpy they cost one call (about half a microsecond) per small product, which made them most
 of a control step. Here each task's rows are one compiled call. The formulas are those of
-the tasks' docstrings; the tests compare the rows with finite differences.
+the tasks' docstrings; the tests compare the rows with finite differences. The projector's
+step is the same case: ``projector_solve`` runs :mod:`taskqp.schemes.projector`'s lines
+compiled, and the tests compare it with them.
 
 The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
 or in the user's cache directory where it is read-only; where neither is writable they are
@@ -241,6 +243,326 @@ def worst_violations(
     return out
 
 
+@_compiled
+def projector_recursion(
+    qdot: NDArray[np.float64],
+    P: NDArray[np.float64],
+    A: NDArray[np.float64],
+    target: NDArray[np.float64],
+    ends: NDArray[np.intp],
+    rank_tol: float,
+    damping: float,
+    threshold: float,
+    singular_damping: float,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # pragma: no cover - compiled
+    """:func:`taskqp.schemes.projector.recursion`, line for line: each level's ``q̇ᵢ`` and ``Pᵢ``.
+
+    Level ``i``'s rows and targets are ``A[ends[i]:ends[i + 1]]`` and
+    ``target[ends[i]:ends[i + 1]]``. With ``Jᵢ Pᵢ₋₁ = Uᵢ Σᵢ Vᵢᵀ`` over the singular values
+    ``σ > rank_tol · max(1, σ_max)``:
+
+    ``Pᵢ = Pᵢ₋₁ − Vᵢ Vᵢᵀ`` and ``q̇ᵢ = q̇ᵢ₋₁ + Vᵢ g(Σᵢ) Uᵢᵀ (ėᵢ* − Jᵢ q̇ᵢ₋₁)``, with
+    ``g(σ) = σ / (σ² + μ² + λ_max² max(0, 1 − (σ/ε)²))`` (``μ`` the ``damping``, ``ε`` the
+    ``threshold``, ``λ_max`` the ``singular_damping``).
+    """
+    levels = ends.size - 1
+    nv = qdot.size
+    if P.shape != (nv, nv) or A.shape[1] != nv or target.size != A.shape[0]:
+        raise ValueError("projector_recursion: expected (nv,) q̇, (nv, nv) P, (m, nv) A, (m,) ė*")
+    velocities = np.empty((levels, nv))
+    projectors = np.empty((levels, nv, nv))
+    for i in range(levels):
+        J = A[ends[i] : ends[i + 1]]
+        if J.shape[0]:
+            U, s, Vt = np.linalg.svd(J @ P, full_matrices=False)
+            rank = np.count_nonzero(s > rank_tol * max(1.0, s[0]))
+            U, s, Vt = np.ascontiguousarray(U[:, :rank]), s[:rank], np.ascontiguousarray(Vt[:rank])
+            P = P - Vt.T @ Vt
+            ratio = s / threshold
+            lam2 = damping**2 + singular_damping**2 * np.maximum(0.0, 1.0 - ratio * ratio)
+            g = s / (s * s + lam2)
+            qdot = qdot + Vt.T @ (g * (U.T @ (target[ends[i] : ends[i + 1]] - J @ qdot)))
+        velocities[i] = qdot
+        projectors[i] = P
+    return velocities, projectors
+
+
+@_compiled
+def projector_rows(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    sizes: NDArray[np.intp],
+) -> tuple[
+    _F64,
+    _F64,
+    NDArray[np.intp],
+    NDArray[np.intp],
+    _F64,
+    _F64,
+    _F64,
+    NDArray[np.intp],
+    NDArray[np.intp],
+    NDArray[np.intp],
+]:  # pragma: no cover - compiled
+    """:func:`taskqp.schemes.projector.split_rows` on the stacked rows' arrays.
+
+    Each row and its bounds are scaled by ``√weight``. Returns the equality rows (``lower =
+    upper``) and their targets, the count of them before each level (``sizes`` the levels'
+    row counts), the indices of the bounded rows (an inequality with a finite bound and a
+    weight > 0), those rows and their bounds, the count of them before each level, and each
+    one's level and index in its level's rows.
+    """
+    m, nv = A.shape
+    if lower.size != m or upper.size != m or weight.size != m or sizes.sum() != m:
+        raise ValueError(
+            "projector_rows: expected one bound pair and weight per row, in the levels"
+        )
+    equal = lower == upper
+    bounded = ~equal & (np.isfinite(lower) | np.isfinite(upper)) & (weight > 0.0)
+    equals, bounds = int(equal.sum()), int(bounded.sum())
+    equal_A, target = np.empty((equals, nv)), np.empty(equals)
+    rows, bound_A = np.empty(bounds, np.intp), np.empty((bounds, nv))
+    bound_lower, bound_upper = np.empty(bounds), np.empty(bounds)
+    bound_level, bound_index = np.empty(bounds, np.intp), np.empty(bounds, np.intp)
+    equal_ends, bound_ends = np.empty(sizes.size + 1, np.intp), np.empty(sizes.size + 1, np.intp)
+    e = b = start = 0
+    for level in range(sizes.size):
+        equal_ends[level], bound_ends[level] = e, b
+        for i in range(start, start + sizes[level]):
+            root = math.sqrt(weight[i])
+            if equal[i]:
+                equal_A[e], target[e] = A[i] * root, lower[i] * root
+                e += 1
+            elif bounded[i]:
+                rows[b], bound_A[b] = i, A[i] * root
+                bound_lower[b], bound_upper[b] = lower[i] * root, upper[i] * root
+                bound_level[b], bound_index[b] = level, i - start
+                b += 1
+        start += sizes[level]
+    equal_ends[-1], bound_ends[-1] = e, b
+    return (
+        equal_A,
+        target,
+        equal_ends,
+        rows,
+        bound_A,
+        bound_lower,
+        bound_upper,
+        bound_ends,
+        bound_level,
+        bound_index,
+    )
+
+
+@_compiled
+def projector_first_past(
+    velocities: NDArray[np.float64],
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    forces: NDArray[np.intp],
+    tol: float,
+) -> int:  # pragma: no cover - compiled
+    """:func:`taskqp.schemes.projector.first_past`, −1 for none.
+
+    The first of ``k`` levels with a row in force past a bound by more than ``tol``: row
+    ``r``, ``lower[r] ≤ A[r] q̇ ≤ upper[r]``, is in force at level ``i`` if ``r < forces[i]``;
+    ``velocities[i]`` is level ``i``'s ``q̇``.
+    """
+    k, nv = velocities.shape
+    if A.shape != (lower.size, nv) or upper.size != lower.size or forces.size != k:
+        raise ValueError(
+            "projector_first_past: expected (k, nv) q̇, (r, nv) rows, r bounds, k forces"
+        )
+    values = velocities @ A.T
+    for i in range(k):
+        for r in range(forces[i]):
+            if max(lower[r] - values[i, r], values[i, r] - upper[r]) > tol:
+                return i
+    return -1
+
+
+@_compiled
+def projector_saturated_step(
+    qdot: NDArray[np.float64],
+    P: NDArray[np.float64],
+    value: NDArray[np.float64],
+    J: NDArray[np.float64],
+    target: NDArray[np.float64],
+    plain_qdot: NDArray[np.float64],
+    plain_P: NDArray[np.float64],
+    plain_value: NDArray[np.float64],
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    level: NDArray[np.intp],
+    saturated: NDArray[np.bool_],
+    force: int,
+    rank_tol: float,
+    damping: float,
+    threshold: float,
+    singular_damping: float,
+    tol: float,
+) -> tuple[_F64, _F64, _F64, float, NDArray[np.intp]]:  # pragma: no cover - compiled
+    """:func:`taskqp.schemes.projector.saturated_step`, line for line.
+
+    The level's rows ``J q̇ = target`` from ``(q̇, P)`` (``value = A q̇``), its plain step
+    ``(plain_q̇, plain_P, plain_value)``; the bounded rows ``lower ≤ A q̇ ≤ upper`` with
+    their ``level``, those ``saturated`` above, the first ``force`` of them in force.
+    Returns the step kept ``(q̇', P', A q̇')``, its fraction ``s`` and the rows held for it,
+    in order.
+    """
+    r = lower.size
+    in_force = np.arange(r) < force
+    free = in_force & ~saturated  # rows that may be held at this level
+    past_before = in_force & (np.maximum(lower - value, value - upper) > tol)
+    held = np.empty(r, np.intp)  # the rows held, in order, and the bound each is held at
+    held_bound = np.empty(r)
+    count = 0
+    result_qdot, result_P, result_value = plain_qdot, plain_P, plain_value
+    best_scale, best_count = -1.0, 0
+    best_qdot, best_P, best_value = plain_qdot, plain_P, plain_value
+    while True:
+        excess = np.maximum(lower - result_value, result_value - upper)
+        past_after = excess > tol
+        still_past = free & past_before & past_after
+        if still_past.any():  # held at its bound first: no shorter step meets it
+            highest = level[still_past].min()
+            k = np.argmax(np.where(still_past & (level == highest), excess, -np.inf))
+        else:
+            crossing = in_force & ~past_before & past_after
+            change = result_value - value
+            over = crossing & (result_value > upper)
+            under = crossing & (result_value < lower)
+            fraction = np.where(
+                over,
+                (upper + tol - value) / change,
+                np.where(under, (lower - tol - value) / change, np.inf),
+            )
+            scale = min(1.0, fraction.min())
+            if best_scale < 0.0 or scale > best_scale:
+                best_scale, best_count = scale, count
+                best_qdot, best_P, best_value = result_qdot, result_P, result_value
+            fraction = np.where(free, fraction, np.inf)
+            if scale >= 1.0 or not np.isfinite(fraction.min()):
+                break
+            k = np.argmin(fraction)  # the most critical row, the first the step reaches (SNS)
+        held[count] = k
+        held_bound[count] = lower[k] if result_value[k] < lower[k] else upper[k]
+        count += 1
+        free[k] = False
+        # the held rows, one level of the recursion per level they belong to, highest first
+        order = np.argsort(level[held[:count]], kind="mergesort")
+        rows, bounds = held[:count][order], held_bound[:count][order]
+        ends = np.empty(count + 2, np.intp)
+        ends[0], levels = 0, 1
+        for i in range(1, count):
+            if level[rows[i]] != level[rows[i - 1]]:
+                ends[levels] = i
+                levels += 1
+        ends[levels], ends[levels + 1] = count, count + J.shape[0]
+        stacked_A = np.vstack((A[rows], J))
+        stacked_b = np.concatenate((bounds, target))
+        velocities, projectors = projector_recursion(
+            qdot,
+            P,
+            stacked_A,
+            stacked_b,
+            ends[: levels + 2],
+            rank_tol,
+            damping,
+            threshold,
+            singular_damping,
+        )
+        result_qdot, result_P = velocities[-1], projectors[-1]
+        result_value = A @ result_qdot
+    return best_qdot, best_P, best_value, best_scale, held[:best_count].copy()
+
+
+@_compiled
+def projector_solve(
+    A: NDArray[np.float64],
+    lower: NDArray[np.float64],
+    upper: NDArray[np.float64],
+    weight: NDArray[np.float64],
+    sizes: NDArray[np.intp],
+    rank_tol: float,
+    damping: float,
+    threshold: float,
+    singular_damping: float,
+    tol: float,
+) -> tuple[
+    _F64, _F64, NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]
+]:  # pragma: no cover - compiled
+    """:func:`taskqp.schemes.projector.solve_rows`, line for line, on the stacked rows' arrays.
+
+    Returns ``q̇``; per level, the fraction of its step kept where it saturated rows or
+    scaled its step (NaN elsewhere); and per bounded row (as ``projector_rows`` orders
+    them) the level that held it (−1: none), its place among the rows that level held, its
+    own level and its index in that level's rows.
+    """
+    equal_A, target, starts, _rows, bound_A, bound_lower, bound_upper, bound_ends, level, index = (
+        projector_rows(A, lower, upper, weight, sizes)
+    )
+    nv = A.shape[1]
+    forces = bound_ends[1:]  # how many bounded rows bound each level: its own and above
+    qdot, P = np.zeros(nv), np.eye(nv)
+    value = np.zeros(bound_lower.size)  # the bounded rows at q̇
+    saturated = np.zeros(bound_lower.size, np.bool_)
+    scales = np.full(sizes.size, np.nan)
+    held_at = np.full(bound_lower.size, -1, np.intp)
+    held_place = np.full(bound_lower.size, -1, np.intp)
+    first = 0
+    while first < sizes.size:
+        velocities, projectors = projector_recursion(
+            qdot, P, equal_A, target, starts[first:], rank_tol, damping, threshold, singular_damping
+        )
+        reached = projector_first_past(
+            velocities, bound_A, bound_lower, bound_upper, forces[first:], tol
+        )
+        if reached < 0:  # no bound reached: the plain recursion
+            qdot = velocities[-1]
+            break
+        values = velocities @ bound_A.T
+        if reached:  # the levels above it take their plain steps
+            qdot, P, value = velocities[reached - 1], projectors[reached - 1], values[reached - 1]
+        k = first + reached
+        new_qdot, P, after, scale, held = projector_saturated_step(
+            qdot,
+            P,
+            value,
+            np.ascontiguousarray(equal_A[starts[k] : starts[k + 1]]),
+            np.ascontiguousarray(target[starts[k] : starts[k + 1]]),
+            velocities[reached].copy(),
+            projectors[reached].copy(),
+            values[reached].copy(),
+            bound_A,
+            bound_lower,
+            bound_upper,
+            level,
+            saturated,
+            forces[k],
+            rank_tol,
+            damping,
+            threshold,
+            singular_damping,
+            tol,
+        )
+        if scale < 1.0 or held.size:
+            scales[k] = scale
+            held_at[held] = k
+            held_place[held] = np.arange(held.size)
+            saturated[held] = True
+            qdot = qdot + scale * (new_qdot - qdot)
+            value = value + scale * (after - value)
+        else:
+            qdot, value = new_qdot, after
+        first = k + 1
+    return qdot, scales, held_at, held_place, level, index
+
+
 def plain(array: NDArray[np.float64]) -> NDArray[np.float64]:
     """``array`` as the kernels are compiled for: C-ordered, float64 and writable.
 
@@ -269,6 +591,9 @@ def _warm_up() -> None:
     rows, bounds, sizes = np.ones((1, 1)), np.zeros(1), np.ones(1, np.intp)
     daqp_rows(rows, bounds, bounds, np.ones(1), sizes)
     worst_violations(rows, bounds, bounds, np.zeros(1), sizes)
+    # the projector's parts compile with it, for the arrays it hands them (and the tests
+    # that call them alone compile them for themselves)
+    projector_solve(rows, bounds, bounds, np.ones(1), sizes, 0.0, 0.0, 1.0, 0.0, 0.0)
 
 
 _warm_up()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
+from _reference import Level
 
 import taskqp as tq
 
@@ -59,3 +60,38 @@ class RowsTask(tq.tasks.InequalityTask):
 def equality(A, b, name: str = "eq") -> RowsTask:
     """Rows ``A q̇ = b``."""
     return RowsTask(A, b, b, name)
+
+
+def random_stack(seed: int, harsh: bool = False, nv: int = 7) -> list[Level]:
+    """A random stack of 2–5 levels: feasible, infeasible and near-singular ones.
+
+    Rows have unit norm times ``10^U(-0.5, 0.5)``, targets up to 10, nearly parallel rows
+    1e-2 apart. ``harsh``: norms from 1e-3 to 1e3, targets up to 1e3, rows 1e-6 apart, where
+    the lexicographic optimum itself is ill-conditioned (a change of 1e-9 in a level's
+    residual can move the next level's by 1e2), so that only the properties that do not
+    depend on it are asked (finite q̇, hard rows, statuses, truncation).
+    """
+    rng = np.random.default_rng(seed)
+    spread, reach, near = (3.0, 3.0, 1e-6) if harsh else (0.5, 1.0, 1e-2)
+    levels = []
+    for _k in range(int(rng.integers(2, 6))):
+        m = int(rng.integers(1, 6))
+        A = rng.normal(size=(m, nv))
+        A /= np.linalg.norm(A, axis=1, keepdims=True)
+        if m > 1 and rng.random() < 0.3:  # nearly parallel rows: a near-singular level
+            A[1] = A[0] + near * rng.normal(size=nv)
+        if rng.random() < 0.3:
+            A *= 10.0 ** rng.uniform(-spread, spread, size=(m, 1))
+        scale = 10.0 ** rng.uniform(0, reach) if rng.random() < 0.2 else 1.0  # aggressive
+        centre = scale * rng.normal(size=m)
+        kind = rng.integers(0, 4, size=m)  # equality, lower bound, upper bound, box
+        half = rng.uniform(0.05, 1.0, size=m)
+        lower = np.where(kind == 0, centre, np.where(kind == 2, -np.inf, centre - half))
+        upper = np.where(kind == 0, centre, np.where(kind == 1, np.inf, centre + half))
+        levels.append(Level(A, lower, upper))
+    return levels
+
+
+def as_stack(levels: list[Level]) -> tq.Stack:
+    """The levels as a stack, one :class:`RowsTask` each."""
+    return tq.Stack([[RowsTask(lv.A, lv.lower, lv.upper, f"L{k}")] for k, lv in enumerate(levels)])

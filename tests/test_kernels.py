@@ -63,10 +63,12 @@ def test_no_control_step_compiles() -> None:
         _kernels.gaze_rows,
         _kernels.daqp_rows,
         _kernels.worst_violations,
+        _kernels.projector_solve,  # the projector's parts compile with it, inside it
     )
     before = [len(k.signatures) for k in kernels]
     assert before == [1] * len(kernels)
     run_kinematic(KinematicConfig(duration=0.05))
+    run_kinematic(KinematicConfig(duration=0.05, scheme="projector"))
     lwr4 = tq.robots.load("lwr4")
     stack = tq.Stack([[tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])]])
     assert not tq.solve(lwr4, stack).infeasible_levels

@@ -5,11 +5,22 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from _helpers import RowsTask, closed_loop, equality, random_q
+from _helpers import RowsTask, as_stack, closed_loop, equality, random_q, random_stack
 
 import taskqp as tq
+from taskqp import _kernels
 from taskqp.schemes import SchemeConfig
-from taskqp.schemes.projector import BoundRows, DampedInverse, Saturation, pseudo_inverse, recursion
+from taskqp.schemes.projector import (
+    DampedInverse,
+    Saturation,
+    SplitRows,
+    first_past,
+    pseudo_inverse,
+    recursion,
+    solve_projector,
+    solve_rows,
+    split_rows,
+)
 from taskqp.task import Rows
 
 NV = 7
@@ -18,6 +29,27 @@ UNDAMPED = SchemeConfig(rank_tol=0.0, singular_damping=0.0)
 # how far past a bound still counts as met: the saturated steps hold a row to
 # feasibility_tol, and the rounding of the steps after it adds up to 0.7e-9 over these stacks
 TOL = 3 * SchemeConfig().feasibility_tol
+
+
+def compiled_recursion(qdot, P, A, target, ends, settings: DampedInverse):
+    """``_kernels.projector_recursion`` called as :func:`recursion` is."""
+    c = settings.config
+    ends = np.asarray(ends, dtype=np.intp)
+    settings_ = c.rank_tol, c.damping, c.singular_threshold, c.singular_damping
+    return _kernels.projector_recursion(qdot, P, A, target, ends, *settings_)
+
+
+def compiled_split_rows(stacked: Rows, sizes: np.ndarray) -> SplitRows:
+    """``_kernels.projector_rows`` called as :func:`split_rows` is."""
+    return SplitRows(
+        *_kernels.projector_rows(stacked.A, stacked.lower, stacked.upper, stacked.weight, sizes)
+    )
+
+
+def compiled_first_past(velocities, A, lower, upper, forces, tol) -> int | None:
+    """``_kernels.projector_first_past`` called as :func:`first_past` is."""
+    first = _kernels.projector_first_past(velocities, A, lower, upper, forces, tol)
+    return None if first < 0 else first
 
 
 def moore_penrose(levels: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, float]:
@@ -172,29 +204,92 @@ def test_a_pass_of_the_recursion_is_the_level_by_level_formula(seed: int) -> Non
         _level(rng, [2.0, 0.1]),
         _level(rng, [0.2 * eps]),
     ]
-    velocities, projectors = recursion(qdot, P, levels, DEFAULTS)
-    for (J, target), velocity, projector in zip(levels, velocities, projectors, strict=True):
-        JP = J @ P
-        qdot = qdot + pseudo_inverse(JP, DEFAULTS) @ (target - J @ qdot)
-        if J.shape[0]:
-            s = np.linalg.svd(JP, compute_uv=False)
-            P = P - np.linalg.pinv(JP, rcond=1e-9 * max(1.0, s[0]) / s[0]) @ JP
-        np.testing.assert_allclose(velocity, qdot, rtol=0, atol=1e-9 * np.abs(qdot).max())
-        np.testing.assert_allclose(projector, P, rtol=0, atol=1e-9)
+    A = np.vstack([J for J, _ in levels])
+    targets = np.concatenate([target for _, target in levels])
+    ends = np.cumsum([0, *(J.shape[0] for J, _ in levels)])
+    for recurse in (recursion, compiled_recursion):
+        velocities, projectors = recurse(qdot, P, A, targets, ends, DEFAULTS)
+        expected_qdot, expected_P = qdot, P
+        for (J, target), velocity, P_i in zip(levels, velocities, projectors, strict=True):
+            JP = J @ expected_P
+            expected_qdot = expected_qdot + pseudo_inverse(JP, DEFAULTS) @ (
+                target - J @ expected_qdot
+            )
+            if J.shape[0]:
+                s = np.linalg.svd(JP, compute_uv=False)
+                expected_P = (
+                    expected_P - np.linalg.pinv(JP, rcond=1e-9 * max(1.0, s[0]) / s[0]) @ JP
+                )
+            scale = np.abs(expected_qdot).max()
+            np.testing.assert_allclose(velocity, expected_qdot, rtol=0, atol=1e-9 * scale)
+            np.testing.assert_allclose(P_i, expected_P, rtol=0, atol=1e-9)
 
 
-def test_the_first_level_past_a_bound_counts_only_the_rows_in_force() -> None:
+def test_the_compiled_split_is_the_numpy_split() -> None:
+    """``projector_rows`` and :func:`split_rows` select and scale the same rows, exactly.
+
+    Equalities, one- and two-sided bounds, rows with no finite bound (or a NaN one),
+    weights of 0 and random ones, and levels without rows.
+    """
+    rng = np.random.default_rng(7)
+    sizes = np.array([3, 0, 5, 1, 0, 6], dtype=np.intp)
+    m = int(sizes.sum())
+    lower = rng.normal(size=m)
+    upper = lower + rng.uniform(0.1, 1.0, size=m)
+    upper[[0, 4, 9]] = lower[[0, 4, 9]]  # equalities
+    lower[[1, 5]] = -np.inf  # upper bounds only
+    upper[[6, 10]] = np.inf  # lower bounds only
+    lower[[7, 11]], upper[[7, 11]] = -np.inf, np.inf  # no bound
+    lower[12] = np.nan  # a NaN bound counts as none: the upper one bounds it
+    weight = rng.uniform(0.1, 4.0, size=m)
+    weight[[2, 13]] = 0.0
+    stacked = Rows(rng.normal(size=(m, NV)), lower, upper, weight)
+    plain, compiled = split_rows(stacked, sizes), compiled_split_rows(stacked, sizes)
+    np.testing.assert_array_equal(plain.rows, [1, 3, 5, 6, 8, 10, 12, 14])
+    np.testing.assert_array_equal(plain.equal_ends, [0, 1, 1, 2, 2, 2, 3])
+    for field in plain._fields:
+        np.testing.assert_array_equal(getattr(compiled, field), getattr(plain, field), field)
+
+
+@pytest.mark.parametrize("harsh", [False, True])
+def test_the_compiled_step_is_the_numpy_lines(lwr4: tq.Robot, harsh: bool) -> None:
+    """:func:`compiled_solve_rows` and :func:`solve_rows` give one q̇ on 1000 random stacks.
+
+    To 1e-12 of its size; on the harsh stacks (row norms 1e-3 to 1e3, rows 1e-6 apart) the
+    two round apart where a level is ill-conditioned (a saturation decided within rounding
+    can then differ, and a scale with it: 0.6532 against 0.6524 in one of them), and the
+    compiled q̇ is asked to be finite.
+    """
+    config = SchemeConfig()
+    for seed in range(1000):
+        levels = as_stack(random_stack(seed, harsh)).build(lwr4)
+        compiled, _ = solve_projector(levels, NV, config)
+        plain, _ = solve_projector(levels, NV, config, solve_rows)
+        if harsh:
+            assert np.all(np.isfinite(compiled)), seed
+        else:
+            scale = max(1.0, np.abs(plain).max())
+            np.testing.assert_allclose(compiled, plain, rtol=0, atol=1e-12 * scale, err_msg=seed)
+
+
+@pytest.mark.parametrize("past", [first_past, compiled_first_past])
+def test_the_first_level_past_a_bound_counts_only_the_rows_in_force(past) -> None:
     """``first_past``: a row past its bound at a level above its own does not count there."""
     A = np.eye(4, NV)
     lower, upper = np.array([-1.0, -1.0, -1.0, 0.5]), np.array([1.0, 1.0, 1.0, 0.5])
     stacked = Rows(A, lower, upper, np.ones(4))  # levels 0 (rows 0, 1) and 1 (rows 2, 3)
-    bounds = BoundRows(stacked, np.ones(4), [2, 2], [0, 1])
-    assert bounds.size == 3  # the equality row 3 is no bound
+    split = split_rows(stacked, np.array([2, 2]))
+    assert split.rows.size == 3  # the equality row 3 is no bound
+    np.testing.assert_array_equal(split.bound_ends, [0, 2, 3])
+    bounds = split.bound_A, split.lower, split.upper
     forces = np.array([2, 3, 3])  # at levels 0, 1 and 1 again
-    values = np.array([[0.0, 0.5, 5.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.1]])
-    assert bounds.first_past(values, forces, 1e-9) == 2
-    assert bounds.first_past(values[:2], forces[:2], 1e-9) is None
-    assert bounds.first_past(values[:2], np.array([3, 3]), 1e-9) == 0
+    # the bounded rows are q̇'s first three entries
+    velocities = np.zeros((3, NV))
+    velocities[:, :3] = [[0.0, 0.5, 5.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.1]]
+    assert past(velocities, *bounds, forces, 1e-9) == 2
+    assert past(velocities[:2], *bounds, forces[:2], 1e-9) is None
+    assert past(velocities[:2], *bounds, np.array([3, 3]), 1e-9) == 0
+    assert past(velocities, np.zeros((0, NV)), np.zeros(0), np.zeros(0), 0 * forces, 1e-9) is None
 
 
 def _singular_stack(robot: tq.Robot, joint: int, angle: float) -> tq.Stack:

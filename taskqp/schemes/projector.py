@@ -14,9 +14,16 @@ tolerance (one SVD per level):
 ``Vᵢ g(Σᵢ) Uᵢᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
 ``Vᵢ Vᵢᵀ = (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)``: ``Pᵢ`` is the exact projector on the null space of
 levels ``1…i`` whether or not they are damped, so a level never disturbs a higher one.
-``Pᵢ``, ``Uᵢ``, ``Σᵢ`` and ``Vᵢ`` depend on the rows only, not on ``q̇`` or the damping: a
-pass of :func:`recursion` takes the SVDs level by level, then ``g(Σᵢ)`` of every level at
-once, then ``q̇ᵢ``.
+``Pᵢ``, ``Uᵢ``, ``Σᵢ`` and ``Vᵢ`` depend on the rows only, not on ``q̇`` or the damping.
+:func:`recursion` runs these lines level by level.
+
+**Compiled** (:func:`compiled_solve_rows`, the default). :func:`solve_rows` is the code of
+record: this module's lines, in NumPy. The scheme runs them compiled in one call,
+``taskqp._kernels.projector_solve``, each part a kernel that reads as it does here
+(``projector_rows`` for :func:`split_rows`, ``projector_recursion``,
+``projector_first_past``, ``projector_saturated_step``). The tests hold the two to each
+other (``q̇`` to 1e-12 on 1000 random stacks); ``benchmarks/projector_kernels.py`` times
+them side by side.
 
 **Damping** (the variable damping factor of Chiaverini 1997, after Maciejewski & Klein
 1988, applied to every singular value below the threshold ``ε``). Each kept ``σ`` is
@@ -67,13 +74,16 @@ pass runs from the ``(q̇, P)`` it keeps for the levels below.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from itertools import accumulate
+from itertools import pairwise
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._kernels import plain as c_ordered
+from .._kernels import projector_solve
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
 from .base import Outcome, SchemeConfig, variable_damping
@@ -141,30 +151,108 @@ def pseudo_inverse(M: _F64, settings: DampedInverse) -> _F64:
 
 
 def recursion(
-    qdot: _F64, P: _F64, levels: Sequence[tuple[_F64, _F64]], settings: DampedInverse
-) -> tuple[list[_F64], list[_F64]]:
+    qdot: _F64, P: _F64, A: _F64, target: _F64, ends: NDArray[np.intp], settings: DampedInverse
+) -> tuple[_F64, _F64]:
     """The recursion over levels ``(Jᵢ, ėᵢ*)`` from ``(q̇, P)``: each level's ``q̇ᵢ`` and ``Pᵢ``.
 
-    ``Pᵢ`` and ``Vᵢ`` depend on the rows only: the projectors come first, one SVD of
-    ``Jᵢ Pᵢ₋₁`` per level, then the gains ``g(Σᵢ)`` of every level at once, then ``q̇ᵢ``.
+    Level ``i``'s rows ``Jᵢ`` and targets ``ėᵢ*`` are ``A[ends[i]:ends[i + 1]]`` and
+    ``target[ends[i]:ends[i + 1]]`` (a level may have none). Each level takes one SVD of
+    ``Jᵢ Pᵢ₋₁``. The scheme runs it compiled (``taskqp._kernels.projector_recursion``).
+
+    Returns:
+        ``(k, nv)`` each level's ``q̇ᵢ`` and ``(k, nv, nv)`` each level's ``Pᵢ``.
     """
-    factors, projectors = [], []
-    for J, _target in levels:
+    velocities, projectors = [], []
+    for start, end in pairwise(ends):
+        J = A[start:end]
         if J.shape[0]:
             U, s, Vt = kept_svd(J @ P, settings)
             P = P - Vt.T @ Vt
-        else:
-            U, s, Vt = np.zeros((0, 0)), np.zeros(0), np.zeros((0, P.shape[0]))
-        factors.append((U, s, Vt))
-        projectors.append(P)
-    gains = settings.gains(np.concatenate([s for _U, s, _Vt in factors]))
-    velocities, end = [], 0
-    for (J, target), (U, s, Vt) in zip(levels, factors, strict=True):
-        g, end = gains[end : end + s.size], end + s.size
-        if s.size:
-            qdot = qdot + Vt.T @ (g * (U.T @ (target - J @ qdot)))
+            qdot = qdot + Vt.T @ (settings.gains(s) * (U.T @ (target[start:end] - J @ qdot)))
         velocities.append(qdot)
-    return velocities, projectors
+        projectors.append(P)
+    return np.array(velocities).reshape(-1, qdot.size), np.array(projectors)
+
+
+Recursion = Callable[[_F64, _F64, _F64, _F64, NDArray[np.intp], DampedInverse], tuple[_F64, _F64]]
+
+
+class SplitRows(NamedTuple):
+    """A stack's rows as the projector takes them, each row and its bounds scaled by ``√weight``.
+
+    ``L`` levels; level ``j``'s equality rows are ``A[equal_ends[j]:equal_ends[j + 1]]`` and
+    its bounded rows ``bound_A[bound_ends[j]:bound_ends[j + 1]]``.
+
+    Attributes:
+        A: ``(e, nv)`` the equality rows (``lower = upper``), in level order.
+        target: ``(e,)`` their targets.
+        equal_ends: ``(L + 1,)`` how many equality rows come before each level (and all).
+        rows: ``(r,)`` the indices, in the stacked rows, of the bounded rows: the inequality
+            rows with a finite bound and a weight > 0.
+        bound_A: ``(r, nv)`` those rows.
+        lower: ``(r,)`` their lower bounds.
+        upper: ``(r,)`` their upper bounds.
+        bound_ends: ``(L + 1,)`` how many bounded rows come before each level (and all).
+        bound_level: ``(r,)`` the level of each bounded row (``0 … L − 1``).
+        bound_index: ``(r,)`` its index in its level's rows.
+    """
+
+    A: _F64
+    target: _F64
+    equal_ends: NDArray[np.intp]
+    rows: NDArray[np.intp]
+    bound_A: _F64
+    lower: _F64
+    upper: _F64
+    bound_ends: NDArray[np.intp]
+    bound_level: NDArray[np.intp]
+    bound_index: NDArray[np.intp]
+
+
+def split_rows(stacked: Rows, sizes: NDArray[np.intp]) -> SplitRows:
+    """The equality and the bounded rows of a stack's stacked rows (``sizes``: per level)."""
+    root = np.sqrt(stacked.weight)
+    equal = stacked.is_equality
+    finite = np.isfinite(stacked.lower) | np.isfinite(stacked.upper)
+    bounded = ~equal & finite & (stacked.weight > 0)
+    offsets = np.concatenate([[0], np.cumsum(sizes)])  # each level's first row, and the end
+    level = np.repeat(np.arange(sizes.size), sizes)  # of each row
+    rows = np.flatnonzero(bounded)
+    return SplitRows(
+        A=stacked.A[equal] * root[equal, None],
+        target=stacked.lower[equal] * root[equal],
+        equal_ends=np.concatenate([[0], np.cumsum(equal)])[offsets],
+        rows=rows,
+        bound_A=stacked.A[rows] * root[rows, None],
+        lower=stacked.lower[rows] * root[rows],
+        upper=stacked.upper[rows] * root[rows],
+        bound_ends=np.concatenate([[0], np.cumsum(bounded)])[offsets],
+        bound_level=level[rows],
+        bound_index=rows - offsets[level[rows]],
+    )
+
+
+def first_past(
+    velocities: _F64, A: _F64, lower: _F64, upper: _F64, forces: NDArray[np.intp], tol: float
+) -> int | None:
+    """The first of ``k`` levels with a row in force past a bound, if any.
+
+    Args:
+        velocities: ``(k, nv)`` each level's ``q̇``.
+        A: ``(r, nv)`` the bounded rows.
+        lower: ``(r,)`` their lower bounds.
+        upper: ``(r,)`` their upper bounds.
+        forces: ``(k,)`` how many rows bound each level (the first ones: row ``r`` is in
+            force at level ``i`` if ``r < forces[i]``).
+        tol: How far past a bound a row still counts as within it.
+    """
+    values = velocities @ A.T
+    in_force = np.arange(lower.size) < forces[:, None]
+    past = (in_force & (np.maximum(lower - values, values - upper) > tol)).any(axis=1)
+    return int(np.argmax(past)) if past.any() else None
+
+
+Step = tuple[_F64, _F64, _F64]  # (q̇, P, A q̇ of the bounded rows)
 
 
 @dataclass(frozen=True)
@@ -182,52 +270,43 @@ class Saturation:
 
 
 class BoundRows:
-    """The inequality rows of a stack with a finite bound and a weight > 0, in level order.
-
-    Each row is scaled, with its bounds, by the square root of its weight.
+    """The bounded rows of a stack (:class:`SplitRows`), in level order, and their state.
 
     Attributes:
         rows: ``(r,)`` their indices in the stacked rows of every level.
-        level: ``(r,)`` the level of each row.
-        A: ``(r, nv)`` the rows.
-        lower: ``(r,)`` their lower bounds.
-        upper: ``(r,)`` their upper bounds.
+        A: ``(r, nv)`` the rows, scaled by ``√weight``.
+        lower: ``(r,)`` their lower bounds, scaled.
+        upper: ``(r,)`` their upper bounds, scaled.
+        level: ``(r,)`` the level of each row, as a position in the levels solved.
         saturated: ``(r,)`` whether each row was saturated at a level solved so far: the
             levels below act in its null space.
     """
 
-    def __init__(self, stacked: Rows, root: _F64, sizes: Sequence[int], levels: Sequence[int]):
-        """Select the bounded rows of a stack.
-
-        Args:
-            stacked: Every level's rows, stacked in level order.
-            root: ``√weight`` of each stacked row.
-            sizes: Each level's number of rows.
-            levels: Each level's index.
-        """
-        bounded = np.isfinite(stacked.lower) | np.isfinite(stacked.upper)
-        self.rows = np.flatnonzero(~stacked.is_equality & bounded & (stacked.weight > 0))
-        self.level = np.repeat(levels, sizes)[self.rows]
-        scale = root[self.rows]
-        self.A = stacked.A[self.rows] * scale[:, None]
-        self.lower = stacked.lower[self.rows] * scale
-        self.upper = stacked.upper[self.rows] * scale
+    def __init__(self, split: SplitRows, levels: Sequence[int]):
+        """The bounded rows of ``split``, whose levels have the indices ``levels``."""
+        self.rows, self.A = split.rows, split.bound_A
+        self.lower, self.upper = split.lower, split.upper
+        self.level = split.bound_level
         self.saturated = np.zeros(self.rows.size, dtype=bool)
-        self._sizes, self._levels = sizes, levels
+        self._index, self._levels = split.bound_index, levels
 
     @property
     def size(self) -> int:
         """Number of rows."""
-        return int(self.level.size)
+        return int(self.rows.size)
 
-    def blocks(self, held: dict[int, float]) -> list[tuple[_F64, _F64]]:
-        """Held rows ``{row: bound}`` as ``(A, b)`` blocks, one per level, highest first."""
+    def held_rows(self, held: dict[int, float]) -> tuple[_F64, _F64, NDArray[np.intp]]:
+        """Held rows ``{row: bound}`` as levels of the recursion: ``(A, b, ends)``.
+
+        One level per level the rows belong to, highest first, each ``a q̇ = b`` in the
+        order held: level ``i`` is ``A[ends[i]:ends[i + 1]]``.
+        """
         rows = np.array(list(held), dtype=np.intp)
         bounds = np.array(list(held.values()))
-        levels = self.level[rows]
-        return [
-            (self.A[rows[levels == lv]], bounds[levels == lv]) for lv in np.unique(levels).tolist()
-        ]
+        order = np.argsort(self.level[rows], kind="stable")
+        rows, bounds = rows[order], bounds[order]
+        breaks = np.flatnonzero(np.diff(self.level[rows])) + 1
+        return self.A[rows], bounds, np.concatenate([[0], breaks, [rows.size]])
 
     def excess(self, value: _F64) -> _F64:
         """How far each row is past its bounds at ``A q̇ = value`` (negative: within them).
@@ -235,18 +314,6 @@ class BoundRows:
         ``value`` is ``(r,)``, or ``(k, r)``: the rows at ``k`` velocities.
         """
         return np.maximum(self.lower - value, value - self.upper)
-
-    def first_past(self, values: _F64, forces: NDArray[np.intp], tol: float) -> int | None:
-        """The first of ``k`` levels with a row in force past a bound, if any.
-
-        Args:
-            values: ``(k, r)`` the rows at each level's ``q̇``.
-            forces: ``(k,)`` how many rows bound each level (the first).
-            tol: How far past a bound a row still counts as within it.
-        """
-        in_force = np.arange(self.size) < forces[:, None]
-        past = (in_force & (self.excess(values) > tol)).any(axis=1)
-        return int(np.argmax(past)) if past.any() else None
 
     def farthest_past(self, excess: _F64, candidates: NDArray[np.bool_]) -> int:
         """Among ``candidates``, the row farthest past a bound, of the highest level."""
@@ -273,13 +340,9 @@ class BoundRows:
 
     def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
         """The record of a level at which ``rows`` were saturated."""
-        starts = dict(zip(self._levels, np.cumsum([0, *self._sizes[:-1]]).tolist(), strict=True))
-        levels = self.level[rows].tolist()
-        index = [r - starts[lv] for r, lv in zip(self.rows[rows].tolist(), levels, strict=True)]
+        levels = [self._levels[p] for p in self.level[rows].tolist()]
+        index = self._index[rows].tolist()
         return Saturation(tuple(zip(levels, index, strict=True)), scale)
-
-
-Step = tuple[_F64, _F64, _F64]  # (q̇, P, A q̇ of the bounded rows)
 
 
 def saturated_step(
@@ -292,6 +355,7 @@ def saturated_step(
     force: int,
     settings: DampedInverse,
     tol: float,
+    recurse: Recursion = recursion,
 ) -> tuple[Step, float, list[int]]:
     """One level's step under the bounds of its level and those above (steps 1–3 above).
 
@@ -308,14 +372,18 @@ def saturated_step(
         force: How many of them bound this level (those of this level and above: the first).
         settings: The damped inverse's settings.
         tol: How far past a bound a row still counts as within it.
+        recurse: The recursion.
 
     Returns:
         The step ``(q̇', P', A q̇')``, the fraction ``s`` of it to keep, and the rows
         saturated for it, in order.
     """
+    J, target = rows
 
     def step(held: dict[int, float]) -> Step:
-        velocities, projectors = recursion(qdot, P, [*bounds.blocks(held), rows], settings)
+        A, b, ends = bounds.held_rows(held)
+        A, b = np.vstack([A, J]), np.concatenate([b, target])
+        velocities, projectors = recurse(qdot, P, A, b, np.append(ends, b.size), settings)
         return velocities[-1], projectors[-1], bounds.A @ velocities[-1]
 
     held: dict[int, float] = {}
@@ -345,58 +413,127 @@ def saturated_step(
     return best[1], best[0], best[2]
 
 
-def solve_projector(
-    levels: Sequence[LevelRows], nv: int, config: SchemeConfig
-) -> tuple[NDArray[np.float64], Outcome]:
-    """Run the recursion over the levels, highest first, saturating the bounds it reaches.
+def solve_rows(
+    stacked: Rows,
+    sizes: NDArray[np.intp],
+    indices: Sequence[int],
+    settings: DampedInverse,
+    tol: float,
+) -> tuple[_F64, dict[int, Saturation]]:
+    """The projector's ``q̇`` from a stack's rows, highest level first (the code of record).
 
     The recursion runs over every level left at once; the bounds are checked at each
     level's ``q̇`` together, and the first level that reaches one is solved again by
     :func:`saturated_step`, the recursion going on below it.
 
-    Raises:
-        InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
+    Args:
+        stacked: The rows of every level, stacked.
+        sizes: Each level's number of rows (each > 0).
+        indices: Each level's index.
+        settings: The damped inverse's settings.
+        tol: How far past a bound a row still counts as within it.
+
+    Returns:
+        ``q̇`` and the record of each level that saturated rows or scaled its step.
     """
-    settings = DampedInverse.of(config)
-    tol = config.feasibility_tol
-    stacked = stack_rows(levels, nv)
-    root = np.sqrt(stacked.weight)
-    equal = stacked.is_equality
-    # the equality rows and targets of every level, weighted; level i's are those from
-    # ends[i] to ends[i + 1], ends[i] the count of equality rows before its first row
-    A = stacked.A[equal] * root[equal, None]
-    target = stacked.lower[equal] * root[equal]
-    sizes = [lv.size for lv in levels]
-    ends = np.searchsorted(np.flatnonzero(equal), [0, *accumulate(sizes)]).tolist()
-    bounds = BoundRows(stacked, root, sizes, [lv.index for lv in levels])
-    solved = [i for i, size in enumerate(sizes) if size]  # the levels with rows
-    rows = [(A[ends[i] : ends[i + 1]], target[ends[i] : ends[i + 1]]) for i in solved]
-    # how many bounded rows bound each of them: those of its level and above
-    forces = np.searchsorted(bounds.level, [levels[i].index for i in solved], side="right")
-    qdot, P = np.zeros(nv), np.eye(nv)
+    split = split_rows(stacked, sizes)
+    bounds = BoundRows(split, indices)
+    starts = split.equal_ends  # level k's equality rows: from starts[k] to starts[k + 1]
+    forces = split.bound_ends[1:]  # how many bounded rows bound each level: its and above
+    A, target = split.A, split.target
+    qdot, P = np.zeros(A.shape[1]), np.eye(A.shape[1])
     value = np.zeros(bounds.size)  # the bounded rows at q̇
     records: dict[int, Saturation] = {}
     first = 0
-    while first < len(solved):
-        velocities, projectors = recursion(qdot, P, rows[first:], settings)
-        values = np.array(velocities) @ bounds.A.T
-        reached = bounds.first_past(values, forces[first:], tol)
+    while first < sizes.size:
+        velocities, projectors = recursion(qdot, P, A, target, starts[first:], settings)
+        reached = first_past(velocities, bounds.A, bounds.lower, bounds.upper, forces[first:], tol)
         if reached is None:  # no bound reached: the plain recursion
             qdot = velocities[-1]
             break
+        values = velocities @ bounds.A.T
         if reached:  # the levels above it take their plain steps
             qdot, P, value = velocities[reached - 1], projectors[reached - 1], values[reached - 1]
         k = first + reached
         plain = velocities[reached], projectors[reached], values[reached]
+        rows = A[starts[k] : starts[k + 1]], target[starts[k] : starts[k + 1]]
         (new_qdot, P, after), scale, held = saturated_step(
-            qdot, P, value, rows[k], plain, bounds, int(forces[k]), settings, tol
+            qdot, P, value, rows, plain, bounds, int(forces[k]), settings, tol
         )
         if scale < 1.0 or held:
-            records[levels[solved[k]].index] = bounds.saturation(held, scale)
+            records[indices[k]] = bounds.saturation(held, scale)
             bounds.saturated[held] = True
             qdot = qdot + scale * (new_qdot - qdot)
             value = value + scale * (after - value)
         else:
             qdot, value = new_qdot, after
         first = k + 1
+    return qdot, records
+
+
+def compiled_solve_rows(
+    stacked: Rows,
+    sizes: NDArray[np.intp],
+    indices: Sequence[int],
+    settings: DampedInverse,
+    tol: float,
+) -> tuple[_F64, dict[int, Saturation]]:
+    """:func:`solve_rows` as one compiled call (:func:`taskqp._kernels.projector_solve`).
+
+    The same lines, each of its parts (:func:`split_rows`, :func:`recursion`,
+    :func:`first_past`, :func:`saturated_step`) compiled: a step of the paper stack runs
+    some sixty small NumPy calls in :func:`solve_rows`, each a few µs, most of the step;
+    here one (``benchmarks/projector_kernels.py``). The tests hold the two to each other.
+    """
+    c = settings.config
+    qdot, scales, held_at, held_place, level, index = projector_solve(
+        c_ordered(stacked.A),
+        c_ordered(stacked.lower),
+        c_ordered(stacked.upper),
+        c_ordered(stacked.weight),
+        sizes,
+        c.rank_tol,
+        c.damping,
+        c.singular_threshold,
+        c.singular_damping,
+        tol,
+    )
+    records: dict[int, Saturation] = {}
+    for k in np.flatnonzero(~np.isnan(scales)).tolist():
+        held = np.flatnonzero(held_at == k)
+        held = held[np.argsort(held_place[held])]
+        rows = zip([indices[p] for p in level[held].tolist()], index[held].tolist(), strict=True)
+        records[indices[k]] = Saturation(tuple(rows), float(scales[k]))
+    return qdot, records
+
+
+RowsSolver = Callable[
+    [Rows, NDArray[np.intp], Sequence[int], DampedInverse, float],
+    tuple[_F64, dict[int, Saturation]],
+]
+
+
+def solve_projector(
+    levels: Sequence[LevelRows],
+    nv: int,
+    config: SchemeConfig,
+    solve: RowsSolver = compiled_solve_rows,
+) -> tuple[NDArray[np.float64], Outcome]:
+    """The projector's ``q̇`` for the levels, highest first, saturating the bounds it reaches.
+
+    ``solve``: :func:`compiled_solve_rows` (the default) or :func:`solve_rows`, the same
+    lines in NumPy.
+
+    Raises:
+        InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
+    """
+    settings = DampedInverse.of(config)
+    stacked = stack_rows(levels, nv)
+    levels = [lv for lv in levels if lv.size]  # a level without rows changes nothing
+    if not levels:
+        return np.zeros(nv), Outcome(raw=None, stacked=stacked)
+    sizes = np.array([lv.size for lv in levels], dtype=np.intp)
+    qdot, records = solve(
+        stacked, sizes, [lv.index for lv in levels], settings, config.feasibility_tol
+    )
     return qdot, Outcome(raw=records or None, stacked=stacked)
