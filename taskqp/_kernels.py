@@ -358,8 +358,7 @@ def projector_rows(
 
 @_compiled
 def projector_first_past(
-    velocities: NDArray[np.float64],
-    A: NDArray[np.float64],
+    values: NDArray[np.float64],
     lower: NDArray[np.float64],
     upper: NDArray[np.float64],
     forces: NDArray[np.intp],
@@ -368,16 +367,12 @@ def projector_first_past(
     """:func:`taskqp.schemes.projector.first_past`, −1 for none.
 
     The first of ``k`` levels with a row in force past a bound by more than ``tol``: row
-    ``r``, ``lower[r] ≤ A[r] q̇ ≤ upper[r]``, is in force at level ``i`` if ``r < forces[i]``;
-    ``velocities[i]`` is level ``i``'s ``q̇``.
+    ``r`` is in force at level ``i`` if ``r < forces[i]``; ``values[i]`` are the rows at
+    level ``i``'s ``q̇``.
     """
-    k, nv = velocities.shape
-    if A.shape != (lower.size, nv) or upper.size != lower.size or forces.size != k:
-        raise ValueError(
-            "projector_first_past: expected (k, nv) q̇, (r, nv) rows, r bounds, k forces"
-        )
-    values = velocities @ A.T
-    for i in range(k):
+    if values.shape[0] != forces.size or values.shape[1] != lower.size or upper.size != lower.size:
+        raise ValueError("projector_first_past: expected (k, r) values, r bounds and k forces")
+    for i in range(values.shape[0]):
         for r in range(forces[i]):
             if max(lower[r] - values[i, r], values[i, r] - upper[r]) > tol:
                 return i
@@ -519,13 +514,11 @@ def projector_solve(
         velocities, projectors = projector_recursion(
             qdot, P, equal_A, target, starts[first:], rank_tol, damping, threshold, singular_damping
         )
-        reached = projector_first_past(
-            velocities, bound_A, bound_lower, bound_upper, forces[first:], tol
-        )
+        values = velocities @ bound_A.T
+        reached = projector_first_past(values, bound_lower, bound_upper, forces[first:], tol)
         if reached < 0:  # no bound reached: the plain recursion
             qdot = velocities[-1]
             break
-        values = velocities @ bound_A.T
         if reached:  # the levels above it take their plain steps
             qdot, P, value = velocities[reached - 1], projectors[reached - 1], values[reached - 1]
         k = first + reached

@@ -46,9 +46,9 @@ def compiled_split_rows(stacked: Rows, sizes: np.ndarray) -> SplitRows:
     )
 
 
-def compiled_first_past(velocities, A, lower, upper, forces, tol) -> int | None:
+def compiled_first_past(values, lower, upper, forces, tol) -> int | None:
     """``_kernels.projector_first_past`` called as :func:`first_past` is."""
-    first = _kernels.projector_first_past(velocities, A, lower, upper, forces, tol)
+    first = _kernels.projector_first_past(values, lower, upper, forces, tol)
     return None if first < 0 else first
 
 
@@ -281,15 +281,13 @@ def test_the_first_level_past_a_bound_counts_only_the_rows_in_force(past) -> Non
     split = split_rows(stacked, np.array([2, 2]))
     assert split.rows.size == 3  # the equality row 3 is no bound
     np.testing.assert_array_equal(split.bound_ends, [0, 2, 3])
-    bounds = split.bound_A, split.lower, split.upper
+    bounds = split.lower, split.upper
     forces = np.array([2, 3, 3])  # at levels 0, 1 and 1 again
-    # the bounded rows are q̇'s first three entries
-    velocities = np.zeros((3, NV))
-    velocities[:, :3] = [[0.0, 0.5, 5.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.1]]
-    assert past(velocities, *bounds, forces, 1e-9) == 2
-    assert past(velocities[:2], *bounds, forces[:2], 1e-9) is None
-    assert past(velocities[:2], *bounds, np.array([3, 3]), 1e-9) == 0
-    assert past(velocities, np.zeros((0, NV)), np.zeros(0), np.zeros(0), 0 * forces, 1e-9) is None
+    values = np.array([[0.0, 0.5, 5.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.1]])
+    assert past(values, *bounds, forces, 1e-9) == 2
+    assert past(values[:2], *bounds, forces[:2], 1e-9) is None
+    assert past(values[:2], *bounds, np.array([3, 3]), 1e-9) == 0
+    assert past(np.zeros((3, 0)), np.zeros(0), np.zeros(0), 0 * forces, 1e-9) is None
 
 
 def _singular_stack(robot: tq.Robot, joint: int, angle: float) -> tq.Stack:

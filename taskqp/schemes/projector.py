@@ -174,9 +174,6 @@ def recursion(
     return np.array(velocities).reshape(-1, qdot.size), np.array(projectors)
 
 
-Recursion = Callable[[_F64, _F64, _F64, _F64, NDArray[np.intp], DampedInverse], tuple[_F64, _F64]]
-
-
 class SplitRows(NamedTuple):
     """A stack's rows as the projector takes them, each row and its bounds scaled by ``√weight``.
 
@@ -233,20 +230,18 @@ def split_rows(stacked: Rows, sizes: NDArray[np.intp]) -> SplitRows:
 
 
 def first_past(
-    velocities: _F64, A: _F64, lower: _F64, upper: _F64, forces: NDArray[np.intp], tol: float
+    values: _F64, lower: _F64, upper: _F64, forces: NDArray[np.intp], tol: float
 ) -> int | None:
     """The first of ``k`` levels with a row in force past a bound, if any.
 
     Args:
-        velocities: ``(k, nv)`` each level's ``q̇``.
-        A: ``(r, nv)`` the bounded rows.
+        values: ``(k, r)`` the bounded rows at each level's ``q̇``.
         lower: ``(r,)`` their lower bounds.
         upper: ``(r,)`` their upper bounds.
         forces: ``(k,)`` how many rows bound each level (the first ones: row ``r`` is in
             force at level ``i`` if ``r < forces[i]``).
         tol: How far past a bound a row still counts as within it.
     """
-    values = velocities @ A.T
     in_force = np.arange(lower.size) < forces[:, None]
     past = (in_force & (np.maximum(lower - values, values - upper) > tol)).any(axis=1)
     return int(np.argmax(past)) if past.any() else None
@@ -273,7 +268,6 @@ class BoundRows:
     """The bounded rows of a stack (:class:`SplitRows`), in level order, and their state.
 
     Attributes:
-        rows: ``(r,)`` their indices in the stacked rows of every level.
         A: ``(r, nv)`` the rows, scaled by ``√weight``.
         lower: ``(r,)`` their lower bounds, scaled.
         upper: ``(r,)`` their upper bounds, scaled.
@@ -284,16 +278,16 @@ class BoundRows:
 
     def __init__(self, split: SplitRows, levels: Sequence[int]):
         """The bounded rows of ``split``, whose levels have the indices ``levels``."""
-        self.rows, self.A = split.rows, split.bound_A
+        self.A = split.bound_A
         self.lower, self.upper = split.lower, split.upper
         self.level = split.bound_level
-        self.saturated = np.zeros(self.rows.size, dtype=bool)
+        self.saturated = np.zeros(self.lower.size, dtype=bool)
         self._index, self._levels = split.bound_index, levels
 
     @property
     def size(self) -> int:
         """Number of rows."""
-        return int(self.rows.size)
+        return int(self.lower.size)
 
     def held_rows(self, held: dict[int, float]) -> tuple[_F64, _F64, NDArray[np.intp]]:
         """Held rows ``{row: bound}`` as levels of the recursion: ``(A, b, ends)``.
@@ -355,7 +349,6 @@ def saturated_step(
     force: int,
     settings: DampedInverse,
     tol: float,
-    recurse: Recursion = recursion,
 ) -> tuple[Step, float, list[int]]:
     """One level's step under the bounds of its level and those above (steps 1–3 above).
 
@@ -372,7 +365,6 @@ def saturated_step(
         force: How many of them bound this level (those of this level and above: the first).
         settings: The damped inverse's settings.
         tol: How far past a bound a row still counts as within it.
-        recurse: The recursion.
 
     Returns:
         The step ``(q̇', P', A q̇')``, the fraction ``s`` of it to keep, and the rows
@@ -383,7 +375,7 @@ def saturated_step(
     def step(held: dict[int, float]) -> Step:
         A, b, ends = bounds.held_rows(held)
         A, b = np.vstack([A, J]), np.concatenate([b, target])
-        velocities, projectors = recurse(qdot, P, A, b, np.append(ends, b.size), settings)
+        velocities, projectors = recursion(qdot, P, A, b, np.append(ends, b.size), settings)
         return velocities[-1], projectors[-1], bounds.A @ velocities[-1]
 
     held: dict[int, float] = {}
@@ -447,11 +439,11 @@ def solve_rows(
     first = 0
     while first < sizes.size:
         velocities, projectors = recursion(qdot, P, A, target, starts[first:], settings)
-        reached = first_past(velocities, bounds.A, bounds.lower, bounds.upper, forces[first:], tol)
+        values = velocities @ bounds.A.T
+        reached = first_past(values, bounds.lower, bounds.upper, forces[first:], tol)
         if reached is None:  # no bound reached: the plain recursion
             qdot = velocities[-1]
             break
-        values = velocities @ bounds.A.T
         if reached:  # the levels above it take their plain steps
             qdot, P, value = velocities[reached - 1], projectors[reached - 1], values[reached - 1]
         k = first + reached
@@ -481,9 +473,10 @@ def compiled_solve_rows(
     """:func:`solve_rows` as one compiled call (:func:`taskqp._kernels.projector_solve`).
 
     The same lines, each of its parts (:func:`split_rows`, :func:`recursion`,
-    :func:`first_past`, :func:`saturated_step`) compiled: a step of the paper stack runs
-    some sixty small NumPy calls in :func:`solve_rows`, each a few µs, most of the step;
-    here one (``benchmarks/projector_kernels.py``). The tests hold the two to each other.
+    :func:`first_past`, :func:`saturated_step`) compiled: :func:`solve_rows` makes dozens
+    of small NumPy calls per step, each a few µs, and takes 3.6× the native HQP's solve on
+    the paper stack, this one call 0.81× (``benchmarks/projector_kernels.py``). The tests
+    hold the two to each other.
     """
     c = settings.config
     qdot, scales, held_at, held_place, level, index = projector_solve(
