@@ -8,7 +8,8 @@ the same levels. The variants take turns, state by state and in ``R`` rounds, so
 machine's drift falls on each alike. It also checks that the two give one ``q̇``.
 
 Usage: ``python benchmarks/projector_kernels.py [--steps N] [--rounds R]``. Prints the
-median and p95 [µs] of each and the ratio to the native mode's median.
+median and p95 [µs] of each and the ratio to the native mode's median, then the medians
+over the states where the projector reaches no bound and where it saturates one.
 """
 
 from __future__ import annotations
@@ -79,6 +80,13 @@ def main() -> None:
             f"| {name} | {median * 1e6:.1f} | {np.percentile(times, 95) * 1e6:.1f} "
             f"| {median / reference:.2f} |"
         )
+    # the states where the projector saturates a row or scales a step, and the others
+    saturates = np.array([solve_projector(lv, nv, config)[1].raw is not None for lv in built])
+    saturates = np.tile(saturates, args.rounds)
+    print("| states | " + " | ".join(variants) + " |\n|---|" + "---|" * len(variants))
+    for label, where in (("no bound reached", ~saturates), ("a bound saturated", saturates)):
+        medians = [f"{np.median(np.array(samples[name])[where]) * 1e6:.1f}" for name in variants]
+        print(f"| {label} ({where.sum() // args.rounds}) | " + " | ".join(medians) + " |")
     print(f"largest |q̇ compiled − q̇ NumPy| over the states: {worst:.1e} rad/s")
 
 
