@@ -88,14 +88,15 @@ def paper(steps: int, rounds: int) -> None:
     variants.append(("projector", "projector", None))
     variants.append(("weighted daqp", "weighted", "daqp"))
     # the variants take turns state by state, so that the machine's drift falls on each
-    # alike; before each timed step the robot is put back at the state before and the stack
-    # built there (untimed), so that every variant's step starts from the same caches
+    # alike; before each timed step the variant takes its own step at the state before
+    # (untimed), as in a control loop that runs one scheme: each step starts from the caches
+    # its own last step left, not from those of the variant before it in the turn
     collected: dict[str, list[float]] = {name: [] for name, *_ in variants}
     for round_ in range(rounds + 1):  # a first round to warm up, untimed
         for i in range(steps):
             for name, scheme, backend in variants:
                 robot.update(states[max(i - 1, 0)])
-                stack.build(robot)
+                tq.solve(robot, stack, scheme=scheme, solver=backend)
                 start = time.perf_counter()
                 robot.update(states[i])
                 tq.solve(robot, stack, scheme=scheme, solver=backend)

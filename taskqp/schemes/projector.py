@@ -74,6 +74,7 @@ pass runs from the ``(q̇, P)`` it keeps for the levels below.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
@@ -492,11 +493,13 @@ def compiled_solve_rows(
         tol,
     )
     records: dict[int, Saturation] = {}
-    for k in np.flatnonzero(~np.isnan(scales)).tolist():
+    for k, scale in enumerate(scales.tolist()):
+        if math.isnan(scale):  # the level saturated nothing and kept its whole step
+            continue
         held = np.flatnonzero(held_at == k)
         held = held[np.argsort(held_place[held])]
         rows = zip([indices[p] for p in level[held].tolist()], index[held].tolist(), strict=True)
-        records[indices[k]] = Saturation(tuple(rows), float(scales[k]))
+        records[indices[k]] = Saturation(tuple(rows), scale)
     return qdot, records
 
 
