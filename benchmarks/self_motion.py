@@ -10,33 +10,102 @@
 2. The redundancy run (kinematic, seed 0) with the 4th sub-task's level damped as shipped
    (μ = 0.1) and nearly undamped (μ = 1e-6): A1's first speed, the end, and the largest
    joint speed over the last second.
+3. For seeds 0…N−1, the part placed as in 1: the elbow's (links 1–4) smallest distance to
+   the structure there, and at every joint's range end along the walk, each way, up to where
+   the walk would first pass a position limit (2 mm margin) or come within the collision
+   level's security distances (3 mm of the structure, 1 mm of itself). A joint speed that
+   the hierarchy stops ends at one of these; the table says whether any of them leaves the
+   elbow farther from the structure than the start.
 
-Usage: ``python benchmarks/self_motion.py``.
+Usage: ``python benchmarks/self_motion.py [--seeds N]`` (N = 6 by default; 0 skips part 3).
 """
 
 from __future__ import annotations
 
+import argparse
+
 import numpy as np
 
-from taskqp import robots, solve
+from taskqp import Robot, robots, solve
 from taskqp.sims import KinematicConfig, run_kinematic
-from taskqp.sims.corner import make_corner
+from taskqp.sims.corner import Corner, make_corner
 from taskqp.sims.kinematic import approach, paper_stack
 from taskqp.sims.redundancy import self_motion
-from taskqp.sims.sensing import pair_categories, with_structure
+from taskqp.sims.sensing import (
+    SELF_SECURITY,
+    STRUCTURE_SECURITY,
+    pair_categories,
+    with_structure,
+)
+from taskqp.tasks import PlaneToPlane
 
 ELBOW = [f"link{k}_capsule0" for k in (1, 2, 3, 4)]
 SURFACES = ("shelf", "wall1", "wall2")
 
 
-def main() -> None:
+def placed(seed: int) -> tuple[Robot, dict[str, PlaneToPlane], Corner]:
+    """The LWR4+ with the part placed (seed's 10 cm / 10°), its sub-tasks and true corner."""
     robot = robots.load("lwr4")
-    config = KinematicConfig(seed=0)
+    config = KinematicConfig(seed=seed)
     corner = make_corner(config.calib_trans, config.calib_rot, config.seed)
     approach(robot, corner, config.approach_standoff)
     stack, subtasks, _ = paper_stack(robot, corner, config)
     for _ in range(6000):  # 6 s at 1 kHz: the part placed
         robot.update(robot.integrate(solve(robot, stack).qdot, 1e-3))
+    return robot, subtasks, corner
+
+
+def range_ends(seed: int, step: float = 0.01, steps: int = 500) -> None:
+    """Part 3 for one seed: one table row."""
+    robot, subtasks, corner = placed(seed)
+    truth = with_structure(robots.load("lwr4"), corner.true)
+    self_pairs = set(pair_categories(truth)["self"])
+
+    def clearance(q: np.ndarray) -> tuple[float, float, float]:
+        """The elbow's and the whole robot's distance to the structure, and to itself."""
+        truth.update(q)
+        elbow = structure = own = np.inf
+        for d in truth.distances(max_distance=1.0):
+            if d.pair in self_pairs:
+                own = min(own, d.distance)
+            elif any(name.startswith("structure_") for name in d.names):
+                structure = min(structure, d.distance)
+                if set(d.names) & set(ELBOW):
+                    elbow = min(elbow, d.distance)
+        return elbow, structure, own
+
+    start = robot.q
+    start_elbow = clearance(start)[0]
+    start_structure = clearance(start)[1]
+    ends = []
+    for sign in (1.0, -1.0):
+        previous = None
+        open_joints = set(range(robot.nv))
+        for k, (q, n) in enumerate(self_motion(robot, subtasks, start, sign, step, steps)):
+            near_limit = np.any(q < robot.lower + 0.002) or np.any(q > robot.upper - 0.002)
+            _elbow, structure, own = clearance(q)
+            if near_limit or structure < STRUCTURE_SECURITY or own < SELF_SECURITY:
+                break
+            if previous is not None:
+                flips = (np.sign(n) != np.sign(previous)) & (np.abs(n - previous) > 1e-6)
+                for j in sorted(set(np.flatnonzero(flips)) & open_joints):
+                    open_joints.discard(j)
+                    ends.append((clearance(q)[0], f"A{j + 1}", sign * k * step))
+            previous = n
+    best = max(ends, default=None)
+    listed = ", ".join(f"{joint} at ψ {psi:+.2f}: {e * 1e3:.0f}" for e, joint, psi in sorted(ends))
+    verdict = "yes" if best is not None and best[0] > start_elbow else "no"
+    print(
+        f"| {seed} | {start_elbow * 1e3:.0f} | {start_structure * 1e3:.0f} "
+        f"| {listed or 'none'} | {verdict} |"
+    )
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=6)
+    args = parser.parse_args()
+    robot, subtasks, corner = placed(0)
     truth = with_structure(robot, corner.true)
     self_pairs = set(pair_categories(truth)["self"])
 
@@ -95,6 +164,18 @@ def main() -> None:
             f"| {mu:g} | {r.qdot[first, jm.index]:+.3f} rad/s | {jm.ended_by} "
             f"| {np.abs(r.qdot[last]).max():.3g} rad/s |"
         )
+    if args.seeds:
+        print(
+            "\nthe elbow's (links 1–4) distance to the structure [mm] where the part is placed,"
+            "\nand at each joint's range end reachable along the self-motion (ψ [rad])"
+        )
+        print(
+            "| seed | elbow at the start | whole robot at the start "
+            "| range ends: elbow there | any farther than the start |"
+        )
+        print("|---|---|---|---|---|")
+        for seed in range(args.seeds):
+            range_ends(seed)
 
 
 if __name__ == "__main__":

@@ -10,20 +10,12 @@ from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, run_kinematic
 
 FAST = {"dt": 5e-3, "duration": 6.0}
-SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
-    "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
-)
 
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("scheme", ["hqp", "projector"])
-def test_every_distance_reaches_its_target(
-    scheme: str, seed: int, request: pytest.FixtureRequest
-) -> None:
+def test_every_distance_reaches_its_target(scheme: str, seed: int) -> None:
     """From a 10 cm / 10° calibration error, every final distance is within 0.5 mm."""
-    if seed == 1:  # a known failure, run: it flags when it passes
-        request.applymarker(pytest.mark.xfail(strict=True, reason=SEED_1))
     result = run_kinematic(KinematicConfig(scheme=scheme, seed=seed, **FAST))
     for name, err in result.final_errors().items():
         assert np.max(np.abs(err)) < 5e-4, name

@@ -23,12 +23,6 @@ def robot() -> tq.Robot:
     return tq.robots.load("lwr4")
 
 
-SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
-    "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
-)
-
-
 def assert_safe(result: SensingResult, robot: tq.Robot) -> None:
     """No joint past its limit, |q̇| ≤ v_max, no geometry in the true structure, at any step."""
     assert np.all(result.q >= robot.lower) and np.all(result.q <= robot.upper)
@@ -44,9 +38,7 @@ def assert_converged(result: SensingResult, tol: float = 1e-3) -> None:
 
 
 @pytest.mark.parametrize("seed", [0, 1, 5])
-def test_shelf_under_the_projector_is_safe_and_converges(
-    robot: tq.Robot, seed: int, request: pytest.FixtureRequest
-) -> None:
+def test_shelf_under_the_projector_is_safe_and_converges(robot: tq.Robot, seed: int) -> None:
     """``taskqp run shelf --scheme projector``: within every limit, clear, within 1 mm.
 
     Seed 1 is the paper's 10 cm / 10° case where an undamped step once broke the shelf
@@ -56,8 +48,6 @@ def test_shelf_under_the_projector_is_safe_and_converges(
     config = SensingConfig(scenario="shelf", scheme="projector", noise="kinect", seed=seed)
     result = run_sensing(config)
     assert_safe(result, robot)
-    if seed == 1:  # a known failure, run: it flags when it passes
-        request.applymarker(pytest.mark.xfail(strict=True, reason=SEED_1))
     assert_converged(result)
 
 

@@ -108,17 +108,19 @@ def test_a_limit_that_ends_it_is_named() -> None:
 def test_self_collision_that_ends_it_is_named() -> None:
     """A3 driven positive folds the forearm onto the tool: the self-collision rows end it.
 
-    The collision level (one task for the self and the structure pairs in the kinematic
-    loop) is named, and the robot's own clearance comes to the 3 mm it keeps, and no less.
+    The self pairs' task (``"self"``) is named, and the robot's own clearance comes to the
+    1 mm it keeps (``SELF_SECURITY``), and no less.
     """
+    from taskqp.sims.sensing import SELF_SECURITY
+
     result = run_kinematic(
         KinematicConfig(redundancy=True, joint="A3", joint_speed=0.3, seed=0, duration=8.0)
     )
     jm = result.joint_motion
-    assert jm.ended_by == "limit" and jm.limits == ("CollisionAvoidance",), jm
+    assert jm.ended_by == "limit" and jm.limits == ("self",), jm
     own = result.clearance["self"]
-    assert own[-1] == pytest.approx(0.003, abs=2e-4)
-    assert float(own.min()) >= 0.003 - 1e-5
+    assert own[-1] == pytest.approx(SELF_SECURITY, abs=2e-4)
+    assert float(own.min()) >= SELF_SECURITY - 1e-5
 
 
 def test_held_sub_tasks_keep_their_distance_until_released() -> None:

@@ -9,6 +9,7 @@ import taskqp as tq
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import approach
 from taskqp.sims.sensing import (
+    SELF_SECURITY,
     ApproachInCollision,
     SensingConfig,
     check_approach,
@@ -62,38 +63,22 @@ def test_no_collision_over_the_whole_run(runs: dict, seed: int) -> None:
     assert float(np.min(result.clearance["part_structure"])) < 0.015
 
 
-@pytest.mark.parametrize(
-    "seed",
-    [
-        0,
-        pytest.param(
-            1,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="its target leaves the tool within 3 mm of link 5 all along the "
-                "self-motion (test_seed_1_target_leaves_no_safe_posture_to_the_arm): held "
-                "3 mm off, the part stops short of wall 2",
-            ),
-        ),
-        2,
-    ],
-)
+@pytest.mark.parametrize("seed", [0, 1, 2])
 def test_the_run_still_converges(runs: dict, seed: int) -> None:
     """Every true final distance within 1 mm of its target."""
     errors = runs[seed].final_errors()
     assert max(float(np.max(np.abs(e))) for e in errors.values()) < 1e-3
 
 
-def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
-    """Why seed 1 stops short: at its target the tool is within 3 mm of link 5 in any elbow swing.
+def test_seed_1_target_leaves_no_posture_3_mm_clear_of_the_robot_itself() -> None:
+    """Why the self pairs keep 1 mm (SELF_SECURITY), not the structure's 3 mm.
 
     The part is brought to seed 1's true target with the limits alone (no self-collision
     rows), and the arm is then walked along its whole self-motion (the one direction the
     six distances leave, the elbow turning about the shoulder–wrist axis, A4 fixed): the
-    sensor box or the gripper is never 3 mm clear of the link-5 capsule (1.3 mm at best),
-    the security distance the collision level keeps. The hierarchy stops the part short of
-    wall 2 instead: no controller can do better from this posture (elbow A4 > 0, wrist
-    A6 < 0; the other postures are a reconfiguration away).
+    sensor box or the gripper is never 3 mm clear of the link-5 capsule (1.3 mm at best).
+    Held 3 mm off, the part stopped 7.5 mm short of wall 2; held 1 mm off, it converges
+    (test_the_run_still_converges).
     """
     from taskqp.sims.kinematic import KinematicConfig, paper_stack
     from taskqp.sims.redundancy import self_motion
@@ -123,4 +108,4 @@ def test_seed_1_target_leaves_no_safe_posture_to_the_arm() -> None:
                 best = max(best, self_clearance(q))
         for task in subtasks.values():  # the walk kept the part at its target (10 µm)
             assert np.max(np.abs(task.distance(robot) - task.target)) < 1e-5
-    assert 0.0 < best < 0.003
+    assert SELF_SECURITY < best < 0.003

@@ -13,10 +13,6 @@ from taskqp.sims.world import structure_boxes
 FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0}
 # Kinect noise at the default 80×60 image: at 40×30 the shelf estimate is biased by ~2.5 mm
 NOISY = {**FAST, "resolution": (80, 60)}
-SEED_1 = (
-    "seed 1's target leaves the tool within 3 mm of link 5 all along the self-motion "
-    "(test_scenario_collision.py::test_seed_1_target_leaves_no_safe_posture_to_the_arm)"
-)
 
 
 def closest_to_true_structure(result: tq.sims.SensingResult, every: int = 10) -> float:
@@ -33,12 +29,8 @@ def closest_to_true_structure(result: tq.sims.SensingResult, every: int = 10) ->
 
 
 @pytest.mark.parametrize("seed", range(20))
-def test_twenty_calibration_errors_converge_noise_free(
-    seed: int, request: pytest.FixtureRequest
-) -> None:
+def test_twenty_calibration_errors_converge_noise_free(seed: int) -> None:
     """From 10 cm / 10° errors in 20 directions, every true distance ends within 0.5 mm."""
-    if seed == 1:  # a known failure, run: it flags when it passes
-        request.applymarker(pytest.mark.xfail(strict=True, reason=SEED_1))
     result = run_sensing(SensingConfig(noise="none", seed=seed, **FAST))
     for name, err in result.final_errors().items():
         assert np.max(np.abs(err)) < 5e-4, (name, err)
@@ -46,12 +38,8 @@ def test_twenty_calibration_errors_converge_noise_free(
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_kinect_noise_converges_within_two_millimetres(
-    seed: int, request: pytest.FixtureRequest
-) -> None:
+def test_kinect_noise_converges_within_two_millimetres(seed: int) -> None:
     """With Kinect-like noise the true distances end within 2 mm, without contact or limits."""
-    if seed == 1:  # a known failure, run: it flags when it passes
-        request.applymarker(pytest.mark.xfail(strict=True, reason=SEED_1))
     robot = tq.robots.load("lwr4")
     result = run_sensing(SensingConfig(noise="kinect", seed=seed, **NOISY))
     for name, err in result.final_errors().items():

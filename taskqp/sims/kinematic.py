@@ -209,7 +209,7 @@ def approach(
 def paper_stack(
     robot: Robot, corner: Corner, config: KinematicConfig
 ) -> tuple[Stack, dict[str, PlaneToPlane], tuple[JointVelocity, Damping] | None]:
-    """Levels: limits and self collision; shelf, wall 1, wall 2; a 4th sub-task (optional).
+    """Levels: limits and collision (structure, self); shelf, wall 1, wall 2; a 4th sub-task.
 
     The planes are the true ones (the kinematic loop measures them perfectly). The 4th
     sub-task's level (:func:`taskqp.sims.redundancy.motion_level`) is returned apart.
@@ -228,14 +228,19 @@ def paper_stack(
             name=name,
             max_rate=config.max_rate,
         )
-    # level 0: the limits, and the robot, its tool and the part 3 mm clear of themselves
-    # and of the true structure (known here, as the planes are)
-    from .sensing import THICKNESS, add_structure
+    # level 0: the limits; the robot, its tool and the part 3 mm clear of the true structure
+    # (known here, as the planes are) and 1 mm clear of themselves, as in the sensor loop
+    from .sensing import SELF_SECURITY, STRUCTURE_SECURITY, THICKNESS, add_structure
 
     if not any(name.startswith("structure_") for name in robot.obstacles):
         add_structure(robot, corner.true, THICKNESS)
-    clear = CollisionAvoidance(robot, influence=0.02, security=0.003, gain=0.3)
-    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot), clear]]
+    clear = CollisionAvoidance(
+        robot, pairs="environment", influence=0.02, security=STRUCTURE_SECURITY, gain=0.3
+    )
+    own = CollisionAvoidance(
+        robot, pairs="self", influence=0.02, security=SELF_SECURITY, gain=0.3, name="self"
+    )
+    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot), clear, own]]
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:
