@@ -9,9 +9,12 @@
    weighted) against placo on the same stack and the same moving target. Moving the target
    (and, for taskqp, integrating q̇) is left out of the timed step.
 
-Usage: ``python benchmarks/step_time.py [--steps N] [--rounds R] [--breakdown]``. Prints
-median and p95 [µs] and the ratio to the first row of each table; each table pools ``R``
-interleaved rounds (the Panda table prints each round's median too).
+Usage: ``python benchmarks/step_time.py [--steps N] [--rounds R] [--breakdown]
+[--variants NAMES]``. Prints median and p95 [µs] and the ratio to the first row of each
+table; each table pools ``R`` interleaved rounds (the Panda table prints each round's median
+too). The paper table also prints the scheme's part of each step (after the build).
+``--variants`` times only the named variants of the paper table: what runs between two
+blocks of a variant (the cascades, say) changes the caches the next one starts from.
 """
 
 from __future__ import annotations
@@ -62,12 +65,27 @@ def row(name: str, samples: np.ndarray, reference: float | None) -> str:
     return f"| {name:<34} | {median:9.1f} | {p95:9.1f} | {ratio:>6} |"
 
 
+BLOCK = 100
+"""States a variant runs back to back in the paper table before the next one takes its turn."""
+
 HEADER = "| {:<34} | {:>9} | {:>9} | {:>6} |\n|{}|{}|{}|{}|".format(
     "variant", "median µs", "p95 µs", "ratio", "-" * 36, "-" * 11, "-" * 11, "-" * 8
 )
 
 
-def paper(steps: int, rounds: int) -> None:
+def table(collected: dict[str, list[float]]) -> None:
+    """A table of the samples [s] per variant, each median's ratio to the first variant's."""
+    print(HEADER)
+    reference = None
+    for name, times in collected.items():
+        samples = np.array(times)
+        print(row(name, samples, reference))
+        if reference is None:
+            reference = float(np.median(samples) * 1e6)
+
+
+def paper(steps: int, rounds: int, only: set[str] | None = None) -> None:
+    """The paper table; ``only``: the names of the variants to time (None: all of them)."""
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.10, 10.0, 0)
     approach(robot, corner, standoff=0.13)
@@ -87,32 +105,39 @@ def paper(steps: int, rounds: int) -> None:
             variants.append((f"hqp cascade {name}", "hqp", name))
     variants.append(("projector", "projector", None))
     variants.append(("weighted daqp", "weighted", "daqp"))
-    # the variants take turns state by state, so that the machine's drift falls on each
-    # alike; before each timed step the variant takes its own step at the state before
-    # (untimed), as in a control loop that runs one scheme: each step starts from the caches
-    # its own last step left, not from those of the variant before it in the turn
+    if only is not None:
+        unknown = only - {name for name, *_ in variants}
+        if unknown:
+            known = ", ".join(name for name, *_ in variants)
+            raise SystemExit(f"--variants: unknown {sorted(unknown)}; known: {known}")
+        variants = [v for v in variants if v[0] in only]
+    # the variants take turns in blocks of BLOCK consecutive states, each block run back to
+    # back as a control loop runs one scheme (its caches are its own last step's), after an
+    # untimed step at the state before it; the blocks are short against the machine's drift
+    # (a tenth of a second), and each block starts the turn with another variant, so that
+    # the drift falls on each alike
     collected: dict[str, list[float]] = {name: [] for name, *_ in variants}
+    solves: dict[str, list[float]] = {name: [] for name, *_ in variants}  # the scheme's part
     for round_ in range(rounds + 1):  # a first round to warm up, untimed
-        for i in range(steps):
-            for name, scheme, backend in variants:
-                robot.update(states[max(i - 1, 0)])
+        for b, first in enumerate(range(0, steps, BLOCK)):
+            turn = variants[b % len(variants) :] + variants[: b % len(variants)]
+            for name, scheme, backend in turn:
+                robot.update(states[max(first - 1, 0)])
                 tq.solve(robot, stack, scheme=scheme, solver=backend)
-                start = time.perf_counter()
-                robot.update(states[i])
-                tq.solve(robot, stack, scheme=scheme, solver=backend)
-                if round_:
-                    collected[name].append(time.perf_counter() - start)
+                for i in range(first, min(first + BLOCK, steps)):
+                    start = time.perf_counter()
+                    robot.update(states[i])
+                    result = tq.solve(robot, stack, scheme=scheme, solver=backend)
+                    if round_:
+                        collected[name].append(time.perf_counter() - start)
+                        solves[name].append(result.timings.solve)
     print(
         f"\nPaper stack, LWR4+, {steps} states of a 1 kHz closed loop (from the approach pose), "
-        f"{rounds} rounds, the variants in turn at each state"
+        f"{rounds} rounds, the variants in turn in blocks of {BLOCK} states"
     )
-    print(HEADER)
-    reference = None
-    for name, times in collected.items():
-        samples = np.array(times)
-        print(row(name, samples, reference))
-        if reference is None:
-            reference = float(np.median(samples) * 1e6)
+    table(collected)
+    print("\nthe scheme's part of those steps (SolveResult.timings.solve, after the build)")
+    table(solves)
 
 
 def panda(steps: int, rounds: int) -> None:
@@ -297,9 +322,17 @@ def main() -> None:
     parser.add_argument(
         "--breakdown", action="store_true", help="also time each part of the Panda step"
     )
+    parser.add_argument(
+        "--variants",
+        help="the paper table's variants to time, comma-separated (default: all), e.g. "
+        '"hqp daqp_native,projector"; the Panda table is then left out',
+    )
     args = parser.parse_args()
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
-    paper(args.steps, args.rounds)
+    only = None if args.variants is None else {v.strip() for v in args.variants.split(",")}
+    paper(args.steps, args.rounds, only)
+    if only is not None:
+        return
     panda(args.steps, args.rounds)
     if args.breakdown:
         breakdown(args.steps)
