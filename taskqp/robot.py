@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Union
 
@@ -109,6 +109,7 @@ class Robot:
         self_collision: Add the self-collision pairs of non-adjacent links.
         source: Where the model comes from.
         mjcf: The MJCF text of the same robot, if it has one (for the MuJoCo worlds).
+        references: Named reference configurations (an SRDF's ``group_state`` postures).
 
     The robot holds ``q``; :meth:`update` sets it and recomputes frame placements and
     Jacobians, which every task then reads. Obstacles added with :meth:`add_box` or
@@ -117,8 +118,10 @@ class Robot:
     Raises:
         InvalidType: ``model`` is not a ``pin.Model``, ``collision_model`` not a
             ``pin.GeometryModel``, or ``name`` not a string.
-        InvalidShape: ``home`` does not have ``nq`` entries.
-        NonFiniteValue: ``home`` holds NaN or inf.
+        InvalidShape: ``home`` or a reference does not have ``nq`` entries.
+        NonFiniteValue: ``home`` or a reference holds NaN or inf.
+        InvalidInput: ``home`` holds a quaternion (a free flyer's, say) that is not of
+            unit norm.
     """
 
     def __init__(
@@ -131,6 +134,7 @@ class Robot:
         self_collision: bool = True,
         source: str = "",
         mjcf: str | None = None,
+        references: Mapping[str, ArrayLike] | None = None,
     ):
         check_type("model", model, pin.Model, "a pinocchio.Model")
         if collision_model is not None:
@@ -164,6 +168,10 @@ class Robot:
         for i, frame_name in enumerate(self._frame_names):
             self._frame_ids.setdefault(frame_name, i)
         self._joint_names = [model.names[j] for j in range(1, model.njoints)]
+        self._references = {
+            check_name("references", key): as_vector(f"references[{key!r}]", value, self._nq)
+            for key, value in (references or {}).items()
+        }
         self.home = pin.neutral(model) if home is None else home
         self._q = self.home.copy()
         self._frames: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
@@ -185,7 +193,27 @@ class Robot:
 
     @home.setter
     def home(self, value: ArrayLike) -> None:
-        self._home = as_vector("home", value, self._nq)
+        self._home = self._configuration("home", value)
+
+    @property
+    def references(self) -> dict[str, NDArray[np.float64]]:
+        """Named reference configurations ``(nq,)`` each, from the SRDF (a copy)."""
+        return {key: value.copy() for key, value in self._references.items()}
+
+    def _configuration(self, name: str, value: ArrayLike) -> NDArray[np.float64]:
+        """``value`` as a configuration: ``nq`` finite numbers, unit quaternions where due.
+
+        A free flyer's orientation is a unit quaternion and an unbounded revolute or planar
+        joint's angle a (cos, sin) pair: ``pin.isNormalized`` checks them to 1e-6.
+        """
+        q = as_vector(name, value, self._nq)
+        if not self._vector_space and not pin.isNormalized(self.model, q, 1e-6):
+            raise InvalidInput(
+                f"{name}: expected unit quaternions and (cos, sin) pairs in the joints that "
+                f"have them (a free flyer's q[3:7], say; pin.normalize makes them so), got "
+                f"{np.array2string(q, precision=4)}"
+            )
+        return q
 
     @property
     def q(self) -> NDArray[np.float64]:
@@ -209,9 +237,10 @@ class Robot:
             InvalidType: ``q`` is not real numbers (text, complex).
             InvalidShape: ``q`` does not have ``nq`` entries.
             NonFiniteValue: ``q`` holds NaN or inf.
+            InvalidInput: ``q`` holds a quaternion or a (cos, sin) pair not of unit norm.
         """
         if q is not None:
-            self._q = as_vector("q", q, self.nq)
+            self._q = self._configuration("q", q)
         pin.computeJointJacobians(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
         self._geometry_stale = True
@@ -258,6 +287,11 @@ class Robot:
     ) -> NDArray[np.float64]:
         """A configuration drawn uniformly within the joint limits shrunk by ``margin`` [rad].
 
+        Each coordinate is drawn within its limits clipped to ±π, shrunk by ``margin``. On a
+        floating base, the free flyer's or planar joint's position is drawn within ±1 m of
+        the origin (its limits are none), and an orientation or an unbounded angle uniformly
+        (a unit quaternion from a normal 4-vector; ``(cos θ, sin θ)`` of a uniform ``θ``).
+
         Raises:
             InvalidType: ``rng`` is not a ``numpy.random.Generator``.
             InvalidInput: ``margin`` is not a finite number between 0 and half the smallest
@@ -271,7 +305,22 @@ class Robot:
             raise InvalidInput(
                 f"margin: expected 0 ≤ margin ≤ half the smallest joint range, got {margin}"
             )
-        return rng.uniform(lower, upper)
+        q = rng.uniform(lower, upper)
+        if self._vector_space:
+            return q
+        for joint in self.model.joints[1:]:  # the coordinates that are no angle of a range
+            i, kind = joint.idx_q, joint.shortname()
+            if kind == "JointModelFreeFlyer":
+                q[i : i + 3] = rng.uniform(-1.0, 1.0, 3)
+                quaternion = rng.normal(size=4)
+                q[i + 3 : i + 7] = quaternion / np.linalg.norm(quaternion)
+            elif kind == "JointModelPlanar":
+                angle = rng.uniform(-np.pi, np.pi)
+                q[i : i + 4] = [*rng.uniform(-1.0, 1.0, 2), math.cos(angle), math.sin(angle)]
+            elif joint.nq == 2 and joint.nv == 1:  # an unbounded revolute joint
+                angle = rng.uniform(-np.pi, np.pi)
+                q[i : i + 2] = [math.cos(angle), math.sin(angle)]
+        return self._configuration("q", q)  # a joint of another kind is refused here
 
     # ---------------------------------------------------------------- limits
     @property

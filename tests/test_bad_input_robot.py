@@ -484,7 +484,7 @@ LOAD_CASES: dict[str, tuple[Callable[[dict[str, Path]], object], type[Exception]
     "load unknown name": (
         lambda f: tq.robots.load("kuka"),
         tq.UnknownRobot,
-        "unknown robot 'kuka': expected one of lwr4, iiwa14, panda",
+        "unknown robot 'kuka': expected one of lwr4, iiwa14, panda, talos, g1, go2, tiago",
     ),
     "from_urdf path=3": (
         lambda f: from_urdf(3),  # type: ignore[arg-type]
@@ -520,6 +520,36 @@ LOAD_CASES: dict[str, tuple[Callable[[dict[str, Path]], object], type[Exception]
         lambda f: from_urdf(f["good"], srdf=f["good"].with_name("absent.srdf")),
         tq.InvalidModelFile,
         "absent.srdf'.*got no such file",
+    ),
+    "from_urdf floating_base='wheeled'": (
+        lambda f: from_urdf(f["good"], floating_base="wheeled"),
+        tq.InvalidInput,
+        "floating_base: expected False, True or 'free' .*'planar', got 'wheeled'",
+    ),
+    "from_urdf reference without an SRDF": (
+        lambda f: from_urdf(f["good"], reference="home"),
+        tq.InvalidInput,
+        "reference: expected an SRDF posture name with srdf given and no home",
+    ),
+    "load('talos') unknown reference": (
+        lambda f: tq.robots.load("talos", reference="standing"),
+        tq.InvalidInput,
+        r"reference: expected a posture of talos.srdf \(half_sitting\), got 'standing'",
+    ),
+    "load('talos') package_dirs": (
+        lambda f: tq.robots.load("talos", package_dirs=["/tmp"]),
+        tq.InvalidInput,
+        "package_dirs: expected none for 'talos'",
+    ),
+    "load('lwr4') floating_base": (
+        lambda f: tq.robots.load("lwr4", floating_base=True),
+        tq.InvalidInput,
+        "floating_base: expected none for 'lwr4' .*its model is fixed",
+    ),
+    "load(path) floating_base=2": (
+        lambda f: tq.robots.load(f["good"], floating_base=2),  # type: ignore[arg-type]
+        tq.InvalidInput,
+        "floating_base: expected False, True or 'free'",
     ),
     "from_description of a name": (
         lambda f: from_description("lwr4"),  # type: ignore[arg-type]

@@ -194,8 +194,13 @@ CONSTRUCTION: dict[str, tuple[Build, type[Exception], str]] = {
     ),
     "VelocityLimits limits NaN": (
         lambda r: VelocityLimits(r, limits=[NAN] * 7),
-        tq.NonFiniteValue,
-        "limits: expected finite values",
+        tq.InvalidParameter,
+        r"limits: expected velocity limits > 0 \[rad/s\] \(inf: unbounded\)",
+    ),
+    "VelocityLimits limit -inf": (
+        lambda r: VelocityLimits(r, limits=[1.0] * 6 + [-INF]),
+        tq.InvalidParameter,
+        r"limits: expected velocity limits > 0",
     ),
     "Posture target (3,)": (
         lambda r: Posture(r, [0.0] * 3),

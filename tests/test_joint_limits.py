@@ -149,3 +149,26 @@ def test_a_closed_loop_driven_into_a_limit_stops_at_its_security_distance(
         assert direction * (lwr4.q[2] - stop) <= 1e-9  # never past d_s from the limit
     assert abs(lwr4.q[2] - stop) < 1e-3
     assert result is not None and result.levels[1].status == "infeasible"
+
+
+def test_a_floating_base_bounds_its_joints_and_leaves_the_base_free() -> None:
+    """On Talos's free flyer: the rows of the 32 joints, each at its velocity column.
+
+    The same robot with its pelvis fixed (nq = nv = 32, no index shift) is the reference:
+    at the same joint angles, the floating model's rows are its rows, shifted past the free
+    flyer's 6 velocity columns (zero there), with the same bounds.
+    """
+    floating = tq.robots.load("talos")
+    fixed = tq.robots.load("talos", floating_base=False)
+    q = floating.home
+    q[7:] = np.clip(q[7:] + 0.3, fixed.lower, fixed.upper - 0.05)  # some joints near a limit
+    floating.update(q)
+    fixed.update(q[7:])
+    rows = tq.tasks.JointLimits(floating).linearize(floating)
+    reference = tq.tasks.JointLimits(fixed).linearize(fixed)
+    assert rows.A.shape == (32, 38) and not rows.box
+    np.testing.assert_array_equal(rows.A[:, :6], 0.0)
+    np.testing.assert_array_equal(rows.A[:, 6:], reference.A)
+    np.testing.assert_array_equal(rows.lower, reference.lower)
+    np.testing.assert_array_equal(rows.upper, reference.upper)
+    assert np.isfinite(reference.upper).any()  # the shift was checked near a limit too

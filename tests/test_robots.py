@@ -60,7 +60,7 @@ def test_unknown_name_lists_known_robots() -> None:
     assert isinstance(err, tq.TaskQPError)
     assert err.name == "nope"
     assert list(err.known) == list(tq.robots.KNOWN)
-    assert set(tq.robots.KNOWN) == {"lwr4", "iiwa14", "panda"}
+    assert set(tq.robots.KNOWN) == {"lwr4", "iiwa14", "panda", "talos", "g1", "go2", "tiago"}
     message = str(err)
     assert "nope" in message
     for name in tq.robots.KNOWN:

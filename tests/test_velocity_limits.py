@@ -61,3 +61,23 @@ def test_rows_are_the_joint_velocity_jacobian(arm: tq.Robot, seed: int) -> None:
         ]
     )
     np.testing.assert_allclose(A, fd, atol=1e-9)
+
+
+def test_an_infinite_limit_leaves_its_velocity_free(lwr4: tq.Robot) -> None:
+    """A limit of inf: no row for that joint; the others bounded as given."""
+    limits = lwr4.velocity_limits
+    limits[[2, 5]] = np.inf
+    rows = tq.tasks.VelocityLimits(lwr4, limits=limits).linearize(lwr4)
+    np.testing.assert_array_equal(rows.A, np.eye(7)[[0, 1, 3, 4, 6]])
+    np.testing.assert_array_equal(rows.upper, limits[[0, 1, 3, 4, 6]])
+    assert not rows.box
+
+
+def test_a_free_flyer_has_no_velocity_limit() -> None:
+    """Talos: its model's velocity limits bound the 32 joints, not the 6 of its free flyer."""
+    talos = tq.robots.load("talos")
+    task = tq.tasks.VelocityLimits(talos)
+    rows = task.linearize(talos)
+    assert np.all(np.isposinf(task.limits[:6])) and np.all(np.isfinite(task.limits[6:]))
+    np.testing.assert_array_equal(rows.A, np.eye(38)[6:])
+    np.testing.assert_array_equal(rows.upper, talos.velocity_limits[6:])

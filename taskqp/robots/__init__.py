@@ -1,15 +1,16 @@
-"""Robot models: ``load("lwr4")``, ``load("iiwa14")``, ``load("panda")`` or a URDF path."""
+"""Robot models: by name (``load("lwr4")``, ``load("talos")``…) or from a URDF path."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .._validation import check_type
-from ..exceptions import UnknownRobot
+from ..exceptions import InvalidInput, UnknownRobot
 from ..robot import Robot
 from . import iiwa14, lwr4, panda
-from .build import from_description, from_urdf
+from .build import FLOATING_BASES, from_description, from_urdf
+from .catalogue import CATALOGUE, load_entry
 from .description import ArmDescription, PartGeometry, to_mjcf, to_urdf
 
 _LOADERS: dict[str, Callable[[], Robot]] = {
@@ -18,29 +19,90 @@ _LOADERS: dict[str, Callable[[], Robot]] = {
     "panda": panda.load,
 }
 
-KNOWN = tuple(_LOADERS)
+KNOWN = (*_LOADERS, *CATALOGUE)
 
 
-def load(name_or_path: str | Path) -> Robot:
-    """Load a robot by name (``"lwr4"``, ``"iiwa14"``, ``"panda"``) or from a URDF path.
+def load(
+    name_or_path: str | Path,
+    *,
+    floating_base: bool | str | None = None,
+    package_dirs: Sequence[str | Path] = (),
+    locked_joints: dict[str, float] | None = None,
+    srdf: str | Path | None = None,
+    reference: str | None = None,
+) -> Robot:
+    """Load a robot by name or from a URDF path.
+
+    Names: ``"lwr4"``, ``"iiwa14"`` and ``"panda"`` (the arms of the paper's scenarios),
+    and the ``example-robot-data`` robots of :data:`~taskqp.robots.catalogue.CATALOGUE`:
+    ``"talos"`` (free flyer, home ``"half_sitting"``), ``"g1"`` (free flyer), ``"go2"``
+    (free flyer, home ``"standing"``) and ``"tiago"`` (planar base), read offline.
+
+    Args:
+        name_or_path: A name above, or a ``.urdf`` file.
+        floating_base: ``False`` (fixed to the world), ``True`` or ``"free"`` (a free
+            flyer), ``"planar"``; None: fixed for a URDF path, the catalogue's choice for a
+            name.
+        package_dirs: For a URDF path: folders that resolve its ``package://`` meshes (its
+            own folder by default).
+        locked_joints: Joints to lock, with their value (a URDF path or a catalogue robot).
+        srdf: For a URDF path: an SRDF whose ``disable_collisions`` pairs are removed and
+            whose postures are read into :attr:`Robot.references`.
+        reference: The SRDF posture to take as home (a catalogue robot's default, or one of
+            ``srdf``'s).
 
     Raises:
         InvalidType: ``name_or_path`` is neither a string nor a path.
         UnknownRobot: The name is not known and is not an existing ``.urdf`` file; the
             error lists the known names.
+        InvalidInput: An option that the robot does not take (any for ``"lwr4"``,
+            ``"iiwa14"`` and ``"panda"``; ``package_dirs`` and ``srdf`` for a catalogue
+            robot), or a ``floating_base`` or ``reference`` it does not know.
         InvalidModelFile: The URDF file cannot be read (malformed, empty, a missing mesh).
     """
     check_type("name_or_path", name_or_path, (str, Path), "a robot name or a URDF path")
     key = str(name_or_path)
+    given = {
+        "floating_base": floating_base is not None,
+        "package_dirs": bool(package_dirs),
+        "locked_joints": locked_joints is not None,
+        "srdf": srdf is not None,
+        "reference": reference is not None,
+    }
     if key in _LOADERS:
+        _refuse(key, [option for option, set_ in given.items() if set_])
         return _LOADERS[key]()
+    if key in CATALOGUE:
+        _refuse(key, [option for option in ("package_dirs", "srdf") if given[option]])
+        return load_entry(
+            key, floating_base=floating_base, locked_joints=locked_joints, reference=reference
+        )
     path = Path(key)
     if path.suffix.lower() == ".urdf" and path.is_file():
-        return from_urdf(path)
+        return from_urdf(
+            path,
+            floating_base=False if floating_base is None else floating_base,
+            package_dirs=package_dirs,
+            locked_joints=locked_joints,
+            srdf=srdf,
+            reference=reference,
+        )
     raise UnknownRobot(key, KNOWN)
 
 
+def _refuse(name: str, options: list[str]) -> None:
+    """Raise InvalidInput if the robot ``name`` is given ``options`` it does not take."""
+    if options:
+        raise InvalidInput(
+            f"{', '.join(options)}: expected none for {name!r} (its model is fixed; the "
+            f"options apply to a URDF path, and floating_base, locked_joints and reference "
+            f"to {', '.join(CATALOGUE)}), got {', '.join(options)}"
+        )
+
+
 __all__ = [
+    "CATALOGUE",
+    "FLOATING_BASES",
     "KNOWN",
     "ArmDescription",
     "PartGeometry",

@@ -9,9 +9,10 @@ from pathlib import Path
 import coal
 import numpy as np
 import pinocchio as pin
+from numpy.typing import NDArray
 
 from .._validation import as_vector, check_number, check_type
-from ..exceptions import InvalidJoint, InvalidModelFile, InvalidType, TaskQPError
+from ..exceptions import InvalidInput, InvalidJoint, InvalidModelFile, InvalidType, TaskQPError
 from ..robot import Robot
 from .description import ArmDescription, Box, Capsule, to_mjcf, to_urdf
 
@@ -81,12 +82,49 @@ def example_robot_data_dir() -> Path:
     )
 
 
+FLOATING_BASES = (False, True, "free", "planar")
+"""Values of ``floating_base``: fixed, a free flyer (``True`` or ``"free"``), a planar joint."""
+
+
+def root_joint(floating_base: bool | str) -> pin.JointModel | None:
+    """The joint between the world and the URDF's root link (None: fixed to the world).
+
+    Raises:
+        InvalidInput: ``floating_base`` is not one of :data:`FLOATING_BASES`.
+    """
+    if floating_base is False:
+        return None
+    if floating_base is True or floating_base == "free":
+        return pin.JointModelFreeFlyer()  # q: position, unit quaternion (x, y, z, w)
+    if floating_base == "planar":
+        return pin.JointModelPlanar()  # q: x, y, (cos θ, sin θ)
+    raise InvalidInput(
+        f"floating_base: expected False, True or 'free' (a free flyer), or 'planar', "
+        f"got {floating_base!r}"
+    )
+
+
+def unbounded(model: pin.Model) -> None:
+    """Set to ±inf the limits the model marks as none (±max double: a free flyer's, say).
+
+    Pinocchio writes "no limit" as the largest double; as ±inf, the limit tasks and the
+    schemes see an unbounded row, which they leave out, not a bound of 1.8e308.
+    """
+    huge = np.finfo(float).max
+    for name in ("lowerPositionLimit", "upperPositionLimit", "velocityLimit"):
+        values = np.array(getattr(model, name), dtype=float)
+        values[np.abs(values) >= huge] = np.copysign(np.inf, values[np.abs(values) >= huge])
+        setattr(model, name, values)
+
+
 def from_urdf(
     path: str | Path,
     *,
+    floating_base: bool | str = False,
     package_dirs: Sequence[str | Path] = (),
     locked_joints: dict[str, float] | None = None,
     srdf: str | Path | None = None,
+    reference: str | None = None,
     home: Sequence[float] | None = None,
     name: str | None = None,
     convex: bool = True,
@@ -95,16 +133,25 @@ def from_urdf(
 
     Args:
         path: The URDF file.
+        floating_base: How the URDF's root link joins the world: ``False`` fixed, ``True``
+            or ``"free"`` a free flyer (6 DoF, ``nq = nv + 1``: its orientation is a unit
+            quaternion), ``"planar"`` a planar joint (x, y, yaw; a mobile base).
         package_dirs: Folders that resolve ``package://`` mesh paths.
         locked_joints: Joints to lock, with their fixed value (e.g. gripper fingers).
-        srdf: An SRDF file whose ``disable_collisions`` pairs are removed.
-        home: Home configuration of the reduced model.
+        srdf: An SRDF file: its ``disable_collisions`` pairs are removed, and its named
+            postures (``group_state``) are read into :attr:`Robot.references`.
+        reference: The SRDF posture to take as home (``"half_sitting"`` for Talos, say).
+        home: Home configuration of the reduced model (``nq`` entries); at most one of
+            ``home`` and ``reference``.
         name: Robot name (the URDF file stem by default).
         convex: Replace collision meshes by their convex hulls (fast, robust distances).
 
     Raises:
         InvalidModelFile: The URDF or SRDF file is missing, malformed or empty, or names a
             mesh that cannot be found (the parser's message is in the error).
+        InvalidInput: ``floating_base`` is not one of :data:`FLOATING_BASES`;
+            ``reference`` is not a posture of the SRDF (the error lists them), or is given
+            without an SRDF or beside ``home``.
         InvalidJoint: A locked joint is not in the model (the error lists them).
         InvalidParameter: A locked joint's value is not a finite number.
         InvalidShape: ``home`` does not have one entry per remaining joint.
@@ -115,13 +162,24 @@ def from_urdf(
         raise InvalidModelFile(str(path), "got no such file")
     if isinstance(package_dirs, (str, Path)):
         raise InvalidType("package_dirs", "a list of folders", package_dirs)
+    root = root_joint(floating_base)
+    if reference is not None and (srdf is None or home is not None):
+        raise InvalidInput(
+            f"reference: expected an SRDF posture name with srdf given and no home, got "
+            f"reference={reference!r} with srdf={srdf!r} and home "
+            f"{'given' if home is not None else 'None'}"
+        )
     dirs = [str(p) for p in package_dirs] or [str(path.parent)]
     try:
-        model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
+        if root is None:
+            model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
+        else:
+            model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs, root)
     except ValueError as exc:  # pinocchio's error for every parsing and mesh problem
         raise InvalidModelFile(str(path), f"got: {exc}") from exc
     if model.njoints < 2:
         raise InvalidModelFile(str(path), "got a model without joints")
+    unbounded(model)
     if locked_joints:
         q_ref = pin.neutral(model)
         ids = []
@@ -147,20 +205,37 @@ def from_urdf(
             adjacent.append(k)
     for k in reversed(adjacent):
         collision.removeCollisionPair(collision.collisionPairs[k])
+    references: dict[str, NDArray[np.float64]] = {}
     if srdf is not None:
         if not Path(srdf).is_file():
             raise InvalidModelFile(str(srdf), "got no such file")
         try:
             pin.removeCollisionPairs(model, collision, str(srdf))
+            pin.loadReferenceConfigurations(model, str(srdf), False)
         except (ValueError, RuntimeError) as exc:  # pinocchio's parsing errors
             raise InvalidModelFile(str(srdf), f"got: {exc}") from exc
+        references = {  # boost.python map entries: key() and data()
+            str(entry.key()): np.array(entry.data(), dtype=float)
+            for entry in model.referenceConfigurations
+        }
+    if reference is not None and reference not in references:
+        raise InvalidInput(
+            f"reference: expected a posture of {Path(str(srdf)).name} "
+            f"({', '.join(sorted(references)) or 'it names none'}), got {reference!r}"
+        )
+    start: NDArray[np.float64] | None = None
+    if reference is not None:
+        start = references[reference]
+    elif home is not None:
+        start = as_vector("home", home, model.nq)
     robot = Robot(
         model,
         collision,
         name=name or path.stem,
-        home=as_vector("home", home, model.nq) if home is not None else None,
+        home=start,
         self_collision=False,
         source=str(path),
+        references=references,
     )
     robot.exclude_pairs_in_contact(robot.home, margin=0.0)
     return robot

@@ -7,7 +7,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._validation import RobotBinding
-from ..exceptions import InvalidInput
 from ..task import Rows
 from .damper import DamperTask
 
@@ -28,6 +27,10 @@ class JointLimits(DamperTask):
     Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
     start slightly outside the limits is tolerated.
 
+    The rows are those of the joints with one coordinate and finite limits (revolute and
+    prismatic): ``q`` at the joint's ``idx_q``, ``q̇`` at its ``idx_v``. A free flyer, a
+    planar base and an unbounded revolute joint ((cos, sin) in ``q``) have no limits.
+
     Args:
         robot: The robot.
         gain: ``ξ`` [rad/s] (velocity at ``d_i``).
@@ -38,7 +41,6 @@ class JointLimits(DamperTask):
 
     Raises:
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
-        InvalidInput: The robot has joints with ``nq ≠ nv``.
         InvalidParameter: A damper setting is not a finite number in its range.
         WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
@@ -53,22 +55,26 @@ class JointLimits(DamperTask):
         name: str | None = None,
     ):
         binding = RobotBinding(robot)  # checks that it is a Robot
-        if robot.nq != robot.nv:
-            raise InvalidInput(
-                f"robot {robot.name!r}: JointLimits expects nq == nv (revolute and prismatic "
-                f"joints), got nq={robot.nq}, nv={robot.nv}"
-            )
         super().__init__(gain, influence, security, weight, name)
         self._binding = binding
-        self._lower = robot.lower
-        self._upper = robot.upper
-        self._index = np.flatnonzero(np.isfinite(self._lower) & np.isfinite(self._upper))
-        self._lo = self._lower[self._index]
-        self._hi = self._upper[self._index]
+        lower, upper = robot.lower, robot.upper
+        bounded = [
+            (joint.idx_q, joint.idx_v)
+            for joint in robot.model.joints[1:]
+            if joint.nq == 1
+            and joint.nv == 1
+            and np.isfinite(lower[joint.idx_q])
+            and np.isfinite(upper[joint.idx_q])
+        ]
+        self._index = np.array([iq for iq, _ in bounded], dtype=np.intp)  # in q
+        columns = np.array([iv for _, iv in bounded], dtype=np.intp)  # in q̇
+        self._lo = lower[self._index]
+        self._hi = upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
-        self._A[np.arange(self._index.size), self._index] = 1.0
+        self._A[np.arange(self._index.size), columns] = 1.0
         self._A.setflags(write=False)  # shared between steps
-        self._box = self._index.size == robot.nv  # every joint bounded: A is the identity
+        # every joint bounded, one coordinate each: A is the identity and q is read whole
+        self._box = self._index.size == robot.nv == robot.nq
         self._key: tuple[float, float, float] | None = None
 
     def _prepare(self, key: tuple[float, float, float]) -> None:

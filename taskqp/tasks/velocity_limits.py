@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import RobotBinding, as_vector, check_number
-from ..exceptions import InvalidParameter
+from .._validation import RobotBinding, check_number, real_array
+from ..exceptions import InvalidParameter, InvalidShape
 from ..task import InequalityTask, Rows
 
 if TYPE_CHECKING:
@@ -17,6 +17,9 @@ if TYPE_CHECKING:
 
 class VelocityLimits(InequalityTask):
     r"""Bound every joint speed: ``−s v_max ≤ q̇ ≤ s v_max``.
+
+    A limit of ``inf`` leaves its velocity unbounded (a free flyer's, whose model gives
+    none): one row per bounded velocity, all of them on a fixed-base arm.
 
     Args:
         robot: The robot.
@@ -28,8 +31,7 @@ class VelocityLimits(InequalityTask):
     Raises:
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
         InvalidShape: ``limits`` does not have ``nv`` entries.
-        NonFiniteValue: ``limits`` holds NaN or inf.
-        InvalidParameter: A limit is not > 0, or ``scale`` not in ``(0, 1]``.
+        InvalidParameter: A limit is not > 0 (NaN included), or ``scale`` not in ``(0, 1]``.
         WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
 
@@ -43,11 +45,21 @@ class VelocityLimits(InequalityTask):
     ):
         self._binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(1.0, weight, name)
-        self._A = np.eye(robot.nv)
-        self._A.setflags(write=False)
+        self._nv = robot.nv
         v = robot.velocity_limits if limits is None else limits
         s = check_number("scale", scale, 0.0, 1.0, low_open=True)
-        self.limits = s * as_vector("limits", v, robot.nv)
+        self.limits = s * self._checked(v)
+
+    def _checked(self, value: ArrayLike) -> np.ndarray:
+        """``value`` as ``nv`` limits, each > 0 (``inf``: unbounded)."""
+        v = real_array("limits", value, (self._nv,))
+        if v.shape != (self._nv,):
+            raise InvalidShape("limits", (self._nv,), v.shape)
+        if not np.all(v > 0):  # NaN too
+            raise InvalidParameter(
+                "limits", v.tolist(), "velocity limits > 0 [rad/s] (inf: unbounded)"
+            )
+        return v
 
     @property
     def limits(self) -> np.ndarray:
@@ -55,27 +67,29 @@ class VelocityLimits(InequalityTask):
 
         Raises:
             InvalidShape: Set to something other than ``nv`` entries.
-            NonFiniteValue: Set to values holding NaN or inf.
-            InvalidParameter: Set to a limit that is not > 0.
+            InvalidParameter: Set to a limit that is not > 0 (NaN included).
         """
-        return self._upper
+        return self._limits
 
     @limits.setter
     def limits(self, value: ArrayLike) -> None:
-        v = as_vector("limits", value, self._A.shape[0])
-        if not np.all(v > 0):
-            raise InvalidParameter("limits", v.tolist(), "velocity limits > 0 [rad/s]")
+        v = self._checked(value)
         # the rows never change until set again: built once, read-only
-        self._lower = -v
-        self._upper = v
-        for array in (self._lower, self._upper):
+        self._limits = v
+        index = np.flatnonzero(np.isfinite(v))  # the bounded velocities
+        self._A = np.eye(self._nv)[index]
+        self._lower = -v[index]
+        self._upper = v[index]
+        self._box = index.size == self._nv  # every velocity bounded: A is the identity
+        for array in (self._limits, self._A, self._lower, self._upper):
             array.setflags(write=False)
 
     def linearize(self, robot: Robot) -> Rows:
-        """Rows ``I q̇ ∈ [−v, v]`` (read-only arrays, shared between steps).
+        """Rows ``q̇ᵢ ∈ [−vᵢ, vᵢ]`` of the bounded velocities (read-only, shared between steps).
 
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        return Rows(self._A, self._lower, self._upper, self.row_weights(self._A.shape[0]), box=True)
+        m = self._A.shape[0]
+        return Rows(self._A, self._lower, self._upper, self.row_weights(m), box=self._box)
