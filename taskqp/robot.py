@@ -246,6 +246,7 @@ class Robot:
         self._geometry_stale = True
         if self._frames:
             self._frames = {}
+        self._com: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
 
     def _frame_local(self, fid: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """``(T_wf as a 4×4 matrix, its LOCAL Jacobian (6, nv))`` at the current ``q``.
@@ -368,6 +369,21 @@ class Robot:
                 raise InvalidInput(f"joint {joint!r}: expected a 1-DoF joint")
             return int(self.model.idx_vs[jid])
         raise InvalidJoint(joint, self._joint_names)
+
+    def center_of_mass(self) -> NDArray[np.float64]:
+        """The centre of mass ``c(q)`` [m], world frame, shape ``(3,)`` (a copy)."""
+        return self._center_of_mass()[0].copy()
+
+    def center_of_mass_jacobian(self) -> NDArray[np.float64]:
+        """``∂c/∂q`` ``(3, nv)``: the centre of mass's velocity as a function of ``q̇`` (a copy)."""
+        return self._center_of_mass()[1].copy()
+
+    def _center_of_mass(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(c, J_c)`` at the current ``q``, computed once per update."""
+        if self._com is None:
+            J = np.array(pin.jacobianCenterOfMass(self.model, self.data, self._q, False))
+            self._com = (np.array(self.data.com[0]), J)
+        return self._com
 
     def frame_placement(self, name: str) -> pin.SE3:
         """``T_wf``: the frame's placement in the world (a copy)."""

@@ -1,7 +1,9 @@
 """Task types: each turns the robot state into rows ``A q̇ ∈ [lower, upper]``."""
 
 from ..task import InequalityTask, Rows, Task
+from .center_of_mass import CenterOfMass
 from .collision_avoidance import CollisionAvoidance
+from .contact import Contact
 from .damping import Damping
 from .frame_orientation import FrameOrientation
 from .frame_pose import FramePose
@@ -15,7 +17,9 @@ from .posture import Posture
 from .velocity_limits import VelocityLimits
 
 __all__ = [
+    "CenterOfMass",
     "CollisionAvoidance",
+    "Contact",
     "Damping",
     "FrameOrientation",
     "FramePose",
