@@ -102,7 +102,8 @@ class Robot:
     """A kinematic tree with collision geometry and a current configuration.
 
     Args:
-        model: Pinocchio model (fixed base).
+        model: Pinocchio model (a fixed base, or a floating one: a free flyer or planar root
+            joint, with ``nq ≠ nv``).
         collision_model: coal geometries of the links, or None for no collision geometry.
         name: Human-readable name.
         home: A reference configuration (defaults to the neutral one).
