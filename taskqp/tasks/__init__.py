@@ -14,6 +14,7 @@ from .joint_velocity import JointVelocity
 from .plane_to_plane import PlaneToPlane
 from .point_to_plane import PointToPlane
 from .posture import Posture
+from .relative_frame_pose import RelativeFramePose
 from .support_polygon import SupportPolygon
 from .velocity_limits import VelocityLimits
 
@@ -32,6 +33,7 @@ __all__ = [
     "PlaneToPlane",
     "PointToPlane",
     "Posture",
+    "RelativeFramePose",
     "Rows",
     "SupportPolygon",
     "Task",
