@@ -75,8 +75,7 @@ def range_ends(seed: int, step: float = 0.01, steps: int = 500) -> None:
         return elbow, structure, own
 
     start = robot.q
-    start_elbow = clearance(start)[0]
-    start_structure = clearance(start)[1]
+    start_elbow, start_structure, _own = clearance(start)
     ends = []
     for sign in (1.0, -1.0):
         previous = None

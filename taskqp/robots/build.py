@@ -113,7 +113,8 @@ def unbounded(model: pin.Model) -> None:
     huge = np.finfo(float).max
     for name in ("lowerPositionLimit", "upperPositionLimit", "velocityLimit"):
         values = np.array(getattr(model, name), dtype=float)
-        values[np.abs(values) >= huge] = np.copysign(np.inf, values[np.abs(values) >= huge])
+        none = np.abs(values) >= huge
+        values[none] = np.copysign(np.inf, values[none])
         setattr(model, name, values)
 
 
@@ -171,10 +172,7 @@ def from_urdf(
         )
     dirs = [str(p) for p in package_dirs] or [str(path.parent)]
     try:
-        if root is None:
-            model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs)
-        else:
-            model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs, root)
+        model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs, root)
     except ValueError as exc:  # pinocchio's error for every parsing and mesh problem
         raise InvalidModelFile(str(path), f"got: {exc}") from exc
     if model.njoints < 2:

@@ -23,7 +23,6 @@ from ..robot import Robot
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
 from ..tasks import (
-    CollisionAvoidance,
     Damping,
     FramePose,
     JointLimits,
@@ -230,17 +229,18 @@ def paper_stack(
         )
     # level 0: the limits; the robot, its tool and the part 3 mm clear of the true structure
     # (known here, as the planes are) and 1 mm clear of themselves, as in the sensor loop
-    from .sensing import SELF_SECURITY, STRUCTURE_SECURITY, THICKNESS, add_structure
+    from .sensing import THICKNESS, add_structure, self_avoidance, structure_avoidance
 
     if not any(name.startswith("structure_") for name in robot.obstacles):
         add_structure(robot, corner.true, THICKNESS)
-    clear = CollisionAvoidance(
-        robot, pairs="environment", influence=0.02, security=STRUCTURE_SECURITY, gain=0.3
-    )
-    own = CollisionAvoidance(
-        robot, pairs="self", influence=0.02, security=SELF_SECURITY, gain=0.3, name="self"
-    )
-    levels: list[list] = [[JointLimits(robot), VelocityLimits(robot), clear, own]]
+    levels: list[list] = [
+        [
+            JointLimits(robot),
+            VelocityLimits(robot),
+            structure_avoidance(robot),
+            self_avoidance(robot),
+        ]
+    ]
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:

@@ -331,17 +331,9 @@ def run_sensing(
         # The links, the gripper, the sensor and the held part against the structure,
         # STRUCTURE_SECURITY clear. Off until the sensor has seen the three planes: the
         # believed pose is wrong.
-        avoidance = CollisionAvoidance(
-            robot, pairs="environment", influence=0.02, security=STRUCTURE_SECURITY, gain=0.3
-        )
+        avoidance = structure_avoidance(robot)
         top.append(avoidance)
-    # the robot against itself, SELF_SECURITY clear (the pairs of adjacent links and those
-    # touching at home are not in the robot's list): true at every step, on from the start
-    top.append(
-        CollisionAvoidance(
-            robot, pairs="self", influence=0.02, security=SELF_SECURITY, gain=0.3, name="self"
-        )
-    )
+    top.append(self_avoidance(robot))  # the robot's own geometry: true, on from the start
     levels: list[list] = [top]
     levels += [[subtasks[name]] for name in SUBTASKS]
     motion = None
@@ -504,6 +496,28 @@ target of seed 1 (10 cm / 10°) leaves no elbow swing in which the sensor box cl
 link-5 capsule (1.3 mm at best, ``tests/test_scenario_collision.py``), and the part stops
 short of wall 2.
 """
+
+
+def structure_avoidance(robot: Robot) -> CollisionAvoidance:
+    """The scenarios' collision task against the structure, :data:`STRUCTURE_SECURITY` clear.
+
+    It pairs the robot, its tool and the held part with the structure's boxes, which must
+    be added first.
+    """
+    return CollisionAvoidance(
+        robot, pairs="environment", influence=0.02, security=STRUCTURE_SECURITY, gain=0.3
+    )
+
+
+def self_avoidance(robot: Robot) -> CollisionAvoidance:
+    """The scenarios' collision task of the robot against itself, :data:`SELF_SECURITY` clear.
+
+    Named ``"self"``. The pairs of adjacent links and those touching at home are not in the
+    robot's list.
+    """
+    return CollisionAvoidance(
+        robot, pairs="self", influence=0.02, security=SELF_SECURITY, gain=0.3, name="self"
+    )
 
 
 def pair_categories(robot: Robot) -> dict[str, list[int]]:

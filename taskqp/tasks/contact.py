@@ -59,13 +59,19 @@ class Contact(Task):
     ):
         super().__init__(gain, weight, name)
         placement = as_se3("placement", placement)
-        self.point = bool(point)
         self._held: FramePose | FramePosition = (
-            FramePosition(frame, placement.translation)
-            if self.point
-            else FramePose(frame, placement)
+            FramePosition(frame, placement.translation) if point else FramePose(frame, placement)
         )
-        self.frame = self._held.frame
+
+    @property
+    def frame(self) -> str:
+        """The frame held."""
+        return self._held.frame
+
+    @property
+    def point(self) -> bool:
+        """Whether it is a point contact (its position held only)."""
+        return isinstance(self._held, FramePosition)
 
     @classmethod
     def here(

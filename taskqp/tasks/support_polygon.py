@@ -76,11 +76,9 @@ class SupportPolygon(DamperTask):
         if not np.all(np.isfinite(v)):
             raise NonFiniteValue("vertices")
         edges = np.roll(v, -1, axis=0) - v
+        following = np.roll(edges, -1, axis=0)
         lengths = np.linalg.norm(edges, axis=1)
-        turns = (
-            edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1]
-            - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
-        )
+        turns = edges[:, 0] * following[:, 1] - edges[:, 1] * following[:, 0]  # z of e × e+1
         if np.any(lengths <= 1e-9) or np.any(turns <= 0.0):
             raise InvalidInput(
                 "vertices: expected the corners of a convex polygon, counter-clockwise, got "
