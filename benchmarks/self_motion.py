@@ -13,7 +13,7 @@
 3. For seeds 0…N−1, the part placed as in 1: the elbow's (links 1–4) smallest distance to
    the structure there, and at every joint's range end along the walk, each way, up to where
    the walk would first pass a position limit (2 mm margin) or come within the collision
-   level's security distances (3 mm of the structure, 1 mm of itself). A joint speed that
+   level's safety distances (3 mm of the structure, 1 mm of itself). A joint speed that
    the hierarchy stops ends at one of these; the table says whether any of them leaves the
    elbow farther from the structure than the start.
 
@@ -32,8 +32,8 @@ from taskqp.sims.corner import Corner, make_corner
 from taskqp.sims.kinematic import approach, paper_stack
 from taskqp.sims.redundancy import self_motion
 from taskqp.sims.sensing import (
-    SELF_SECURITY,
-    STRUCTURE_SECURITY,
+    SELF_SAFETY_DISTANCE,
+    STRUCTURE_SAFETY_DISTANCE,
     pair_categories,
     with_structure,
 )
@@ -83,7 +83,7 @@ def range_ends(seed: int, step: float = 0.01, steps: int = 500) -> None:
         for k, (q, n) in enumerate(self_motion(robot, subtasks, start, sign, step, steps)):
             near_limit = np.any(q < robot.lower + 0.002) or np.any(q > robot.upper - 0.002)
             _elbow, structure, own = clearance(q)
-            if near_limit or structure < STRUCTURE_SECURITY or own < SELF_SECURITY:
+            if near_limit or structure < STRUCTURE_SAFETY_DISTANCE or own < SELF_SAFETY_DISTANCE:
                 break
             if previous is not None:
                 flips = (np.sign(n) != np.sign(previous)) & (np.abs(n - previous) > 1e-6)

@@ -23,7 +23,7 @@ from .exceptions import (
 )
 from .geometry import Plane
 from .robot import Distance, Robot
-from .schemes import LevelReport, SolveResult, available_solvers, solve
+from .schemes import LevelReport, LevelStatus, SolveResult, available_solvers, solve
 from .stack import Stack
 
 __version__ = "0.1.0"
@@ -42,6 +42,7 @@ __all__ = [
     "InvalidSolverOption",
     "InvalidType",
     "LevelReport",
+    "LevelStatus",
     "NonFiniteValue",
     "Plane",
     "Robot",

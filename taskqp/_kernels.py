@@ -1,11 +1,19 @@
-"""Compiled arithmetic read at every control step (numba).
+"""Compiled arithmetic read at every control step (numba), each the twin of a numpy function.
 
 A task's rows are a few dozen multiply-adds on a frame's pose and Jacobian; written with
-numpy they cost one call (about half a microsecond) per small product, which made them most
-of a control step. Here each task's rows are one compiled call. The formulas are those of
-the tasks' docstrings; the tests compare the rows with finite differences. The projector's
-step is the same case: ``projector_solve`` runs :mod:`taskqp.schemes.projector`'s lines
-compiled, and the tests compare it with them.
+numpy they cost one call (about half a microsecond) per small product. Each kernel here is
+the compiled form of a numpy function that stays the code of record, behind one seam:
+
+| kernel | numpy function | seam |
+|---|---|---|
+| ``point_plane_rows`` | :func:`taskqp.tasks.point_to_plane.point_plane_rows` | its ``ROWS`` |
+| ``gaze_rows`` | :func:`taskqp.tasks.gaze.gaze_rows` | its ``ROWS`` |
+| ``projector_solve`` | :func:`taskqp.schemes.projector.solve_rows` | ``solve_projector(solve=)`` |
+
+The tests compare each kernel with its numpy function; ``benchmarks/task_rows.py`` and
+``benchmarks/projector_kernels.py`` time them side by side. ``daqp_rows`` and
+``worst_violations`` (the native mode's row selection and each level's worst violation)
+have their numpy forms in ``tests/test_kernels.py`` only.
 
 The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
 or in the user's cache directory where it is read-only; where neither is writable they are

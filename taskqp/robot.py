@@ -6,7 +6,7 @@ import math
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Union
+from typing import NamedTuple, Union
 
 import coal
 import numpy as np
@@ -54,6 +54,19 @@ class Distance:
     point2: NDArray[np.float64]
     normal: NDArray[np.float64]
     joints: tuple[int, int]
+
+
+class FrameState(NamedTuple):
+    """A frame's kinematics at the robot's current configuration (read-only arrays).
+
+    Attributes:
+        transform: ``T_wf``, the frame's placement in the world, as a 4×4 matrix.
+        jacobian: Its LOCAL Jacobian ``(6, nv)``: the frame's twist ``(v, ω)`` in its own
+            axes as a function of ``q̇``.
+    """
+
+    transform: NDArray[np.float64]
+    jacobian: NDArray[np.float64]
 
 
 SKIN = 0.1
@@ -175,7 +188,7 @@ class Robot:
         }
         self.home = pin.neutral(model) if home is None else home
         self._q = self.home.copy()
-        self._frames: dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]] = {}
+        self._frames: dict[str, FrameState] = {}
         if self_collision:
             self._add_self_pairs()
         self._new_collision_data()
@@ -248,19 +261,25 @@ class Robot:
         if self._frames:
             self._frames = {}
         self._com: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+        self._centroidal: NDArray[np.float64] | None = None
 
-    def _frame_local(self, fid: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(T_wf as a 4×4 matrix, its LOCAL Jacobian (6, nv))`` at the current ``q``.
+    def frame_state(self, name: str) -> FrameState:
+        """The frame's placement and LOCAL Jacobian at the current ``q``, shared and read-only.
 
-        Computed once per update and shared by the tasks on the frame: read-only.
+        Computed on first use after each :meth:`update` and handed to every task on the
+        frame: the arrays are read-only (copy one before writing to it).
+
+        Raises:
+            InvalidFrame: The model has no such frame (the error lists them).
         """
-        state = self._frames.get(fid)
+        state = self._frames.get(name)
         if state is None:
+            fid = self.frame_id(name)
             T = self.data.oMf[fid].homogeneous
             J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL)
             T.setflags(write=False)
             J.setflags(write=False)
-            state = self._frames[fid] = (T, J)
+            state = self._frames[name] = FrameState(T, J)
         return state
 
     def integrate(self, qdot: ArrayLike, dt: float) -> NDArray[np.float64]:
@@ -385,6 +404,19 @@ class Robot:
             J = np.array(pin.jacobianCenterOfMass(self.model, self.data, self._q, False))
             self._com = (np.array(self.data.com[0]), J)
         return self._com
+
+    def centroidal_map(self) -> NDArray[np.float64]:
+        """``A_g`` ``(6, nv)``: the centroidal momentum ``h = (p, L) = A_g q̇`` (read-only).
+
+        ``p`` is the linear momentum [kg m/s] and ``L`` the angular momentum about the centre
+        of mass [kg m²/s], both in world axes (Pinocchio's ``computeCentroidalMap``; Orin &
+        Goswami 2008). Computed once per update.
+        """
+        if self._centroidal is None:
+            A = np.array(pin.computeCentroidalMap(self.model, self.data, self._q))
+            A.setflags(write=False)
+            self._centroidal = A
+        return self._centroidal
 
     def frame_placement(self, name: str) -> pin.SE3:
         """``T_wf``: the frame's placement in the world (a copy)."""

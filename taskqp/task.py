@@ -15,6 +15,17 @@ if TYPE_CHECKING:
     from .robot import Robot
 
 
+def out_of_bounds(
+    value: NDArray[np.float64], lower: NDArray[np.float64], upper: NDArray[np.float64]
+) -> NDArray[np.float64]:
+    """``value`` less its projection on ``[lower, upper]``: 0 within, the signed excess outside.
+
+    A row's violation, wherever one is judged (a level's report, the cascade's held rows):
+    positive above ``upper``, negative below ``lower``, NaN where a bound or the value is.
+    """
+    return value - np.minimum(np.maximum(value, lower), upper)
+
+
 @dataclass(slots=True)
 class Rows:
     """Linear rows on the joint velocity: ``lower ≤ A q̇ ≤ upper`` (equality where equal).
@@ -51,8 +62,7 @@ class Rows:
 
     def violation(self, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Signed distance of ``A q̇`` to the box ``[lower, upper]`` (0 where satisfied)."""
-        value = self.A @ qdot
-        return value - np.minimum(np.maximum(value, self.lower), self.upper)
+        return out_of_bounds(self.A @ qdot, self.lower, self.upper)
 
 
 def shared_full(cache: dict[int, NDArray[np.float64]], m: int, value: float) -> NDArray[np.float64]:
@@ -68,7 +78,9 @@ class Task(ABC):
     """A task: an error ``e(q)`` with Jacobian ``J = ∂e/∂q``, or an inequality on ``q̇``.
 
     An equality task asks for the reference behaviour ``ė* = −λ e`` (paper eq. 9), that is
-    the rows ``J q̇ = −λ e``. Inequality tasks override :meth:`linearize`.
+    the rows ``J q̇ = −λ e``: it gives :meth:`error` and :meth:`jacobian`, and the base
+    class alone turns them into rows (:meth:`linearize`). An inequality task
+    (:class:`InequalityTask`) gives its rows.
 
     ``gain``, ``weight``, ``name`` and ``max_rate`` may be set again between steps; each is
     checked when set, as in the constructor.
@@ -129,23 +141,7 @@ class Task(ABC):
             check_type("name", value, str, "a string or None")
         self._name = value or type(self).__name__
 
-    def desired_rates(self, errors: list[float]) -> NDArray[np.float64]:
-        """:meth:`desired_rate` of a few errors given as floats, in scalars.
-
-        The tasks' fast path for their few rows (numpy's calls cost more than the
-        arithmetic on three numbers); a :meth:`desired_rate` overridden in a subclass, or
-        replaced on the instance, is applied as it is.
-        """
-        if getattr(self.desired_rate, "__func__", None) is not Task.desired_rate:
-            return self.desired_rate(np.array(errors))
-        gain = -self._gain  # a float, checked when set
-        if self._max_rate is None:
-            return np.array([gain * e for e in errors])
-        cap = self._max_rate
-        low = -cap
-        return np.array([min(max(gain * e, low), cap) for e in errors])
-
-    def desired_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
+    def reference_rate(self, e: NDArray[np.float64]) -> NDArray[np.float64]:
         """``ė* = −λ e``, capped at ``max_rate`` if set."""
         rate = -self._gain * e
         cap = self._max_rate
@@ -176,11 +172,34 @@ class Task(ABC):
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """Task Jacobian ``∂e/∂q``, shape ``(m, nv)``."""
 
+    def feedforward(self, robot: Robot) -> NDArray[np.float64] | None:
+        """A rate ``ė_d`` [error units/s] added to ``−λ e``, or None for none (the default).
+
+        A velocity task (a joint speed, say) has no position error: its error is zero and
+        its rows ask for this rate.
+        """
+        return None
+
+    @property
+    def identity_jacobian(self) -> bool:
+        """The Jacobian is the identity ``(nv, nv)`` (a posture of Euclidean joints, say).
+
+        The rows are then flagged ``box``: a scheme may add their cost on the diagonal.
+        """
+        return False
+
     def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ e`` at the robot's current state."""
-        e = self.error(robot)
-        target = self.desired_rate(e)
-        return Rows(self.jacobian(robot), target, target, self.row_weights(e.size))
+        """Rows ``J q̇ = ė* = ė_d − λ e`` at the robot's current state.
+
+        The one place an equality task becomes rows: a task gives :meth:`error` and
+        :meth:`jacobian` (and :meth:`feedforward` if it asks for a rate).
+        """
+        J = self.jacobian(robot)
+        target = self.reference_rate(self.error(robot))
+        rate = self.feedforward(robot)
+        if rate is not None:
+            target = target + rate
+        return Rows(J, target, target, self.row_weights(target.size), box=self.identity_jacobian)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, gain={self.gain}, weight={self.weight})"

@@ -177,10 +177,10 @@ CONSTRUCTION: dict[str, tuple[Build, type[Exception], str]] = {
         tq.InvalidParameter,
         "gain: expected a finite number > 0, got 0.0",
     ),
-    "JointLimits influence <= security": (
-        lambda r: JointLimits(r, influence=0.01, security=0.02),
+    "JointLimits influence <= safety_distance": (
+        lambda r: JointLimits(r, influence=0.01, safety_distance=0.02),
         tq.InvalidParameter,
-        r"influence: expected a distance > security \(0.02\), got 0.01",
+        r"influence: expected a distance > safety_distance \(0.02\), got 0.01",
     ),
     "VelocityLimits scale 1.5": (
         lambda r: VelocityLimits(r, scale=1.5),
@@ -266,20 +266,26 @@ SETTINGS: dict[str, tuple[str, str, object, type[Exception], str]] = {
     "max_rate = -0.1": ("plane", "max_rate", -0.1, tq.InvalidParameter, "max_rate: expected"),
     "name = 3": ("orientation", "name", 3, tq.InvalidType, "name: expected a string or None"),
     "influence = NaN": ("limits", "influence", NAN, tq.InvalidParameter, "influence"),
-    "influence below security": (
+    "influence below safety_distance": (
         "collision",
         "influence",
         0.001,
         tq.InvalidParameter,
-        r"influence: expected a distance > security \(0.005\), got 0.001",
+        r"influence: expected a distance > safety_distance \(0.005\), got 0.001",
     ),
-    "security = -0.01": ("limits", "security", -0.01, tq.InvalidParameter, "security: .*>= 0"),
-    "security above influence": (
+    "safety_distance = -0.01": (
+        "limits",
+        "safety_distance",
+        -0.01,
+        tq.InvalidParameter,
+        "safety_distance: .*>= 0",
+    ),
+    "safety_distance above influence": (
         "collision",
-        "security",
+        "safety_distance",
         1.0,
         tq.InvalidParameter,
-        r"security: expected a distance >= 0 and < influence \(0.05\), got 1.0",
+        r"safety_distance: expected a distance >= 0 and < influence \(0.05\), got 1.0",
     ),
     "position target NaN": (
         "position",
@@ -357,9 +363,9 @@ def test_valid_settings_set_later_take_effect(lwr4: tq.Robot) -> None:
     pose.target = pin.SE3(np.eye(3), np.array([0.1, 0.2, 0.3])).homogeneous
     np.testing.assert_allclose(pose.target.translation, [0.1, 0.2, 0.3])
     limits = tasks["limits"]
-    limits.security = 0.0
+    limits.safety_distance = 0.0
     limits.influence = 0.3
-    assert (limits.security, limits.influence) == (0.0, 0.3)
+    assert (limits.safety_distance, limits.influence) == (0.0, 0.3)
     tasks["velocities"].limits = np.full(7, 0.5)
     np.testing.assert_array_equal(tasks["velocities"].linearize(lwr4).upper, 0.5)
     speed = tasks["speed"]

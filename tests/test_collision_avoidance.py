@@ -64,7 +64,9 @@ def test_distance_jacobian_matches_finite_differences(
 def test_rows_only_for_near_pairs(walled: tq.Robot) -> None:
     """Pairs beyond d_i give no row; the bound of a near pair is the damper's."""
     walled.update(walled.home)
-    task = tq.tasks.CollisionAvoidance(walled, pairs="environment", influence=0.5, security=0.01)
+    task = tq.tasks.CollisionAvoidance(
+        walled, pairs="environment", influence=0.5, safety_distance=0.01
+    )
     near = [d for d in task.distances(walled) if d.distance < 0.5]
     rows = task.linearize(walled)
     assert rows.size == len(near) > 0
@@ -80,7 +82,7 @@ def test_arm_stops_before_the_wall(walled: tq.Robot) -> None:
     """A position target behind the wall: collision avoidance on top keeps d ≥ d_s."""
     walled.update(walled.home)
     avoid = tq.tasks.CollisionAvoidance(
-        walled, pairs="environment", influence=0.08, security=0.01, gain=0.3
+        walled, pairs="environment", influence=0.08, safety_distance=0.01, gain=0.3
     )
     reach = tq.tasks.FramePosition("flange", [1.0, 0.0, 0.6], gain=3.0)
     limits = [tq.tasks.JointLimits(walled), tq.tasks.VelocityLimits(walled), avoid]
@@ -115,8 +117,8 @@ def test_pair_selection(walled: tq.Robot) -> None:
         tq.tasks.CollisionAvoidance(walled, exclude=["nope"])
     with pytest.raises(tq.InvalidInput, match="not collision pairs"):
         tq.tasks.CollisionAvoidance(walled, pairs=[("link1_capsule0", "link2_capsule0")])
-    with pytest.raises(tq.InvalidInput, match="security"):
-        tq.tasks.CollisionAvoidance(walled, influence=0.01, security=0.05)
+    with pytest.raises(tq.InvalidInput, match="safety_distance"):
+        tq.tasks.CollisionAvoidance(walled, influence=0.01, safety_distance=0.05)
 
 
 @pytest.mark.parametrize("seed", SEEDS)

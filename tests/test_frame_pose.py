@@ -59,5 +59,5 @@ def test_bad_target_raises() -> None:
     M[0, 0] = 2.0
     with pytest.raises(tq.InvalidInput, match="rotation"):
         tq.tasks.FramePose("flange", M)  # type: ignore[arg-type]
-    with pytest.raises(tq.InvalidGain):
+    with pytest.raises(tq.InvalidParameter):
         tq.tasks.FramePose("flange", pin.SE3.Identity(), gain=-2.0)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from _helpers import SEEDS, closed_loop, numeric_jacobian, random_q
 
@@ -88,3 +89,32 @@ def test_a_frame_at_its_target_is_refused(lwr4: tq.Robot) -> None:
     for method in (task.error, task.jacobian, task.linearize):
         with pytest.raises(tq.InvalidInput, match="at the target point"):
             method(lwr4)
+
+
+def test_gaze_rows_match_the_matrix_formula(lwr4: tq.Robot) -> None:
+    """The error a × d and its Jacobian [a]× (I − ddᵀ)/|w| [−I, [w]×] J_F, with numpy."""
+    lwr4.update(random_q(lwr4, 4))
+    target, axis = np.array([0.6, 0.3, 0.2]), np.array([0.1, 0.2, 1.0]) / np.sqrt(1.05)
+    task = tq.tasks.Gaze("sensor", target, axis=axis)
+    T = lwr4.frame_placement("sensor")
+    w = T.rotation.T @ (target - T.translation)
+    d = w / np.linalg.norm(w)
+    S = pin.skew(axis)
+    M = S @ (np.eye(3) - np.outer(d, d)) / np.linalg.norm(w)
+    J = lwr4.frame_jacobian("sensor", pin.ReferenceFrame.LOCAL)
+    np.testing.assert_allclose(task.error(lwr4), S @ d, atol=1e-15)
+    np.testing.assert_allclose(
+        task.jacobian(lwr4), M @ np.hstack([-np.eye(3), pin.skew(w)]) @ J, atol=1e-13
+    )
+
+
+def test_a_bad_target_or_axis_set_by_attribute_is_named() -> None:
+    """The gaze's target and axis go through the constructor's checks when set later."""
+    gaze = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])
+    with pytest.raises(tq.NonFiniteValue):
+        gaze.target = [np.nan, 0.0, 0.0]
+    with pytest.raises(tq.InvalidShape):
+        gaze.target = np.zeros((1, 3))
+    with pytest.raises(tq.InvalidInput, match="non-zero"):
+        gaze.axis = [0.0, 0.0, 0.0]
+    np.testing.assert_array_equal(gaze.target, [0.6, 0.3, 0.2])  # unchanged by the refusals

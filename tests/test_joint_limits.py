@@ -19,10 +19,10 @@ def test_rows_are_the_joint_distances_jacobian(lwr4: tq.Robot) -> None:
 
 def test_damper_bound_values(lwr4: tq.Robot) -> None:
     """Inside d_i the lower bound is −ξ (d − d_s)/(d_i − d_s); at d_s it is zero."""
-    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, security=0.02)
+    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, safety_distance=0.02)
     q = np.zeros(7)
     q[1] = lwr4.lower[1] + 0.11  # d = 0.11
-    q[3] = lwr4.upper[3] - 0.02  # at the security distance of the upper limit
+    q[3] = lwr4.upper[3] - 0.02  # at the safety distance of the upper limit
     lwr4.update(q)
     rows = task.linearize(lwr4)
     assert rows.lower[1] == pytest.approx(-0.5 * (0.11 - 0.02) / (0.2 - 0.02))
@@ -36,7 +36,7 @@ def test_limit_is_never_crossed(lwr4: tq.Robot, solver: str) -> None:
     q = lwr4.home.copy()
     q[2] = lwr4.upper[2] - 0.3
     lwr4.update(q)
-    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, security=0.01)
+    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, safety_distance=0.01)
     push = tq.tasks.JointVelocity(lwr4, "A3", 1.0)
     highest = -np.inf
     for _ in range(150):
@@ -59,11 +59,11 @@ def test_start_outside_returns_inside(lwr4: tq.Robot, scheme: str) -> None:
 
 
 def test_bad_parameters(lwr4: tq.Robot) -> None:
-    """Negative gain, influence ≤ security are refused with the expected value."""
-    with pytest.raises(tq.InvalidGain, match="gain"):
+    """Negative gain, influence ≤ safety_distance are refused with the expected value."""
+    with pytest.raises(tq.InvalidParameter, match="gain"):
         tq.tasks.JointLimits(lwr4, gain=-1.0)
-    with pytest.raises(tq.InvalidInput, match="security"):
-        tq.tasks.JointLimits(lwr4, influence=0.01, security=0.02)
+    with pytest.raises(tq.InvalidInput, match="safety_distance"):
+        tq.tasks.JointLimits(lwr4, influence=0.01, safety_distance=0.02)
 
 
 @pytest.mark.parametrize("seed", range(10))
@@ -94,7 +94,7 @@ def test_rows_equal_the_damper_formula(lwr4: tq.Robot, seed: int) -> None:
     from taskqp.tasks.damper import damper_bound
 
     rng = np.random.default_rng(seed)
-    task = tq.tasks.JointLimits(lwr4, gain=0.7, influence=0.3, security=0.02)
+    task = tq.tasks.JointLimits(lwr4, gain=0.7, influence=0.3, safety_distance=0.02)
     # near the limits, on both sides of them: every branch of the damper
     side = rng.choice([-1.0, 1.0], size=7)
     edge = np.where(side > 0, lwr4.upper, lwr4.lower)
@@ -107,8 +107,8 @@ def test_rows_equal_the_damper_formula(lwr4: tq.Robot, seed: int) -> None:
 
 
 def test_changed_settings_take_effect(lwr4: tq.Robot) -> None:
-    """Setting gain, influence or security after construction changes the next rows."""
-    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, security=0.02)
+    """Setting gain, influence or safety_distance after construction changes the next rows."""
+    task = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.2, safety_distance=0.02)
     q = lwr4.home.copy()
     q[1] = lwr4.lower[1] + 0.11
     lwr4.update(q)
@@ -117,20 +117,20 @@ def test_changed_settings_take_effect(lwr4: tq.Robot) -> None:
     assert task.linearize(lwr4).lower[1] == pytest.approx(2.0 * before)
     task.influence = 0.1  # now d = 0.11 is outside the influence distance
     assert np.isneginf(task.linearize(lwr4).lower[1])
-    with pytest.raises(tq.InvalidInput, match="security"):
-        task.influence = 0.01  # below security: refused when set, the setting kept
+    with pytest.raises(tq.InvalidInput, match="safety_distance"):
+        task.influence = 0.01  # below safety_distance: refused when set, the setting kept
     assert task.influence == 0.1
     assert np.isneginf(task.linearize(lwr4).lower[1])
 
 
 @pytest.mark.parametrize("solver", HQP_SOLVERS)
 @pytest.mark.parametrize("direction", [1.0, -1.0])
-def test_a_closed_loop_driven_into_a_limit_stops_at_its_security_distance(
+def test_a_closed_loop_driven_into_a_limit_stops_at_its_safety_distance(
     lwr4: tq.Robot, solver: str, direction: float
 ) -> None:
     """A3 driven at 1 rad/s toward its upper (lower) limit under the limit levels, 1 kHz.
 
-    It gets to the limit minus the security distance ``d_s`` (within 1 mrad) and never past
+    It gets to the limit minus the safety distance ``d_s`` (within 1 mrad) and never past
     it, nor past its speed limit; the joint motion is then reported infeasible.
     """
     limits = tq.tasks.JointLimits(lwr4)
@@ -140,7 +140,11 @@ def test_a_closed_loop_driven_into_a_limit_stops_at_its_security_distance(
     q = lwr4.home.copy()
     q[2] = lwr4.upper[2] - 0.5 if direction > 0 else lwr4.lower[2] + 0.5
     lwr4.update(q)
-    stop = lwr4.upper[2] - limits.security if direction > 0 else lwr4.lower[2] + limits.security
+    stop = (
+        lwr4.upper[2] - limits.safety_distance
+        if direction > 0
+        else lwr4.lower[2] + limits.safety_distance
+    )
     result = None
     for _ in range(3000):
         result = tq.solve(lwr4, stack, solver=solver)

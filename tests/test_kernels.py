@@ -1,4 +1,4 @@
-"""The compiled rows: the tasks' formulas, compiled once, never during a control step."""
+"""The compiled kernels: each its numpy function, compiled once, never during a control step."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pinocchio as pin
 import pytest
 from _helpers import SEEDS, RowsTask, random_q
 
@@ -15,49 +14,61 @@ import taskqp as tq
 from taskqp import _kernels
 from taskqp.schemes.base import relative_gaps
 from taskqp.sims import KinematicConfig, run_kinematic
+from taskqp.tasks import gaze, point_to_plane
 
 FACE = np.array([[0.02, 0.01, 0.1], [-0.03, 0.02, 0.12], [0.01, -0.04, 0.09]])
 
 
 @pytest.mark.parametrize("seed", SEEDS[:5])
-def test_plane_rows_are_the_interaction_matrix_times_the_frame_jacobian(
-    lwr4: tq.Robot, seed: int
-) -> None:
-    """δ = n·M + d in the world and ∂δ/∂q = L · J_F, with L from numpy (k = 1, 2, 3)."""
+def test_the_compiled_task_rows_are_their_numpy_functions(lwr4: tq.Robot, seed: int) -> None:
+    """Each task kernel gives its numpy function's rows (1–3 plane points, the gaze), to 1e-14."""
     rng = np.random.default_rng(seed)
     lwr4.update(random_q(lwr4, seed))
-    plane = tq.Plane(*rng.normal(size=3), rng.uniform(-0.5, 0.5))
-    J = lwr4.frame_jacobian("sensor", pin.ReferenceFrame.LOCAL)
+    T, J = lwr4.frame_state("sensor")
+    normal = rng.normal(size=3)
+    plane = np.append(normal / np.linalg.norm(normal), rng.uniform(-0.5, 0.5))
     for k in (1, 2, 3):
-        task = tq.tasks.PlaneToPlane("sensor", FACE[:k], plane, target=0.01)
-        world = np.array([lwr4.frame_placement("sensor").act(m) for m in FACE[:k]])
-        np.testing.assert_allclose(
-            task.distance(lwr4), world @ plane.normal + plane.offset, atol=1e-14
-        )
-        np.testing.assert_allclose(
-            task.jacobian(lwr4), task.interaction_matrix(lwr4) @ J, atol=1e-14
-        )
+        points = rng.normal(scale=0.1, size=(k, 3))
+        compiled = _kernels.point_plane_rows(plane, T, points, J)
+        numpy_rows = point_to_plane.point_plane_rows(plane, T, points, J)
+        for got, expected in zip(compiled, numpy_rows, strict=True):
+            np.testing.assert_allclose(got, expected, rtol=1e-13, atol=1e-15)
+    target, axis = rng.normal(size=3), rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    e, A, r = _kernels.gaze_rows(target, T, axis, J)
+    e0, A0, r0 = gaze.gaze_rows(target, T, axis, J)
+    np.testing.assert_allclose(e, e0, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(A, A0, rtol=1e-12, atol=1e-14)
+    assert r == pytest.approx(r0, rel=1e-14)
+    at_origin = np.array(T[:3, 3])
+    for rows in (_kernels.gaze_rows(at_origin, T, axis, J), gaze.gaze_rows(at_origin, T, axis, J)):
+        assert rows[2] < 1e-9 and not rows[0].any() and not rows[1].any()
 
 
-def test_gaze_rows_match_the_matrix_formula(lwr4: tq.Robot) -> None:
-    """The error a × d and its Jacobian [a]× (I − ddᵀ)/|w| [−I, [w]×] J_F, with numpy."""
-    lwr4.update(random_q(lwr4, 4))
-    target, axis = np.array([0.6, 0.3, 0.2]), np.array([0.1, 0.2, 1.0]) / np.sqrt(1.05)
-    task = tq.tasks.Gaze("sensor", target, axis=axis)
-    T = lwr4.frame_placement("sensor")
-    w = T.rotation.T @ (target - T.translation)
-    d = w / np.linalg.norm(w)
-    S = pin.skew(axis)
-    M = S @ (np.eye(3) - np.outer(d, d)) / np.linalg.norm(w)
-    J = lwr4.frame_jacobian("sensor", pin.ReferenceFrame.LOCAL)
-    np.testing.assert_allclose(task.error(lwr4), S @ d, atol=1e-15)
-    np.testing.assert_allclose(
-        task.jacobian(lwr4), M @ np.hstack([-np.eye(3), pin.skew(w)]) @ J, atol=1e-13
-    )
+def test_the_tasks_run_the_same_on_their_numpy_rows(
+    lwr4: tq.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With each seam set to the numpy function, the tasks' rows are the same."""
+    lwr4.update(random_q(lwr4, 7))
+    plane = tq.Plane(0.2, -0.1, 1.0, -0.3)
+    tasks = [
+        tq.tasks.PlaneToPlane("sensor", FACE, plane, target=0.01),
+        tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2]),
+    ]
+    compiled = [task.linearize(lwr4) for task in tasks]
+    monkeypatch.setattr(point_to_plane, "ROWS", point_to_plane.point_plane_rows)
+    monkeypatch.setattr(gaze, "ROWS", gaze.gaze_rows)
+    for task, rows in zip(tasks, compiled, strict=True):
+        plain_rows = task.linearize(lwr4)
+        np.testing.assert_allclose(plain_rows.A, rows.A, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(plain_rows.lower, rows.lower, rtol=1e-12, atol=1e-15)
 
 
 def test_no_control_step_compiles() -> None:
-    """Import compiles (or loads) each kernel for the arrays the tasks pass: a loop adds none."""
+    """Import compiles (or loads) each kernel for the arrays the tasks and schemes pass.
+
+    A loop adds no compiled variant.
+    """
     kernels = (
         _kernels.point_plane_rows,
         _kernels.gaze_rows,
@@ -137,10 +148,10 @@ def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
     code = (
         "import numpy as np, taskqp as tq\n"
         "from taskqp import _kernels\n"
-        "assert type(_kernels.point_plane_rows._cache).__name__ == 'NullCache'\n"
+        "assert type(_kernels.daqp_rows._cache).__name__ == 'NullCache'\n"
         "robot = tq.robots.load('lwr4')\n"
         "task = tq.tasks.PointToPlane('sensor', [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))\n"
-        "print(repr(float(task.distance(robot)[0])))\n"
+        "print(repr(float(tq.solve(robot, tq.Stack([[task]])).qdot[0])))\n"
     )
     env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "IPythonCacheLocator"}
     out = subprocess.run(
@@ -149,7 +160,7 @@ def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
     assert out.returncode == 0, out.stderr
     robot = tq.robots.load("lwr4")
     task = tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))
-    assert float(out.stdout) == float(task.distance(robot)[0])
+    assert float(out.stdout) == float(tq.solve(robot, tq.Stack([[task]])).qdot[0])
 
 
 def _signatures() -> list[int]:
@@ -206,15 +217,3 @@ def test_other_array_kinds_are_converted_not_compiled_for(lwr4: tq.Robot) -> Non
             atol=1e-12,
         )
     assert _signatures() == before
-
-
-def test_a_bad_target_or_axis_set_by_attribute_is_named() -> None:
-    """The gaze's target and axis go through the constructor's checks when set later."""
-    gaze = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])
-    with pytest.raises(tq.NonFiniteValue):
-        gaze.target = [np.nan, 0.0, 0.0]
-    with pytest.raises(tq.InvalidShape):
-        gaze.target = np.zeros((1, 3))
-    with pytest.raises(tq.InvalidInput, match="non-zero"):
-        gaze.axis = [0.0, 0.0, 0.0]
-    np.testing.assert_array_equal(gaze.target, [0.6, 0.3, 0.2])  # unchanged by the refusals

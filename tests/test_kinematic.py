@@ -50,5 +50,5 @@ def test_calibration_error_is_exact() -> None:
         corner = make_corner(0.07, 4.0, seed)
         trans, rot = corner.error
         assert trans == pytest.approx(0.07) and rot == pytest.approx(4.0)
-    with pytest.raises(tq.InvalidGain):
+    with pytest.raises(tq.InvalidParameter):
         make_corner(-0.1, 1.0)

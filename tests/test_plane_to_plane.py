@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from _helpers import HQP_SOLVERS, SEEDS, closed_loop, numeric_jacobian, random_q
 
@@ -124,3 +125,26 @@ def test_points_set_later_are_checked_and_used(lwr4: tq.Robot) -> None:
     with pytest.raises(tq.InvalidInput, match="one point"):
         single.points = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0]]
     assert task.points.shape == (3, 3) and single.points.shape == (1, 3)
+
+
+FACE_POINTS = np.array([[0.02, 0.01, 0.1], [-0.03, 0.02, 0.12], [0.01, -0.04, 0.09]])
+
+
+@pytest.mark.parametrize("seed", SEEDS[:5])
+def test_plane_rows_are_the_interaction_matrix_times_the_frame_jacobian(
+    lwr4: tq.Robot, seed: int
+) -> None:
+    """δ = n·M + d in the world and ∂δ/∂q = L · J_F, with L from numpy (k = 1, 2, 3)."""
+    rng = np.random.default_rng(seed)
+    lwr4.update(random_q(lwr4, seed))
+    plane = tq.Plane(*rng.normal(size=3), rng.uniform(-0.5, 0.5))
+    J = lwr4.frame_jacobian("sensor", pin.ReferenceFrame.LOCAL)
+    for k in (1, 2, 3):
+        task = tq.tasks.PlaneToPlane("sensor", FACE_POINTS[:k], plane, target=0.01)
+        world = np.array([lwr4.frame_placement("sensor").act(m) for m in FACE_POINTS[:k]])
+        np.testing.assert_allclose(
+            task.distance(lwr4), world @ plane.normal + plane.offset, atol=1e-14
+        )
+        np.testing.assert_allclose(
+            task.jacobian(lwr4), task.interaction_matrix(lwr4) @ J, atol=1e-14
+        )

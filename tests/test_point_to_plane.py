@@ -97,7 +97,7 @@ def test_max_rate_caps_the_desired_rate_and_keeps_its_sign(lwr4: tq.Robot) -> No
     """With max_rate, ė* = −λe while |λe| is under the cap, ±cap beyond; none is refused.
 
     The plane is placed so that the error is ±5 cm or ±1 mm: at λ = 2, 0.1 m/s is capped
-    at 0.03 m/s and 2 mm/s is not. A max_rate of 0 or below raises InvalidGain.
+    at 0.03 m/s and 2 mm/s is not. A max_rate of 0 or below raises InvalidParameter.
     """
     lwr4.update(lwr4.home)
     M_world = lwr4.frame_placement("sensor").act(POINT)
@@ -108,46 +108,29 @@ def test_max_rate_caps_the_desired_rate_and_keeps_its_sign(lwr4: tq.Robot) -> No
         assert task.error(lwr4)[0] == pytest.approx(error, abs=1e-12)
         assert rows.lower[0] == rows.upper[0] == pytest.approx(expected, abs=1e-12)
     for bad in (0.0, -1.0):
-        with pytest.raises(tq.InvalidGain, match="max_rate"):
+        with pytest.raises(tq.InvalidParameter, match="max_rate"):
             tq.tasks.PointToPlane("sensor", POINT, plane, max_rate=bad)
 
 
-def test_desired_rates_in_scalars_equal_desired_rate() -> None:
-    """The tasks' scalar fast path gives desired_rate's values, with a cap or without.
-
-    A subclass that overrides desired_rate has its own rule applied by linearize too.
-    """
+def test_reference_rate_is_minus_gain_times_error_capped() -> None:
+    """``ė* = −λ e`` entry by entry, clipped to ``±max_rate`` where one is set; NaN stays NaN."""
     plane = tq.Plane(0, 0, 1, 0)
-    errors = [0.2, -0.2, 0.001, -0.0004, 0.0, -0.0, np.inf, -np.inf, np.nan, 5e-324, 1e308]
+    errors = np.array([0.2, -0.2, 0.001, -0.0004, 0.0, np.inf, -np.inf, np.nan])
     for cap in (None, 0.05):
         task = tq.tasks.PointToPlane("sensor", POINT, plane, gain=3.0, max_rate=cap)
-        with np.errstate(over="ignore", invalid="ignore"):
-            expected = task.desired_rate(np.array(errors))
-        got = task.desired_rates(errors)
-        assert got.dtype == np.float64
-        np.testing.assert_array_equal(got.view(np.int64), expected.view(np.int64))  # bits
-        task.gain, task.max_rate = np.float32(3.1), None if cap is None else np.float32(cap)
-        np.testing.assert_array_equal(
-            task.desired_rates(errors[:5]), task.desired_rate(np.array(errors[:5]))
-        )
-        assert task.desired_rates(errors[:5]).dtype == np.float64
-
-    class Halved(tq.tasks.PointToPlane):
-        def desired_rate(self, e: np.ndarray) -> np.ndarray:
-            return -0.5 * e
-
-    halved = Halved("sensor", POINT, plane, gain=3.0)
-    np.testing.assert_array_equal(halved.desired_rates(errors), -0.5 * np.array(errors))
-    patched = tq.tasks.PointToPlane("sensor", POINT, plane, gain=3.0)
-    patched.desired_rate = lambda e: -0.25 * e  # type: ignore[method-assign]
-    np.testing.assert_array_equal(patched.desired_rates(errors), -0.25 * np.array(errors))
+        with np.errstate(invalid="ignore"):
+            got = task.reference_rate(errors.copy())
+            expected = -3.0 * errors
+            if cap is not None:
+                expected = np.where(np.isnan(expected), np.nan, np.clip(expected, -cap, cap))
+        np.testing.assert_array_equal(got, expected)
 
 
 def test_a_subclass_rate_rule_reaches_the_rows(lwr4: tq.Robot) -> None:
-    """The rows of linearize follow an overriding desired_rate: their target is the subclass's."""
+    """The rows of linearize follow an overriding reference_rate: their target is the subclass's."""
 
     class Halved(tq.tasks.PointToPlane):
-        def desired_rate(self, e: np.ndarray) -> np.ndarray:
+        def reference_rate(self, e: np.ndarray) -> np.ndarray:
             return -0.5 * e
 
     lwr4.update(lwr4.home)
@@ -166,7 +149,7 @@ def test_bad_input_raises_named_errors() -> None:
         tq.tasks.PointToPlane("sensor", np.zeros((2, 3)), plane)
     with pytest.raises(tq.NonFiniteValue):
         tq.tasks.PointToPlane("sensor", [0.0, np.nan, 0.0], plane)
-    with pytest.raises(tq.InvalidGain, match="gain"):
+    with pytest.raises(tq.InvalidParameter, match="gain"):
         tq.tasks.PointToPlane("sensor", POINT, plane, gain=-1.0)
     with pytest.raises(tq.InvalidInput, match="target"):
         tq.tasks.PointToPlane("sensor", POINT, plane, target=np.inf)

@@ -449,7 +449,7 @@ def test_joint_limit_is_never_crossed(lwr4: tq.Robot, side: float) -> None:
     q = lwr4.home.copy()
     q[2] = (lwr4.upper[2] - 0.3) if side > 0 else (lwr4.lower[2] + 0.3)
     lwr4.update(q)
-    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, security=0.01)
+    limits = tq.tasks.JointLimits(lwr4, gain=0.5, influence=0.15, safety_distance=0.01)
     push = tq.tasks.JointVelocity(lwr4, "A3", side * 1.0)
     stack = tq.Stack([[limits, tq.tasks.VelocityLimits(lwr4)], [push]])
     path = []
@@ -477,7 +477,7 @@ def test_the_arm_stops_before_the_wall() -> None:
     robot = tq.robots.load("lwr4")
     robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6])))
     avoid = tq.tasks.CollisionAvoidance(
-        robot, pairs="environment", influence=0.08, security=0.01, gain=0.3
+        robot, pairs="environment", influence=0.08, safety_distance=0.01, gain=0.3
     )
     reach = tq.tasks.FramePosition("flange", [1.0, 0.0, 0.6], gain=3.0)
     limits = [tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot)]
@@ -502,7 +502,7 @@ def test_zero_gain_task_holds_its_error(lwr4: tq.Robot) -> None:
     res = tq.solve(lwr4, tq.Stack([[hold], [move]]), scheme="projector")
     np.testing.assert_allclose(hold.jacobian(lwr4) @ res.qdot, 0.0, atol=1e-12)
     assert np.linalg.norm(res.qdot) > 0.1
-    with pytest.raises(tq.InvalidGain):
+    with pytest.raises(tq.InvalidParameter):
         tq.tasks.FramePosition("flange", [0, 0, 0], gain=-0.1)
 
 
@@ -519,8 +519,8 @@ def test_zero_gain_task_holds_its_error(lwr4: tq.Robot) -> None:
     ],
 )
 def test_bad_settings_are_named(lwr4: tq.Robot, setting: str, value: float, message: str) -> None:
-    """A setting out of range raises InvalidGain naming it, its range and the value."""
-    with pytest.raises(tq.InvalidGain) as info:
+    """A setting out of range raises InvalidParameter naming it, its range and the value."""
+    with pytest.raises(tq.InvalidParameter) as info:
         SchemeConfig(**{setting: value})
     assert str(info.value) == message
     assert info.value.name == setting

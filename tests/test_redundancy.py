@@ -109,9 +109,9 @@ def test_self_collision_that_ends_it_is_named() -> None:
     """A3 driven positive folds the forearm onto the tool: the self-collision rows end it.
 
     The self pairs' task (``"self"``) is named, and the robot's own clearance comes to the
-    1 mm it keeps (``SELF_SECURITY``), and no less.
+    1 mm it keeps (``SELF_SAFETY_DISTANCE``), and no less.
     """
-    from taskqp.sims.sensing import SELF_SECURITY
+    from taskqp.sims.sensing import SELF_SAFETY_DISTANCE
 
     result = run_kinematic(
         KinematicConfig(redundancy=True, joint="A3", joint_speed=0.3, seed=0, duration=8.0)
@@ -119,8 +119,8 @@ def test_self_collision_that_ends_it_is_named() -> None:
     jm = result.joint_motion
     assert jm.ended_by == "limit" and jm.limits == ("self",), jm
     own = result.clearance["self"]
-    assert own[-1] == pytest.approx(SELF_SECURITY, abs=2e-4)
-    assert float(own.min()) >= SELF_SECURITY - 1e-5
+    assert own[-1] == pytest.approx(SELF_SAFETY_DISTANCE, abs=2e-4)
+    assert float(own.min()) >= SELF_SAFETY_DISTANCE - 1e-5
 
 
 def test_held_sub_tasks_keep_their_distance_until_released() -> None:

@@ -87,16 +87,19 @@ def test_frame_placement_is_a_copy(lwr4: tq.Robot) -> None:
 
 def test_shared_frame_state_follows_every_update(lwr4: tq.Robot) -> None:
     """The per-update frame cache the tasks share is fresh after each update, and read-only."""
-    fid = lwr4.frame_id("tool") if "tool" in lwr4.frame_names else lwr4.model.nframes - 1
+    name = "tool" if "tool" in lwr4.frame_names else lwr4.frame_names[-1]
+    fid = lwr4.frame_id(name)
     rng = np.random.default_rng(0)
     for _ in range(3):
         lwr4.update(random_q(lwr4, int(rng.integers(100))))
-        T, J = lwr4._frame_local(fid)
-        assert lwr4._frame_local(fid)[0] is T  # computed once per update
+        T, J = lwr4.frame_state(name)
+        assert lwr4.frame_state(name).transform is T  # computed once per update
         np.testing.assert_array_equal(T, lwr4.data.oMf[fid].homogeneous)
         local = pin.getFrameJacobian(lwr4.model, lwr4.data, fid, pin.ReferenceFrame.LOCAL)
         np.testing.assert_array_equal(J, local)
         assert not T.flags.writeable and not J.flags.writeable
+    with pytest.raises(tq.InvalidFrame, match="no_such_frame"):
+        lwr4.frame_state("no_such_frame")
     lwr4.update(lwr4.home)
 
 

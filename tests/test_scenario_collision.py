@@ -9,7 +9,7 @@ import taskqp as tq
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import approach
 from taskqp.sims.sensing import (
-    SELF_SECURITY,
+    SELF_SAFETY_DISTANCE,
     ApproachInCollision,
     SensingConfig,
     check_approach,
@@ -71,7 +71,7 @@ def test_the_run_still_converges(runs: dict, seed: int) -> None:
 
 
 def test_seed_1_target_leaves_no_posture_3_mm_clear_of_the_robot_itself() -> None:
-    """Why the self pairs keep 1 mm (SELF_SECURITY), not the structure's 3 mm.
+    """Why the self pairs keep 1 mm (SELF_SAFETY_DISTANCE), not the structure's 3 mm.
 
     The part is brought to seed 1's true target with the limits alone (no self-collision
     rows), and the arm is then walked along its whole self-motion (the one direction the
@@ -108,4 +108,4 @@ def test_seed_1_target_leaves_no_posture_3_mm_clear_of_the_robot_itself() -> Non
                 best = max(best, self_clearance(q))
         for task in subtasks.values():  # the walk kept the part at its target (10 µm)
             assert np.max(np.abs(task.distance(robot) - task.target)) < 1e-5
-    assert SELF_SECURITY < best < 0.003
+    assert SELF_SAFETY_DISTANCE < best < 0.003

@@ -64,7 +64,7 @@ def test_bounds_are_the_damper_inside_the_influence() -> None:
     robot.update(robot.home)
     c = robot.center_of_mass()[:2]
     square = c + np.array([[-0.5, -0.5], [0.02, -0.5], [0.02, 0.5], [-0.5, 0.5]])
-    polygon = tq.tasks.SupportPolygon(square, gain=0.1, influence=0.03, security=0.01)
+    polygon = tq.tasks.SupportPolygon(square, gain=0.1, influence=0.03, safety_distance=0.01)
     rows = polygon.linearize(robot)
     d = polygon.distances(robot)
     near = np.flatnonzero(d < 0.03)
@@ -79,14 +79,14 @@ def test_the_centre_of_mass_stays_over_the_feet(talos: tq.Robot, scheme: str) ->
     """Asked 30 cm forward below the feet and the polygon: it stops 1 cm inside the front edge."""
     talos.update(talos.home)
     feet = [tq.tasks.Contact.here(talos, f) for f in FEET]
-    polygon = tq.tasks.SupportPolygon.of_contacts(talos, FEET, SOLE, security=0.01)
+    polygon = tq.tasks.SupportPolygon.of_contacts(talos, FEET, SOLE, safety_distance=0.01)
     com = tq.tasks.CenterOfMass(talos.center_of_mass() + np.array([0.3, 0.0, 0.0]), gain=2.0)
     stack = tq.Stack([[*feet, polygon], [com], [tq.tasks.Posture(talos, talos.home)]])
     smallest = np.inf
     for _ in range(400):
         talos.update(talos.integrate(tq.solve(talos, stack, scheme=scheme).qdot, 0.01))
         smallest = min(smallest, float(polygon.distances(talos).min()))
-    assert smallest >= 0.01 - 1e-4  # never closer than the security distance to an edge
+    assert smallest >= 0.01 - 1e-4  # never closer than the safety distance to an edge
     assert polygon.distances(talos).min() == pytest.approx(0.01, abs=1e-3)  # it got there
     for foot in feet:
         assert np.abs(foot.error(talos)).max() < 1e-4

@@ -14,7 +14,7 @@ from .._validation import all_finite
 from ..exceptions import InvalidInput, SolverFailed, UnknownScheme, UnknownSolver
 from ..robot import Robot
 from ..stack import Stack
-from .base import LevelReport, SchemeConfig, SolveResult, Timings
+from .base import LevelReport, LevelStatus, SchemeConfig, SolveResult, Timings
 from .hqp import NATIVE, solve_cascade, solve_native
 from .projector import solve_projector
 from .qp import check_options, check_solver, installed_solvers
@@ -129,6 +129,7 @@ __all__ = [
     "NATIVE",
     "SCHEMES",
     "LevelReport",
+    "LevelStatus",
     "SchemeConfig",
     "SolveResult",
     "Timings",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 from numpy.typing import NDArray
@@ -12,7 +13,32 @@ from .._kernels import plain, worst_violations
 from .._validation import check_positive
 from ..exceptions import InvalidInput
 from ..stack import LevelRows, stack_rows
-from ..task import Rows
+from ..task import Rows, out_of_bounds
+
+
+class LevelStatus(str, Enum):
+    """What a level obtained; each member equals its string (``LevelStatus.OPTIMAL == "optimal"``).
+
+    Attributes:
+        OPTIMAL: Every row within ``feasibility_tol`` of its scale.
+        INFEASIBLE: Not every row met: solved in the least-squares sense.
+        EMPTY: No enabled task.
+        SOLVER_FAILED: No back-end found a solution.
+        SKIPPED: Below a failed level.
+    """
+
+    OPTIMAL = "optimal"
+    INFEASIBLE = "infeasible"
+    EMPTY = "empty"
+    SOLVER_FAILED = "solver_failed"
+    SKIPPED = "skipped"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+NOT_MET = frozenset({LevelStatus.INFEASIBLE, LevelStatus.SOLVER_FAILED, LevelStatus.SKIPPED})
+"""The statuses of a level whose rows the returned ``q̇`` does not meet."""
 
 
 @dataclass
@@ -25,10 +51,8 @@ class LevelReport:
         rows: Number of rows.
         residual: Norm of the rows' violation at the returned ``q̇`` [task units / s].
         violation: Per-row violation (``A q̇`` minus its projection on the bounds).
-        status: ``"optimal"`` (every row within ``feasibility_tol`` of its scale),
-            ``"infeasible"`` (solved in the least-squares sense), ``"empty"`` (no enabled
-            task), ``"solver_failed"`` (no back-end found a solution) or ``"skipped"``
-            (below a failed level).
+        status: A :class:`LevelStatus` (equal to its string): ``"optimal"``,
+            ``"infeasible"``, ``"empty"``, ``"solver_failed"`` or ``"skipped"``.
         raw_status: The back-end's own status where relevant.
         worst: The largest violation of a row over its scale (:func:`row_scales`);
             ``≤ feasibility_tol`` exactly when the level is met (NaN if a row is NaN).
@@ -39,7 +63,7 @@ class LevelReport:
     rows: int
     residual: float
     violation: NDArray[np.float64]
-    status: str
+    status: LevelStatus
     raw_status: object = None
     worst: float = 0.0
 
@@ -74,7 +98,7 @@ class Outcome:
     def __init__(
         self,
         raw: dict[int, object] | object = None,
-        status: dict[int, str] | None = None,
+        status: dict[int, LevelStatus] | None = None,
         stacked: Rows | None = None,
         recoveries: list[str] | None = None,
     ):
@@ -127,7 +151,7 @@ class SolveResult:
             for rep in reports:
                 rep.raw_status = out.raw.get(rep.index) if isinstance(out.raw, dict) else out.raw
                 forced = out.status.get(rep.index)
-                if forced is not None and rep.status != "empty":
+                if forced is not None and rep.status != LevelStatus.EMPTY:
                     rep.status = forced
             self._levels = reports
         return self._levels
@@ -139,9 +163,8 @@ class SolveResult:
         Read at every step of a loop, so it judges the worst relative violation of each
         level directly, without building the reports (the same statuses as :attr:`levels`).
         """
-        bad = ("infeasible", "solver_failed", "skipped")
         if self._levels is not None:
-            return [lv.index for lv in self._levels if lv.status in bad]
+            return [lv.index for lv in self._levels if lv.status in NOT_MET]
         forced = self._outcome.status
         sizes, indices = [], []
         for lv in self._rows:  # the non-empty levels
@@ -317,24 +340,32 @@ def reports_at(
     if sum(sizes) == 0:
         return [
             LevelReport(
-                lv.index, [t.name for t in lv.tasks], 0, 0.0, np.zeros(0), "empty", raw_status
+                lv.index,
+                [t.name for t in lv.tasks],
+                0,
+                0.0,
+                np.zeros(0),
+                LevelStatus.EMPTY,
+                raw_status,
             )
             for lv in levels
         ]
     rows = stacked if stacked is not None else stack_rows(levels)
-    value = rows.A @ qdot
-    violation = value - np.minimum(np.maximum(value, rows.lower), rows.upper)
+    violation = out_of_bounds(rows.A @ qdot, rows.lower, rows.upper)
     gaps = relative_gaps(rows.A, rows.lower, rows.upper, qdot)
     out = []
     start = 0
     for lv, m in zip(levels, sizes, strict=True):
         names = [t.name for t in lv.tasks]
         if m == 0:
-            out.append(LevelReport(lv.index, names, 0, 0.0, np.zeros(0), "empty", raw_status))
+            out.append(
+                LevelReport(lv.index, names, 0, 0.0, np.zeros(0), LevelStatus.EMPTY, raw_status)
+            )
             continue
         part = violation[start : start + m]
         worst = float(np.max(gaps[start : start + m]))
-        status = "optimal" if worst <= tol else "infeasible"  # a NaN row is not met
+        # a NaN row is not met
+        status = LevelStatus.OPTIMAL if worst <= tol else LevelStatus.INFEASIBLE
         residual = float(np.sqrt(part @ part))
         out.append(LevelReport(lv.index, names, m, residual, part, status, raw_status, worst))
         start += m

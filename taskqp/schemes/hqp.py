@@ -35,8 +35,8 @@ from numpy.typing import NDArray
 from .._kernels import daqp_rows, plain, worst_violations
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
-from ..task import Rows
-from .base import Outcome, SchemeConfig, relative_gaps, variable_damping
+from ..task import Rows, out_of_bounds
+from .base import LevelStatus, Outcome, SchemeConfig, relative_gaps, variable_damping
 from .qp import daqp, installed_solvers, solve_qp  # daqp: None where it is not installed
 
 NATIVE = "daqp_native"
@@ -146,8 +146,8 @@ def _no_worse(
     """
     A, lower, upper, w = rows.A[keep], rows.lower[keep], rows.upper[keep], rows.weight[keep]
     v_end, v_start = A @ end, A @ start
-    r_end = v_end - np.clip(v_end, lower, upper)
-    r_start = v_start - np.clip(v_start, lower, upper)
+    r_end = out_of_bounds(v_end, lower, upper)
+    r_start = out_of_bounds(v_start, lower, upper)
     same_side = ((v_end > upper) & (v_start > upper)) | ((v_end < lower) & (v_start < lower))
     difference = np.where(same_side, A @ (end - start), r_end - r_start)
     terms = w * difference * (r_end + r_start)
@@ -193,7 +193,7 @@ class _Cascade:
         if np.any(ineq):
             A_in, l_in, u_in = rows.A[ineq], rows.lower[ineq], rows.upper[ineq]
             value = A_in @ self.qdot
-            shift = value - np.clip(value, l_in, u_in)
+            shift = out_of_bounds(value, l_in, u_in)
             self.held_A = np.vstack([self.held_A, A_in])
             self.held_lower = np.concatenate([self.held_lower, l_in + shift])
             self.held_upper = np.concatenate([self.held_upper, u_in + shift])
@@ -329,10 +329,10 @@ def solve_cascade(
             break
         raws[level.index] = raw
     stop = min(failed, default=None)
-    status: dict[int, str] = {}
+    status: dict[int, LevelStatus] = {}
     if stop is not None:
-        status = {lv.index: "skipped" for lv in levels if lv.index > stop}
-        status[stop] = "solver_failed"
+        status = {lv.index: LevelStatus.SKIPPED for lv in levels if lv.index > stop}
+        status[stop] = LevelStatus.SOLVER_FAILED
     return cascade.qdot, Outcome({**raws, **failed}, status, recoveries=cascade.recoveries)
 
 
@@ -364,7 +364,7 @@ def _prefix_answer(
 def _residual(rows: Rows, part: slice, qdot: NDArray[np.float64]) -> float:
     """The norm of the violation of ``rows[part]`` at ``q̇``."""
     value = rows.A[part] @ qdot
-    return float(np.linalg.norm(value - np.clip(value, rows.lower[part], rows.upper[part])))
+    return float(np.linalg.norm(out_of_bounds(value, rows.lower[part], rows.upper[part])))
 
 
 def _damped_bound(rows: Rows, config: SchemeConfig) -> float:

@@ -521,7 +521,7 @@ def solve_projector(
     lines in NumPy.
 
     Raises:
-        InvalidGain: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
+        InvalidParameter: A damping setting or ``feasibility_tol`` of ``config`` is out of range.
     """
     settings = DampedInverse.of(config)
     stacked = stack_rows(levels, nv)

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
 from ..stack import LevelRows
-from .base import Outcome, SchemeConfig
+from .base import LevelStatus, Outcome, SchemeConfig
 from .qp import solve_qp
 
 _NO_BOUNDS = np.zeros(0)
@@ -100,5 +100,5 @@ def solve_weighted(
         C, lower, upper = np.zeros((0, nv)), _NO_BOUNDS, _NO_BOUNDS
     x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options, lb, ub)
     if x is None:
-        return np.zeros(nv), Outcome(raw, {lv.index: "solver_failed" for lv in levels})
+        return np.zeros(nv), Outcome(raw, {lv.index: LevelStatus.SOLVER_FAILED for lv in levels})
     return x, Outcome(raw)

@@ -17,10 +17,10 @@ sensor only:
    corner, so that collision avoidance (top level, with the joint and velocity limits) acts
    on what the sensor sees; it keeps the links, the gripper, the sensor and the held part
    3 mm clear of it (below the part's nearest target, 1 cm), and the robot 1 mm clear of
-   itself from the start (:data:`STRUCTURE_SECURITY`, :data:`SELF_SECURITY`). The approach
-   pose is checked against the true structure and the robot itself (:func:`check_approach`),
-   and the true clearance of each pair category is recorded after the run
-   (:func:`true_clearance`).
+   itself from the start (:data:`STRUCTURE_SAFETY_DISTANCE`, :data:`SELF_SAFETY_DISTANCE`).
+   The approach pose is checked against the true structure and the robot itself
+   (:func:`check_approach`), and the true clearance of each pair category is recorded after
+   the run (:func:`true_clearance`).
 
 Joints are integrated kinematically at the control rate (1 kHz by default). The capture and
 the extraction run in the loop (``pipeline="sequential"``) or in a worker process beside it
@@ -329,7 +329,7 @@ def run_sensing(
     if cfg.collision:
         add_structure(robot, corner.believed, thickness)
         # The links, the gripper, the sensor and the held part against the structure,
-        # STRUCTURE_SECURITY clear. Off until the sensor has seen the three planes: the
+        # STRUCTURE_SAFETY_DISTANCE clear. Off until the sensor has seen the three planes: the
         # believed pose is wrong.
         avoidance = structure_avoidance(robot)
         top.append(avoidance)
@@ -479,7 +479,7 @@ CLEARANCE_RANGE = 0.1
 THICKNESS = 0.03
 """Thickness of the scenarios' shelf and walls [m]."""
 
-STRUCTURE_SECURITY = 0.003
+STRUCTURE_SAFETY_DISTANCE = 0.003
 """Security distance of the robot, its tool and the held part from the structure [m].
 
 Below the part's nearest target (1 cm), so that the damper never pushes the part back from
@@ -487,10 +487,10 @@ a plane it approaches. The sensor loop avoids the structure where it measures it
 margin covers part of that measurement's error.
 """
 
-SELF_SECURITY = 0.001
+SELF_SAFETY_DISTANCE = 0.001
 """Security distance of the robot and its tool from themselves [m].
 
-Smaller than :data:`STRUCTURE_SECURITY`: the robot's own geometry is known exactly (it moves
+Smaller than :data:`STRUCTURE_SAFETY_DISTANCE`: the robot's own geometry is known exactly (it moves
 with the kinematics the controller uses), where the structure's is measured. At 3 mm the
 target of seed 1 (10 cm / 10°) leaves no elbow swing in which the sensor box clears the
 link-5 capsule (1.3 mm at best, ``tests/test_scenario_collision.py``), and the part stops
@@ -499,24 +499,33 @@ short of wall 2.
 
 
 def structure_avoidance(robot: Robot) -> CollisionAvoidance:
-    """The scenarios' collision task against the structure, :data:`STRUCTURE_SECURITY` clear.
+    """The scenarios' collision task against the structure, :data:`STRUCTURE_SAFETY_DISTANCE` clear.
 
     It pairs the robot, its tool and the held part with the structure's boxes, which must
     be added first.
     """
     return CollisionAvoidance(
-        robot, pairs="environment", influence=0.02, security=STRUCTURE_SECURITY, gain=0.3
+        robot,
+        pairs="environment",
+        influence=0.02,
+        safety_distance=STRUCTURE_SAFETY_DISTANCE,
+        gain=0.3,
     )
 
 
 def self_avoidance(robot: Robot) -> CollisionAvoidance:
-    """The scenarios' collision task of the robot against itself, :data:`SELF_SECURITY` clear.
+    """The scenarios' collision task of the robot against itself, ``SELF_SAFETY_DISTANCE`` clear.
 
     Named ``"self"``. The pairs of adjacent links and those touching at home are not in the
     robot's list.
     """
     return CollisionAvoidance(
-        robot, pairs="self", influence=0.02, security=SELF_SECURITY, gain=0.3, name="self"
+        robot,
+        pairs="self",
+        influence=0.02,
+        safety_distance=SELF_SAFETY_DISTANCE,
+        gain=0.3,
+        name="self",
     )
 
 

@@ -1,6 +1,8 @@
 """Task types: each turns the robot state into rows ``A q̇ ∈ [lower, upper]``."""
 
 from ..task import InequalityTask, Rows, Task
+from .angular_momentum import AngularMomentum
+from .base_orientation import BaseOrientation
 from .center_of_mass import CenterOfMass
 from .collision_avoidance import CollisionAvoidance
 from .contact import Contact
@@ -19,6 +21,8 @@ from .support_polygon import SupportPolygon
 from .velocity_limits import VelocityLimits
 
 __all__ = [
+    "AngularMomentum",
+    "BaseOrientation",
     "CenterOfMass",
     "CollisionAvoidance",
     "Contact",

@@ -12,7 +12,7 @@ from .._validation import RobotBinding, check_type
 from ..exceptions import InvalidInput, InvalidType
 from ..robot import Robot
 from ..task import Rows, shared_full
-from .damper import DamperTask
+from .damper import DamperTask, damper_bound
 
 if TYPE_CHECKING:
     from ..robot import Distance
@@ -38,7 +38,7 @@ class CollisionAvoidance(DamperTask):
             come close to the structure).
         gain: ``ξ`` [m/s].
         influence: ``d_i`` [m].
-        security: ``d_s`` [m].
+        safety_distance: ``d_s`` [m].
         weight: Weight of the slack within the level.
         name: Name in reports.
 
@@ -57,12 +57,12 @@ class CollisionAvoidance(DamperTask):
         exclude: Iterable[str] = (),
         gain: float = 0.3,
         influence: float = 0.05,
-        security: float = 0.005,
+        safety_distance: float = 0.005,
         weight: float = 1.0,
         name: str | None = None,
     ):
         check_type("robot", robot, Robot, "a taskqp.Robot")
-        super().__init__(gain, influence, security, weight, name)
+        super().__init__(gain, influence, safety_distance, weight, name)
         self._pairs = self._select(robot, pairs, _names("exclude", exclude))
         self._binding = RobotBinding(robot, self._pairs)
         self._upper: dict[int, np.ndarray] = {}  # read-only +inf rows, per row count
@@ -140,13 +140,10 @@ class CollisionAvoidance(DamperTask):
         if not m:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
         pairs = robot._pairs
-        # the damper bound (see damper_bound), per row: every pair here is within d_i
-        xi, d_s = self._gain, self._security  # checked when set
-        slope = xi / (self._influence - d_s)
-        lower = []
+        distances = np.array([distance for _k, distance, _result in near])
+        lower = damper_bound(distances, self._gain, self._influence, self._safety_distance)
         sides = _Sides()
-        for i, (k, distance, result) in enumerate(near):
-            lower.append(min((d_s - distance) * slope, xi))  # inside d_s: out at most at ξ
+        for i, (k, _distance, result) in enumerate(near):
             n = result.normal.tolist()
             norm = math.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
             if norm <= 1e-12:  # touching exactly: no direction, a zero row
@@ -158,7 +155,7 @@ class CollisionAvoidance(DamperTask):
             if joint2:
                 sides.add(i, 1.0 / norm, n, result.getNearestPoint2(), joint2)
         upper = shared_full(self._upper, m, np.inf)
-        return Rows(sides.rows(robot, m), np.array(lower), upper, self.row_weights(m))
+        return Rows(sides.rows(robot, m), lower, upper, self.row_weights(m))
 
 
 def _items(name: str, value: object) -> list[object]:

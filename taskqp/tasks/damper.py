@@ -10,7 +10,9 @@ from ..exceptions import InvalidParameter
 from ..task import InequalityTask
 
 
-def check_damper(gain: float, influence: float, security: float) -> tuple[float, float, float]:
+def check_damper(
+    gain: float, influence: float, safety_distance: float
+) -> tuple[float, float, float]:
     """Validate ``ξ > 0`` and ``d_i > d_s ≥ 0``.
 
     Raises:
@@ -18,22 +20,22 @@ def check_damper(gain: float, influence: float, security: float) -> tuple[float,
     """
     xi = check_positive("gain", gain)
     d_i = check_positive("influence", influence)
-    d_s = check_positive("security", security, allow_zero=True)
+    d_s = check_positive("safety_distance", safety_distance, allow_zero=True)
     if d_i <= d_s:
-        raise InvalidParameter("influence", d_i, f"a distance > security ({d_s})")
+        raise InvalidParameter("influence", d_i, f"a distance > safety_distance ({d_s})")
     return xi, d_i, d_s
 
 
 class DamperTask(InequalityTask):
     """An inequality task in velocity-damper form, with its three settings.
 
-    ``gain`` ``ξ``, ``influence`` ``d_i`` and ``security`` ``d_s`` are checked whenever one
+    ``gain`` ``ξ``, ``influence`` ``d_i`` and ``safety_distance`` ``d_s`` are checked whenever one
     is set (``ξ > 0``, ``d_i > d_s ≥ 0``).
 
     Args:
         gain: ``ξ`` (the rate at ``d_i``).
         influence: ``d_i``, the distance at which the damper starts acting.
-        security: ``d_s``, the distance kept.
+        safety_distance: ``d_s``, the distance kept.
         weight: Weight of the slack within the level.
         name: Name in reports.
 
@@ -45,11 +47,11 @@ class DamperTask(InequalityTask):
         self,
         gain: float,
         influence: float,
-        security: float,
+        safety_distance: float,
         weight: float = 1.0,
         name: str | None = None,
     ):
-        xi, self._influence, self._security = check_damper(gain, influence, security)
+        xi, self._influence, self._safety_distance = check_damper(gain, influence, safety_distance)
         super().__init__(xi, weight, name)
 
     @property
@@ -69,34 +71,36 @@ class DamperTask(InequalityTask):
     @influence.setter
     def influence(self, value: float) -> None:
         d_i = check_positive("influence", value)
-        if d_i <= self._security:
-            raise InvalidParameter("influence", d_i, f"a distance > security ({self._security})")
+        if d_i <= self._safety_distance:
+            raise InvalidParameter(
+                "influence", d_i, f"a distance > safety_distance ({self._safety_distance})"
+            )
         self._influence = d_i
 
     @property
-    def security(self) -> float:
+    def safety_distance(self) -> float:
         """``0 ≤ d_s < d_i``: the distance kept."""
-        return self._security
+        return self._safety_distance
 
-    @security.setter
-    def security(self, value: float) -> None:
-        d_s = check_positive("security", value, allow_zero=True)
+    @safety_distance.setter
+    def safety_distance(self, value: float) -> None:
+        d_s = check_positive("safety_distance", value, allow_zero=True)
         if d_s >= self._influence:
             raise InvalidParameter(
-                "security", d_s, f"a distance >= 0 and < influence ({self._influence})"
+                "safety_distance", d_s, f"a distance >= 0 and < influence ({self._influence})"
             )
-        self._security = d_s
+        self._safety_distance = d_s
 
 
 def damper_bound(
-    distance: NDArray[np.float64], gain: float, influence: float, security: float
+    distance: NDArray[np.float64], gain: float, influence: float, safety_distance: float
 ) -> NDArray[np.float64]:
     r"""Lower bound on ``ḋ``: ``−ξ (d − d_s)/(d_i − d_s)`` inside ``d_i``, ``−inf`` outside.
 
     Below ``d_s`` (a start already too close) the bound turns positive and pushes back out,
     at most at ``ξ``.
     """
-    bound = (security - distance) * (gain / (influence - security))
+    bound = (safety_distance - distance) * (gain / (influence - safety_distance))
     np.minimum(bound, gain, out=bound)
     bound[distance >= influence] = -np.inf
     return bound

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import RobotBinding, check_positive
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -54,8 +54,6 @@ class Damping(Task):
         self._nv = robot.nv
         self._identity = np.eye(robot.nv)
         self._identity.setflags(write=False)
-        self._zeros = np.zeros(robot.nv)
-        self._zeros.setflags(write=False)
         self.damping = damping
 
     @property
@@ -67,17 +65,17 @@ class Damping(Task):
     def damping(self, value: float) -> None:
         self.weight = check_positive("damping", value) ** 2
 
+    @property
+    def identity_jacobian(self) -> bool:
+        """``J = I``: the rows may go to a back-end as a cost on the diagonal."""
+        return True
+
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """Zero: the rows ask for a rate, not a position, shape ``(nv,)``."""
         self._binding.check(robot, self)
         return np.zeros(self._nv)
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """The identity ``(nv, nv)``."""
+        """The identity ``(nv, nv)``, read-only."""
         self._binding.check(robot, self)
-        return np.eye(self._nv)
-
-    def linearize(self, robot: Robot) -> Rows:
-        """The rows ``q̇ = 0``, of weight ``μ²``."""
-        self._binding.check(robot, self)
-        return Rows(self._identity, self._zeros, self._zeros, self.row_weights(self._nv), box=True)
+        return self._identity

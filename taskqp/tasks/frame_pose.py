@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_se3, check_name
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -65,19 +65,16 @@ class FramePose(Task):
         """Replace the target placement (copied)."""
         self.target = target
 
+    def _relative(self, robot: Robot) -> tuple[pin.SE3, NDArray[np.float64]]:
+        """``(T*⁻¹ T_WF, ᶠJ_F)``: the frame seen from the target, and its LOCAL Jacobian."""
+        T, J = robot.frame_state(self.frame)
+        return self._target.actInv(pin.SE3(T)), J
+
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``log6(T*⁻¹ T)`` [m, rad], shape ``(6,)``."""
-        return np.array(pin.log6(self._target.actInv(robot.frame_placement(self.frame))).vector)
+        return np.array(pin.log6(self._relative(robot)[0]).vector)
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
         """``Jlog6 · J_F``, shape ``(6, nv)``."""
-        T = self._target.actInv(robot.frame_placement(self.frame))
-        return pin.Jlog6(T) @ robot.frame_jacobian(self.frame, pin.ReferenceFrame.LOCAL)
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ e``, from one frame look-up."""
-        fid = robot.frame_id(self.frame)
-        T = self._target.actInv(robot.data.oMf[fid])
-        target = self.desired_rate(pin.log6(T).vector)
-        J = pin.getFrameJacobian(robot.model, robot.data, fid, pin.ReferenceFrame.LOCAL)
-        return Rows(np.dot(pin.Jlog6(T), J), target, target, self.row_weights(6))
+        T, J = self._relative(robot)
+        return pin.Jlog6(T) @ J

@@ -2,18 +2,55 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._kernels import gaze_rows
+from .. import _kernels
 from .._validation import as_vector, check_name
 from ..exceptions import InvalidInput
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
+
+
+def gaze_rows(
+    target: NDArray[np.float64],
+    T: NDArray[np.float64],
+    axis: NDArray[np.float64],
+    J: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64], float]:
+    """``(e, ∂e/∂q, |w|)`` of the gaze error ``e = a × d``: the task's formula.
+
+    Args:
+        target: The point looked at ``p`` [m], world frame, shape ``(3,)``.
+        T: ``T_wf`` of the frame, 4×4.
+        axis: The unit axis ``a`` in the frame, shape ``(3,)``.
+        J: The frame's LOCAL Jacobian ``ᶠJ_F``, ``(6, nv)``.
+
+    With ``w = Rᵀ (p − o)``, ``r = |w|`` and ``d = w / r``: ``e = [a]× d`` and
+    ``∂e/∂q = [a]× (I − d dᵀ) / r · (−J_v + [w]× J_ω)``. If ``r < 1e-9`` (the frame at the
+    target) there is no direction: ``e`` and the rows are zeros, and the caller raises.
+    """
+    w = (target - T[:3, 3]).dot(T[:3, :3])
+    r = float(np.sqrt(w.dot(w)))
+    if not r >= 1e-9:  # NaN too
+        return np.zeros(3), np.zeros((3, J.shape[1])), r
+    d = w / r
+    S = pin.skew(axis)
+    M = S.dot(np.eye(3) - np.outer(d, d)) / r
+    return S.dot(d), M.dot(pin.skew(w).dot(J[3:]) - J[:3]), r
+
+
+ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64], float]] = _kernels.gaze_rows
+"""What the tasks compute their rows with: :func:`gaze_rows` compiled, the same formula.
+
+``benchmarks/task_rows.py`` times the two side by side; the tests compare them.
+"""
 
 
 class Gaze(Task):
@@ -57,6 +94,15 @@ class Gaze(Task):
         name: str | None = None,
     ):
         super().__init__(gain, weight, name)
+        self._memo: (
+            tuple[
+                object,
+                NDArray[np.float64],
+                NDArray[np.float64],
+                tuple[NDArray[np.float64], NDArray[np.float64]],
+            ]
+            | None
+        ) = None
         self.frame = check_name("frame", frame)
         self.target = target
         self.axis = axis
@@ -87,30 +133,35 @@ class Gaze(Task):
         """Replace the point to look at [m] (copied)."""
         self.target = target
 
-    def _linearized(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(e, J)`` from one frame look-up, in one compiled call.
+    def _rows(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``(e, ∂e/∂q)`` on the frame's shared pose and LOCAL Jacobian, through :data:`ROWS`.
 
-        With ``w = Rᵀ (target − p)`` (the target in the frame), ``r = |w|``, ``d = w / r``
-        and ``S = [a]×``: ``ẇ = −v + [w]× ω``, ``ḋ = (I − d dᵀ) ẇ / r`` and ``ė = S ḋ``, so
-        ``J = M [−I, [w]×] J_F`` with ``M = S (I − d dᵀ) / r``
-        (:func:`taskqp._kernels.gaze_rows`).
+        Computed once per robot update (the robot's :class:`~taskqp.robot.FrameState` is a
+        new object after each), target and axis, for :meth:`error` and :meth:`jacobian`.
+
+        Raises:
+            InvalidInput: The frame is at the target (``|w| < 1e-9``): no direction.
         """
-        T, J6 = robot._frame_local(robot.frame_id(self.frame))
-        e, J, r = gaze_rows(self.target, T, self.axis, J6)
-        if not r >= 1e-9:
-            raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
-        return e, J
+        state = robot.frame_state(self.frame)
+        memo = self._memo
+        if (
+            memo is None
+            or memo[0] is not state
+            or memo[1] is not self._target
+            or memo[2] is not self._axis
+        ):
+            e, A, r = ROWS(self._target, state.transform, self._axis, state.jacobian)
+            if not r >= 1e-9:
+                raise InvalidInput(f"target: the frame {self.frame!r} is at the target point")
+            e.setflags(write=False)  # shared until the next update
+            A.setflags(write=False)
+            memo = self._memo = (state, self._target, self._axis, (e, A))
+        return memo[3]
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
-        """``a × d``, shape ``(3,)`` (the sine of the angle between them, as a vector)."""
-        return self._linearized(robot)[0]
+        """``a × d`` (the sine of the angle between them, as a vector), ``(3,)``; read-only."""
+        return self._rows(robot)[0]
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """``∂(a × d)/∂q``, shape ``(3, nv)``."""
-        return self._linearized(robot)[1]
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ e``."""
-        e, J = self._linearized(robot)
-        target = self.desired_rates(e.tolist())
-        return Rows(J, target, target, self.row_weights(3))
+        """``∂(a × d)/∂q``, shape ``(3, nv)``; read-only (shared until the next update)."""
+        return self._rows(robot)[1]

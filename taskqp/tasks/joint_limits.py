@@ -8,7 +8,7 @@ import numpy as np
 
 from .._validation import RobotBinding
 from ..task import Rows
-from .damper import DamperTask
+from .damper import DamperTask, damper_bound
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -35,7 +35,7 @@ class JointLimits(DamperTask):
         robot: The robot.
         gain: ``ξ`` [rad/s] (velocity at ``d_i``).
         influence: ``d_i`` [rad], distance at which the damper starts acting.
-        security: ``d_s`` [rad], distance kept from the limit.
+        safety_distance: ``d_s`` [rad], distance kept from the limit.
         weight: Weight of the slack within the level.
         name: Name in reports.
 
@@ -50,12 +50,12 @@ class JointLimits(DamperTask):
         robot: Robot,
         gain: float = 0.5,
         influence: float = 0.15,
-        security: float = 0.01,
+        safety_distance: float = 0.01,
         weight: float = 1.0,
         name: str | None = None,
     ):
         binding = RobotBinding(robot)  # checks that it is a Robot
-        super().__init__(gain, influence, security, weight, name)
+        super().__init__(gain, influence, safety_distance, weight, name)
         self._binding = binding
         lower, upper = robot.lower, robot.upper
         bounded = [
@@ -75,46 +75,28 @@ class JointLimits(DamperTask):
         self._A.setflags(write=False)  # shared between steps
         # every joint bounded, one coordinate each: A is the identity and q is read whole
         self._box = self._index.size == robot.nv == robot.nq
-        self._key: tuple[float, float, float] | None = None
-
-    def _prepare(self, key: tuple[float, float, float]) -> None:
-        """The damper bound is affine in q: ``−ξ(d − d_s)/(d_i − d_s) = offset − k q``."""
-        xi, d_i, d_s = key  # checked when set
-        k = xi / (d_i - d_s)
-        self._k = k
-        self._lower_offset = k * (d_s + self._lo)  # from d = q − q_min
-        self._upper_offset = k * (self._hi - d_s)  # from d = q_max − q, negated
-        self._lower_free = self._lo + d_i  # beyond these a side is free
-        self._upper_free = self._hi - d_i
-        # both sides free at once, the common case far from the limits: shared rows
+        # the rows far from every limit, shared between steps
         self._free = (np.full(self._lo.size, -np.inf), np.full(self._lo.size, np.inf))
         for array in self._free:
             array.setflags(write=False)
-        self._key = key
 
     def linearize(self, robot: Robot) -> Rows:
         """Rows ``I q̇ ∈ [lower, upper]`` over the bounded joints.
+
+        ``lower = b(q − q_min)`` and ``upper = −b(q_max − q)``, with ``b`` the damper bound
+        (:func:`~taskqp.tasks.damper.damper_bound`): ``ḋ ≥ b(d)`` on both sides.
 
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        key = (self._gain, self._influence, self._security)  # checked when set
-        if key != self._key:  # set at the first step, and again if a setting changed
-            self._prepare(key)
-        # read, not kept (update replaces robot._q, never writes it in place)
-        q = robot._q if self._box else robot._q[self._index]
-        lower_free = q >= self._lower_free
-        upper_free = q <= self._upper_free
-        # no joint within d_i of a limit (tolist: cheaper than .all() on a few entries)
-        if all(lower_free.tolist()) and all(upper_free.tolist()):
-            lower, upper = self._free
-            return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)
-        kq = self._k * q
-        lower = self._lower_offset - kq
-        np.minimum(lower, key[0], out=lower)  # inside d_s: back out at most at ξ
-        lower[lower_free] = -np.inf
-        upper = self._upper_offset - kq
-        np.maximum(upper, -key[0], out=upper)
-        upper[upper_free] = np.inf
-        return Rows(self._A, lower, upper, self.row_weights(q.size), box=self._box)
+        q = robot.q if self._box else robot.q[self._index]
+        below, above = q - self._lo, self._hi - q
+        weights = self.row_weights(q.size)
+        if min(below.min(initial=np.inf), above.min(initial=np.inf)) >= self._influence:
+            lower, upper = self._free  # no joint within d_i of a limit: every side free
+            return Rows(self._A, lower, upper, weights, box=self._box)
+        settings = (self._gain, self._influence, self._safety_distance)
+        lower = damper_bound(below, *settings)
+        upper = -damper_bound(above, *settings)
+        return Rows(self._A, lower, upper, weights, box=self._box)

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import RobotBinding, check_number
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -46,7 +46,9 @@ class JointVelocity(Task):
         self._binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(1.0, weight, name)
         self._index = robot.joint_velocity_index(joint)
-        self._nv = robot.nv
+        self._row = np.zeros((1, robot.nv))
+        self._row[0, self._index] = 1.0
+        self._row.setflags(write=False)
         self.velocity = velocity
 
     @property
@@ -68,21 +70,14 @@ class JointVelocity(Task):
         return np.zeros(1)
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """The selection row ``e_jᵀ``, shape ``(1, nv)``.
+        """The selection row ``e_jᵀ``, shape ``(1, nv)``, read-only.
 
         Raises:
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        J = np.zeros((1, robot.nv))
-        J[0, self._index] = 1.0
-        return J
+        return self._row
 
-    def linearize(self, robot: Robot) -> Rows:
-        """The row ``q̇_j = ω``.
-
-        Raises:
-            WrongRobot: ``robot`` is another model than the task was built for.
-        """
-        target = np.array([self._velocity])
-        return Rows(self.jacobian(robot), target, target, self.row_weights(1))
+    def feedforward(self, robot: Robot) -> NDArray[np.float64]:
+        """``ω`` [rad/s], shape ``(1,)``: the row asks for this speed."""
+        return np.array([self._velocity])

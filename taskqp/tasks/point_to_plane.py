@@ -2,19 +2,51 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._kernels import point_plane_rows
+from .. import _kernels
 from .._validation import as_points, check_name, check_number, check_type
 from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
+
+
+def point_plane_rows(
+    plane: NDArray[np.float64],
+    T: NDArray[np.float64],
+    points: NDArray[np.float64],
+    J: NDArray[np.float64],
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(δ, ∂δ/∂q)`` of points fixed in a frame to a world plane: the task's formula.
+
+    Args:
+        plane: ``(n, d)`` of the plane ``n·x + d = 0``, shape ``(4,)``.
+        T: ``T_wf`` of the frame, 4×4.
+        points: ``(k, 3)`` points ``M`` in the frame.
+        J: The frame's LOCAL Jacobian ``ᶠJ_F``, ``(6, nv)``.
+
+    ``(n_F, δ₀) = (n, d)ᵀ T`` is the plane in the frame, so ``δ = M n_F + δ₀``, and
+    ``(M × n_F)ᵀ = Mᵀ [n_F]×`` makes the rows ``n_Fᵀ J_v + M [n_F]× J_ω``.
+    """
+    n = plane[:3]
+    n_f = n.dot(T[:3, :3])
+    delta = points.dot(n_f) + (n.dot(T[:3, 3]) + plane[3])
+    return delta, n_f.dot(J[:3]) + points.dot(pin.skew(n_f).dot(J[3:]))
+
+
+ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64]]] = _kernels.point_plane_rows
+"""What the tasks compute their rows with: :func:`point_plane_rows` compiled, the same formula.
+
+``benchmarks/task_rows.py`` times the two side by side; the tests compare them.
+"""
 
 
 class PointToPlane(Task):
@@ -73,8 +105,14 @@ class PointToPlane(Task):
         self.frame = check_name("frame", frame)
         self.points = point
         self.target = target
-        self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
         self._plane_frame = check_name("plane_frame", plane_frame)
+        self._coefficients: tuple[Plane, NDArray[np.float64]] | None = None  # (plane, (n, d))
+        self._memo: (
+            tuple[
+                object, Plane, NDArray[np.float64], tuple[NDArray[np.float64], NDArray[np.float64]]
+            ]
+            | None
+        ) = None
         self._world_plane: Plane | None = None
         self.set_plane(plane)
 
@@ -151,41 +189,42 @@ class PointToPlane(Task):
         return self._world_plane
 
     def _rows(self, robot: Robot) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """``(δ, ∂δ/∂q)``: the distances and their Jacobian, from one frame look-up.
+        """``(δ, ∂δ/∂q)`` on the frame's shared pose and LOCAL Jacobian, through :data:`ROWS`.
 
-        ``(n, d)ᵀ T = (Rᵀn, n·p + d)`` is the plane in the frame, so
-        ``δ = (Rᵀn)·M + n·p + d``; the rows are one compiled call
-        (:func:`taskqp._kernels.point_plane_rows`) on the frame's pose and LOCAL Jacobian,
-        which the tasks on the frame share.
+        Computed once per robot update (the robot's :class:`~taskqp.robot.FrameState` is a
+        new object after each) and plane and points, for :meth:`error` and :meth:`jacobian`
+        alike.
         """
-        plane = self._world_plane or self.world_plane(robot)
+        plane = self.world_plane(robot)
         if self._coefficients is None or self._coefficients[0] is not plane:
             self._coefficients = (plane, np.append(plane.normal, plane.offset))
-        T, J = robot._frame_local(robot.frame_id(self.frame))
-        return point_plane_rows(self._coefficients[1], T, self.points, J)
+        state = robot.frame_state(self.frame)
+        memo = self._memo
+        if (
+            memo is None
+            or memo[0] is not state
+            or memo[1] is not plane
+            or memo[2] is not self._points
+        ):
+            rows = ROWS(self._coefficients[1], state.transform, self._points, state.jacobian)
+            for array in rows:  # shared until the next update
+                array.setflags(write=False)
+            memo = self._memo = (state, plane, self._points, rows)
+        return memo[3]
 
     def distance(self, robot: Robot) -> NDArray[np.float64]:
-        """Signed distances ``δ`` [m] of the points to the plane, shape ``(k,)``."""
+        """Signed distances ``δ = n_F·M + δ₀`` [m] of the points to the plane, read-only."""
         return self._rows(robot)[0]
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``δ − d*`` [m], shape ``(k,)``."""
-        return self.distance(robot) - self.target
+        return self._rows(robot)[0] - self._target
 
     def interaction_matrix(self, robot: Robot) -> NDArray[np.float64]:
         """Rows ``[n_Fᵀ, (M × n_F)ᵀ]`` mapping the frame's LOCAL twist to ``δ̇``, ``(k, 6)``."""
-        T = robot.frame_placement(self.frame).homogeneous
-        plane = self.world_plane(robot)
-        n_f = T[:3, :3].T @ plane.normal  # the normal in the frame
-        return np.hstack([np.tile(n_f, (self.points.shape[0], 1)), np.cross(self.points, n_f)])
+        n_f = self.world_plane(robot).normal.dot(robot.frame_state(self.frame).transform[:3, :3])
+        return np.hstack([np.tile(n_f, (self.points.shape[0], 1)), self.points @ pin.skew(n_f)])
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """``∂δ/∂q = L · J_F`` (LOCAL frame Jacobian), shape ``(k, nv)``."""
+        """``∂δ/∂q = [n_Fᵀ, (M × n_F)ᵀ] ᶠJ_F`` (LOCAL frame Jacobian), ``(k, nv)``; read-only."""
         return self._rows(robot)[1]
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ (δ − d*)``, error and Jacobian from one frame look-up."""
-        delta, A = self._rows(robot)
-        goal = self._target
-        target = self.desired_rates([d - goal for d in delta.tolist()])
-        return Rows(A, target, target, self.row_weights(target.size))

@@ -9,7 +9,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import RobotBinding, as_vector
-from ..task import Rows, Task
+from ..task import Task
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -34,8 +34,8 @@ class Posture(Task):
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
         InvalidShape: ``target`` does not have ``nq`` entries.
         NonFiniteValue: ``target`` holds NaN or inf.
-        WrongRobot: (from :meth:`linearize`, :meth:`error`, :meth:`jacobian`) evaluated on
-            another robot than its own.
+        WrongRobot: (from :meth:`~taskqp.Task.linearize`, :meth:`error`, :meth:`jacobian`)
+            evaluated on another robot than its own.
     """
 
     def __init__(
@@ -69,25 +69,21 @@ class Posture(Task):
         """Replace the reference configuration (copied)."""
         self.target = target
 
+    @property
+    def identity_jacobian(self) -> bool:
+        """Every joint is Euclidean (``nq = nv``): ``J = I``, the rows may be bounds."""
+        return self._identity is not None
+
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``q ⊖ q*`` [rad], shape ``(nv,)``."""
         self._binding.check(robot, self)
-        return np.array(pin.difference(robot.model, self.target, robot.q))
+        return np.array(pin.difference(robot.model, self._target, robot.q))
 
     def jacobian(self, robot: Robot) -> NDArray[np.float64]:
-        """``∂(q ⊖ q*)/∂q``, shape ``(nv, nv)``."""
+        """``∂(q ⊖ q*)/∂q``, shape ``(nv, nv)`` (the identity, read-only, if ``nq = nv``)."""
         self._binding.check(robot, self)
+        if self._identity is not None:
+            return self._identity
         return np.array(
-            pin.dDifference(robot.model, self.target, robot.q, pin.ArgumentPosition.ARG1)
+            pin.dDifference(robot.model, self._target, robot.q, pin.ArgumentPosition.ARG1)
         )
-
-    def linearize(self, robot: Robot) -> Rows:
-        """Rows ``J q̇ = −λ (q ⊖ q*)``, with one read of ``q``."""
-        self._binding.check(robot, self)
-        q = robot._q  # read, not kept (update replaces it, never writes it in place)
-        if self._identity is not None:  # A = I: the rows may go to a back-end as bounds
-            target = self.desired_rate(q - self.target)
-            return Rows(self._identity, target, target, self.row_weights(q.size), box=True)
-        target = self.desired_rate(pin.difference(robot.model, self.target, q))
-        J = pin.dDifference(robot.model, self.target, q, pin.ArgumentPosition.ARG1)
-        return Rows(J, target, target, self.row_weights(target.size))

@@ -38,7 +38,7 @@ class SupportPolygon(DamperTask):
             convex, ``k ≥ 3`` (copied).
         gain: ``ξ`` [m/s].
         influence: ``d_i`` [m].
-        security: ``d_s`` [m], the margin kept inside every edge.
+        safety_distance: ``d_s`` [m], the margin kept inside every edge.
         weight: Weight of the slack within the level.
         name: Name in reports.
 
@@ -56,11 +56,11 @@ class SupportPolygon(DamperTask):
         vertices: ArrayLike,
         gain: float = 0.1,
         influence: float = 0.03,
-        security: float = 0.01,
+        safety_distance: float = 0.01,
         weight: float = 1.0,
         name: str | None = None,
     ):
-        super().__init__(gain, influence, security, weight, name)
+        super().__init__(gain, influence, safety_distance, weight, name)
         self.vertices = vertices
 
     @property
@@ -98,7 +98,7 @@ class SupportPolygon(DamperTask):
         footprint: ArrayLike,
         gain: float = 0.1,
         influence: float = 0.03,
-        security: float = 0.01,
+        safety_distance: float = 0.01,
         weight: float = 1.0,
         name: str | None = None,
     ) -> SupportPolygon:
@@ -111,7 +111,7 @@ class SupportPolygon(DamperTask):
                 frame (a sole's rectangle, say).
             gain: ``ξ`` [m/s].
             influence: ``d_i`` [m].
-            security: ``d_s`` [m].
+            safety_distance: ``d_s`` [m].
             weight: Weight of the slack within the level.
             name: Name in reports.
 
@@ -127,7 +127,7 @@ class SupportPolygon(DamperTask):
             for frame in frames
             for corner in corners
         ]
-        return cls(convex_hull(np.array(points)), gain, influence, security, weight, name)
+        return cls(convex_hull(np.array(points)), gain, influence, safety_distance, weight, name)
 
     def distances(self, robot: Robot) -> NDArray[np.float64]:
         """``d_k`` [m] of the centre of mass's projection inside each edge (< 0: outside)."""
@@ -137,7 +137,7 @@ class SupportPolygon(DamperTask):
         """Rows ``n_kᵀ J_c,xy q̇ ≤ −damper_bound(d_k)``, one per edge (``+inf``: free)."""
         J = self._normals @ robot.center_of_mass_jacobian()[:2]
         d = self.distances(robot)
-        upper = -damper_bound(d, self._gain, self._influence, self._security)
+        upper = -damper_bound(d, self._gain, self._influence, self._safety_distance)
         k = d.size
         return Rows(J, np.full(k, -np.inf), upper, self.row_weights(k))
 

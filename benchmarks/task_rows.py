@@ -1,0 +1,111 @@
+"""Time the tasks' compiled rows against their numpy functions, side by side, in one run.
+
+Two tasks compute their rows through a seam (``ROWS`` in their modules): the plane rows
+(:func:`taskqp.tasks.point_to_plane.point_plane_rows`) and the gaze
+(:func:`taskqp.tasks.gaze.gaze_rows`), each the numpy code of record with a compiled twin in
+:mod:`taskqp._kernels`. This script times both forms, the function alone and the task's
+whole ``linearize``, on the LWR4+ (nv = 7) and Talos (nv = 38), at random states, the two
+forms taking turns in blocks so that the machine's drift falls on each alike.
+
+Usage: ``python benchmarks/task_rows.py [--calls N] [--rounds R]``. Prints the median [µs]
+of each form and the ratio numpy / compiled.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+import taskqp as tq
+from taskqp import _kernels
+from taskqp.tasks import gaze, point_to_plane
+
+FACE = np.array([[0.02, 0.01, 0.1], [-0.03, 0.02, 0.12], [0.01, -0.04, 0.09]])
+BLOCK = 200
+
+
+def median_us(call: Callable[[], object], calls: int) -> float:
+    """Median wall time of ``call()`` over ``calls`` calls [µs]."""
+    out = np.empty(calls)
+    for i in range(calls):
+        start = time.perf_counter()
+        call()
+        out[i] = time.perf_counter() - start
+    return float(np.median(out) * 1e6)
+
+
+def cases(
+    robot: tq.Robot, frame: str
+) -> list[tuple[str, Callable[[], object], Callable[[], object]]]:
+    """(name, numpy form, compiled form) of each timed call at the robot's current state."""
+    T, J = robot.frame_state(frame)
+    plane = np.array([0.2, -0.3, 0.93, -0.1])
+    plane[:3] /= np.linalg.norm(plane[:3])
+    target, axis = np.array([0.6, 0.3, 0.2]), np.array([0.0, 0.0, 1.0])
+    planes = tq.tasks.PlaneToPlane(frame, FACE, tq.Plane(*plane), target=0.01)
+    look = tq.tasks.Gaze(frame, target)
+    out: list[tuple[str, Callable[[], object], Callable[[], object]]] = [
+        (
+            "plane rows, 3 points",
+            lambda: point_to_plane.point_plane_rows(plane, T, FACE, J),
+            lambda: _kernels.point_plane_rows(plane, T, FACE, J),
+        ),
+        (
+            "gaze rows",
+            lambda: gaze.gaze_rows(target, T, axis, J),
+            lambda: _kernels.gaze_rows(target, T, axis, J),
+        ),
+    ]
+    tasks: tuple[tuple[str, tq.tasks.Task], ...] = (
+        ("PlaneToPlane.linearize", planes),
+        ("Gaze.linearize", look),
+    )
+    for name, task in tasks:
+        out.append((name, task_call(task, robot), task_call(task, robot)))
+    return out
+
+
+def task_call(task: tq.tasks.Task, robot: tq.Robot) -> Callable[[], object]:
+    """``task.linearize(robot)``, as a call (its form is the one the seams hold then)."""
+    return lambda: task.linearize(robot)
+
+
+def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:
+    """One table: each case's numpy and compiled medians, pooled over the rounds."""
+    rng = np.random.default_rng(0)
+    states = [robot.random_configuration(rng, 0.1) for _ in range(max(calls // BLOCK, 1))]
+    collected: dict[str, tuple[list[float], list[float]]] = {}
+    for _ in range(rounds):
+        for q in states:
+            robot.update(q)
+            for name, numpy_form, compiled_form in cases(robot, frame):
+                numpy_times, compiled_times = collected.setdefault(name, ([], []))
+                seams = (point_to_plane.ROWS, gaze.ROWS)
+                # the tasks' linearize runs through the seams: set them to the form timed
+                point_to_plane.ROWS, gaze.ROWS = point_to_plane.point_plane_rows, gaze.gaze_rows
+                numpy_times.append(median_us(numpy_form, BLOCK))
+                point_to_plane.ROWS, gaze.ROWS = seams
+                compiled_times.append(median_us(compiled_form, BLOCK))
+    print(f"\n{robot.name} (nv = {robot.nv}), frame {frame!r}, {rounds} rounds of {calls} calls")
+    print(f"| {'call':<26} | {'numpy µs':>9} | {'compiled µs':>11} | {'ratio':>6} |")
+    print(f"|{'-' * 28}|{'-' * 11}|{'-' * 13}|{'-' * 8}|")
+    for name, (numpy_times, compiled_times) in collected.items():
+        a, b = float(np.median(numpy_times)), float(np.median(compiled_times))
+        print(f"| {name:<26} | {a:9.2f} | {b:11.2f} | {a / b:6.2f} |")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=int, default=2000, help="calls per form and round")
+    parser.add_argument("--rounds", type=int, default=3)
+    args = parser.parse_args()
+    print(f"taskqp {tq.__version__}, numpy {np.__version__}")
+    run(tq.robots.load("lwr4"), "sensor", args.calls, args.rounds)
+    run(tq.robots.load("talos"), "arm_right_7_link", args.calls, args.rounds)
+
+
+if __name__ == "__main__":
+    main()
