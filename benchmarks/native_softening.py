@@ -23,6 +23,7 @@ import numpy as np
 
 import taskqp as tq
 from taskqp._kernels import daqp_rows, plain
+from taskqp.robots.build import assembly_arm
 from taskqp.schemes.base import relative_gaps
 from taskqp.stack import stack_rows
 
@@ -83,7 +84,7 @@ def main() -> None:
         largest = f"{max(gaps):.3g}" if gaps else "-"
         print(f"| {name:<8} | {len(gaps):>13} | {largest:>30} |")
     robot.update(robot.home)
-    part = robot.part  # type: ignore[attr-defined]
+    part = assembly_arm(robot)[1]
     far = tq.tasks.PointToPlane(
         "part", part.face_points("+z", 1)[0], tq.Plane(0.0, 0.0, 1.0, -0.15), target=1e4
     )

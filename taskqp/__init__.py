@@ -1,6 +1,7 @@
 """taskqp: sensor-based, strictly prioritized robot task control."""
 
 from . import geometry, robots, schemes, sensors, sims, tasks
+from .collision import CollisionScene, Distance
 from .exceptions import (
     InequalityNotSupported,
     InvalidFrame,
@@ -22,13 +23,14 @@ from .exceptions import (
     WrongRobot,
 )
 from .geometry import Plane
-from .robot import Distance, Robot
+from .robot import Robot
 from .schemes import LevelReport, LevelStatus, SolveResult, available_solvers, solve
 from .stack import Stack
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "CollisionScene",
     "Distance",
     "InequalityNotSupported",
     "InvalidFrame",

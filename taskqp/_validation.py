@@ -340,7 +340,7 @@ class RobotBinding:
         self._pair_names = self._names(robot)
 
     def _names(self, robot: Robot) -> list[tuple[str, str]] | None:
-        names = robot.pair_names
+        names = robot.collision.pair_names
         if self._pairs and max(self._pairs) >= len(names):
             return None
         return [names[k] for k in self._pairs]

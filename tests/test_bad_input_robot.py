@@ -34,7 +34,7 @@ INF = float("inf")
 def robot() -> tq.Robot:
     """An LWR4+ of its own (obstacles are added to it), with one box obstacle."""
     r = tq.robots.load("lwr4")
-    r.add_box("box", [0.1, 0.1, 0.1], pin.SE3(np.eye(3), np.array([0.5, 0.0, 0.5])))
+    r.collision.add_box("box", [0.1, 0.1, 0.1], pin.SE3(np.eye(3), np.array([0.5, 0.0, 0.5])))
     return r
 
 
@@ -150,57 +150,57 @@ ROBOT_CASES: dict[str, Case] = {
     ),
     # distances and pairs
     "distances max_distance=NaN": (
-        lambda r: r.distances(max_distance=NAN),
+        lambda r: r.collision.distances(max_distance=NAN),
         tq.InvalidParameter,
         r"max_distance: expected a finite number \[m\], got nan",
     ),
     "distances max_distance=inf": (
-        lambda r: r.distances(max_distance=INF),
+        lambda r: r.collision.distances(max_distance=INF),
         tq.InvalidParameter,
         "max_distance: expected a finite number",
     ),
     "distances max_distance text": (
-        lambda r: r.distances(max_distance="0.1"),
+        lambda r: r.collision.distances(max_distance="0.1"),
         tq.InvalidParameter,
         "max_distance",
     ),
     "distances pairs=[999]": (
-        lambda r: r.distances(pairs=[999]),
+        lambda r: r.collision.distances(pairs=[999]),
         tq.InvalidParameter,
         r"pairs: expected collision pair indices, integers in \[0, \d+\], got 999",
     ),
     "distances pairs=[-1]": (
-        lambda r: r.distances(pairs=[-1]),
+        lambda r: r.collision.distances(pairs=[-1]),
         tq.InvalidParameter,
         "got -1",
     ),
     "distances pairs=['a']": (
-        lambda r: r.distances(pairs=["a"]),
+        lambda r: r.collision.distances(pairs=["a"]),
         tq.InvalidParameter,
         "got 'a'",
     ),
     "distances pairs=[1.0]": (
-        lambda r: r.distances(pairs=[1.0]),
+        lambda r: r.collision.distances(pairs=[1.0]),
         tq.InvalidParameter,
         "got 1.0",
     ),
     "distances pairs=5": (
-        lambda r: r.distances(pairs=5),
+        lambda r: r.collision.distances(pairs=5),
         tq.InvalidType,
         "pairs: expected an iterable of pair indices",
     ),
     "near_pairs [999]": (
-        lambda r: r.near_pairs([999], 0.1),
+        lambda r: r.collision.near_pairs([999], 0.1),
         tq.InvalidParameter,
         "pairs: expected collision pair indices",
     ),
     "near_pairs NaN distance": (
-        lambda r: r.near_pairs([0], NAN),
+        lambda r: r.collision.near_pairs([0], NAN),
         tq.InvalidParameter,
         "max_distance: expected a finite number",
     ),
     "near_pairs None": (
-        lambda r: r.near_pairs(None, 0.1),
+        lambda r: r.collision.near_pairs(None, 0.1),
         tq.InvalidParameter,
         "pairs: expected collision pair indices",
     ),
@@ -246,7 +246,7 @@ ROBOT_CASES: dict[str, Case] = {
         "unknown joint 7",
     ),
     "exclude_pairs_in_contact margin=NaN": (
-        lambda r: r.exclude_pairs_in_contact(r.home, NAN),
+        lambda r: r.collision.exclude_pairs_in_contact(r.home, NAN),
         tq.InvalidParameter,
         r"margin: expected a finite number \[m\], got nan",
     ),
@@ -262,77 +262,79 @@ ROBOT_CASES: dict[str, Case] = {
     ),
     # obstacles
     "add_box non-rigid 4×4": (
-        lambda r: r.add_box("b", [0.1] * 3, 2.0 * np.eye(4)),
+        lambda r: r.collision.add_box("b", [0.1] * 3, 2.0 * np.eye(4)),
         tq.InvalidParameter,
         "placement: expected a rigid transform",
     ),
     "add_box 4×4 last row": (
-        lambda r: r.add_box("b", [0.1] * 3, _last_row()),
+        lambda r: r.collision.add_box("b", [0.1] * 3, _last_row()),
         tq.InvalidParameter,
         "last row 0 0 0 1",
     ),
     "add_box sheared 4×4": (
-        lambda r: r.add_box("b", [0.1] * 3, _sheared()),
+        lambda r: r.collision.add_box("b", [0.1] * 3, _sheared()),
         tq.InvalidParameter,
         "placement: expected a rigid transform",
     ),
     "add_box 3×3 placement": (
-        lambda r: r.add_box("b", [0.1] * 3, np.eye(3)),
+        lambda r: r.collision.add_box("b", [0.1] * 3, np.eye(3)),
         tq.InvalidShape,
         r"placement: expected a pin.SE3 or a 4×4 homogeneous matrix \(shape \(4, 4\)\)",
     ),
     "add_box text placement": (
-        lambda r: r.add_box("b", [0.1] * 3, "identity"),
+        lambda r: r.collision.add_box("b", [0.1] * 3, "identity"),
         tq.InvalidType,
         "placement: expected a pin.SE3 or a 4×4 homogeneous matrix, got str",
     ),
     "add_box NaN placement": (
-        lambda r: r.add_box("b", [0.1] * 3, pin.SE3(np.eye(3), np.array([NAN, 0.0, 0.0]))),
+        lambda r: r.collision.add_box(
+            "b", [0.1] * 3, pin.SE3(np.eye(3), np.array([NAN, 0.0, 0.0]))
+        ),
         tq.NonFiniteValue,
         "placement: expected finite values",
     ),
     "add_box scaled SE3": (
-        lambda r: r.add_box("b", [0.1] * 3, _scaled_se3()),
+        lambda r: r.collision.add_box("b", [0.1] * 3, _scaled_se3()),
         tq.InvalidParameter,
         "rotation: orthonormal, det = \\+1",
     ),
     "add_box NaN size": (
-        lambda r: r.add_box("b", [NAN, 0.1, 0.1]),
+        lambda r: r.collision.add_box("b", [NAN, 0.1, 0.1]),
         tq.NonFiniteValue,
         "size: expected finite values",
     ),
     "add_box negative size": (
-        lambda r: r.add_box("b", [0.1, -0.1, 0.1]),
+        lambda r: r.collision.add_box("b", [0.1, -0.1, 0.1]),
         tq.InvalidParameter,
         r"size: expected three side lengths > 0 \[m\], got \[0.1, -0.1, 0.1\]",
     ),
     "add_box name=5": (
-        lambda r: r.add_box(5, [0.1] * 3),
+        lambda r: r.collision.add_box(5, [0.1] * 3),
         tq.InvalidType,
         r"name: expected a non-empty name \(str\), got int 5",
     ),
     "add_box name=''": (
-        lambda r: r.add_box("", [0.1] * 3),
+        lambda r: r.collision.add_box("", [0.1] * 3),
         tq.InvalidType,
         "name: expected a non-empty name",
     ),
     "add_box existing name": (
-        lambda r: r.add_box("box", [0.1] * 3),
+        lambda r: r.collision.add_box("box", [0.1] * 3),
         tq.InvalidInput,
         "obstacle 'box': a geometry of that name already exists",
     ),
     "add_plane coefficients": (
-        lambda r: r.add_plane("p", (0.0, 0.0, 1.0, 0.0)),
+        lambda r: r.collision.add_plane("p", (0.0, 0.0, 1.0, 0.0)),
         tq.InvalidType,
         "plane: expected a taskqp.Plane, got tuple",
     ),
     "move_obstacle unknown": (
-        lambda r: r.move_obstacle("nope", pin.SE3.Identity()),
+        lambda r: r.collision.move_obstacle("nope", pin.SE3.Identity()),
         tq.InvalidInput,
         r"obstacle 'nope': expected one of \['box'\]",
     ),
     "move_obstacle sheared 4×4": (
-        lambda r: r.move_obstacle("box", _sheared()),
+        lambda r: r.collision.move_obstacle("box", _sheared()),
         tq.InvalidParameter,
         "placement: expected a rigid transform",
     ),
@@ -343,14 +345,14 @@ ROBOT_CASES: dict[str, Case] = {
 def test_robot_refuses(robot: tq.Robot, call, error: type[Exception], message: str) -> None:
     """Each bad input raises its named error, and the robot's state is left as it was."""
     q, home = robot.q, robot.home
-    obstacles = robot.obstacles
-    pairs = len(robot.pair_names)
+    obstacles = robot.collision.obstacles
+    pairs = len(robot.collision.pair_names)
     with pytest.raises(error, match=message):
         call(robot)
     np.testing.assert_array_equal(robot.q, q)
     np.testing.assert_array_equal(robot.home, home)
-    assert robot.obstacles == obstacles
-    assert len(robot.pair_names) == pairs
+    assert robot.collision.obstacles == obstacles
+    assert len(robot.collision.pair_names) == pairs
 
 
 def test_point_jacobian_accepts_every_joint_of_the_model(robot: tq.Robot) -> None:
@@ -370,27 +372,27 @@ def test_integrate_accepts_a_small_positive_step(robot: tq.Robot) -> None:
 
 def test_distances_accept_the_last_pair_and_a_zero_distance(robot: tq.Robot) -> None:
     """Pair indices 0 and n - 1 and max_distance = 0 are valid."""
-    last = len(robot.pair_names) - 1
-    assert [d.pair for d in robot.distances(pairs=[0, np.int64(last)])] == [0, last]
-    touching = [d.pair for d in robot.distances() if d.distance < 0.0]
-    assert [d.pair for d in robot.distances(max_distance=0.0)] == touching
-    assert robot.near_pairs([], 0.1) == []
+    last = len(robot.collision.pair_names) - 1
+    assert [d.pair for d in robot.collision.distances(pairs=[0, np.int64(last)])] == [0, last]
+    touching = [d.pair for d in robot.collision.distances() if d.distance < 0.0]
+    assert [d.pair for d in robot.collision.distances(max_distance=0.0)] == touching
+    assert robot.collision.near_pairs([], 0.1) == []
 
 
 def test_a_rigid_4x4_placement_is_the_same_as_its_se3() -> None:
     """add_box and move_obstacle take a 4×4 homogeneous matrix that is a rigid transform."""
     r = tq.robots.load("lwr4")
     T = pin.SE3(pin.rpy.rpyToMatrix(0.1, 0.2, 0.3), np.array([0.5, 0.1, 0.4]))
-    r.add_box("as_matrix", [0.1, 0.2, 0.3], T.homogeneous)
-    r.add_box("as_se3", [0.1, 0.2, 0.3], T)
+    r.collision.add_box("as_matrix", [0.1, 0.2, 0.3], T.homogeneous)
+    r.collision.add_box("as_se3", [0.1, 0.2, 0.3], T)
     placements = {
-        name: r.collision_model.geometryObjects[r.collision_model.getGeometryId(name)].placement
+        name: r.collision.model.geometryObjects[r.collision.model.getGeometryId(name)].placement
         for name in ("as_matrix", "as_se3")
     }
     assert placements["as_matrix"].isApprox(placements["as_se3"], 1e-15)
     T2 = pin.SE3(np.eye(3), np.array([0.6, 0.0, 0.4]))
-    r.move_obstacle("as_matrix", T2.homogeneous)
-    moved = r.collision_model.geometryObjects[r.collision_model.getGeometryId("as_matrix")]
+    r.collision.move_obstacle("as_matrix", T2.homogeneous)
+    moved = r.collision.model.geometryObjects[r.collision.model.getGeometryId("as_matrix")]
     assert moved.placement.isApprox(T2, 1e-15)
 
 

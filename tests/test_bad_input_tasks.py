@@ -412,6 +412,8 @@ def test_collision_task_refuses_a_robot_with_other_pairs(lwr4: tq.Robot) -> None
     walled = tq.robots.load("lwr4")
     task = CollisionAvoidance(walled, pairs="self")
     bare = tq.robots.load("lwr4")
-    bare.exclude_pairs_in_contact(bare.home, margin=0.05)  # fewer self pairs, shifted indices
+    bare.collision.exclude_pairs_in_contact(
+        bare.home, margin=0.05
+    )  # fewer self pairs, shifted indices
     with pytest.raises(tq.WrongRobot, match=r"\(they differ in collision pairs\)"):
         task.linearize(bare)

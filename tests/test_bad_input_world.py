@@ -22,11 +22,11 @@ NAN = float("nan")
 @pytest.fixture(scope="module")
 def world() -> World:
     robot = tq.robots.load("lwr4")
-    return World(robot.description, make_corner(0.1, 10.0, 0))  # type: ignore[attr-defined]
+    return World(robot.description, make_corner(0.1, 10.0, 0))
 
 
 def _desc():
-    return tq.robots.load("lwr4").description  # type: ignore[attr-defined]
+    return tq.robots.load("lwr4").description
 
 
 WORLD_CASES: dict[str, tuple[Callable[[World], object], type[Exception], str]] = {
@@ -211,7 +211,7 @@ def test_a_world_with_an_occluder_compiles() -> None:
     """The neighbour of the refused occluders: one valid box is in the model, seen by none."""
     robot = tq.robots.load("lwr4")
     w = World(
-        robot.description,  # type: ignore[attr-defined]
+        robot.description,
         make_corner(0.1, 10.0, 0),
         occluders=(Occluder((0.5, 0.0, 0.5), (0.1, 0.2, 0.3)),),
     )

@@ -15,8 +15,10 @@ from taskqp.tasks.damper import damper_bound
 def walled() -> tq.Robot:
     """A fresh LWR4+ with a box obstacle in front of it and a floor plane."""
     robot = tq.robots.load("lwr4")
-    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6])))
-    robot.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
+    robot.collision.add_box(
+        "wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6]))
+    )
+    robot.collision.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
     return robot
 
 
@@ -24,8 +26,8 @@ def walled() -> tq.Robot:
 def walled_panda() -> tq.Robot:
     """A fresh Panda (convex-hull link meshes) with a box obstacle and a floor."""
     robot = tq.robots.load("panda")
-    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.7, 0.0, 0.5])))
-    robot.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
+    robot.collision.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.7, 0.0, 0.5])))
+    robot.collision.add_plane("floor", tq.Plane(0, 0, 1, 0.05))
     return robot
 
 
@@ -51,9 +53,9 @@ def test_distance_jacobian_matches_finite_differences(
             dq = np.zeros(walled.nv)
             dq[i] = h
             walled.update(pin.integrate(walled.model, q, dq))
-            plus = walled.distances([d.pair])[0].distance
+            plus = walled.collision.distances([d.pair])[0].distance
             walled.update(pin.integrate(walled.model, q, -dq))
-            minus = walled.distances([d.pair])[0].distance
+            minus = walled.collision.distances([d.pair])[0].distance
             fd[i] = (plus - minus) / (2 * h)
         walled.update(q)
         np.testing.assert_allclose(row, fd, atol=2e-5, err_msg=str(d.names))
@@ -109,9 +111,9 @@ def test_pair_selection(walled: tq.Robot) -> None:
     own = tq.tasks.CollisionAvoidance(walled, pairs="self").pairs
     assert sorted(env + own) == sorted(every) and env and own
     no_part = tq.tasks.CollisionAvoidance(walled, exclude=["part_box0"]).pairs
-    names = walled.collision_model.geometryObjects
+    names = walled.collision.model.geometryObjects
     for k in no_part:
-        cp = walled.collision_model.collisionPairs[k]
+        cp = walled.collision.model.collisionPairs[k]
         assert "part_box0" not in (names[cp.first].name, names[cp.second].name)
     with pytest.raises(tq.InvalidInput, match="unknown geometries"):
         tq.tasks.CollisionAvoidance(walled, exclude=["nope"])
@@ -125,8 +127,8 @@ def test_pair_selection(walled: tq.Robot) -> None:
 def test_broad_phase_keeps_every_close_pair(walled: tq.Robot, seed: int) -> None:
     """With max_distance, every pair closer than it is still returned, with the same distance."""
     walled.update(random_q(walled, seed, margin=0.3))
-    every = {d.pair: d.distance for d in walled.distances()}
-    culled = {d.pair: d.distance for d in walled.distances(max_distance=0.1)}
+    every = {d.pair: d.distance for d in walled.collision.distances()}
+    culled = {d.pair: d.distance for d in walled.collision.distances(max_distance=0.1)}
     close = {k for k, v in every.items() if v < 0.1}
     assert close <= set(culled)
     for k in culled:
@@ -144,10 +146,10 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
     """
     robot = walled if which == "lwr4" else walled_panda
     calls = []
-    fresh = robot._broad_phase
-    monkeypatch.setattr(robot, "_broad_phase", lambda *a: calls.append(1) or fresh(*a))
-    wall_id = robot.collision_model.getGeometryId("wall")
-    home = pin.SE3(robot.collision_model.geometryObjects[wall_id].placement)
+    fresh = robot.collision._broad_phase
+    monkeypatch.setattr(robot.collision, "_broad_phase", lambda *a: calls.append(1) or fresh(*a))
+    wall_id = robot.collision.model.getGeometryId("wall")
+    home = pin.SE3(robot.collision.model.geometryObjects[wall_id].placement)
     rng = np.random.default_rng(3)
     q = random_q(robot, 5, margin=0.3)
     seen = 0
@@ -156,19 +158,19 @@ def test_cached_broad_phase_matches_a_fresh_one_along_a_motion(
             q = np.clip(q + rng.normal(scale=0.003, size=robot.nv), robot.lower, robot.upper)
             robot.update(q)
             if step == 150:
-                robot.move_obstacle("wall", pin.SE3(np.eye(3), np.array([0.5, 0.1, 0.5])))
+                robot.collision.move_obstacle("wall", pin.SE3(np.eye(3), np.array([0.5, 0.1, 0.5])))
             elif step % 7 == 0:  # small moves (a sensor's updates): bounded, not a rebuild
-                placement = robot.collision_model.geometryObjects[wall_id].placement
+                placement = robot.collision.model.geometryObjects[wall_id].placement
                 nudge = pin.exp6(pin.Motion(rng.normal(scale=2e-3, size=6)))
-                robot.move_obstacle("wall", placement * nudge)
-            culled = {d.pair: d.distance for d in robot.distances(max_distance=0.15)}
-            brute = {d.pair: d.distance for d in robot.distances() if d.distance < 0.15}
+                robot.collision.move_obstacle("wall", placement * nudge)
+            culled = {d.pair: d.distance for d in robot.collision.distances(max_distance=0.15)}
+            brute = {d.pair: d.distance for d in robot.collision.distances() if d.distance < 0.15}
             assert culled.keys() == brute.keys()
             seen += len(brute)
             for k, value in culled.items():
                 assert value == pytest.approx(brute[k], abs=1e-12)
     finally:
-        robot.move_obstacle("wall", home)
+        robot.collision.move_obstacle("wall", home)
     assert seen > 100  # close pairs were there to find (self pairs, the wall, the floor)
     assert 2 <= len(calls) < 100  # rebuilt when the motion or the obstacle asked, not each step
 
@@ -181,25 +183,25 @@ def test_an_obstacle_moved_in_small_steps_is_seen_coming(walled: tq.Robot, turn:
     must shrink by how far the wall's points moved, or a pair would be skipped as it comes
     within reach. The culled distances equal a brute-force pass at every step.
     """
-    wall_id = walled.collision_model.getGeometryId("wall")
-    home = pin.SE3(walled.collision_model.geometryObjects[wall_id].placement)
+    wall_id = walled.collision.model.getGeometryId("wall")
+    home = pin.SE3(walled.collision.model.geometryObjects[wall_id].placement)
     walled.update(random_q(walled, 11, margin=0.3))
     near = 0.05
-    start = min(d.distance for d in walled.distances() if "wall" in d.names)
+    start = min(d.distance for d in walled.collision.distances() if "wall" in d.names)
     step = pin.SE3(pin.exp3(np.array([0.0, 0.0, turn])), np.array([-1e-3, 0.0, 0.0]))
     placement = pin.SE3(np.eye(3), home.translation + np.array([near + 0.02 - start, 0, 0]))
     found = 0
     try:
-        walled.move_obstacle("wall", placement)
+        walled.collision.move_obstacle("wall", placement)
         for _ in range(60):
             placement = placement * step
-            walled.move_obstacle("wall", placement)
-            culled = {d.pair: d.distance for d in walled.distances(max_distance=near)}
-            brute = {d.pair: d.distance for d in walled.distances() if d.distance < near}
+            walled.collision.move_obstacle("wall", placement)
+            culled = {d.pair: d.distance for d in walled.collision.distances(max_distance=near)}
+            brute = {d.pair: d.distance for d in walled.collision.distances() if d.distance < near}
             assert culled.keys() == brute.keys()
             found += len(brute)
     finally:
-        walled.move_obstacle("wall", home)
+        walled.collision.move_obstacle("wall", home)
     assert found > 0  # the wall did come within reach
 
 
@@ -231,29 +233,31 @@ def test_joints_without_a_motion_bound_fall_back_to_a_fresh_broad_phase(tmp_path
     path = tmp_path / "odd.urdf"
     path.write_text(_ODD_JOINTS)
     robot = tq.robots.load(path)
-    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.45, 0.0, 0.4])))
+    robot.collision.add_box(
+        "wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.45, 0.0, 0.4]))
+    )
     seen = 0
     for _ in range(20):
         q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
         robot.update(np.clip(q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit))
-        culled = {d.pair: d.distance for d in robot.distances(max_distance=0.2)}
-        brute = {d.pair: d.distance for d in robot.distances() if d.distance < 0.2}
+        culled = {d.pair: d.distance for d in robot.collision.distances(max_distance=0.2)}
+        brute = {d.pair: d.distance for d in robot.collision.distances() if d.distance < 0.2}
         assert culled.keys() == brute.keys()
         seen += len(brute)
-    assert robot._reach is None and seen > 0
+    assert robot.collision._reach is None and seen > 0
 
 
 def test_move_obstacle_refuses_a_bad_placement(walled: tq.Robot) -> None:
     """A NaN placement or a matrix that is not a rotation raises, and changes nothing."""
-    before = {d.pair: d.distance for d in walled.distances(max_distance=0.3)}
+    before = {d.pair: d.distance for d in walled.collision.distances(max_distance=0.3)}
     bad = pin.SE3(np.eye(3), np.array([np.nan, 0.0, 0.0]))
     with pytest.raises(tq.NonFiniteValue):
-        walled.move_obstacle("wall", bad)
+        walled.collision.move_obstacle("wall", bad)
     sheared = pin.SE3.Identity()
     sheared.rotation = np.diag([1.0, 2.0, 0.5])
     with pytest.raises(tq.InvalidInput, match="rotation"):
-        walled.move_obstacle("wall", sheared)
-    after = {d.pair: d.distance for d in walled.distances(max_distance=0.3)}
+        walled.collision.move_obstacle("wall", sheared)
+    after = {d.pair: d.distance for d in walled.collision.distances(max_distance=0.3)}
     assert after.keys() == before.keys()
     for k, value in after.items():
         assert value == pytest.approx(before[k], abs=1e-12)
@@ -267,7 +271,7 @@ def _cornered() -> tq.Robot:
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 1).believed
     for name, (centre, half) in structure_boxes(0.03).items():
-        robot.add_box(name, 2 * half, pin.SE3(corner.rotation, corner.act(centre)))
+        robot.collision.add_box(name, 2 * half, pin.SE3(corner.rotation, corner.act(centre)))
     return robot
 
 
@@ -290,18 +294,18 @@ def test_collision_rows_are_a_function_of_the_state_alone() -> None:
         q = np.clip(q + rng.normal(scale=0.02, size=walker.nv), walker.lower, walker.upper)
         walker.update(q)
         if step % 9 == 0:  # the structure seen elsewhere: small moves and, once, a far one
-            for name in walker.obstacles:
-                gid = walker.collision_model.getGeometryId(name)
-                placement = walker.collision_model.geometryObjects[gid].placement
+            for name in walker.collision.obstacles:
+                gid = walker.collision.model.getGeometryId(name)
+                placement = walker.collision.model.geometryObjects[gid].placement
                 scale = 0.2 if step == 198 else 2e-3
                 placement = pin.exp6(pin.Motion(rng.normal(scale=scale, size=6))) * placement
-                walker.move_obstacle(name, placement)
-                other.move_obstacle(name, placement)
+                walker.collision.move_obstacle(name, placement)
+                other.collision.move_obstacle(name, placement)
         first, second = task.linearize(walker), task.linearize(walker)
         other.update(walker.random_configuration(rng))  # another history
-        other.distances()
+        other.collision.distances()
         other.update(q)
-        near = [d for d in other.distances(check.pairs) if d.distance < influence]
+        near = [d for d in other.collision.distances(check.pairs) if d.distance < influence]
         A = np.array([check.distance_jacobian(other, d) for d in near]).reshape(-1, other.nv)
         lower = damper_bound(np.array([d.distance for d in near]), 0.3, influence, 0.005)
         for rows_ in (first, second):

@@ -102,7 +102,7 @@ def test_rendered_depth_matches_ray_casting() -> None:
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 0)
     approach(robot, corner, standoff=0.13)
-    world = World(robot.description, corner)  # type: ignore[attr-defined]
+    world = World(robot.description, corner)
     world.set_q(robot.q)
     sensor = DepthSensor(world.model, world.data, intrinsics=Intrinsics.from_fov(80, 60, 87))
     try:

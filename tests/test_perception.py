@@ -127,7 +127,7 @@ def test_closing_with_a_large_frame_pending_is_prompt() -> None:
     worker = ParallelPerception(_Large())  # type: ignore[arg-type]
     worker.submit(np.zeros(7), 0.0)
     worker.submit(np.zeros(7), 1.0)
-    assert worker.collect().shape == (1_000_000,)  # type: ignore[attr-defined]
+    assert worker.collect().shape == (1_000_000,)
     start = time.perf_counter()
     worker.close()
     assert time.perf_counter() - start < 2.0
@@ -146,7 +146,7 @@ def _perception(predict: bool, noise: str = "kinect") -> tuple[tq.Robot, Percept
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 0)
     approach(robot, corner, standoff=0.13)
-    world = World(robot.description, corner)  # type: ignore[attr-defined]
+    world = World(robot.description, corner)
     sensor = DepthSensor(
         world.model, world.data, intrinsics=Intrinsics.from_fov(80, 60, 87), noise=Noise(noise)
     )

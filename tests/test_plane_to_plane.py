@@ -13,7 +13,7 @@ import taskqp as tq
 def _corner(robot: tq.Robot, offsets=(0.05, 0.06, 0.09)) -> list[tq.Plane]:
     """Shelf and two walls around the part at the current pose, each `offset` from its face."""
     T = robot.frame_placement("part")
-    part = robot.part  # type: ignore[attr-defined]
+    part = robot.part
     planes = []
     for face, off in zip(("+z", "+x", "-y"), offsets, strict=True):
         n_world = -(T.rotation @ part.face_normal(face))  # the plane faces the part

@@ -475,7 +475,9 @@ def test_start_outside_returns_inside(lwr4: tq.Robot) -> None:
 def test_the_arm_stops_before_the_wall() -> None:
     """A position target behind a wall: the collision rows keep d ≥ d_s; without them, contact."""
     robot = tq.robots.load("lwr4")
-    robot.add_box("wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6])))
+    robot.collision.add_box(
+        "wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.75, 0.0, 0.6]))
+    )
     avoid = tq.tasks.CollisionAvoidance(
         robot, pairs="environment", influence=0.08, safety_distance=0.01, gain=0.3
     )

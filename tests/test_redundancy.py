@@ -84,7 +84,7 @@ def test_turns_the_elbow_away_from_wall_2(kinematic) -> None:
         truth.update(q)
         return min(
             d.distance
-            for d in truth.distances(max_distance=1.0)
+            for d in truth.collision.distances(max_distance=1.0)
             if set(d.names) == {"link4_capsule0", "structure_wall2"}
         )
 

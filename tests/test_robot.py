@@ -230,25 +230,27 @@ def test_point_jacobian_matches_finite_differences(arm: tq.Robot, seed: int) -> 
 def test_floor_distances_match_geometry(z0: float) -> None:
     """Signed distance to a floor z = z0 is the body's lowest z minus z0; witnesses agree."""
     robot = tq.robots.load("lwr4")
-    n_pairs = len(robot.collision_model.collisionPairs)
-    gid = robot.add_plane("floor", tq.Plane(0, 0, 1, -z0))
-    assert robot.obstacles == ["floor"]
-    model = robot.collision_model
+    n_pairs = len(robot.collision.model.collisionPairs)
+    gid = robot.collision.add_plane("floor", tq.Plane(0, 0, 1, -z0))
+    assert robot.collision.obstacles == ["floor"]
+    model = robot.collision.model
     moving = [
-        g for g in robot.geometry_names if model.geometryObjects[model.getGeometryId(g)].parentJoint
+        g
+        for g in robot.collision.geometry_names
+        if model.geometryObjects[model.getGeometryId(g)].parentJoint
     ]
-    assert len(moving) == len(robot.geometry_names) - 1  # all but the base capsule
+    assert len(moving) == len(robot.collision.geometry_names) - 1  # all but the base capsule
     assert len(model.collisionPairs) == n_pairs + len(moving)
     separated = penetrating = 0
     for seed in SEEDS:
         robot.update(random_q(robot, seed))
-        floor = [d for d in robot.distances() if d.names[1] == "floor"]
+        floor = [d for d in robot.collision.distances() if d.names[1] == "floor"]
         assert sorted(d.names[0] for d in floor) == sorted(moving)
         for d in floor:
             k = model.getGeometryId(d.names[0])
             assert d.joints == (model.geometryObjects[k].parentJoint, 0)
             assert model.collisionPairs[d.pair].second == gid
-            M = robot.collision_data.oMg[k]
+            M = robot.collision.data.oMg[k]
             shape = model.geometryObjects[k].geometry
             if isinstance(shape, coal.Capsule):
                 lowest = M.translation[2] - shape.halfLength * abs(M.rotation[2, 2]) - shape.radius
@@ -280,19 +282,19 @@ def test_box_distances_match_geometry() -> None:
     half = np.array([0.15, 0.2, 0.05])
     rotation = pin.utils.rpyToMatrix(0.3, -0.2, 0.6)
     placement = pin.SE3(rotation, np.array([0.35, 0.1, 0.45]))
-    gid = robot.add_box("table", 2 * half, placement)
-    assert robot.obstacles == ["table"]
-    model = robot.collision_model
+    gid = robot.collision.add_box("table", 2 * half, placement)
+    assert robot.collision.obstacles == ["table"]
+    model = robot.collision.model
     np.testing.assert_allclose(model.geometryObjects[gid].geometry.halfSide, half)
     separated = penetrating = 0
     for seed in SEEDS:
         robot.update(random_q(robot, seed, margin=0.3))
-        for d in robot.distances():
+        for d in robot.collision.distances():
             k = model.getGeometryId(d.names[0])
             shape = model.geometryObjects[k].geometry
             if d.names[1] != "table" or not isinstance(shape, coal.Capsule):
                 continue
-            a, b = _segment(robot.collision_data.oMg[k], shape)
+            a, b = _segment(robot.collision.data.oMg[k], shape)
             gap = _segment_box_distance(placement.actInv(a), placement.actInv(b), half)
             if gap <= 1e-3:  # the segment itself meets the box: no closed form here
                 continue
@@ -314,40 +316,40 @@ def test_box_distances_match_geometry() -> None:
 def test_obstacle_names_and_sizes_are_validated() -> None:
     """Duplicate names and non-positive or malformed box sizes raise InvalidInput, add nothing."""
     robot = tq.robots.load("lwr4")
-    robot.add_plane("floor", tq.Plane(0, 0, 1, -Z0))
+    robot.collision.add_plane("floor", tq.Plane(0, 0, 1, -Z0))
 
     def counts() -> tuple[int, int, list[str]]:
-        model = robot.collision_model
-        return len(model.geometryObjects), len(model.collisionPairs), robot.obstacles
+        model = robot.collision.model
+        return len(model.geometryObjects), len(model.collisionPairs), robot.collision.obstacles
 
     before = counts()
     attempts = [
-        lambda: robot.add_plane("floor", tq.Plane(0, 0, 1, 0.0)),
-        lambda: robot.add_box("floor", [0.1, 0.1, 0.1]),
-        lambda: robot.add_box("link7_capsule0", [0.1, 0.1, 0.1]),
-        lambda: robot.add_box("b", [0.1, 0.0, 0.1]),
-        lambda: robot.add_box("b", [0.1, 0.1, -0.1]),
-        lambda: robot.add_box("b", [0.1, 0.1]),
-        lambda: robot.add_box("b", [0.1, np.nan, 0.1]),
+        lambda: robot.collision.add_plane("floor", tq.Plane(0, 0, 1, 0.0)),
+        lambda: robot.collision.add_box("floor", [0.1, 0.1, 0.1]),
+        lambda: robot.collision.add_box("link7_capsule0", [0.1, 0.1, 0.1]),
+        lambda: robot.collision.add_box("b", [0.1, 0.0, 0.1]),
+        lambda: robot.collision.add_box("b", [0.1, 0.1, -0.1]),
+        lambda: robot.collision.add_box("b", [0.1, 0.1]),
+        lambda: robot.collision.add_box("b", [0.1, np.nan, 0.1]),
     ]
     for attempt in attempts:
         with pytest.raises(tq.InvalidInput):
             attempt()
         assert counts() == before
-    robot.add_box("b", [0.1, 0.1, 0.1])
-    assert robot.obstacles == ["floor", "b"]
+    robot.collision.add_box("b", [0.1, 0.1, 0.1])
+    assert robot.collision.obstacles == ["floor", "b"]
 
 
 def _check_self_pairs(robot: tq.Robot, complete: bool) -> None:
     """No pair on one joint or on parent/child joints; if complete, every other pair is there."""
-    geoms = list(robot.collision_model.geometryObjects)
+    geoms = list(robot.collision.model.geometryObjects)
     parents = robot.model.parents
 
     def adjacent(ja: int, jb: int) -> bool:
         return ja == jb or parents[ja] == jb or parents[jb] == ja
 
     pairs = set()
-    for cp in robot.collision_model.collisionPairs:
+    for cp in robot.collision.model.collisionPairs:
         a, b = geoms[cp.first], geoms[cp.second]
         assert not adjacent(a.parentJoint, b.parentJoint), (a.name, b.name)
         pairs.add((a.name, b.name))
@@ -359,7 +361,7 @@ def _check_self_pairs(robot: tq.Robot, complete: bool) -> None:
             for b in geoms[i + 1 :]
             if not adjacent(a.parentJoint, b.parentJoint)
         }
-        assert pairs == expected - set(robot.excluded_pairs)
+        assert pairs == expected - set(robot.collision.excluded_pairs)
 
 
 @pytest.mark.parametrize("name", ["lwr4", "iiwa14", "panda"])
@@ -375,7 +377,9 @@ def test_urdf_self_pairs_exclude_adjacent_links(lwr4: tq.Robot, tmp_path: Path) 
     path = tmp_path / "lwr4.urdf"
     path.write_text(lwr4.urdf)  # type: ignore[attr-defined]
     robot = tq.robots.load(path)
-    assert len(robot.geometry_names) > len(lwr4.geometry_names)  # cylinders and spheres
+    assert len(robot.collision.geometry_names) > len(
+        lwr4.collision.geometry_names
+    )  # cylinders and spheres
     _check_self_pairs(robot, complete=True)
 
 

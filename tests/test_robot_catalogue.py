@@ -47,7 +47,7 @@ def test_a_named_robot_loads_offline_with_its_base(name: str) -> None:
     entry = tq.robots.CATALOGUE[name]
     if entry.reference is not None:
         np.testing.assert_array_equal(robot.home, robot.references[entry.reference])
-    assert len(robot.collision_model.collisionPairs) > 0
+    assert len(robot.collision.model.collisionPairs) > 0
     assert pin.isNormalized(robot.model, robot.home, 1e-12)
 
 
@@ -72,10 +72,10 @@ def test_a_urdf_path_with_the_options_is_the_named_robot(talos: tq.Robot) -> Non
     )
     assert (same.nq, same.nv) == (talos.nq, talos.nv)
     np.testing.assert_array_equal(same.home, talos.home)
-    pairs = len(talos.collision_model.collisionPairs)
-    assert len(same.collision_model.collisionPairs) == pairs
+    pairs = len(talos.collision.model.collisionPairs)
+    assert len(same.collision.model.collisionPairs) == pairs
     unfiltered = tq.robots.load(urdf, floating_base=True, package_dirs=[share])
-    assert len(unfiltered.collision_model.collisionPairs) > pairs
+    assert len(unfiltered.collision.model.collisionPairs) > pairs
     assert unfiltered.references == {}
 
 

@@ -76,7 +76,7 @@ def test_missing_urdf_path_is_unknown_robot(tmp_path: Path) -> None:
 def test_load_from_urdf_path_matches_description(lwr4: tq.Robot, tmp_path: Path) -> None:
     """The lwr4 URDF written to disk loads with the same nq and flange placement at random q."""
     path = tmp_path / "lwr4.urdf"
-    path.write_text(lwr4.urdf)  # type: ignore[attr-defined]
+    path.write_text(lwr4.urdf)
     for source in (path, str(path)):
         loaded = tq.robots.load(source)
         assert loaded.nq == lwr4.nq
@@ -96,15 +96,17 @@ def test_load_from_urdf_path_matches_description(lwr4: tq.Robot, tmp_path: Path)
 def test_urdf_robot_self_collision_agrees_with_description(lwr4: tq.Robot, tmp_path: Path) -> None:
     """The lwr4 loaded from its URDF is self-collision free wherever the table-built lwr4 is."""
     path = tmp_path / "lwr4.urdf"
-    path.write_text(lwr4.urdf)  # type: ignore[attr-defined]
+    path.write_text(lwr4.urdf)
     loaded = tq.robots.load(path)
     compared = 0
     for q in [lwr4.home] + [random_q(lwr4, seed) for seed in range(20)]:
         lwr4.update(q)
         loaded.update(q)
-        if all(d.distance > 0 for d in lwr4.distances()):
+        if all(d.distance > 0 for d in lwr4.collision.distances()):
             compared += 1
-            colliding = [(d.names, d.distance) for d in loaded.distances() if d.distance <= 0]
+            colliding = [
+                (d.names, d.distance) for d in loaded.collision.distances() if d.distance <= 0
+            ]
             assert not colliding, (q, colliding)
     assert compared >= 10
 
@@ -155,8 +157,8 @@ def test_mujoco_joints_match_pinocchio(name: str, request: pytest.FixtureRequest
 def _pin_geoms(robot: tq.Robot, kind: type) -> list[int]:
     return [
         k
-        for k in range(len(robot.geometry_names))
-        if isinstance(robot.collision_model.geometryObjects[k].geometry, kind)
+        for k in range(len(robot.collision.geometry_names))
+        if isinstance(robot.collision.model.geometryObjects[k].geometry, kind)
     ]
 
 
@@ -173,18 +175,18 @@ def test_capsules_match_between_coal_and_mujoco(name: str, request: pytest.Fixtu
     mj_caps = _mj_geoms(model, mujoco.mjtGeom.mjGEOM_CAPSULE)
     assert len(pin_caps) == len(mj_caps) == robot.nq + 1  # base and one per link
     for k, i in zip(pin_caps, mj_caps, strict=True):
-        shape = robot.collision_model.geometryObjects[k].geometry
+        shape = robot.collision.model.geometryObjects[k].geometry
         assert shape.radius == pytest.approx(model.geom_size[i][0], abs=1e-12)
         assert shape.halfLength == pytest.approx(model.geom_size[i][1], abs=1e-12)
     for seed in (1, 2, 3):
         q = random_q(robot, seed)
         robot.update(q)
         pin.updateGeometryPlacements(
-            robot.model, robot.data, robot.collision_model, robot.collision_data
+            robot.model, robot.data, robot.collision.model, robot.collision.data
         )
         _mj_kinematics(model, data, q)
         for k, i in zip(pin_caps, mj_caps, strict=True):
-            placement = robot.collision_data.oMg[k]
+            placement = robot.collision.data.oMg[k]
             np.testing.assert_allclose(placement.translation, data.geom_xpos[i], atol=1e-9)
             # A capsule is symmetric: its axis matters up to sign (MuJoCo's fromto points -z).
             axis_mj = data.geom_xmat[i].reshape(3, 3)[:, 2]
@@ -199,12 +201,12 @@ def test_boxes_match_between_coal_and_mujoco(lwr4: tq.Robot) -> None:
     assert len(pin_boxes) == len(mj_boxes) == 5
     q = random_q(lwr4, 4)
     lwr4.update(q)
-    pin.updateGeometryPlacements(lwr4.model, lwr4.data, lwr4.collision_model, lwr4.collision_data)
+    pin.updateGeometryPlacements(lwr4.model, lwr4.data, lwr4.collision.model, lwr4.collision.data)
     _mj_kinematics(model, data, q)
     for k, i in zip(pin_boxes, mj_boxes, strict=True):
-        shape = lwr4.collision_model.geometryObjects[k].geometry
+        shape = lwr4.collision.model.geometryObjects[k].geometry
         np.testing.assert_allclose(shape.halfSide, model.geom_size[i], atol=1e-12)
-        placement = lwr4.collision_data.oMg[k]
+        placement = lwr4.collision.data.oMg[k]
         np.testing.assert_allclose(placement.translation, data.geom_xpos[i], atol=1e-9)
         np.testing.assert_allclose(placement.rotation, data.geom_xmat[i].reshape(3, 3), atol=1e-9)
 
@@ -251,13 +253,13 @@ def test_joint_axes_equal_published_axes(name: str, request: pytest.FixtureReque
 def test_lwr4_has_tool_frames(lwr4: tq.Robot) -> None:
     """The lwr4 model has the flange, sensor and part frames and a part description."""
     assert {"flange", "sensor", "part"} <= set(lwr4.frame_names)
-    assert lwr4.part.frame == "part"  # type: ignore[attr-defined]
+    assert lwr4.part.frame == "part"
 
 
 @pytest.mark.parametrize("face", tq.robots.PartGeometry.FACES)
 def test_part_face_points_lie_on_face(lwr4: tq.Robot, face: str) -> None:
     """face_points(face, k) lie on that face of the part box; three are non-collinear."""
-    part = lwr4.part  # type: ignore[attr-defined]
+    part = lwr4.part
     half = np.array(part.half)
     normal = part.face_normal(face)
     axis = int(np.argmax(np.abs(normal)))
@@ -276,13 +278,13 @@ def test_part_face_points_lie_on_face(lwr4: tq.Robot, face: str) -> None:
 
 def test_part_face_points_lie_on_part_collision_box(lwr4: tq.Robot) -> None:
     """Face points mapped by the part frame lie on the surface of the part's collision box."""
-    part = lwr4.part  # type: ignore[attr-defined]
-    gid = lwr4.collision_model.getGeometryId("part_box0")
-    box = lwr4.collision_model.geometryObjects[gid].geometry
+    part = lwr4.part
+    gid = lwr4.collision.model.getGeometryId("part_box0")
+    box = lwr4.collision.model.geometryObjects[gid].geometry
     np.testing.assert_allclose(box.halfSide, part.half, atol=1e-15)
     lwr4.update(random_q(lwr4, 6))
-    pin.updateGeometryPlacements(lwr4.model, lwr4.data, lwr4.collision_model, lwr4.collision_data)
-    box_pose = lwr4.collision_data.oMg[gid]
+    pin.updateGeometryPlacements(lwr4.model, lwr4.data, lwr4.collision.model, lwr4.collision.data)
+    box_pose = lwr4.collision.data.oMg[gid]
     part_pose = lwr4.frame_placement("part")
     for face in part.FACES:
         world = part.face_points(face, 3) @ part_pose.rotation.T + part_pose.translation
@@ -295,7 +297,7 @@ def test_part_face_points_lie_on_part_collision_box(lwr4: tq.Robot) -> None:
 def test_part_face_points_reject_bad_input(lwr4: tq.Robot, face: str, k: int) -> None:
     """An unknown face name or a point count outside {1, 2, 3} raises ValueError."""
     with pytest.raises(ValueError):
-        lwr4.part.face_points(face, k)  # type: ignore[attr-defined]
+        lwr4.part.face_points(face, k)
 
 
 # ------------------------------------------------------------------------------- Panda
@@ -306,16 +308,16 @@ def test_panda_loads_offline_with_locked_fingers(panda: tq.Robot) -> None:
     assert not any("finger" in j for j in panda.joint_names)
     assert Path(panda.source).is_file()
     assert "example-robot-data" in panda.source
-    assert len(panda.geometry_names) > 0
-    assert len(panda.collision_model.collisionPairs) > 0
+    assert len(panda.collision.geometry_names) > 0
+    assert len(panda.collision.model.collisionPairs) > 0
 
 
 def test_panda_home_is_collision_free(panda: tq.Robot) -> None:
     """At home every self pair of the Panda is separated (distance > 0), none auto-excluded."""
     panda.update(panda.home)
-    assert panda.excluded_pairs == []  # the SRDF already disables the pairs in contact
-    distances = panda.distances()
-    assert len(distances) == len(panda.collision_model.collisionPairs)
+    assert panda.collision.excluded_pairs == []  # the SRDF already disables the pairs in contact
+    distances = panda.collision.distances()
+    assert len(distances) == len(panda.collision.model.collisionPairs)
     assert all(d.distance > 0.0 for d in distances), [
         (d.names, d.distance) for d in distances if d.distance <= 0
     ]

@@ -31,8 +31,8 @@ def test_pair_categories_split_every_pair_once() -> None:
     robot = with_structure(tq.robots.load("lwr4"), make_corner(0.1, 10.0, 0).true)
     categories = pair_categories(robot)
     every = sorted(k for pairs in categories.values() for k in pairs)
-    assert every == list(range(len(robot.pair_names)))
-    names = robot.pair_names
+    assert every == list(range(len(robot.collision.pair_names)))
+    names = robot.collision.pair_names
     assert {names[k][0] for k in categories["part_structure"]} == {"part_box0"}
     assert len(categories["part_structure"]) == 3
     assert all(
@@ -98,7 +98,9 @@ def test_seed_1_target_leaves_no_posture_3_mm_clear_of_the_robot_itself() -> Non
 
     def self_clearance(q: np.ndarray) -> float:
         truth.update(q)
-        return min(d.distance for d in truth.distances(max_distance=0.1) if d.pair in self_pairs)
+        return min(
+            d.distance for d in truth.collision.distances(max_distance=0.1) if d.pair in self_pairs
+        )
 
     start = robot.q
     best = -np.inf

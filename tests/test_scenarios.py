@@ -19,11 +19,15 @@ def closest_to_true_structure(result: tq.sims.SensingResult, every: int = 10) ->
     """Smallest distance [m] from any robot geometry (part included) to the true structure."""
     robot = tq.robots.load("lwr4")
     for name, (centre, half) in structure_boxes().items():
-        robot.add_box(name, 2 * half, result.corner.true * pin.SE3(np.eye(3), centre))
+        robot.collision.add_box(name, 2 * half, result.corner.true * pin.SE3(np.eye(3), centre))
     closest = np.inf
     for q in result.q[::every]:
         robot.update(q)
-        dists = [d.distance for d in robot.distances() if d.names[1] in ("shelf", "wall1", "wall2")]
+        dists = [
+            d.distance
+            for d in robot.collision.distances()
+            if d.names[1] in ("shelf", "wall1", "wall2")
+        ]
         closest = min(closest, min(dists))
     return float(closest)
 

@@ -18,7 +18,7 @@ from taskqp.sims.world import World
 def world() -> tuple[tq.Robot, World]:
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 0)
-    return robot, World(robot.description, corner)  # type: ignore[attr-defined]
+    return robot, World(robot.description, corner)
 
 
 def test_sites_match_pinocchio_frames(world) -> None:
@@ -64,7 +64,7 @@ def test_occluders_are_seen_by_the_sensor_only() -> None:
     T = robot.frame_placement("sensor")
     ahead = T.act(np.array([0.0, 0.0, 0.12]))  # 12 cm along the optical axis
     box = [Occluder(tuple(ahead), (0.04, 0.04, 0.04))]
-    w = World(robot.description, corner, occluders=box)  # type: ignore[attr-defined]
+    w = World(robot.description, corner, occluders=box)
     w.set_q(robot.q)
     sensor = DepthSensor(w.model, w.data)
     frame = sensor.capture()
@@ -84,7 +84,7 @@ def _occluded_world(ahead: tuple[float, float, float]) -> World:
     approach(robot, corner, standoff=0.13)
     centre = robot.frame_placement("sensor").act(np.array(ahead))
     box = Occluder(tuple(centre), (0.04, 0.04, 0.04))
-    w = World(robot.description, corner, occluders=[box])  # type: ignore[attr-defined]
+    w = World(robot.description, corner, occluders=[box])
     w.set_q(robot.q)
     return w
 

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 from .._validation import as_vector, check_number, check_type
 from ..exceptions import InvalidInput, InvalidJoint, InvalidModelFile, InvalidType, TaskQPError
 from ..robot import Robot
-from .description import ArmDescription, Box, Capsule, to_mjcf, to_urdf
+from .description import ArmDescription, Box, Capsule, PartGeometry, to_mjcf, to_urdf
 
 
 def from_description(desc: ArmDescription) -> Robot:
@@ -60,11 +60,10 @@ def from_description(desc: ArmDescription) -> Robot:
         home=np.array(desc.home) if desc.home else None,
         source=desc.source,
         mjcf=to_mjcf(desc),
+        description=desc,
+        urdf=urdf,
     )
-    robot.description = desc  # type: ignore[attr-defined]
-    robot.urdf = urdf  # type: ignore[attr-defined]
-    robot.part = desc.part  # type: ignore[attr-defined]
-    robot.exclude_pairs_in_contact(robot.home, margin=0.0)
+    robot.collision.exclude_pairs_in_contact(robot.home, margin=0.0)
     return robot
 
 
@@ -235,5 +234,21 @@ def from_urdf(
         source=str(path),
         references=references,
     )
-    robot.exclude_pairs_in_contact(robot.home, margin=0.0)
+    robot.collision.exclude_pairs_in_contact(robot.home, margin=0.0)
     return robot
+
+
+def assembly_arm(robot: Robot) -> tuple[ArmDescription, PartGeometry]:
+    """The arm description and the held part that the paper's scenarios need.
+
+    Raises:
+        InvalidInput: The robot was not built from an arm description holding a part (of
+            the shipped robots, ``"lwr4"`` holds one).
+    """
+    description, part = robot.description, robot.part
+    if description is None or part is None:
+        raise InvalidInput(
+            f"robot {robot.name!r}: expected an arm that holds the assembly's part (built "
+            f"from an arm description with one, as 'lwr4' is), got none"
+        )
+    return description, part

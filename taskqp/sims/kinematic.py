@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from .._validation import as_times, check_integer, check_number, check_positive
 from ..exceptions import InvalidInput
 from ..robot import Robot
+from ..robots.build import assembly_arm
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
 from ..tasks import (
@@ -197,7 +198,7 @@ def approach(
     The scenario runs check the pose reached before they start
     (:func:`taskqp.sims.sensing.check_approach`).
     """
-    part = robot.part  # type: ignore[attr-defined]
+    part = assembly_arm(robot)[1]
     target = part_target(corner.believed, np.asarray(part.half), standoff)
     pose = FramePose(part.frame, target, gain=5.0)
     stack = Stack([[JointLimits(robot), VelocityLimits(robot)], [pose]])
@@ -213,7 +214,7 @@ def paper_stack(
     The planes are the true ones (the kinematic loop measures them perfectly). The 4th
     sub-task's level (:func:`taskqp.sims.redundancy.motion_level`) is returned apart.
     """
-    part = robot.part  # type: ignore[attr-defined]
+    part = assembly_arm(robot)[1]
     planes = corner.planes("true")
     subtasks = {}
     for name in SUBTASKS:
@@ -231,7 +232,7 @@ def paper_stack(
     # (known here, as the planes are) and 1 mm clear of themselves, as in the sensor loop
     from .sensing import THICKNESS, add_structure, self_avoidance, structure_avoidance
 
-    if not any(name.startswith("structure_") for name in robot.obstacles):
+    if not any(name.startswith("structure_") for name in robot.collision.obstacles):
         add_structure(robot, corner.true, THICKNESS)
     levels: list[list] = [
         [
@@ -267,7 +268,7 @@ class StepLog:
         self.step_times[i] = elapsed
         self.solver = result.solver
         self.infeasible.update(result.infeasible_levels)
-        self.q[i] = robot._q  # copied into the log (robot.q would copy it twice)
+        self.q[i] = robot.q
         self.qdot[i] = result.qdot
 
     def replay(
@@ -343,7 +344,7 @@ def run_kinematic(
     fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
     settings = SchemeConfig()
-    part_frame = robot.part.frame  # type: ignore[attr-defined]
+    part_frame = assembly_arm(robot)[1].frame
     next_report = 0.0
     for i, t in enumerate(log.times):
         releases.at(float(t))

@@ -45,6 +45,7 @@ from ..geometry import PlaneTracker
 from ..geometry.fitting import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
+from ..robots.build import assembly_arm
 from ..schemes import solve
 from ..sensors import DepthSensor, Intrinsics, Noise
 from ..sensors.depth import check_resolution
@@ -227,14 +228,14 @@ def add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list
     """Add the shelf and wall boxes at ``corner_frame`` as the robot's obstacles; their names."""
     names = []
     for name, placement, half in _structure_placements(corner_frame, thickness):
-        robot.add_box(name, 2 * half, placement)
+        robot.collision.add_box(name, 2 * half, placement)
         names.append(name)
     return names
 
 
 def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
     for name, placement, _half in _structure_placements(corner_frame, thickness):
-        robot.move_obstacle(name, placement)
+        robot.collision.move_obstacle(name, placement)
 
 
 def _beliefs(
@@ -278,10 +279,10 @@ def run_sensing(
 
     cfg = config or SensingConfig()
     robot = robots.load("lwr4")
-    part = robot.part  # type: ignore[attr-defined]
+    description, part = assembly_arm(robot)
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     thickness = THICKNESS
-    world = World(robot.description, corner, thickness, cfg.occluders)  # type: ignore[attr-defined]
+    world = World(description, corner, thickness, cfg.occluders)
     approach(robot, corner, cfg.approach_standoff)
     check_approach(robot, corner)  # refuses to start in contact
     width, height = cfg.resolution
@@ -537,10 +538,10 @@ def pair_categories(robot: Robot) -> dict[str, list[int]]:
     the held part (geometries named after its frame) with one. Pairs with other obstacles
     (occluders the robot is given) are in no category.
     """
-    part = robot.part.frame  # type: ignore[attr-defined]
-    own = set(robot.geometry_names)
+    part = assembly_arm(robot)[1].frame
+    own = set(robot.collision.geometry_names)
     out: dict[str, list[int]] = {"self": [], "links_structure": [], "part_structure": []}
-    for k, (first, second) in enumerate(robot.pair_names):
+    for k, (first, second) in enumerate(robot.collision.pair_names):
         if first in own and second in own:
             out["self"].append(k)
             continue
@@ -558,18 +559,24 @@ def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICK
     list stay out) and none of its obstacles; the structure boxes are paired with every
     moving geometry. The robot itself is not changed.
     """
-    source = robot.collision_model
+    source = robot.collision.model
     geometry = pin.GeometryModel()
     ids = {}
-    for name in robot.geometry_names:
+    for name in robot.collision.geometry_names:
         ids[name] = geometry.addGeometryObject(
             source.geometryObjects[source.getGeometryId(name)].copy()
         )
-    for first, second in robot.pair_names:
+    for first, second in robot.collision.pair_names:
         if first in ids and second in ids:
             geometry.addCollisionPair(pin.CollisionPair(ids[first], ids[second]))
-    twin = Robot(robot.model, geometry, name=robot.name, home=robot.home, self_collision=False)
-    twin.part = robot.part  # type: ignore[attr-defined]
+    twin = Robot(
+        robot.model,
+        geometry,
+        name=robot.name,
+        home=robot.home,
+        self_collision=False,
+        description=robot.description,
+    )
     add_structure(twin, corner_frame, thickness)
     return twin
 
@@ -587,7 +594,7 @@ def true_clearance(robot: Robot, q: NDArray[np.float64], corner: Corner) -> dict
     out = {name: np.full(len(q), CLEARANCE_RANGE) for name in categories}
     for i, qi in enumerate(q):
         truth.update(qi)
-        for d in truth.distances(max_distance=CLEARANCE_RANGE):
+        for d in truth.collision.distances(max_distance=CLEARANCE_RANGE):
             values = out[of_pair[d.pair]]
             values[i] = min(values[i], d.distance)
     return out
@@ -619,6 +626,6 @@ def check_approach(robot: Robot, corner: Corner, clearance: float = 0.0) -> None
     """
     truth = with_structure(robot, corner.true)
     truth.update(robot.q)
-    closest = min(truth.distances(), key=lambda d: d.distance)
+    closest = min(truth.collision.distances(), key=lambda d: d.distance)
     if closest.distance < clearance:
         raise ApproachInCollision(closest.names, closest.distance)

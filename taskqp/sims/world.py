@@ -23,6 +23,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._validation import as_vector, check_name, check_positive, check_type
 from ..exceptions import InvalidInput, InvalidParameter, InvalidType
+from ..robots.build import assembly_arm
 from ..robots.description import ArmDescription, to_mjcf_body
 from .corner import Corner
 
@@ -242,9 +243,8 @@ def true_distances(
     from .. import robots
     from .corner import MATES
 
-    robot = robots.load("lwr4")
-    part = robot.part  # type: ignore[attr-defined]
-    world = World(robot.description, corner, occluders=occluders)  # type: ignore[attr-defined]
+    description, part = assembly_arm(robots.load("lwr4"))
+    world = World(description, corner, occluders=occluders)
     faces = world.structure_faces()
     points = {n: part.face_points(face, k) for n, (face, k, _target) in MATES.items()}
     out = {n: np.zeros((q.shape[0], p.shape[0])) for n, p in points.items()}

@@ -15,7 +15,7 @@ from ..task import Rows, shared_full
 from .damper import DamperTask, damper_bound
 
 if TYPE_CHECKING:
-    from ..robot import Distance
+    from ..collision import Distance
 
 
 class CollisionAvoidance(DamperTask):
@@ -76,14 +76,14 @@ class CollisionAvoidance(DamperTask):
     def _select(
         robot: Robot, pairs: str | Iterable[tuple[str, str]], exclude: set[str]
     ) -> list[int]:
-        geoms = robot.collision_model.geometryObjects
-        known = set(robot.geometry_names) | set(robot.obstacles)
+        geoms = robot.collision.model.geometryObjects
+        known = set(robot.collision.geometry_names) | set(robot.collision.obstacles)
         unknown = exclude - known
         if unknown:
             raise InvalidInput(
                 f"exclude: unknown geometries {sorted(unknown)}; valid: {sorted(known)}"
             )
-        obstacles = set(robot.obstacles)
+        obstacles = set(robot.collision.obstacles)
         chosen = []
         wanted: set[frozenset[str]] | None = None
         if not isinstance(pairs, str):
@@ -93,7 +93,7 @@ class CollisionAvoidance(DamperTask):
             raise InvalidInput(
                 f"pairs: expected 'all', 'environment', 'self' or name pairs, got {pairs!r}"
             )
-        for k, cp in enumerate(robot.collision_model.collisionPairs):
+        for k, cp in enumerate(robot.collision.model.collisionPairs):
             a, b = geoms[cp.first].name, geoms[cp.second].name
             if a in exclude or b in exclude:
                 continue
@@ -113,7 +113,7 @@ class CollisionAvoidance(DamperTask):
     def distances(self, robot: Robot) -> list[Distance]:
         """The selected pairs' distances at the current state (all of them)."""
         self._binding.check(robot, self)
-        return robot.distances(self._pairs)
+        return robot.collision.distances(self._pairs)
 
     def distance_jacobian(self, robot: Robot, d: Distance) -> np.ndarray:
         """``∂d/∂q = nᵀ (J_{p₂} − J_{p₁})``, shape ``(nv,)``."""
@@ -135,11 +135,11 @@ class CollisionAvoidance(DamperTask):
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        near = robot.near_pairs(self._pairs, self._influence)
+        near = robot.collision.near_pairs(self._pairs, self._influence)
         m = len(near)
         if not m:
             return Rows(np.zeros((0, robot.nv)), np.zeros(0), np.zeros(0), np.zeros(0))
-        pairs = robot._pairs
+        pairs = robot.collision.pairs
         distances = np.array([distance for _k, distance, _result in near])
         lower = damper_bound(distances, self._gain, self._influence, self._safety_distance)
         sides = _Sides()
@@ -214,7 +214,7 @@ class _Sides:
         # joint j's WORLD Jacobian is the world Jacobian of every joint (data.J, from
         # computeJointJacobians) on the columns of j's support
         sides = np.dot(self.coefficients, robot.data.J)
-        sides *= robot._support.take(self.joints, axis=0)
+        sides *= robot.support_mask.take(self.joints, axis=0)
         if self.in_order and len(self.indices) == m:
             return sides  # one moving side per distance (robot–environment pairs)
         A = np.zeros((m, robot.nv))

@@ -1,0 +1,20 @@
+"""Joint kinds, read from Pinocchio's joint models (shared by the robot and its collision scene)."""
+
+from __future__ import annotations
+
+import pinocchio as pin
+
+REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+LINEAR = REVOLUTE | PRISMATIC
+"""The joints whose configuration is a real number: integrating adds ``q̇ dt`` to it."""
+
+
+def is_one_of(joint: pin.JointModel, kinds: set[str]) -> bool:
+    """A joint of one of ``kinds`` with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
+    return joint.nq == 1 and joint.nv == 1 and joint.shortname() in kinds
+
+
+def is_revolute(joint: pin.JointModel) -> bool:
+    """A one-angle revolute joint with ``nq = nv = 1`` (not the unbounded, cos/sin ones)."""
+    return is_one_of(joint, REVOLUTE)
