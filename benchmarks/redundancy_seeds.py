@@ -130,7 +130,7 @@ def elbow_clearance(r: SensingResult, start: int | None) -> tuple[float, float |
         truth.update(r.q[i])
         return min(
             d.distance
-            for d in truth.distances(max_distance=1.0)
+            for d in truth.collision.distances(max_distance=1.0)
             if set(d.names) & elbow and any(n.startswith("structure_") for n in d.names)
         )
 

@@ -65,7 +65,7 @@ def range_ends(seed: int, step: float = 0.01, steps: int = 500) -> None:
         """The elbow's and the whole robot's distance to the structure, and to itself."""
         truth.update(q)
         elbow = structure = own = np.inf
-        for d in truth.distances(max_distance=1.0):
+        for d in truth.collision.distances(max_distance=1.0):
             if d.pair in self_pairs:
                 own = min(own, d.distance)
             elif any(name.startswith("structure_") for name in d.names):
@@ -112,7 +112,7 @@ def main() -> None:
         truth.update(q)
         out = dict.fromkeys(SURFACES, np.inf)
         own = np.inf
-        for d in truth.distances(max_distance=1.0):
+        for d in truth.collision.distances(max_distance=1.0):
             if d.pair in self_pairs:
                 own = min(own, d.distance)
             for surface in SURFACES:
