@@ -136,8 +136,64 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
+    if args.scenario == "humanoid":
+        return _humanoid(args)
     source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
     return _execute(args, f"taskqp run {args.scenario}: {args.scheme}, {source}")
+
+
+_ARM_ONLY = {  # the options of the arm's runs, with their defaults: the humanoid takes none
+    "noise": "kinect",
+    "dropout": 0.0,
+    "outliers": 0.0,
+    "resolution": (80, 60),
+    "force": False,
+    "activation_mode": "held",
+    "together": False,
+    "pipeline": "sequential",
+    "no_predict": False,
+}
+
+
+def _humanoid(args: argparse.Namespace) -> int:
+    """``taskqp run humanoid``: Talos places the part against known planes."""
+    from .sims import report
+    from .sims.humanoid import HumanoidConfig, run_humanoid, write
+
+    refused = [
+        "--" + name.replace("_", "-")
+        for name, default in _ARM_ONLY.items()
+        if getattr(args, name) != default
+    ]
+    if refused:
+        raise InvalidInput(
+            f"run humanoid: expected none of {', '.join(refused)} (the humanoid runs against "
+            "known planes, its sub-tasks released at 0, 2 and 4 s), got them set"
+        )
+    config = HumanoidConfig(
+        scheme=args.scheme,
+        solver=args.solver,
+        duration=6.0 if args.duration is None else args.duration,
+        calib_trans=args.calib_trans,
+        calib_rot=args.calib_rot,
+        seed=args.seed,
+    )
+    out = None if args.out is None else Path(args.out)
+    if out is not None:
+        report.check_writable(out)
+    print(
+        f"taskqp run humanoid: Talos, feet held, places a part at 1, 2 and 7 cm of a shelf and "
+        f"two walls ({args.scheme}, known planes, calibration error "
+        f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
+    )
+    result = run_humanoid(config, progress=args.progress)
+    print(result.table())
+    failures = result.failures()
+    print("verdict: passed" if not failures else "verdict: FAILED\n  " + "\n  ".join(failures))
+    if out is not None:
+        files = write(result, out, plots=not args.no_plots)
+        print(f"wrote {', '.join(str(f) for f in files)}")
+    return EXIT_PASSED if not failures else EXIT_FAILED
 
 
 def _seed(text: str) -> int:
@@ -257,9 +313,12 @@ def parser() -> argparse.ArgumentParser:
     _add_run_options(demo, "results/demo")
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
-        "run", help="run a scenario: shelf (Fig. 4) or redundancy (Fig. 5)", epilog=_EXIT_CODES
+        "run",
+        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), or humanoid (Talos, known "
+        "planes)",
+        epilog=_EXIT_CODES,
     )
-    run.add_argument("scenario", choices=["shelf", "redundancy"])
+    run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid"])
     _add_run_options(run, None)
     run.set_defaults(func=_run)
     sub.add_parser("solvers", help="list the installed QP back-ends").set_defaults(func=_solvers)

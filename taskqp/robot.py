@@ -57,6 +57,9 @@ class Robot:
         source: Where the model comes from.
         mjcf: The MJCF text of the same robot, if it has one (for the MuJoCo worlds).
         references: Named reference configurations (an SRDF's ``group_state`` postures).
+        description: The arm description the model was built from, if any.
+        urdf: The URDF text the model was built from, if the loader keeps it.
+        part: The part the robot holds (the description's, if None and it has one).
 
     The robot holds ``q``; :meth:`update` sets it and recomputes frame placements and
     Jacobians, which every task then reads (:meth:`frame_state`, once per update).
@@ -91,6 +94,7 @@ class Robot:
         references: Mapping[str, ArrayLike] | None = None,
         description: ArmDescription | None = None,
         urdf: str | None = None,
+        part: PartGeometry | None = None,
     ):
         check_type("model", model, pin.Model, "a pinocchio.Model")
         self.model = model
@@ -114,6 +118,7 @@ class Robot:
         self.mjcf = mjcf
         self.description = description
         self.urdf = urdf
+        self._part = part if part is not None or description is None else description.part
         self._frame_names = [f.name for f in model.frames]
         # first frame of each name, as model.getFrameId returns
         self._frame_ids: dict[str, int] = {}
@@ -406,8 +411,8 @@ class Robot:
 
     @property
     def part(self) -> PartGeometry | None:
-        """The held part of the arm's description (its frame and size), if it has one."""
-        return None if self.description is None else self.description.part
+        """The part the robot holds (its frame and size), if any: the description's by default."""
+        return self._part
 
     @property
     def support_mask(self) -> NDArray[np.float64]:

@@ -253,10 +253,12 @@ def paper_stack(
 class StepLog:
     """What a closed loop records at every control step, shared by the scenario loops."""
 
-    def __init__(self, steps: int, dt: float, nv: int, subtasks: dict[str, PlaneToPlane]):
+    def __init__(
+        self, steps: int, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
+    ) -> None:
         self.times = np.arange(steps, dtype=float) * dt
-        self.q = np.zeros((steps, nv))
-        self.qdot = np.zeros((steps, nv))
+        self.q = np.zeros((steps, robot.nq))  # nq ≠ nv on a floating base
+        self.qdot = np.zeros((steps, robot.nv))
         self.part_path = np.zeros((steps, 3))
         self.step_times = np.zeros(steps)
         self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
@@ -342,7 +344,7 @@ def run_kinematic(
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
-    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
+    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     settings = SchemeConfig()
     part_frame = assembly_arm(robot)[1].frame
     next_report = 0.0

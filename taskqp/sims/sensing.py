@@ -356,7 +356,7 @@ def run_sensing(
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
 
-    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot.nv, subtasks)
+    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     steps = log.times.size
     meas_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
     lost = {n: np.zeros(steps, dtype=bool) for n in subtasks}

@@ -1,0 +1,96 @@
+"""The humanoid assembly: Talos places the part with its feet still and its balance kept."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import taskqp as tq
+from taskqp.cli import main
+from taskqp.sims.humanoid import (
+    FEET,
+    PART,
+    HumanoidConfig,
+    HumanoidResult,
+    humanoid_robot,
+    run_humanoid,
+    write,
+)
+
+
+@pytest.fixture(scope="module", params=["hqp", "projector"])
+def run(request: pytest.FixtureRequest) -> HumanoidResult:
+    """One run per scheme, the paper's 10 cm / 10° calibration error (seed 0)."""
+    return run_humanoid(HumanoidConfig(scheme=request.param))
+
+
+def test_talos_holds_the_part_in_its_right_hand() -> None:
+    """The part frame rides on the right gripper; the robot floats (nq = nv + 1)."""
+    robot = humanoid_robot()
+    assert (robot.nq, robot.nv) == (39, 38) and robot.part is PART
+    J = robot.frame_jacobian(PART.frame)
+    hand = robot.model.frames[robot.frame_id("gripper_right_base_link")].parentJoint
+    assert robot.model.frames[robot.frame_id(PART.frame)].parentJoint == hand
+    assert np.abs(J[:, 6:]).max() > 0 and J.shape == (6, 38)
+
+
+def test_every_sub_task_ends_within_a_millimetre(run: HumanoidResult) -> None:
+    """The verdict passes: 1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in."""
+    assert run.failures() == []
+    for name, error in run.final_errors().items():
+        assert error < 1e-3, name
+    assert run.summary()["passed"] is True
+
+
+def test_the_feet_do_not_move_and_the_centre_of_mass_stays_inside(run: HumanoidResult) -> None:
+    """Level 0 holds: each sole within 0.1 mm of its start, the CoM ≥ 9 mm inside its polygon.
+
+    The polygon task keeps 1 cm (its safety distance); its damper lets the margin reach it,
+    not cross it, up to the step's discretization.
+    """
+    for sole in FEET:
+        assert run.feet_drift[sole].max() < 1e-4, sole
+    assert run.com_margin.min() > 0.009
+
+
+def test_the_sub_tasks_act_in_their_order(run: HumanoidResult) -> None:
+    """At 2 s (wall 1's release) the shelf is placed; wall 2 still waits, at its start distance.
+
+    Released one by one (0, 2, 4 s), each sub-task closes its error in its turn; before its
+    release a sub-task's distance is held where the approach left it.
+    """
+    i2 = int(np.searchsorted(run.times, 2.0))
+    error = {n: np.abs(d - run.targets[n]).max(axis=1) for n, d in run.distances.items()}
+    assert error["shelf"][i2] < 0.1 * error["shelf"][0]
+    assert error["wall2"][i2] > 0.5 * error["wall2"][0]
+    assert error["wall2"][-1] < 1e-3
+
+
+def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path) -> None:
+    """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
+    files = write(run, tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["passed"] is True and summary["scenario"] == "humanoid"
+    assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
+    assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
+    for f in files[1:]:
+        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_settings_are_named() -> None:
+    """A non-positive duration or a negative calibration error raises InvalidParameter."""
+    with pytest.raises(tq.InvalidParameter, match="duration"):
+        HumanoidConfig(duration=0.0)
+    with pytest.raises(tq.InvalidParameter, match="calib_trans"):
+        HumanoidConfig(calib_trans=-0.1)
+
+
+def test_the_command_runs_it_and_refuses_sensor_options(tmp_path: Path) -> None:
+    """``taskqp run humanoid`` exits 0 on a passed run; a sensor option exits 2, named."""
+    out = tmp_path / "humanoid"
+    assert main(["run", "humanoid", "--quiet", "--no-plots", "--out", str(out)]) == 0
+    assert json.loads((out / "summary.json").read_text())["passed"] is True
+    assert main(["run", "humanoid", "--quiet", "--noise", "none"]) == 2
