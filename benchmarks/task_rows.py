@@ -3,9 +3,10 @@
 Two tasks compute their rows through a seam (``ROWS`` in their modules): the plane rows
 (:func:`taskqp.tasks.point_to_plane.point_plane_rows`) and the gaze
 (:func:`taskqp.tasks.gaze.gaze_rows`), each the numpy code of record with a compiled twin in
-:mod:`taskqp._kernels`. This script times both forms, the function alone and the task's
-whole ``linearize``, on the LWR4+ (nv = 7) and Talos (nv = 38), at random states, the two
-forms taking turns in blocks so that the machine's drift falls on each alike.
+:mod:`taskqp._kernels`. This script times both forms: the function alone, and a control
+step's share of the task (``robot.update`` then ``linearize``: a task computes its rows
+once per update). It runs on the LWR4+ (nv = 7) and Talos (nv = 38), at random states, the
+two forms taking turns in blocks so that the machine's drift falls on each alike.
 
 Usage: ``python benchmarks/task_rows.py [--calls N] [--rounds R]``. Prints the median [µs]
 of each form and the ratio numpy / compiled.
@@ -59,18 +60,28 @@ def cases(
             lambda: _kernels.gaze_rows(target, T, axis, J),
         ),
     ]
+    q = robot.q
+    out.append(("robot.update alone", lambda: robot.update(q), lambda: robot.update(q)))
     tasks: tuple[tuple[str, tq.tasks.Task], ...] = (
-        ("PlaneToPlane.linearize", planes),
-        ("Gaze.linearize", look),
+        ("update + PlaneToPlane rows", planes),
+        ("update + Gaze rows", look),
     )
     for name, task in tasks:
-        out.append((name, task_call(task, robot), task_call(task, robot)))
+        out.append((name, task_call(task, robot, q), task_call(task, robot, q)))
     return out
 
 
-def task_call(task: tq.tasks.Task, robot: tq.Robot) -> Callable[[], object]:
-    """``task.linearize(robot)``, as a call (its form is the one the seams hold then)."""
-    return lambda: task.linearize(robot)
+def task_call(task: tq.tasks.Task, robot: tq.Robot, q: np.ndarray) -> Callable[[], object]:
+    """``robot.update(q)`` then ``task.linearize(robot)`` (its form the one the seams hold).
+
+    The update makes the task compute its rows anew: a task computes them once per update.
+    """
+
+    def call() -> object:
+        robot.update(q)
+        return task.linearize(robot)
+
+    return call
 
 
 def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:

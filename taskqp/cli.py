@@ -136,13 +136,13 @@ def _demo(args: argparse.Namespace) -> int:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if args.scenario == "humanoid":
-        return _humanoid(args)
+    if args.scenario in _WHOLE_BODY:
+        return _whole_body(args)
     source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
     return _execute(args, f"taskqp run {args.scenario}: {args.scheme}, {source}")
 
 
-_ARM_ONLY = {  # the options of the arm's runs, with their defaults: the humanoid takes none
+_ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-body runs take none
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
@@ -155,10 +155,18 @@ _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the humanoi
 }
 
 
-def _humanoid(args: argparse.Namespace) -> int:
-    """``taskqp run humanoid``: Talos places the part against known planes."""
+_WHOLE_BODY = {
+    "humanoid": "Talos, feet held, places a part",
+    "mobile": "TIAGo drives and places a part",
+}
+
+
+def _whole_body(args: argparse.Namespace) -> int:
+    """``taskqp run humanoid|mobile``: a whole-body robot places the part, known planes."""
     from .sims import report
-    from .sims.humanoid import HumanoidConfig, run_humanoid, write
+    from .sims.assembly import AssemblyConfig, AssemblyResult
+    from .sims.humanoid import run_humanoid
+    from .sims.mobile import run_mobile
 
     refused = [
         "--" + name.replace("_", "-")
@@ -167,10 +175,10 @@ def _humanoid(args: argparse.Namespace) -> int:
     ]
     if refused:
         raise InvalidInput(
-            f"run humanoid: expected none of {', '.join(refused)} (the humanoid runs against "
+            f"run {args.scenario}: expected none of {', '.join(refused)} (it runs against "
             "known planes, its sub-tasks released at 0, 2 and 4 s), got them set"
         )
-    config = HumanoidConfig(
+    config = AssemblyConfig(
         scheme=args.scheme,
         solver=args.solver,
         duration=6.0 if args.duration is None else args.duration,
@@ -182,16 +190,17 @@ def _humanoid(args: argparse.Namespace) -> int:
     if out is not None:
         report.check_writable(out)
     print(
-        f"taskqp run humanoid: Talos, feet held, places a part at 1, 2 and 7 cm of a shelf and "
-        f"two walls ({args.scheme}, known planes, calibration error "
+        f"taskqp run {args.scenario}: {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 cm of a shelf "
+        f"and two walls ({args.scheme}, known planes, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
     )
-    result = run_humanoid(config, progress=args.progress)
+    run = run_humanoid if args.scenario == "humanoid" else run_mobile
+    result: AssemblyResult = run(config, progress=args.progress)
     print(result.table())
     failures = result.failures()
     print("verdict: passed" if not failures else "verdict: FAILED\n  " + "\n  ".join(failures))
     if out is not None:
-        files = write(result, out, plots=not args.no_plots)
+        files = result.write(out, plots=not args.no_plots)
         print(f"wrote {', '.join(str(f) for f in files)}")
     return EXIT_PASSED if not failures else EXIT_FAILED
 
@@ -314,11 +323,11 @@ def parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
-        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), or humanoid (Talos, known "
-        "planes)",
+        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos) or mobile "
+        "(TIAGo), the last two against known planes",
         epilog=_EXIT_CODES,
     )
-    run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid"])
+    run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid", "mobile"])
     _add_run_options(run, None)
     run.set_defaults(func=_run)
     sub.add_parser("solvers", help="list the installed QP back-ends").set_defaults(func=_solvers)

@@ -10,15 +10,8 @@ import pytest
 
 import taskqp as tq
 from taskqp.cli import main
-from taskqp.sims.humanoid import (
-    FEET,
-    PART,
-    HumanoidConfig,
-    HumanoidResult,
-    humanoid_robot,
-    run_humanoid,
-    write,
-)
+from taskqp.sims.assembly import PART
+from taskqp.sims.humanoid import FEET, HumanoidConfig, HumanoidResult, humanoid_robot, run_humanoid
 
 
 @pytest.fixture(scope="module", params=["hqp", "projector"])
@@ -71,7 +64,7 @@ def test_the_sub_tasks_act_in_their_order(run: HumanoidResult) -> None:
 
 def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path) -> None:
     """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
-    files = write(run, tmp_path)
+    files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["passed"] is True and summary["scenario"] == "humanoid"
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}

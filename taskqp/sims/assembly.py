@@ -1,0 +1,368 @@
+"""The paper's assembly on any robot that can hold the part: what the whole-body runs share.
+
+A robot holds the paper's part (:func:`with_part`); the structure is a corner of three
+planes whose true pose is off the believed one by a calibration error; the part is brought
+to the believed target off by a standoff (:func:`approach`), then the three plane-to-plane
+sub-tasks (:func:`plane_subtasks`) are released in turn against the true planes
+(:func:`closed_loop`). The runs record the trajectory, and the true distances are computed
+from it afterwards (:func:`true_distances`), outside the timed loop.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from .._validation import as_times, check_integer, check_positive
+from ..robot import Robot
+from ..robots.description import PartGeometry
+from ..schemes import solve
+from ..stack import Stack
+from ..task import Task
+from ..tasks import FramePose, PlaneToPlane, Posture
+from .corner import MATES, Corner, part_target
+from .kinematic import SUBTASKS, Releases
+
+PART = PartGeometry("part", (0.06, 0.03, 0.02))
+"""The paper's part, as the LWR4+ holds it: a 12 × 6 × 4 cm box."""
+
+
+def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry = PART) -> Robot:
+    """A copy of ``robot`` holding ``part``: its frame fixed at ``placement`` in ``parent``.
+
+    The collision pairs are kept as loaded (``self_collision=False`` adds no others).
+    """
+    model = pin.Model(robot.model)
+    fid = model.getFrameId(parent)
+    frame = model.frames[fid]
+    model.addFrame(
+        pin.Frame(
+            part.frame, frame.parentJoint, fid, frame.placement * placement, pin.FrameType.OP_FRAME
+        )
+    )
+    return Robot(
+        model,
+        robot.collision.model,
+        name=robot.name,
+        home=robot.home,
+        self_collision=False,
+        source=robot.source,
+        references=robot.references,
+        part=part,
+    )
+
+
+@dataclass
+class AssemblyConfig:
+    """Settings of a whole-body assembly run.
+
+    Attributes:
+        scheme: ``"hqp"`` or ``"projector"``.
+        solver: QP back-end (the scheme's default if None).
+        duration: Simulated time after the approach [s].
+        dt: Control period [s].
+        gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
+        max_rate: Cap on each distance's rate [m/s].
+        activation: Release time of each sub-task [s] (the paper's 0, 2, 4 s).
+        calib_trans: Calibration error of the structure, translation [m].
+        calib_rot: Calibration error, rotation [deg].
+        seed: Draws the directions of the calibration error.
+        approach_time: The longest the approach may take [s].
+    """
+
+    scheme: str = "hqp"
+    solver: str | None = None
+    duration: float = 6.0
+    dt: float = 1e-3
+    gain: float = 5.0
+    max_rate: float = 0.15
+    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
+    calib_trans: float = 0.10
+    calib_rot: float = 10.0
+    seed: int = 0
+    approach_time: float = 5.0
+
+    def __post_init__(self) -> None:
+        for name in ("duration", "dt", "gain", "max_rate", "approach_time"):
+            check_positive(name, getattr(self, name))
+        check_positive("calib_trans", self.calib_trans, allow_zero=True, unit="m")
+        check_positive("calib_rot", self.calib_rot, allow_zero=True, unit="deg")
+        self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
+        check_integer("seed", self.seed, 0)
+
+    @property
+    def standoff(self) -> float:
+        """Approach distance added to every target [m]: the calibration translation + 3 cm."""
+        return self.calib_trans + 0.03
+
+
+def plane_subtasks(
+    corner: Corner, config: AssemblyConfig, part: PartGeometry = PART
+) -> dict[str, PlaneToPlane]:
+    """The paper's three sub-tasks against the true planes: 3, 2 and 1 distances."""
+    planes = corner.planes("true")
+    return {
+        name: PlaneToPlane(
+            part.frame,
+            part.face_points(MATES[name][0], MATES[name][1]),
+            planes[name],
+            MATES[name][2],
+            gain=config.gain,
+            max_rate=config.max_rate,
+            name=name,
+        )
+        for name in SUBTASKS
+    }
+
+
+def approach(robot: Robot, corner: Corner, first: Sequence[Task], config: AssemblyConfig) -> int:
+    """Bring the part to the believed target off by the standoff, under level ``first``.
+
+    Returns the control steps it took (at most ``approach_time / dt``).
+    """
+    part = robot.part if robot.part is not None else PART
+    target = part_target(corner.believed, np.asarray(part.half), config.standoff)
+    pose = FramePose(part.frame, target, gain=5.0)
+    stack = Stack([list(first), [pose], [Posture(robot, robot.home)]])
+    steps = round(config.approach_time / config.dt)
+    for i in range(steps):
+        result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
+        robot.update(robot.integrate(result.qdot, config.dt))
+        if float(np.linalg.norm(pose.error(robot))) < 1e-4:
+            return i + 1
+    return steps
+
+
+@dataclass
+class Trajectory:
+    """What the closed loop recorded at each control step.
+
+    Attributes:
+        times: ``(N,)`` [s] after the approach.
+        q: ``(N, nq)`` configurations (a floating base's quaternion or angle included).
+        qdot: ``(N, nv)`` commands.
+        step_times: ``(N,)`` wall time of each control step [s].
+        infeasible: Levels found not met at some step.
+        solver: The back-end the scheme used.
+    """
+
+    times: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+    step_times: NDArray[np.float64]
+    infeasible: set[int] = field(default_factory=set)
+    solver: str = ""
+
+
+def closed_loop(
+    robot: Robot,
+    stack: Stack,
+    subtasks: dict[str, PlaneToPlane],
+    config: AssemblyConfig,
+    progress: Callable[[float, float], None] | None = None,
+) -> Trajectory:
+    """Run the stack, the sub-tasks released at their times (held at gain 0 before)."""
+    releases = Releases(
+        stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
+    )
+    steps = round(config.duration / config.dt) + 1
+    log = Trajectory(
+        times=np.arange(steps, dtype=np.float64) * config.dt,
+        q=np.zeros((steps, robot.nq)),
+        qdot=np.zeros((steps, robot.nv)),
+        step_times=np.zeros(steps),
+    )
+    next_report = 0.0
+    for i, t in enumerate(log.times):
+        releases.at(float(t))
+        start = time.perf_counter()
+        result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
+        log.step_times[i] = time.perf_counter() - start
+        log.q[i] = robot.q
+        log.qdot[i] = result.qdot
+        log.infeasible.update(result.infeasible_levels)
+        log.solver = result.solver
+        robot.update(robot.integrate(result.qdot, config.dt))
+        if progress is not None and t >= next_report:
+            progress(float(t), config.duration)
+            next_report += 0.1
+    return log
+
+
+def true_distances(
+    robot: Robot,
+    log: Trajectory,
+    subtasks: dict[str, PlaneToPlane],
+    each: Callable[[int, Robot], None] | None = None,
+) -> dict[str, NDArray[np.float64]]:
+    """Per sub-task, ``(N, k)`` distances to the true planes at every logged ``q``.
+
+    ``each(i, robot)``, if given, runs at every step too, with the robot at ``q[i]``.
+    """
+    out = {n: np.zeros((log.q.shape[0], t.points.shape[0])) for n, t in subtasks.items()}
+    for i, qi in enumerate(log.q):
+        robot.update(qi)
+        for name, task in subtasks.items():
+            out[name][i] = task.distance(robot)
+        if each is not None:
+            each(i, robot)
+    return out
+
+
+def assemble(
+    robot: Robot,
+    corner: Corner,
+    level_zero: Callable[[Robot], list[Task]],
+    below: Sequence[Sequence[Task]],
+    config: AssemblyConfig,
+    progress: Callable[[float, float], None] | None = None,
+) -> tuple[list[Task], Trajectory, dict[str, PlaneToPlane], int]:
+    """The run: the approach under ``level_zero``, then the sub-tasks and ``below``.
+
+    Level 0 is built anew after the approach (contacts held where it left them), then come
+    the three sub-tasks, one level each, then the levels ``below``.
+
+    Returns:
+        Level 0's tasks, the trajectory, the sub-tasks and the approach's control steps.
+    """
+    approach_steps = approach(robot, corner, level_zero(robot), config)
+    first = level_zero(robot)
+    subtasks = plane_subtasks(corner, config)
+    stack = Stack([first, *([t] for t in subtasks.values()), *(list(lv) for lv in below)])
+    log = closed_loop(robot, stack, subtasks, config, progress)
+    return first, log, subtasks, approach_steps
+
+
+@dataclass
+class AssemblyResult:
+    """A whole-body assembly run: the trajectory and the sub-tasks' true distances.
+
+    Attributes:
+        scenario: The scenario's name; robot: the robot's.
+        config: The settings.
+        log: What the loop recorded.
+        distances: Per sub-task, ``(N, k)`` signed distances to the true plane [m].
+        approach_steps: Control steps the approach took.
+    """
+
+    scenario: str
+    robot: str
+    config: AssemblyConfig
+    log: Trajectory
+    distances: dict[str, NDArray[np.float64]]
+    approach_steps: int
+
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """``(N,)`` [s] after the approach."""
+        return self.log.times
+
+    @property
+    def targets(self) -> dict[str, float]:
+        """Per sub-task, its target distance [m]."""
+        return {n: MATES[n][2] for n in self.distances}
+
+    def final_errors(self) -> dict[str, float]:
+        """Per sub-task, the largest ``|δ − d*|`` at the end [m]."""
+        return {n: float(np.abs(d[-1] - self.targets[n]).max()) for n, d in self.distances.items()}
+
+    def failures(self, tol: float = 1e-3) -> list[str]:
+        """What the run failed, one sentence each (none: it passed).
+
+        Here: each sub-task within ``tol`` [m] of its target at the end, and no level 0 row
+        broken at any step (the hard level).
+        """
+        out = [
+            f"{name}: ends {error * 1e3:.2f} mm from its target (expected < {tol * 1e3:g} mm)"
+            for name, error in self.final_errors().items()
+            if not error < tol
+        ]
+        if 0 in self.log.infeasible:
+            out.append("level 0 (the hard level) not met at some step (expected met at every step)")
+        return out
+
+    def figures(self) -> dict[str, object]:
+        """The scenario's own figures for ``summary.json`` (none here)."""
+        return {}
+
+    def summary(self) -> dict[str, object]:
+        """The run's figures and verdict, for ``summary.json``."""
+        return {
+            "scenario": self.scenario,
+            "robot": self.robot,
+            "scheme": self.config.scheme,
+            "solver": self.log.solver,
+            "config": asdict(self.config),
+            "final_errors_m": self.final_errors(),
+            **self.figures(),
+            "approach_steps": self.approach_steps,
+            "step_time_median_s": float(np.median(self.log.step_times)),
+            "infeasible_levels": sorted(self.log.infeasible),
+            "passed": not self.failures(),
+            "failures": self.failures(),
+        }
+
+    def table(self) -> str:
+        """Each sub-task's final error, and the control step's median."""
+        lines = ["| sub-task | target | final error |", "|---|---|---|"]
+        for name, error in self.final_errors().items():
+            lines.append(f"| {name} | {self.targets[name] * 100:.0f} cm | {error * 1e3:.3f} mm |")
+        lines.append(
+            f"control step {np.median(self.log.step_times) * 1e3:.2f} ms (median, "
+            f"{self.config.scheme})"
+        )
+        return "\n".join(lines)
+
+    def write(self, out: Path, plots: bool = True) -> list[Path]:
+        """``summary.json`` and, with ``plots``, ``distances.png`` and the scenario's own."""
+        out.mkdir(parents=True, exist_ok=True)
+        files = [out / "summary.json"]
+        files[0].write_text(json.dumps(self.summary(), indent=2) + "\n")
+        if plots:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            files.append(self._plot_distances(out / "distances.png"))
+            files += self.plots(out)
+        return files
+
+    def plots(self, out: Path) -> list[Path]:
+        """The scenario's own plots (none here)."""
+        return []
+
+    def _plot_distances(self, path: Path) -> Path:
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        for name, d in self.distances.items():
+            error = np.abs(d - self.targets[name]).max(axis=1)
+            label = f"{name} (target {self.targets[name] * 100:.0f} cm)"
+            ax.semilogy(self.times, np.maximum(error, 1e-7) * 1e3, label=label)
+        for name, start in zip(SUBTASKS, self.config.activation, strict=True):
+            ax.axvline(start, color="0.7", lw=0.8, ls="--")
+            ax.annotate(
+                f"{name} released",
+                (start, 1.0),
+                xycoords=("data", "axes fraction"),
+                rotation=90,
+                va="top",
+                ha="right",
+                fontsize=8,
+                color="0.4",
+            )
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("|distance − target|, worst point [mm]")
+        ax.set_title(f"{self.robot} places the part: each sub-task's error (true planes)")
+        ax.legend(loc="lower left", fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return path

@@ -1,0 +1,189 @@
+"""The paper's assembly done by a mobile manipulator: TIAGo drives and places a held part.
+
+TIAGo holds the paper's part in its gripper and brings it to 1, 2 and 7 cm of a shelf and
+two walls about 1.8 m in front of it, beyond its arm's reach: its base and its arm move in
+one stack, in strict priority:
+
+0. the joint and velocity limits (the base at most 0.5 m/s and 1 rad/s), and no sideways
+   motion of the base (a differential drive: the planar joint's lateral speed is 0);
+1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance), released at
+   0, 2 and 4 s as in the paper's Fig. 4;
+4. the posture (home).
+
+The part is first brought to the pose the controller believes right, off by a standoff;
+the planes are known (no sensor in this loop). The hand's fingers are locked (the model's
+rest pose holds them at their lower limits). The run reports how far the base drove, its
+top speed and its largest sideways speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from ..robot import Robot
+from ..task import Task
+from ..tasks import JointLimits, JointVelocity, Posture, VelocityLimits
+from .assembly import AssemblyConfig, AssemblyResult, assemble, true_distances, with_part
+from .corner import Corner, calibration_error
+
+HAND = "arm_tool_link"
+PART_IN_HAND = pin.SE3(np.eye(3), np.array([0.10, 0.0, 0.0]))
+"""The part frame in the tool's: 10 cm along the tool's x axis."""
+NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([1.80, -0.30, 0.70]))
+"""The believed corner: the shelf top at z = 0.70 m, wall 1 to the right of the part
+(y = −0.30 m), wall 2 in front of it (x = 1.80 m, beyond the arm's reach from the start)."""
+BASE_LIMITS = (0.5, 0.5, 1.0)
+"""The base's speed limits ``(v_x, v_y, ω)`` [m/s, m/s, rad/s] (the model gives none)."""
+LATERAL = 1
+"""The planar joint's lateral speed ``v_y`` (in the base's frame): its index in ``q̇``."""
+
+MobileConfig = AssemblyConfig
+"""The mobile run's settings (:class:`~taskqp.sims.assembly.AssemblyConfig`)."""
+
+
+def mobile_robot() -> Robot:
+    """TIAGo (planar base, its fingers locked) with the part's frame in its gripper."""
+    from .. import robots
+
+    full = robots.load("tiago")
+    fingers = {name: 0.0 for name in full.joint_names if name.startswith("hand_")}
+    return with_part(robots.load("tiago", locked_joints=fingers), HAND, PART_IN_HAND)
+
+
+def make_mobile_corner(translation: float, rotation_deg: float, seed: int) -> Corner:
+    """The believed corner in front of TIAGo, and the true one off by a calibration error."""
+    return Corner(
+        NOMINAL_CORNER, NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed)
+    )
+
+
+def level_zero(robot: Robot) -> list[Task]:
+    """The joint and velocity limits (the base's included) and no sideways base motion."""
+    limits = robot.velocity_limits
+    limits[:3] = BASE_LIMITS
+    return [
+        JointLimits(robot),
+        VelocityLimits(robot, limits=limits),
+        JointVelocity(robot, LATERAL, 0.0, name="no sideways"),
+    ]
+
+
+@dataclass
+class MobileResult(AssemblyResult):
+    """A mobile run: the assembly's figures, and the base's motion.
+
+    Attributes:
+        base_path: ``(N, 2)`` the base's position on the ground [m], after the approach.
+        base_start: ``(2,)`` where the base stood before the approach [m].
+    """
+
+    base_path: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
+    base_start: NDArray[np.float64] = field(default_factory=lambda: np.zeros(2))
+
+    @property
+    def displacement(self) -> float:
+        """How far the base ends from where it stood before the approach [m]."""
+        return float(np.linalg.norm(self.base_path[-1] - self.base_start))
+
+    @property
+    def travel(self) -> float:
+        """How far the base drove after the approach [m] (its path's length)."""
+        return float(np.linalg.norm(np.diff(self.base_path, axis=0), axis=1).sum())
+
+    @property
+    def top_speed(self) -> float:
+        """The base's largest forward speed ``|v_x|`` [m/s]."""
+        return float(np.abs(self.log.qdot[:, 0]).max())
+
+    @property
+    def sideways(self) -> float:
+        """The base's largest sideways speed ``|v_y|`` [m/s] (a differential drive's is 0)."""
+        return float(np.abs(self.log.qdot[:, LATERAL]).max())
+
+    def failures(self, tol: float = 1e-3) -> list[str]:
+        """The assembly's, and: the base never slides sideways (``|v_y| < 1e-6`` m/s)."""
+        out = super().failures(tol)
+        if not self.sideways < 1e-6:
+            out.append(f"base: slid sideways at {self.sideways:.2g} m/s (expected 0)")
+        return out
+
+    def figures(self) -> dict[str, object]:
+        """The base's displacement and travel [m], top speed and largest sideways speed [m/s]."""
+        return {
+            "base_displacement_m": self.displacement,
+            "base_travel_m": self.travel,
+            "base_top_speed_m_s": self.top_speed,
+            "base_sideways_max_m_s": self.sideways,
+        }
+
+    def table(self) -> str:
+        """The assembly's table, then the base's motion."""
+        return (
+            f"{super().table()}\nbase {self.displacement:.2f} m from its start "
+            f"({self.travel:.2f} m after the approach) at up to {self.top_speed:.2f} m/s, "
+            f"sideways at most {self.sideways:.1e} m/s"
+        )
+
+    def plots(self, out: Path) -> list[Path]:
+        """``base.png``: the base's path on the ground and its speed over time."""
+        import matplotlib.pyplot as plt
+
+        fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+        left.plot(self.base_path[:, 0], self.base_path[:, 1], color="tab:blue")
+        left.plot(*self.base_start, "o", color="0.5", label="before the approach")
+        left.plot(*self.base_path[0], "o", color="tab:blue", label="after the approach")
+        left.plot(*self.base_path[-1], "s", color="tab:blue", label="end")
+        left.set_xlabel("x [m]")
+        left.set_ylabel("y [m]")
+        left.set_aspect("equal", adjustable="datalim")
+        left.set_title("the base's path")
+        left.legend(fontsize=8)
+        left.grid(True, alpha=0.3)
+        right.plot(self.times, self.log.qdot[:, 0], label="forward v_x")
+        right.plot(self.times, self.log.qdot[:, LATERAL], label="sideways v_y")
+        right.plot(self.times, self.log.qdot[:, 2], label="turn ω [rad/s]")
+        right.set_xlabel("time [s]")
+        right.set_ylabel("base speed [m/s]")
+        right.legend(fontsize=8)
+        right.grid(True, alpha=0.3)
+        fig.tight_layout()
+        path = out / "base.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return [path]
+
+
+def run_mobile(
+    config: AssemblyConfig | None = None, progress: Callable[[float, float], None] | None = None
+) -> MobileResult:
+    """Run the mobile assembly: approach, then the three sub-tasks released in turn.
+
+    Args:
+        config: The settings (defaults if None).
+        progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
+    """
+    cfg = config or AssemblyConfig()
+    robot = mobile_robot()
+    corner = make_mobile_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    base_start = robot.q[:2]
+    posture = Posture(robot, robot.home, gain=0.5, name="posture")
+    _first, log, subtasks, approach_steps = assemble(
+        robot, corner, level_zero, [[posture]], cfg, progress
+    )
+    return MobileResult(
+        "mobile",
+        robot.name,
+        cfg,
+        log,
+        true_distances(robot, log, subtasks),
+        approach_steps,
+        base_path=log.q[:, :2].copy(),
+        base_start=base_start,
+    )

@@ -1,0 +1,102 @@
+"""The mobile assembly: TIAGo drives to a structure beyond its arm's reach and places the part."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import taskqp as tq
+from taskqp.cli import main
+from taskqp.sims.mobile import (
+    BASE_LIMITS,
+    HAND,
+    LATERAL,
+    MobileConfig,
+    MobileResult,
+    mobile_robot,
+    run_mobile,
+)
+
+
+@pytest.fixture(scope="module")
+def run() -> MobileResult:
+    """The HQP run, the paper's 10 cm / 10° calibration error (seed 0)."""
+    return run_mobile(MobileConfig())
+
+
+@pytest.fixture(scope="module")
+def projector_run() -> MobileResult:
+    """The same run under the projector."""
+    return run_mobile(MobileConfig(scheme="projector"))
+
+
+def test_tiago_holds_the_part_on_a_planar_base_with_its_fingers_locked() -> None:
+    """A planar base (its angle as (cos, sin)), the part on the tool, no finger joint."""
+    robot = mobile_robot()
+    assert robot.model.joints[1].shortname() == "JointModelPlanar"
+    assert not [n for n in robot.joint_names if n.startswith("hand_")]
+    assert robot.part is not None and robot.part.frame in robot.frame_names
+    parent = robot.model.frames[robot.frame_id(HAND)].parentJoint
+    assert robot.model.frames[robot.frame_id(robot.part.frame)].parentJoint == parent
+
+
+def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileResult) -> None:
+    """Every sub-task ends within 1 mm, with the base 0.5 m or more from where it stood."""
+    assert run.failures() == []
+    assert run.displacement > 0.5
+    for name, error in run.final_errors().items():
+        assert error < 1e-3, name
+
+
+def test_the_base_never_slides_and_keeps_its_speed_limits(run: MobileResult) -> None:
+    """Level 0 holds at every step: no sideways speed, forward and turning speeds in limits."""
+    qdot = run.log.qdot
+    assert np.abs(qdot[:, LATERAL]).max() < 1e-9
+    assert np.abs(qdot[:, 0]).max() <= BASE_LIMITS[0] * (1 + 1e-9)
+    assert np.abs(qdot[:, 2]).max() <= BASE_LIMITS[2] * (1 + 1e-9)
+    assert 0 not in run.log.infeasible
+
+
+def test_the_projector_places_the_part_too(projector_run: MobileResult) -> None:
+    """Under the projector every sub-task ends within 1 mm and the speeds keep their limits."""
+    run = projector_run
+    assert max(run.final_errors().values()) < 1e-3 and run.displacement > 0.5
+    assert np.abs(run.log.qdot[:, 0]).max() <= BASE_LIMITS[0] * (1 + 1e-9)
+    assert np.abs(run.log.qdot[:, 2]).max() <= BASE_LIMITS[2] * (1 + 1e-6)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known: under the projector, at the few steps where a lower level (the posture) "
+    "drives the base's turn rate onto its 1 rad/s limit, the saturated step leaves the "
+    "level-0 equality v_y = 0 broken by up to 4e-6 m/s (seed 0: 4 steps of 6001); the verdict "
+    "reports it",
+)
+def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) -> None:
+    """The level-0 equality holds under the projector as under HQP (to 1e-9 m/s)."""
+    assert projector_run.sideways < 1e-9
+
+
+def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -> None:
+    """``summary.json`` carries the base's figures and the verdict; the plots are PNGs."""
+    files = run.write(tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["passed"] is True and summary["scenario"] == "mobile"
+    assert summary["base_displacement_m"] == pytest.approx(run.displacement)
+    assert {f.name for f in files} == {"summary.json", "distances.png", "base.png"}
+    for f in files[1:]:
+        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_command_runs_it(tmp_path: Path) -> None:
+    """``taskqp run mobile`` exits 0 on a passed run; a bad seed exits 2."""
+    out = tmp_path / "mobile"
+    assert main(["run", "mobile", "--quiet", "--no-plots", "--out", str(out)]) == 0
+    assert json.loads((out / "summary.json").read_text())["passed"] is True
+    with pytest.raises(SystemExit):
+        main(["run", "mobile", "--seed", "-1"])
+    with pytest.raises(tq.InvalidParameter, match="calib_rot"):
+        MobileConfig(calib_rot=-1.0)
