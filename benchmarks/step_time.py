@@ -546,7 +546,7 @@ def placo_loop(setup: Talos) -> Loop:
     """The whole-body tasks on placo's KinematicsSolver, weighted; timed: solve + update.
 
     The feet are hard frame tasks and the centre of mass a hard polygon constraint (margin
-    1 cm, as the polygon task's security distance); the hand (weight 1), the camera's axis
+    1 cm, as the polygon task's safety distance); the hand (weight 1), the camera's axis
     (1e-3; an axis-align task whose world axis points at the point, set in the timed step)
     and the joints (1e-6) are soft: the ratios of taskqp's weighted levels 1–3.
     """

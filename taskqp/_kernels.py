@@ -1,8 +1,9 @@
 """Compiled arithmetic read at every control step (numba), each the twin of a numpy function.
 
 A task's rows are a few dozen multiply-adds on a frame's pose and Jacobian; written with
-numpy they cost one call (about half a microsecond) per small product. Each kernel here is
-the compiled form of a numpy function that stays the code of record, behind one seam:
+numpy they cost one call per small product, which is more than the arithmetic
+(docs/benchmarks.md, "One task contract"). Each kernel here is the compiled form of a numpy
+function that stays the code of record, behind one seam:
 
 | kernel | numpy function | seam |
 |---|---|---|

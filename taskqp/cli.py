@@ -169,14 +169,14 @@ def _whole_body(args: argparse.Namespace) -> int:
     from .sims.mobile import run_mobile
 
     refused = [
-        "--" + name.replace("_", "-")
+        f"--{name.replace('_', '-')} {getattr(args, name)!r}"
         for name, default in _ARM_ONLY.items()
         if getattr(args, name) != default
     ]
     if refused:
         raise InvalidInput(
-            f"run {args.scenario}: expected none of {', '.join(refused)} (it runs against "
-            "known planes, its sub-tasks released at 0, 2 and 4 s), got them set"
+            f"run {args.scenario}: expected none of the sensor loop's options (it runs against "
+            f"known planes, its sub-tasks released at 0, 2 and 4 s), got {', '.join(refused)}"
         )
     config = AssemblyConfig(
         scheme=args.scheme,

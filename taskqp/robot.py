@@ -215,9 +215,9 @@ class Robot:
         Raises:
             InvalidFrame: The model has no such frame (the error lists them).
         """
-        state = self._frames.get(name)
+        state = self._frames.get(name) if isinstance(name, str) else None
         if state is None:
-            fid = self.frame_id(name)
+            fid = self.frame_id(name)  # raises InvalidFrame for an unknown name
             T = self.data.oMf[fid].homogeneous
             J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL)
             T.setflags(write=False)

@@ -118,3 +118,15 @@ def test_a_bad_target_or_axis_set_by_attribute_is_named() -> None:
     with pytest.raises(tq.InvalidInput, match="non-zero"):
         gaze.axis = [0.0, 0.0, 0.0]
     np.testing.assert_array_equal(gaze.target, [0.6, 0.3, 0.2])  # unchanged by the refusals
+
+
+def test_the_target_and_axis_read_back_are_read_only(lwr4: tq.Robot) -> None:
+    """An in-place write raises; setting the target anew changes the next rows at once."""
+    lwr4.update(lwr4.home)
+    gaze = tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])
+    before = gaze.error(lwr4).copy()
+    for array in (gaze.target, gaze.axis):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 2.0
+    gaze.target = [0.6, 0.9, 0.2]
+    assert np.abs(gaze.error(lwr4) - before).max() > 1e-3

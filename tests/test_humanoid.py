@@ -81,9 +81,18 @@ def test_bad_settings_are_named() -> None:
         HumanoidConfig(calib_trans=-0.1)
 
 
-def test_the_command_runs_it_and_refuses_sensor_options(tmp_path: Path) -> None:
-    """``taskqp run humanoid`` exits 0 on a passed run; a sensor option exits 2, named."""
+def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A run too short to place the part exits 1 with its failures; a sensor option exits 2.
+
+    (The fixtures' runs, 6 s, pass: the command's exit 0 is the same verdict.)
+    """
     out = tmp_path / "humanoid"
-    assert main(["run", "humanoid", "--quiet", "--no-plots", "--out", str(out)]) == 0
-    assert json.loads((out / "summary.json").read_text())["passed"] is True
+    args = ["run", "humanoid", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]
+    assert main(args) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["passed"] is False and any("shelf" in f for f in summary["failures"])
+    assert "verdict: FAILED" in capsys.readouterr().out
     assert main(["run", "humanoid", "--quiet", "--noise", "none"]) == 2
+    assert "--noise" in capsys.readouterr().err

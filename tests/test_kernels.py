@@ -58,10 +58,22 @@ def test_the_tasks_run_the_same_on_their_numpy_rows(
     compiled = [task.linearize(lwr4) for task in tasks]
     monkeypatch.setattr(point_to_plane, "ROWS", point_to_plane.point_plane_rows)
     monkeypatch.setattr(gaze, "ROWS", gaze.gaze_rows)
+    lwr4.update(lwr4.q)  # a new state: the tasks compute their rows anew, through the seam
     for task, rows in zip(tasks, compiled, strict=True):
         plain_rows = task.linearize(lwr4)
+        assert plain_rows.A is not rows.A
         np.testing.assert_allclose(plain_rows.A, rows.A, rtol=1e-12, atol=1e-14)
         np.testing.assert_allclose(plain_rows.lower, rows.lower, rtol=1e-12, atol=1e-15)
+
+
+def test_the_seam_is_what_the_tasks_call(lwr4: tq.Robot, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Rows set through ``ROWS`` reach the task's error and Jacobian at the next update."""
+    task = tq.tasks.PlaneToPlane("sensor", FACE, tq.Plane(0.2, -0.1, 1.0, -0.3), target=0.01)
+    marked = (np.full(3, 7.0), np.full((3, 7), 9.0))
+    monkeypatch.setattr(point_to_plane, "ROWS", lambda *args: marked)
+    lwr4.update(lwr4.home)
+    np.testing.assert_array_equal(task.jacobian(lwr4), marked[1])
+    np.testing.assert_array_equal(task.error(lwr4), marked[0] - 0.01)
 
 
 def test_no_control_step_compiles() -> None:

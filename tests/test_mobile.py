@@ -91,12 +91,16 @@ def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_the_command_runs_it(tmp_path: Path) -> None:
-    """``taskqp run mobile`` exits 0 on a passed run; a bad seed exits 2."""
+def test_the_command_says_a_failed_run_failed(tmp_path: Path) -> None:
+    """A run too short to place the part exits 1; a bad seed exits 2; bad settings are named."""
     out = tmp_path / "mobile"
-    assert main(["run", "mobile", "--quiet", "--no-plots", "--out", str(out)]) == 0
-    assert json.loads((out / "summary.json").read_text())["passed"] is True
-    with pytest.raises(SystemExit):
+    args = ["run", "mobile", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]
+    assert main(args) == 1
+    assert json.loads((out / "summary.json").read_text())["passed"] is False
+    with pytest.raises(SystemExit) as exit_info:
         main(["run", "mobile", "--seed", "-1"])
+    assert exit_info.value.code == 2
     with pytest.raises(tq.InvalidParameter, match="calib_rot"):
         MobileConfig(calib_rot=-1.0)
+    with pytest.raises(tq.InvalidInput, match="scheme: expected 'hqp' or 'projector'"):
+        MobileConfig(scheme="weighted")

@@ -164,3 +164,20 @@ def test_unknown_frame_lists_valid_frames(lwr4: tq.Robot) -> None:
         task.error(lwr4)
     assert info.value.frame == "camera"
     assert "sensor" in info.value.valid and "sensor" in str(info.value)
+
+
+def test_the_rows_follow_the_points_and_refuse_an_in_place_write(lwr4: tq.Robot) -> None:
+    """The rows are computed once per update, and anew when the points are set again.
+
+    The ``points`` read back are read-only: an in-place write, which the rows would not see
+    until the next update, raises instead.
+    """
+    lwr4.update(lwr4.home)
+    task = tq.tasks.PointToPlane("sensor", POINT, tq.Plane(0, 0, 1, -0.1))
+    before = task.error(lwr4)[0]
+    with pytest.raises(ValueError, match="read-only"):
+        task.points[0, 2] = 1.0
+    moved = task.points.copy()
+    moved[0, 2] += 0.05
+    task.points = moved
+    assert task.error(lwr4)[0] != before

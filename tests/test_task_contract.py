@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from _helpers import random_q
@@ -23,8 +25,9 @@ def _task_classes() -> list[type[tq.tasks.Task]]:
 def test_no_built_in_equality_task_has_a_second_path_to_its_rows() -> None:
     """``linearize`` is the base class's for every equality task; inequality tasks give rows."""
     for cls in _task_classes():
-        if cls.inequality:
-            assert cls.linearize is not tq.tasks.InequalityTask.linearize, cls.__name__
+        if cls.inequality:  # its rows are its own: linearize defined below InequalityTask
+            own = itertools.takewhile(lambda c: c is not tq.tasks.InequalityTask, cls.__mro__)
+            assert any("linearize" in vars(c) for c in own), cls.__name__
         else:
             assert cls.linearize is Task.linearize, cls.__name__
 
@@ -53,7 +56,8 @@ def test_the_rows_are_minus_gain_times_error_plus_feedforward(lwr4: tq.Robot) ->
     rows = task.linearize(lwr4)
     np.testing.assert_array_equal(rows.A, task.jacobian(lwr4))
     np.testing.assert_allclose(rows.lower, -2.0 * task.error(lwr4), rtol=1e-15)
-    assert rows.upper is rows.lower and not rows.box
+    np.testing.assert_array_equal(rows.upper, rows.lower)
+    assert not rows.box
     task.max_rate = 1e-3
     assert np.abs(task.linearize(lwr4).lower).max() == pytest.approx(1e-3)
     speed = tq.tasks.JointVelocity(lwr4, 2, 0.25).linearize(lwr4)

@@ -36,7 +36,7 @@ class Distance:
     """The distance between the two geometries of a collision pair, world frame.
 
     Attributes:
-        pair: Index of the pair in ``robot.collision_model.collisionPairs``.
+        pair: Index of the pair in ``robot.collision.model.collisionPairs``.
         names: Names of the two geometries.
         distance: Signed distance [m] (negative when they penetrate).
         point1: Witness point on the first geometry [m].
@@ -124,9 +124,9 @@ class CollisionScene:
         self._geometry_stale = True
 
     @property
-    def pairs(self) -> list[Pair]:
-        """Every collision pair, in pair index order (read-only; shared)."""
-        return self._pairs
+    def pairs(self) -> tuple[Pair, ...]:
+        """Every collision pair, in pair index order."""
+        return self._pair_records
 
     def _add_self_pairs(self) -> None:
         """Pair the robot's geometries two by two, skipping those on adjacent links."""
@@ -221,6 +221,7 @@ class CollisionScene:
         self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
         self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
         self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
+        self._pair_records = tuple(self._pairs)
         self._reach = self._joint_reach()
         self._candidates: dict[tuple[tuple[int, ...], float], Candidates] = {}
         self._travel = 0.0  # bound on how far any obstacle point has moved, summed [m]

@@ -21,6 +21,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_times, check_integer, check_positive
+from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
 from ..schemes import solve
@@ -35,9 +36,11 @@ PART = PartGeometry("part", (0.06, 0.03, 0.02))
 
 
 def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry = PART) -> Robot:
-    """A copy of ``robot`` holding ``part``: its frame fixed at ``placement`` in ``parent``.
+    """A new robot: ``robot``'s model and geometry (copies) with ``part``'s frame in ``parent``.
 
-    The collision pairs are kept as loaded (``self_collision=False`` adds no others).
+    The frame is fixed at ``placement`` in ``parent``. The collision pairs are kept as
+    loaded (``self_collision=False`` adds no others); the MJCF text, the description and the
+    record of excluded pairs are not carried over.
     """
     model = pin.Model(robot.model)
     fid = model.getFrameId(parent)
@@ -49,7 +52,7 @@ def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry 
     )
     return Robot(
         model,
-        robot.collision.model,
+        robot.collision.model.copy(),
         name=robot.name,
         home=robot.home,
         self_collision=False,
@@ -90,6 +93,8 @@ class AssemblyConfig:
     approach_time: float = 5.0
 
     def __post_init__(self) -> None:
+        if self.scheme not in ("hqp", "projector"):
+            raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         for name in ("duration", "dt", "gain", "max_rate", "approach_time"):
             check_positive(name, getattr(self, name))
         check_positive("calib_trans", self.calib_trans, allow_zero=True, unit="m")
@@ -122,10 +127,13 @@ def plane_subtasks(
     }
 
 
-def approach(robot: Robot, corner: Corner, first: Sequence[Task], config: AssemblyConfig) -> int:
+def approach(
+    robot: Robot, corner: Corner, first: Sequence[Task], config: AssemblyConfig
+) -> int | None:
     """Bring the part to the believed target off by the standoff, under level ``first``.
 
-    Returns the control steps it took (at most ``approach_time / dt``).
+    Returns the control steps it took, or None if the part was not within 1e-4 of the
+    target pose (``log6``'s norm) after ``approach_time``.
     """
     part = robot.part if robot.part is not None else PART
     target = part_target(corner.believed, np.asarray(part.half), config.standoff)
@@ -137,7 +145,7 @@ def approach(robot: Robot, corner: Corner, first: Sequence[Task], config: Assemb
         robot.update(robot.integrate(result.qdot, config.dt))
         if float(np.linalg.norm(pose.error(robot))) < 1e-4:
             return i + 1
-    return steps
+    return None
 
 
 @dataclass
@@ -223,18 +231,19 @@ def assemble(
     below: Sequence[Sequence[Task]],
     config: AssemblyConfig,
     progress: Callable[[float, float], None] | None = None,
-) -> tuple[list[Task], Trajectory, dict[str, PlaneToPlane], int]:
+) -> tuple[list[Task], Trajectory, dict[str, PlaneToPlane], int | None]:
     """The run: the approach under ``level_zero``, then the sub-tasks and ``below``.
 
     Level 0 is built anew after the approach (contacts held where it left them), then come
     the three sub-tasks, one level each, then the levels ``below``.
 
     Returns:
-        Level 0's tasks, the trajectory, the sub-tasks and the approach's control steps.
+        Level 0's tasks, the trajectory, the sub-tasks and the approach's control steps
+        (None: it did not converge).
     """
     approach_steps = approach(robot, corner, level_zero(robot), config)
     first = level_zero(robot)
-    subtasks = plane_subtasks(corner, config)
+    subtasks = plane_subtasks(corner, config, robot.part if robot.part is not None else PART)
     stack = Stack([first, *([t] for t in subtasks.values()), *(list(lv) for lv in below)])
     log = closed_loop(robot, stack, subtasks, config, progress)
     return first, log, subtasks, approach_steps
@@ -249,7 +258,7 @@ class AssemblyResult:
         config: The settings.
         log: What the loop recorded.
         distances: Per sub-task, ``(N, k)`` signed distances to the true plane [m].
-        approach_steps: Control steps the approach took.
+        approach_steps: Control steps the approach took (None: it did not converge).
     """
 
     scenario: str
@@ -257,7 +266,7 @@ class AssemblyResult:
     config: AssemblyConfig
     log: Trajectory
     distances: dict[str, NDArray[np.float64]]
-    approach_steps: int
+    approach_steps: int | None
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -276,10 +285,16 @@ class AssemblyResult:
     def failures(self, tol: float = 1e-3) -> list[str]:
         """What the run failed, one sentence each (none: it passed).
 
-        Here: each sub-task within ``tol`` [m] of its target at the end, and no level 0 row
-        broken at any step (the hard level).
+        Here: the approach reached its pose, each sub-task ends within ``tol`` [m] of its
+        target, and no level 0 row is broken at any step (the hard level).
         """
-        out = [
+        out = []
+        if self.approach_steps is None:
+            out.append(
+                f"approach: the part not within 1e-4 of its approach pose after "
+                f"{self.config.approach_time:g} s (expected there before the sub-tasks)"
+            )
+        out += [
             f"{name}: ends {error * 1e3:.2f} mm from its target (expected < {tol * 1e3:g} mm)"
             for name, error in self.final_errors().items()
             if not error < tol

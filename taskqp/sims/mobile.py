@@ -11,9 +11,9 @@ one stack, in strict priority:
 4. the posture (home).
 
 The part is first brought to the pose the controller believes right, off by a standoff;
-the planes are known (no sensor in this loop). The hand's fingers are locked (the model's
-rest pose holds them at their lower limits). The run reports how far the base drove, its
-top speed and its largest sideways speed.
+the planes are known (no sensor in this loop). The hand's fingers are locked at 0 rad (where
+the model's neutral pose holds them, on the lower limit of most). The run reports how far
+the base drove, its top speed and its largest sideways speed.
 """
 
 from __future__ import annotations

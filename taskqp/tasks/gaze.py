@@ -109,8 +109,10 @@ class Gaze(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The point to look at [m], world frame; set: checked and copied."""
-        return self._target
+        """The point to look at [m], world frame (a read-only view); set: checked and copied."""
+        view = self._target.view()
+        view.setflags(write=False)  # set the attribute to change it: the rows follow
+        return view
 
     @target.setter
     def target(self, value: ArrayLike) -> None:
@@ -118,8 +120,10 @@ class Gaze(Task):
 
     @property
     def axis(self) -> NDArray[np.float64]:
-        """The unit axis in the frame; set: checked, copied and normalized."""
-        return self._axis
+        """The unit axis in the frame (a read-only view); set: checked, copied and normalized."""
+        view = self._axis.view()
+        view.setflags(write=False)
+        return view
 
     @axis.setter
     def axis(self, value: ArrayLike) -> None:

@@ -146,8 +146,10 @@ class PointToPlane(Task):
 
     @property
     def points(self) -> NDArray[np.float64]:
-        """``(k, 3)`` points [m] in ``frame`` coordinates; set: checked and copied."""
-        return self._points
+        """``(k, 3)`` points [m] in ``frame`` coordinates, read-only; set: checked and copied."""
+        view = self._points.view()
+        view.setflags(write=False)  # set the attribute to change them: the rows follow
+        return view
 
     @points.setter
     def points(self, value: ArrayLike) -> None:
