@@ -270,7 +270,8 @@ def projector_recursion(
     ``target[ends[i]:ends[i + 1]]``. With ``Jᵢ Pᵢ₋₁ = Uᵢ Σᵢ Vᵢᵀ`` over the singular values
     ``σ > rank_tol · max(1, σ_max)``:
 
-    ``Pᵢ = Pᵢ₋₁ − Vᵢ Vᵢᵀ`` and ``q̇ᵢ = q̇ᵢ₋₁ + Vᵢ g(Σᵢ) Uᵢᵀ (ėᵢ* − Jᵢ q̇ᵢ₋₁)``, with
+    ``Vᵢ ← Pᵢ₋₁ Vᵢ``, ``Pᵢ = Pᵢ₋₁ − Vᵢ Vᵢᵀ`` and
+    ``q̇ᵢ = q̇ᵢ₋₁ + Vᵢ g(Σᵢ) Uᵢᵀ (ėᵢ* − Jᵢ q̇ᵢ₋₁)``, with
     ``g(σ) = σ / (σ² + μ² + λ_max² max(0, 1 − (σ/ε)²))`` (``μ`` the ``damping``, ``ε`` the
     ``threshold``, ``λ_max`` the ``singular_damping``).
     """
@@ -286,6 +287,7 @@ def projector_recursion(
             U, s, Vt = np.linalg.svd(J @ P, full_matrices=False)
             rank = np.count_nonzero(s > rank_tol * max(1.0, s[0]))
             U, s, Vt = np.ascontiguousarray(U[:, :rank]), s[:rank], np.ascontiguousarray(Vt[:rank])
+            Vt = Vt @ P  # within the levels above's null space
             P = P - Vt.T @ Vt
             ratio = s / threshold
             lam2 = damping**2 + singular_damping**2 * np.maximum(0.0, 1.0 - ratio * ratio)

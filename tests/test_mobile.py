@@ -68,16 +68,15 @@ def test_the_projector_places_the_part_too(projector_run: MobileResult) -> None:
     assert np.abs(run.log.qdot[:, 2]).max() <= BASE_LIMITS[2] * (1 + 1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: under the projector, at the few steps where a lower level (the posture) "
-    "drives the base's turn rate onto its 1 rad/s limit, the saturated step leaves the "
-    "level-0 equality v_y = 0 broken by up to 4e-6 m/s (seed 0: 4 steps of 6001); the verdict "
-    "reports it",
-)
 def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) -> None:
-    """The level-0 equality holds under the projector as under HQP (to 1e-9 m/s)."""
+    """The level-0 equality holds under the projector as under HQP (to 1e-9 m/s).
+
+    It broke by up to 3.6e-6 m/s at the steps where the posture level drove the turn rate
+    onto its limit, before the recursion kept each level's directions within the null
+    space of the levels above (``test_projector.py``).
+    """
     assert projector_run.sideways < 1e-9
+    assert projector_run.failures() == []
 
 
 def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -> None:

@@ -225,6 +225,28 @@ def test_a_pass_of_the_recursion_is_the_level_by_level_formula(seed: int) -> Non
             np.testing.assert_allclose(P_i, expected_P, rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("seed", range(20))
+def test_a_nearly_dependent_row_leaves_the_levels_above_met(seed: int) -> None:
+    """The top level's equality holds to 1e-14 below a row 1e-7 from a higher level's span.
+
+    Level 0 fixes ``q̇₁ = 0``; level 1 has three random rows; level 2 one row 1e-7 from the
+    first of them (its singular value is small, and kept); level 3 a full-rank level with
+    large targets. The SVD's directions of the small kept ``σ`` stray out of the levels
+    above's null space by about ``ε_machine / σ``; the recursion brings them back (without
+    that, ``q̇₁`` read up to 9e-9 here).
+    """
+    rng = np.random.default_rng(seed)
+    top = np.eye(NV)[1:2]
+    B = rng.normal(size=(3, NV))
+    near = B[:1] + 1e-7 * rng.normal(size=(1, NV))
+    A = np.vstack([top, B, near, rng.normal(size=(NV, NV))])
+    targets = np.concatenate([[0.0], rng.normal(size=3), [1.0], 10.0 * rng.normal(size=NV)])
+    ends = np.array([0, 1, 4, 5, 5 + NV])
+    for recurse in (recursion, compiled_recursion):
+        velocities, _projectors = recurse(np.zeros(NV), np.eye(NV), A, targets, ends, DEFAULTS)
+        assert abs(velocities[-1][1]) < 1e-14
+
+
 def test_the_compiled_split_is_the_numpy_split() -> None:
     """``projector_rows`` and :func:`split_rows` select and scale the same rows, exactly.
 

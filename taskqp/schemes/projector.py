@@ -12,6 +12,12 @@ tolerance (one SVD per level):
     P_i = P_{i-1} − V_i V_i^T
 
 ``Vᵢ g(Σᵢ) Uᵢᵀ`` is the damped inverse ``(Jᵢ Pᵢ₋₁)^#``; undamped it is ``(Jᵢ Pᵢ₋₁)⁺``.
+``Vᵢ`` spans rows of ``Jᵢ Pᵢ₋₁``, so ``Pᵢ₋₁ Vᵢ = Vᵢ``; the recursion takes ``Pᵢ₋₁ Vᵢ`` all
+the same. In floating point the SVD's ``Vᵢ`` of a row nearly dependent on the levels above
+(a small kept ``σ``) strays out of their null space by about ``ε_machine / σ``; multiplied
+by ``Pᵢ₋₁`` it is brought back, and a higher level's equality row stays met to rounding
+instead of to that stray times the gains of the levels below (2e-6 m/s on a mobile base's
+sideways speed, ``tests/test_projector.py``).
 ``Vᵢ Vᵢᵀ = (Jᵢ Pᵢ₋₁)⁺ (Jᵢ Pᵢ₋₁)``: ``Pᵢ`` is the exact projector on the null space of
 levels ``1…i`` whether or not they are damped, so a level never disturbs a higher one.
 ``Pᵢ``, ``Uᵢ``, ``Σᵢ`` and ``Vᵢ`` depend on the rows only, not on ``q̇`` or the damping.
@@ -168,6 +174,7 @@ def recursion(
         J = A[start:end]
         if J.shape[0]:
             U, s, Vt = kept_svd(J @ P, settings)
+            Vt = Vt @ P  # within the levels above's null space (see the module's docstring)
             P = P - Vt.T @ Vt
             qdot = qdot + Vt.T @ (settings.gains(s) * (U.T @ (target[start:end] - J @ qdot)))
         velocities.append(qdot)

@@ -90,7 +90,7 @@ class AssemblyConfig:
     calib_trans: float = 0.10
     calib_rot: float = 10.0
     seed: int = 0
-    approach_time: float = 5.0
+    approach_time: float = 10.0
 
     def __post_init__(self) -> None:
         if self.scheme not in ("hqp", "projector"):
