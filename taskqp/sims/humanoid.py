@@ -149,7 +149,7 @@ class HumanoidResult(AssemblyResult):
             bottom.plot(t, drift * 1e6, label=sole)
         bottom.set_ylabel("sole drift [µm]")
         bottom.set_xlabel("time [s]")
-        bottom.legend(loc="upper left", fontsize=8)
+        bottom.legend(loc="upper right", fontsize=8)
         bottom.grid(True, alpha=0.3)
         fig.tight_layout()
         path = out / "balance.png"
