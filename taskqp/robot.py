@@ -132,8 +132,8 @@ class Robot:
         self.home = pin.neutral(model) if home is None else home
         self._q = self.home.copy()
         self._frames: dict[str, FrameState] = {}
-        self.update(self._q)
         self.collision = CollisionScene(self, collision_model, self_collision)
+        self.update(self._q)
 
     # ----------------------------------------------------------------- state
     @property
@@ -202,9 +202,7 @@ class Robot:
             self._frames = {}
         self._com: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
         self._centroidal: NDArray[np.float64] | None = None
-        scene = getattr(self, "collision", None)  # None while the robot is being built
-        if scene is not None:
-            scene.moved()
+        self.collision.moved()
 
     def frame_state(self, name: str) -> FrameState:
         """The frame's placement and LOCAL Jacobian at the current ``q``, shared and read-only.

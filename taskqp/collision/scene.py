@@ -126,7 +126,7 @@ class CollisionScene:
     @property
     def pairs(self) -> tuple[Pair, ...]:
         """Every collision pair, in pair index order."""
-        return self._pair_records
+        return self._pairs
 
     def _add_self_pairs(self) -> None:
         """Pair the robot's geometries two by two, skipping those on adjacent links."""
@@ -202,12 +202,13 @@ class CollisionScene:
         self._geometry_stale = True
         # what distances() needs of each pair and geometry, read once from the models
         geoms = self.model.geometryObjects
-        self._pairs: list[Pair] = []
+        pairs = []
         pair_geoms = []
         for cp in self.model.collisionPairs:
             a, b = geoms[cp.first], geoms[cp.second]
-            self._pairs.append(Pair(a.name, b.name, int(a.parentJoint), int(b.parentJoint)))
+            pairs.append(Pair(a.name, b.name, int(a.parentJoint), int(b.parentJoint)))
             pair_geoms.append((cp.first, cp.second))
+        self._pairs = tuple(pairs)
         self._bounds = []
         for obj in geoms:
             shape = obj.geometry
@@ -221,7 +222,6 @@ class CollisionScene:
         self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
         self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
         self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
-        self._pair_records = tuple(self._pairs)
         self._reach = self._joint_reach()
         self._candidates: dict[tuple[tuple[int, ...], float], Candidates] = {}
         self._travel = 0.0  # bound on how far any obstacle point has moved, summed [m]

@@ -5,7 +5,7 @@ planes whose true pose is off the believed one by a calibration error; the part 
 to the believed target off by a standoff (:func:`approach`), then the three plane-to-plane
 sub-tasks (:func:`plane_subtasks`) are released in turn against the true planes
 (:func:`closed_loop`). The runs record the trajectory, and the true distances are computed
-from it afterwards (:func:`true_distances`), outside the timed loop.
+from it afterwards (:meth:`~taskqp.sims.kinematic.StepLog.replay`), outside the timed loop.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +29,7 @@ from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, PlaneToPlane, Posture
 from .corner import MATES, Corner, part_target
-from .kinematic import SUBTASKS, Releases
+from .kinematic import SUBTASKS, Releases, StepLog
 
 PART = PartGeometry("part", (0.06, 0.03, 0.02))
 """The paper's part, as the LWR4+ holds it: a 12 × 6 × 4 cm box."""
@@ -148,80 +148,33 @@ def approach(
     return None
 
 
-@dataclass
-class Trajectory:
-    """What the closed loop recorded at each control step.
-
-    Attributes:
-        times: ``(N,)`` [s] after the approach.
-        q: ``(N, nq)`` configurations (a floating base's quaternion or angle included).
-        qdot: ``(N, nv)`` commands.
-        step_times: ``(N,)`` wall time of each control step [s].
-        infeasible: Levels found not met at some step.
-        solver: The back-end the scheme used.
-    """
-
-    times: NDArray[np.float64]
-    q: NDArray[np.float64]
-    qdot: NDArray[np.float64]
-    step_times: NDArray[np.float64]
-    infeasible: set[int] = field(default_factory=set)
-    solver: str = ""
-
-
 def closed_loop(
     robot: Robot,
     stack: Stack,
     subtasks: dict[str, PlaneToPlane],
     config: AssemblyConfig,
     progress: Callable[[float, float], None] | None = None,
-) -> Trajectory:
-    """Run the stack, the sub-tasks released at their times (held at gain 0 before)."""
+) -> StepLog:
+    """Run the stack, the sub-tasks released at their times (held at gain 0 before).
+
+    The log's distances are filled afterwards, from the trajectory (:meth:`StepLog.replay`).
+    """
     releases = Releases(
         stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
     )
     steps = round(config.duration / config.dt) + 1
-    log = Trajectory(
-        times=np.arange(steps, dtype=np.float64) * config.dt,
-        q=np.zeros((steps, robot.nq)),
-        qdot=np.zeros((steps, robot.nv)),
-        step_times=np.zeros(steps),
-    )
+    log = StepLog(steps, config.dt, robot, subtasks)
     next_report = 0.0
     for i, t in enumerate(log.times):
         releases.at(float(t))
         start = time.perf_counter()
         result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
-        log.step_times[i] = time.perf_counter() - start
-        log.q[i] = robot.q
-        log.qdot[i] = result.qdot
-        log.infeasible.update(result.infeasible_levels)
-        log.solver = result.solver
+        log.record(i, robot, result, time.perf_counter() - start)
         robot.update(robot.integrate(result.qdot, config.dt))
         if progress is not None and t >= next_report:
             progress(float(t), config.duration)
             next_report += 0.1
     return log
-
-
-def true_distances(
-    robot: Robot,
-    log: Trajectory,
-    subtasks: dict[str, PlaneToPlane],
-    each: Callable[[int, Robot], None] | None = None,
-) -> dict[str, NDArray[np.float64]]:
-    """Per sub-task, ``(N, k)`` distances to the true planes at every logged ``q``.
-
-    ``each(i, robot)``, if given, runs at every step too, with the robot at ``q[i]``.
-    """
-    out = {n: np.zeros((log.q.shape[0], t.points.shape[0])) for n, t in subtasks.items()}
-    for i, qi in enumerate(log.q):
-        robot.update(qi)
-        for name, task in subtasks.items():
-            out[name][i] = task.distance(robot)
-        if each is not None:
-            each(i, robot)
-    return out
 
 
 def assemble(
@@ -231,7 +184,7 @@ def assemble(
     below: Sequence[Sequence[Task]],
     config: AssemblyConfig,
     progress: Callable[[float, float], None] | None = None,
-) -> tuple[list[Task], Trajectory, dict[str, PlaneToPlane], int | None]:
+) -> tuple[list[Task], StepLog, dict[str, PlaneToPlane], int | None]:
     """The run: the approach under ``level_zero``, then the sub-tasks and ``below``.
 
     Level 0 is built anew after the approach (contacts held where it left them), then come
@@ -256,22 +209,25 @@ class AssemblyResult:
     Attributes:
         scenario: The scenario's name; robot: the robot's.
         config: The settings.
-        log: What the loop recorded.
-        distances: Per sub-task, ``(N, k)`` signed distances to the true plane [m].
+        log: What the loop recorded, the true distances replayed into it.
         approach_steps: Control steps the approach took (None: it did not converge).
     """
 
     scenario: str
     robot: str
     config: AssemblyConfig
-    log: Trajectory
-    distances: dict[str, NDArray[np.float64]]
+    log: StepLog
     approach_steps: int | None
 
     @property
     def times(self) -> NDArray[np.float64]:
         """``(N,)`` [s] after the approach."""
         return self.log.times
+
+    @property
+    def distances(self) -> dict[str, NDArray[np.float64]]:
+        """Per sub-task, ``(N, k)`` signed distances to the true plane [m]."""
+        return self.log.distances
 
     @property
     def targets(self) -> dict[str, float]:

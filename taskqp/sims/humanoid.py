@@ -40,7 +40,7 @@ from ..tasks import (
     SupportPolygon,
     VelocityLimits,
 )
-from .assembly import AssemblyConfig, AssemblyResult, assemble, true_distances, with_part
+from .assembly import PART, AssemblyConfig, AssemblyResult, assemble, with_part
 from .corner import Corner, calibration_error
 
 FEET = ("left_sole_link", "right_sole_link")
@@ -188,13 +188,12 @@ def run_humanoid(
             start = starts.setdefault(sole, position)  # at q[0], where the approach ended
             feet_drift[sole][i] = float(np.linalg.norm(position - start))
 
-    distances = true_distances(robot, log, subtasks, balance)
+    log.replay(robot, PART.frame, subtasks, balance)
     return HumanoidResult(
         "humanoid",
         robot.name,
         cfg,
         log,
-        distances,
         approach_steps,
         com_margin=com_margin,
         feet_drift=feet_drift,

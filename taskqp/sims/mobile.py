@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from ..robot import Robot
 from ..task import Task
 from ..tasks import JointLimits, JointVelocity, Posture, VelocityLimits
-from .assembly import AssemblyConfig, AssemblyResult, assemble, true_distances, with_part
+from .assembly import PART, AssemblyConfig, AssemblyResult, assemble, with_part
 from .corner import Corner, calibration_error
 
 HAND = "arm_tool_link"
@@ -177,12 +177,12 @@ def run_mobile(
     _first, log, subtasks, approach_steps = assemble(
         robot, corner, level_zero, [[posture]], cfg, progress
     )
+    log.replay(robot, PART.frame, subtasks)
     return MobileResult(
         "mobile",
         robot.name,
         cfg,
         log,
-        true_distances(robot, log, subtasks),
         approach_steps,
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
