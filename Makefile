@@ -17,6 +17,11 @@ $(VENV)/.installed-dev: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -e ".[test,dev]"
 	touch $@ $(VENV)/.installed-run
 
+# the peers that benchmarks/step_time.py times taskqp against (placo, pink) are the bench extra
+$(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -e ".[test,dev,bench]"
+	touch $@ $(VENV)/.installed-dev $(VENV)/.installed-run
+
 demo: $(VENV)/.installed-run
 	$(BIN)/taskqp demo
 
@@ -26,7 +31,7 @@ test: $(VENV)/.installed-dev
 	$(BIN)/mypy
 	$(BIN)/python -m pytest
 
-bench: $(VENV)/.installed-dev
+bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/step_time.py
 
 clean:

@@ -40,11 +40,13 @@ that take the most time.
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
+from types import ModuleType
 from typing import Any
 
 import numpy as np
@@ -56,6 +58,23 @@ from taskqp.robots.catalogue import CATALOGUE
 from taskqp.robots.panda import HOME as PANDA_HOME
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
+
+
+def peer(module: str, distribution: str | None = None) -> ModuleType:
+    """The peer library ``module`` (of pip's ``distribution``) that a table times taskqp against.
+
+    Raises:
+        SystemExit: It is not installed; the message says how to install the bench extra.
+    """
+    try:
+        return importlib.import_module(module)
+    except ModuleNotFoundError as error:
+        if error.name != module:
+            raise  # it is installed, but something it imports is not
+        raise SystemExit(
+            f"step_time.py: {distribution or module} is not installed: it is a peer of the "
+            'bench extra, installed by pip install -e ".[bench]" (or make bench)'
+        ) from None
 
 
 def timed(
@@ -203,7 +222,7 @@ def panda(steps: int, rounds: int) -> None:
         error = robot.frame_placement("panda_hand").translation - target(steps - 1).translation
         return samples, float(np.linalg.norm(error))
 
-    import placo  # the peer, on the same URDF
+    placo = peer("placo")  # the peer, on the same URDF
 
     share = example_robot_data_dir()
     os.environ.setdefault("ROS_PACKAGE_PATH", str(share))
@@ -550,7 +569,7 @@ def placo_loop(setup: Talos) -> Loop:
     (1e-3; an axis-align task whose world axis points at the point, set in the timed step)
     and the joints (1e-6) are soft: the ratios of taskqp's weighted levels 1–3.
     """
-    import placo
+    placo = peer("placo")
 
     robot = setup.robot
     q0 = robot.home
@@ -611,7 +630,7 @@ def pink_loop(setup: Talos) -> Loop:
     they are left out. pink gets its own model of the same URDF (it sets attributes on the
     model it is given).
     """
-    import pink
+    pink = peer("pink", "pin-pink")
 
     robot = setup.robot
     q0 = robot.home
@@ -691,7 +710,7 @@ def whole_body(steps: int, rounds: int) -> None:
         f"\nWhole-body stack, Talos (nv = {robot.nv}), {rounds} rounds of {steps} steps at 1 kHz "
         f"(after {WARMUP} untimed), in turn in blocks of {BLOCK}, the left hand on a 5 cm "
         f"circle; taskqp's rows per level {', '.join(map(str, rows))}"
-        + ("" if version is not None else "; pink is not installed: left out")
+        + ("" if version is not None else '; pink is left out: pip install -e ".[bench]" brings it')
     )
     pooled_table(samples)
     medians = {name: round_medians(samples[name]) for name in loops}
@@ -858,6 +877,8 @@ def main() -> None:
             raise SystemExit(f"--table: unknown {unknown}; known: {', '.join(TABLES)}")
     else:
         tables = ["paper"] if only is not None else list(TABLES)
+    if {"panda", "whole-body"} & set(tables):
+        peer("placo")  # before the first table, not after it
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
     if "paper" in tables:
         paper(args.steps, args.rounds, only)

@@ -1,5 +1,7 @@
 """taskqp: sensor-based, strictly prioritized robot task control."""
 
+from importlib import metadata as _metadata
+
 from . import geometry, robots, schemes, sensors, sims, tasks
 from .collision import CollisionScene, Distance
 from .exceptions import (
@@ -27,7 +29,10 @@ from .robot import Robot
 from .schemes import LevelReport, LevelStatus, SolveResult, available_solvers, solve
 from .stack import Stack
 
-__version__ = "0.1.0"
+try:  # the version of record is pyproject.toml's, read back from the installed metadata
+    __version__ = _metadata.version("taskqp")
+except _metadata.PackageNotFoundError:  # a source tree on sys.path, never installed
+    __version__ = "0+unknown"
 
 __all__ = [
     "CollisionScene",

@@ -13,11 +13,14 @@ Exit codes:
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from types import TracebackType
+from typing import TYPE_CHECKING, Any
 
+from . import __version__
 from .exceptions import InvalidInput, TaskQPError
 
 if TYPE_CHECKING:
@@ -35,21 +38,48 @@ _EXIT_CODES = (
 )
 
 
-class _Progress:
-    """The run's progress line (:func:`~taskqp.sims.kinematic.print_progress`).
+# tqdm's fields: n and total are simulated seconds; elapsed and remaining are wall time
+_BAR_FORMAT = "  t = {n:.1f} / {total:.1f} s |{bar:30}| {elapsed} elapsed, {remaining} left"
 
-    Attributes:
-        drawn: Whether the line was drawn at least once.
+
+class _Progress:
+    """The run's progress bar over simulated time, with the time left (a tqdm bar).
+
+    The loops of :mod:`taskqp.sims` call it as ``progress(t, duration)``. The bar is drawn
+    on standard error where that is a terminal, and not at all elsewhere (a log gets no
+    carriage returns, nor a line). As a context manager it closes the bar on the way out,
+    ending its line; after a run that ran to its end, the bar is full.
     """
 
     def __init__(self) -> None:
-        self.drawn = False
+        self._bar: Any = None  # the tqdm bar, made by the first call
 
     def __call__(self, t: float, duration: float) -> None:
-        from .sims.kinematic import print_progress
+        if self._bar is None:
+            from tqdm import tqdm
 
-        print_progress(t, duration)
-        self.drawn = True
+            self._bar = tqdm(total=duration, disable=None, bar_format=_BAR_FORMAT)
+        self._bar.update(min(t, duration) - self._bar.n)
+
+    def __enter__(self) -> _Progress:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        if self._bar is not None:
+            if kind is None:  # the run ran to its end
+                self._bar.update(self._bar.total - self._bar.n)
+            self._bar.close()
+            self._bar = None
+
+
+def _progress(args: argparse.Namespace) -> contextlib.AbstractContextManager[_Progress | None]:
+    """The run's progress bar (None with ``--quiet``), to run the loop in."""
+    return contextlib.nullcontext() if args.quiet else _Progress()
 
 
 def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
@@ -111,10 +141,11 @@ def _execute(args: argparse.Namespace, title: str) -> int:
         report.check_writable(out)  # before the run, not after it
     print(title)
     result: KinematicResult
-    if isinstance(config, SensingConfig):
-        result = run_sensing(config, progress=args.progress)
-    else:
-        result = run_kinematic(config, progress=args.progress)
+    with _progress(args) as progress:
+        if isinstance(config, SensingConfig):
+            result = run_sensing(config, progress=progress)
+        else:
+            result = run_kinematic(config, progress=progress)
     print(report.table(result))
     outcome = verdict.evaluate(
         result, robots.load("lwr4"), calibration, clearance=result.clearance or None
@@ -146,7 +177,7 @@ _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-b
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
-    "resolution": (80, 60),
+    "resolution": (80, 60),  # the parser's "80x60"
     "force": False,
     "activation_mode": "held",
     "together": False,
@@ -195,7 +226,8 @@ def _whole_body(args: argparse.Namespace) -> int:
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
     )
     run = run_humanoid if args.scenario == "humanoid" else run_mobile
-    result: AssemblyResult = run(config, progress=args.progress)
+    with _progress(args) as progress:
+        result: AssemblyResult = run(config, progress=progress)
     print(result.table())
     failures = result.failures()
     print("verdict: passed" if not failures else "verdict: FAILED\n  " + "\n  ".join(failures))
@@ -237,14 +269,42 @@ def _resolution(text: str) -> tuple[int, int]:
     return int(parts[0]), int(parts[1])
 
 
-def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
-    p.add_argument("--scheme", default="hqp", choices=["hqp", "projector"])
-    p.add_argument("--solver", default=None, help="QP back-end (see `taskqp solvers`)")
-    p.add_argument("--noise", default="kinect", choices=["none", "kinect"])
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Shows the default of each option that takes a value, as ``(default: …)``.
+
+    An option whose default is None says in its own help what None means; a flag (an
+    option that takes no value) is off unless given.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.nargs == 0 or "(default:" in (action.help or ""):
+            return action.help
+        return super()._get_help_string(action)
+
+
+def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str) -> None:
+    p.add_argument(
+        "--scheme",
+        default="hqp",
+        choices=["hqp", "projector"],
+        help="hierarchical QP, or the null-space projector recursion",
+    )
+    p.add_argument(
+        "--solver",
+        default=None,
+        help="QP back-end, see `taskqp solvers` (default: the scheme's own choice: daqp_native "
+        "for hqp; the projector has only numpy and ignores this)",
+    )
+    p.add_argument(
+        "--noise",
+        default="kinect",
+        choices=["none", "kinect"],
+        help="depth noise: none, or a Kinect's axial noise, growing with the depth",
+    )
     p.add_argument("--dropout", type=float, default=0.0, help="missing depth pixels, 0–1")
     p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
     p.add_argument(
-        "--resolution", type=_resolution, default=(80, 60), help="depth image WxH (up to 320x240)"
+        "--resolution", type=_resolution, default="80x60", help="depth image WxH (up to 320x240)"
     )
     p.add_argument("--calib-trans", type=float, default=0.10, help="calibration error [m]")
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")
@@ -258,14 +318,14 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
         "--duration",
         type=_duration,
         default=None,
-        help=f"seconds [default 6, 10 for redundancy; at most {MAX_DURATION:g}]",
+        help=f"seconds, at most {MAX_DURATION:g} (default: {duration})",
     )
     p.add_argument(
         "--activation-mode",
         default="held",
         choices=["held", "enabled"],
         help="a sub-task before its time: in the stack with its distance held (the paper's "
-        "reading, default), or out of it",
+        "reading), or out of it",
     )
     p.add_argument(
         "--together",
@@ -284,9 +344,17 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None) -> None:
         help="search each frame's planes from scratch (not from the previous frame's)",
     )
     p.add_argument("--kinematic", action="store_true", help="known planes, no sensor")
-    p.add_argument("--out", default=out, help=f"results folder (default {out})")
+    p.add_argument(
+        "--out",
+        default=out,
+        help="results folder" + ("" if out is not None else " (default: none, nothing is written)"),
+    )
     p.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (it is drawn only where standard error is a terminal)",
+    )
 
 
 def _solvers(args: argparse.Namespace) -> int:
@@ -312,49 +380,47 @@ def parser() -> argparse.ArgumentParser:
         prog="taskqp",
         description="Sensor-based, strictly prioritized robot task control.",
         epilog=_EXIT_CODES,
+        formatter_class=_HelpFormatter,
     )
+    top.add_argument("--version", action="version", version=f"taskqp {__version__}")
     sub = top.add_subparsers(dest="command", required=True)
     demo = sub.add_parser(
         "demo",
         help="the paper's shelf experiment with the depth sensor, 10 cm / 10° error",
         epilog=_EXIT_CODES,
+        formatter_class=_HelpFormatter,
     )
-    _add_run_options(demo, "results/demo")
+    _add_run_options(demo, "results/demo", "6")
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
         help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos) or mobile "
         "(TIAGo), the last two against known planes",
         epilog=_EXIT_CODES,
+        formatter_class=_HelpFormatter,
     )
     run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid", "mobile"])
-    _add_run_options(run, None)
+    _add_run_options(run, None, "10 for redundancy, 6 for the others")
     run.set_defaults(func=_run)
-    sub.add_parser("solvers", help="list the installed QP back-ends").set_defaults(func=_solvers)
-    sub.add_parser("robots", help="list the robot models").set_defaults(func=_robots)
+    for name, what, func in (
+        ("solvers", "list the installed QP back-ends", _solvers),
+        ("robots", "list the robot models", _robots),
+    ):
+        sub.add_parser(name, help=what, formatter_class=_HelpFormatter).set_defaults(func=func)
     return top
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``taskqp`` command; returns its exit code (see the module's)."""
     args = parser().parse_args(argv)
-    args.progress = None if getattr(args, "quiet", True) else _Progress()
     try:
         return int(args.func(args))
-    except KeyboardInterrupt:
-        _end_progress_line(args.progress)
+    except KeyboardInterrupt:  # the progress bar's line is ended by then
         print("taskqp: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except TaskQPError as exc:
-        _end_progress_line(args.progress)
         print(f"taskqp: error: {exc}", file=sys.stderr)
         return EXIT_ERROR
-
-
-def _end_progress_line(progress: _Progress | None) -> None:
-    """Start a new line if the progress line was drawn (it may have been left open)."""
-    if progress is not None and progress.drawn:
-        sys.stderr.write("\n")
 
 
 if __name__ == "__main__":  # pragma: no cover

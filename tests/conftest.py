@@ -1,4 +1,4 @@
-"""Shared fixtures: robots (loaded once per session) and the installed back-ends."""
+"""Shared fixtures: the robots (the arms once per session, the whole-body ones per module)."""
 
 from __future__ import annotations
 
@@ -24,6 +24,18 @@ def panda() -> tq.Robot:
 @pytest.fixture(scope="session")
 def iiwa14() -> tq.Robot:
     return tq.robots.load("iiwa14")
+
+
+# The whole-body robots, one per test module: their tests move them, hold their feet, add
+# obstacles to their collision scenes.
+@pytest.fixture(scope="module")
+def talos() -> tq.Robot:
+    return tq.robots.load("talos")
+
+
+@pytest.fixture(scope="module")
+def go2() -> tq.Robot:
+    return tq.robots.load("go2")
 
 
 @pytest.fixture(params=["lwr4", "panda"])

@@ -9,16 +9,6 @@ import pytest
 import taskqp as tq
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
-@pytest.fixture(scope="module")
-def go2() -> tq.Robot:
-    return tq.robots.load("go2")
-
-
 def _angular_momentum(robot: tq.Robot, qdot: np.ndarray) -> np.ndarray:
     """``L`` about the centre of mass at ``(q, q̇)``, from Pinocchio's own computation."""
     data = robot.model.createData()

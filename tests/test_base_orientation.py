@@ -12,16 +12,6 @@ import taskqp as tq
 E_Z = np.array([0.0, 0.0, 1.0])
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
-@pytest.fixture(scope="module")
-def go2() -> tq.Robot:
-    return tq.robots.load("go2")
-
-
 def _with_base(robot: tq.Robot, R: np.ndarray) -> np.ndarray:
     """The home configuration with the free flyer turned to ``R`` (world)."""
     q = robot.home

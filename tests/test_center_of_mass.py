@@ -9,11 +9,6 @@ import pytest
 import taskqp as tq
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
 def _mean_of_link_masses(robot: tq.Robot, q: np.ndarray) -> np.ndarray:
     """Σ mᵢ cᵢ / Σ mᵢ from each body's inertia placed by forward kinematics."""
     data = robot.model.createData()

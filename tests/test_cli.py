@@ -1,15 +1,27 @@
-"""The taskqp command: help, demo output and files, error exit codes."""
+"""The taskqp command: help, demo output and files, error exit codes, progress, packaging."""
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import json
 import multiprocessing
-from collections.abc import Sequence
+import os
+import re
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator, Sequence
+from importlib import metadata, resources
 from pathlib import Path
 
 import pytest
 
+import taskqp
+from taskqp import cli
 from taskqp.cli import EXIT_ERROR, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_PASSED, main
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def _strict_json(path: Path) -> dict:
@@ -216,19 +228,17 @@ def test_bad_values_exit_2_with_a_named_error(
 
 
 def _interrupt_on_second_report(monkeypatch: pytest.MonkeyPatch) -> None:
-    """The progress line is drawn once, then the next report raises KeyboardInterrupt."""
-    import taskqp.sims.kinematic as kinematic
-
-    real = kinematic.print_progress
+    """The progress bar takes one report, then the next report raises KeyboardInterrupt."""
+    real = cli._Progress.__call__
     calls = []
 
-    def progress(t: float, duration: float) -> None:
+    def progress(self: cli._Progress, t: float, duration: float) -> None:
         calls.append(t)
         if len(calls) > 1:
             raise KeyboardInterrupt
-        real(t, duration)
+        real(self, t, duration)
 
-    monkeypatch.setattr(kinematic, "print_progress", progress)
+    monkeypatch.setattr(cli._Progress, "__call__", progress)
 
 
 @pytest.mark.parametrize("loop", ["kinematic", "sensor, parallel"])
@@ -250,8 +260,190 @@ def test_ctrl_c_stops_cleanly(
         args += ["--noise", "none", "--resolution", "40x30", "--pipeline", "parallel"]
     assert main(args) == EXIT_INTERRUPTED
     captured = capsys.readouterr()
-    assert captured.err.startswith("\r  [")  # the progress line was drawn, then left
-    assert captured.err.endswith("\ntaskqp: interrupted\n")
+    assert captured.err == "taskqp: interrupted\n"  # not a terminal: no progress bar
     assert "Traceback" not in captured.err
     assert not (tmp_path / "summary.json").exists()
     assert multiprocessing.active_children() == []
+
+
+def test_version_is_the_installed_distribution_s(capsys: pytest.CaptureFixture[str]) -> None:
+    """``taskqp --version`` prints ``taskqp <version>``, the version of the installed metadata."""
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out == f"taskqp {metadata.version('taskqp')}\n"
+    assert taskqp.__version__ == metadata.version("taskqp")  # one source: pyproject.toml
+
+
+def _commands(top: argparse.ArgumentParser) -> Iterator[tuple[str, argparse.ArgumentParser]]:
+    """The top parser and each sub-command's, with its name."""
+    yield "taskqp", top
+    for action in top._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            yield from action.choices.items()
+
+
+def _option_help(help_text: str) -> dict[str, str]:
+    """Each option's entry of a ``--help`` text, by its first option string, on one line."""
+    entries: dict[str, str] = {}
+    current = None
+    for line in help_text.splitlines():
+        match = re.match(r"^  (-[\w-]+)", line)
+        if match:
+            current = match.group(1)
+            entries[current] = line
+        elif current is not None and line.startswith("   "):
+            entries[current] += " " + line.strip()
+        else:
+            current = None
+    return {k: " ".join(v.split()) for k, v in entries.items()}
+
+
+def test_every_option_s_default_is_in_its_help(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each sub-command's ``--help`` shows the default of every option that takes a value.
+
+    The options and their defaults come from the parser itself. A default of None is said in
+    words (never "None"); a flag, which takes no value, is off unless given. No entry says
+    its default twice.
+    """
+    monkeypatch.setenv("COLUMNS", "200")  # argparse wraps at the terminal's width
+    checked = 0
+    for name, command in _commands(cli.parser()):
+        entries = _option_help(command.format_help())
+        for action in command._actions:
+            if not action.option_strings or action.nargs == 0:
+                continue
+            entry = entries[action.option_strings[0]]
+            if action.default is None:
+                assert "(default: " in entry and "None" not in entry, (name, entry)
+            else:
+                assert f"(default: {action.default})" in entry, (name, entry)
+            assert entry.count("default") == 1, (name, entry)
+            checked += 1
+    assert checked >= 2 * 13  # demo's and run's value options
+
+
+def test_progress_to_a_non_terminal_writes_no_carriage_return(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Without --quiet, a run whose standard error is not a terminal prints no progress."""
+    args = ["run", "shelf", "--kinematic", "--duration", "1", "--no-plots"]
+    assert main([*args, "--out", str(tmp_path)]) == EXIT_FAILED  # walls 1 and 2 never start
+    captured = capsys.readouterr()
+    assert "\r" not in captured.err and "\r" not in captured.out
+    assert captured.err == ""
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="needs a POSIX pseudo-terminal")
+@pytest.mark.parametrize("interrupted", [False, True])
+def test_progress_bar_on_a_terminal(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    interrupted: bool,
+) -> None:
+    """On a terminal (a pty) the run draws a tqdm bar of simulated time with the time left.
+
+    Its line is ended when the run ends: full after a whole run; after Ctrl-C, where it
+    stopped, with "taskqp: interrupted" on a line of its own.
+    """
+    import fcntl
+    import struct
+    import termios
+    import tty
+
+    master, slave = os.openpty()
+    tty.setraw(slave)  # no newline translation: the bytes read are the bytes written
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # 100 columns
+    terminal = os.fdopen(slave, "w", encoding="utf-8")
+    received: list[bytes] = []
+
+    def drain() -> None:
+        while True:
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # EIO: the terminal's other end is closed
+                return
+            if not chunk:
+                return
+            received.append(chunk)
+
+    reader = threading.Thread(target=drain)
+    reader.start()
+    if interrupted:
+        _interrupt_on_second_report(monkeypatch)
+    monkeypatch.setattr(sys, "stderr", terminal)
+    args = ["run", "shelf", "--kinematic", "--duration", "1", "--no-plots", "--out"]
+    try:
+        code = main([*args, str(tmp_path)])
+    finally:
+        terminal.close()
+        reader.join(timeout=10)
+        os.close(master)
+    shown = b"".join(received).decode()
+    assert "\r  t = 0.0 / 1.0 s |" in shown and " elapsed, " in shown and " left" in shown
+    if interrupted:
+        assert code == EXIT_INTERRUPTED
+        assert "1.0 / 1.0 s" not in shown
+        assert shown.endswith(" left\ntaskqp: interrupted\n")
+    else:
+        assert code == EXIT_FAILED  # walls 1 and 2 never start
+        assert shown.endswith(" left\n") and "\r  t = 1.0 / 1.0 s |" in shown
+    assert "Traceback" not in shown
+    capsys.readouterr()
+
+
+def test_distribution_ships_its_licence_and_type_marker() -> None:
+    """The installed distribution carries LICENSE (Apache-2.0) and taskqp/py.typed (PEP 561)."""
+    dist = metadata.distribution("taskqp")
+    assert dist.metadata["License-Expression"] == "Apache-2.0"
+    (licence,) = [f for f in dist.files or [] if f.name == "LICENSE"]
+    text = licence.read_text()
+    assert text.startswith("Copyright 2026 the taskqp authors\n")
+    assert "Apache License\n" in text and "Version 2.0, January 2004" in text
+    assert "END OF TERMS AND CONDITIONS" in text
+    assert (resources.files("taskqp") / "py.typed").is_file()
+
+
+def test_placo_is_a_bench_extra_only() -> None:
+    """The ``bench`` extra holds placo and pink; taskqp's core needs neither.
+
+    Every module of taskqp imports with placo made unimportable.
+    """
+    requires = metadata.requires("taskqp") or []
+    core = [r for r in requires if "extra ==" not in r]
+    assert not [r for r in core if r.startswith(("placo", "pin-pink"))]
+    assert "pin==3.8.0" in core and "tqdm>=4.66" in core
+    assert 'placo==0.10.2; extra == "bench"' in requires
+    assert 'pin-pink==4.4.0; extra == "bench"' in requires
+    code = (
+        "import importlib, pkgutil, sys\n"
+        "sys.modules['placo'] = None\n"
+        "import taskqp\n"
+        "for m in pkgutil.walk_packages(taskqp.__path__, 'taskqp.'):\n"
+        "    importlib.import_module(m.name)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+
+
+def test_step_time_names_the_bench_extra_when_placo_is_missing(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``benchmarks/step_time.py`` without placo stops before its first table, saying how."""
+    spec = importlib.util.spec_from_file_location("step_time", ROOT / "benchmarks/step_time.py")
+    assert spec is not None and spec.loader is not None
+    step_time = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "step_time", step_time)
+    spec.loader.exec_module(step_time)
+    monkeypatch.setitem(sys.modules, "placo", None)  # import placo: ModuleNotFoundError
+    for table in ("panda", "whole-body"):
+        monkeypatch.setattr(sys, "argv", ["step_time.py", "--table", table, "--steps", "10"])
+        with pytest.raises(SystemExit) as info:
+            step_time.main()
+        message = str(info.value.code)
+        assert message.startswith("step_time.py: placo is not installed")
+        assert 'pip install -e ".[bench]" (or make bench)' in message
+    assert capsys.readouterr().out == ""  # no table started
+    with pytest.raises(SystemExit, match="pin-pink is not installed"):
+        step_time.peer("pink_not_installed", "pin-pink")

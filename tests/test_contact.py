@@ -10,11 +10,6 @@ from _helpers import HQP_SOLVERS
 import taskqp as tq
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
 def test_rows_are_those_of_the_pose_or_the_position(talos: tq.Robot) -> None:
     """A 6-D contact is FramePose to its placement, a point contact FramePosition."""
     talos.update(talos.home)

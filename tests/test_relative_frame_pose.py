@@ -12,11 +12,6 @@ HANDS = ("arm_right_7_link", "arm_left_7_link")  # B placed in A
 IDENTITY = pin.SE3.Identity()
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
 def test_error_is_the_pose_of_b_in_a(talos: tq.Robot) -> None:
     """At T_AB* = T_AB the error is zero; a target 5 cm off along A's x reads 5 cm."""
     talos.update(talos.home)

@@ -24,11 +24,6 @@ EXPECTED = {
 }
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
 def _random_q(robot: tq.Robot, rng: np.random.Generator) -> np.ndarray:
     """A configuration within the joint limits, the free flyer within 1 m and normalized."""
     lower = np.maximum(robot.lower, -1.0)

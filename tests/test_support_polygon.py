@@ -14,11 +14,6 @@ SOLE = [[0.10, 0.06, 0.0], [0.10, -0.06, 0.0], [-0.10, -0.06, 0.0], [-0.10, 0.06
 FEET = ["left_sole_link", "right_sole_link"]
 
 
-@pytest.fixture(scope="module")
-def talos() -> tq.Robot:
-    return tq.robots.load("talos")
-
-
 def test_the_hull_of_two_feet(talos: tq.Robot) -> None:
     """At half sitting the polygon is the 4 outer corners of the two soles, counter-clockwise."""
     talos.update(talos.home)

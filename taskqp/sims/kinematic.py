@@ -8,7 +8,6 @@ against the true planes, in strict priority under joint and velocity limits (pap
 
 from __future__ import annotations
 
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -431,13 +430,3 @@ class Releases:
     def _set_gain(self, name: str) -> None:
         acting = self.released(name) and not self.lost[name]
         self.subtasks[name].gain = self.gain if acting else 0.0
-
-
-def print_progress(t: float, duration: float) -> None:
-    """A one-line progress bar on standard error."""
-    width = 30
-    done = int(width * min(t / duration, 1.0))
-    sys.stderr.write(f"\r  [{'#' * done}{'.' * (width - done)}] t = {t:4.1f} / {duration:.1f} s")
-    if t + 0.5 > duration:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
