@@ -25,10 +25,20 @@ $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed-run
 	$(BIN)/taskqp demo
 
+# tests/test_replay.py opens the replay in headless chromium: installed here if it is missing
+# and root or sudo (without a password) can install it; without it that test is skipped,
+# except where CI=true, where it fails
 test: $(VENV)/.installed-dev
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
+	@if ! command -v chromium >/dev/null 2>&1 && command -v apt-get >/dev/null 2>&1; then \
+		if [ "$$(id -u)" = 0 ]; then SUDO=; \
+		elif command -v sudo >/dev/null 2>&1 && sudo -n true 2>/dev/null; then SUDO=sudo; \
+		else echo "chromium is missing, and neither root nor sudo can install it"; exit 0; fi; \
+		$$SUDO apt-get update -q && \
+		$$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; \
+	fi
 	$(BIN)/python -m pytest
 
 bench: $(VENV)/.installed-bench

@@ -22,7 +22,7 @@ import daqp
 import numpy as np
 
 import taskqp as tq
-from taskqp._kernels import daqp_rows, plain
+from taskqp._compiled import daqp_rows, plain
 from taskqp.robots.build import assembly_arm
 from taskqp.schemes.base import relative_gaps
 from taskqp.stack import stack_rows

@@ -16,12 +16,17 @@ The tests compare each kernel with its numpy function; ``benchmarks/task_rows.py
 ``worst_violations`` (the native mode's row selection and each level's worst violation)
 have their numpy forms in ``tests/test_kernels.py`` only.
 
-The kernels are compiled once and cached on disk (numba's ``cache=True``, next to this file
-or in the user's cache directory where it is read-only; where neither is writable they are
-compiled at each import instead); importing this module loads them and runs each once, so
-that no control step pays for a compilation. Their callers hand them C-ordered float64
-arrays only (the tasks' checked attributes, :func:`plain` for the stacked rows): other
-kinds would each compile a variant of their own.
+``import taskqp`` does not import this module, and importing it imports numba and compiles
+nothing. The package reaches each kernel through its handle in :mod:`taskqp._compiled`,
+which compiles it (or loads it from the disk cache) for the arrays of
+:func:`example_arguments` when the task or the stack that uses it is constructed (the
+projector's at its first solve), so that no control step of a constructed stack pays for
+a compilation. The compiled code is cached on disk (numba's ``cache=True``, next to this
+file or in the user's cache directory where it is read-only; where neither is writable a
+kernel is compiled in each process that uses it instead). Their callers hand them
+C-ordered float64 arrays only (the tasks' checked attributes,
+:func:`taskqp._compiled.plain` for the stacked rows): other kinds would each compile a
+variant of their own.
 """
 
 from __future__ import annotations
@@ -34,18 +39,17 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from ._compiled import UNBOUNDED
+
 _F64 = NDArray[np.float64]
 
-# a bound this large is none, for DAQP (and the other back-ends): ±inf are clamped to it
-UNBOUNDED = 1e30
 
-
-def _compiled(function: Callable[..., Any]) -> Any:
+def _jit(function: Callable[..., Any]) -> Any:
     """``njit`` with numba's disk cache, or without it where no cache directory is writable.
 
     numba refuses ``cache=True`` when neither the package's directory nor the user's cache
     directory can be written (a read-only install run by a user without a home, say); the
-    kernels are then compiled at each import rather than not at all.
+    kernels are then compiled in each process that makes them ready rather than not at all.
     """
     try:
         return njit(cache=True)(function)
@@ -53,7 +57,7 @@ def _compiled(function: Callable[..., Any]) -> Any:
         return njit(function)
 
 
-@_compiled
+@_jit
 def point_plane_rows(
     plane: NDArray[np.float64],
     T: NDArray[np.float64],
@@ -97,7 +101,7 @@ def point_plane_rows(
     return delta, A
 
 
-@_compiled
+@_jit
 def gaze_rows(
     target: NDArray[np.float64],
     T: NDArray[np.float64],
@@ -144,7 +148,7 @@ def gaze_rows(
     return e, A, r
 
 
-@_compiled
+@_jit
 def daqp_rows(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -203,7 +207,7 @@ def daqp_rows(
     return kept, bu, bl, sense, breaks[:levels]
 
 
-@_compiled
+@_jit
 def worst_violations(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -252,7 +256,7 @@ def worst_violations(
     return out
 
 
-@_compiled
+@_jit
 def projector_recursion(
     qdot: NDArray[np.float64],
     P: NDArray[np.float64],
@@ -298,7 +302,7 @@ def projector_recursion(
     return velocities, projectors
 
 
-@_compiled
+@_jit
 def projector_rows(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -367,7 +371,7 @@ def projector_rows(
     )
 
 
-@_compiled
+@_jit
 def projector_first_past(
     values: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -390,7 +394,7 @@ def projector_first_past(
     return -1
 
 
-@_compiled
+@_jit
 def projector_saturated_step(
     qdot: NDArray[np.float64],
     P: NDArray[np.float64],
@@ -487,7 +491,7 @@ def projector_saturated_step(
     return best_qdot, best_P, best_value, best_scale, held[:best_count].copy()
 
 
-@_compiled
+@_jit
 def projector_solve(
     A: NDArray[np.float64],
     lower: NDArray[np.float64],
@@ -567,37 +571,24 @@ def projector_solve(
     return qdot, scales, held_at, held_place, level, index
 
 
-def plain(array: NDArray[np.float64]) -> NDArray[np.float64]:
-    """``array`` as the kernels are compiled for: C-ordered, float64 and writable.
-
-    A copy otherwise (a task's shared, read-only rows; a custom task's strided or float32
-    ones), so that one compiled variant serves every call and no step compiles another.
-    """
-    flags = array.flags
-    if array.dtype == np.float64 and flags.c_contiguous and flags.writeable:
-        return array
-    return np.array(array, dtype=np.float64, order="C")
-
-
-def _warm_up() -> None:
-    """Compile (or load) each kernel for the array kinds the tasks pass to it.
+def example_arguments(name: str) -> tuple[object, ...]:
+    """Arguments of the kinds that kernel ``name``'s callers pass, to compile it for.
 
     The frame's pose and Jacobian are the robot's read-only, C-ordered arrays; the plane,
     the points, the target and the axis are the tasks' own writable ones; the stacked rows
-    are plain (:func:`plain` makes them so).
+    are plain (:func:`taskqp._compiled.plain` makes them so). The projector's parts compile
+    with ``projector_solve``, for the arrays it hands them (the tests that call them alone
+    compile them for themselves).
     """
-    T = np.eye(4)
-    J = np.zeros((6, 1))
+    T, J = np.eye(4), np.zeros((6, 1))
     T.setflags(write=False)
     J.setflags(write=False)
-    point_plane_rows(np.array([0.0, 0.0, 1.0, 0.0]), T, np.zeros((1, 3)), J)
-    gaze_rows(np.ones(3), T, np.array([0.0, 0.0, 1.0]), J)
-    rows, bounds, sizes = np.ones((1, 1)), np.zeros(1), np.ones(1, np.intp)
-    daqp_rows(rows, bounds, bounds, np.ones(1), sizes)
-    worst_violations(rows, bounds, bounds, np.zeros(1), sizes)
-    # the projector's parts compile with it, for the arrays it hands them (and the tests
-    # that call them alone compile them for themselves)
-    projector_solve(rows, bounds, bounds, np.ones(1), sizes, 0.0, 0.0, 1.0, 0.0, 0.0)
-
-
-_warm_up()
+    rows, bounds, weight, sizes = np.ones((1, 1)), np.zeros(1), np.ones(1), np.ones(1, np.intp)
+    examples: dict[str, tuple[object, ...]] = {
+        "point_plane_rows": (np.array([0.0, 0.0, 1.0, 0.0]), T, np.zeros((1, 3)), J),
+        "gaze_rows": (np.ones(3), T, np.array([0.0, 0.0, 1.0]), J),
+        "daqp_rows": (rows, bounds, bounds, weight, sizes),
+        "worst_violations": (rows, bounds, bounds, np.zeros(1), sizes),
+        "projector_solve": (rows, bounds, bounds, weight, sizes, 0.0, 0.0, 1.0, 0.0, 0.0),
+    }
+    return examples[name]

@@ -24,6 +24,7 @@ from . import __version__
 from .exceptions import InvalidInput, TaskQPError
 
 if TYPE_CHECKING:
+    from .sims.assembly import AssemblyResult
     from .sims.kinematic import KinematicConfig, KinematicResult
     from .sims.sensing import SensingConfig
 
@@ -118,6 +119,7 @@ def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
         resolution=args.resolution,
         pipeline=args.pipeline,
         predict_planes=not args.no_predict,
+        cloud_points=_replay_points() if args.html else 0,
     )
 
 
@@ -136,7 +138,7 @@ def _execute(args: argparse.Namespace, title: str) -> int:
                 f"calibration error {calibration.detail}; --force runs it anyway "
                 "(its verdict then fails)"
             )
-    out = None if args.out is None else Path(args.out)
+    out = _out(args)
     if out is not None:
         report.check_writable(out)  # before the run, not after it
     print(title)
@@ -153,8 +155,43 @@ def _execute(args: argparse.Namespace, title: str) -> int:
     print(outcome.text())
     if out is not None:
         files = report.write(result, out, plots=not args.no_plots, verdict=outcome)
+        if args.html:
+            files.append(_write_replay(result, out, args))
         print(f"wrote {', '.join(str(f) for f in files)}")
     return EXIT_PASSED if outcome.passed else EXIT_FAILED
+
+
+def _out(args: argparse.Namespace) -> Path | None:
+    """The ``--out`` folder (None: none); ``--html`` needs one."""
+    if args.html and args.out is None:
+        raise InvalidInput("--html: expected --out FOLDER too (replay.html is written there)")
+    return None if args.out is None else Path(args.out)
+
+
+def _replay_points() -> int:
+    """The points of each depth frame that the replay shows (:class:`ReplayConfig`)."""
+    from .replay import ReplayConfig
+
+    return ReplayConfig().max_points
+
+
+def _write_replay(
+    result: KinematicResult | AssemblyResult, out: Path, args: argparse.Namespace
+) -> Path:
+    """``replay.html`` of the run in ``out`` (:mod:`taskqp.replay`), said on a line; its path."""
+    from . import replay, robots
+    from .sims.assembly import AssemblyResult
+
+    name = "demo" if args.command == "demo" else f"run {args.scenario}"
+    config = replay.ReplayConfig(title=f"taskqp {name}")
+    if isinstance(result, AssemblyResult):
+        view = replay.assembly_replay(result, config)
+    else:
+        view = replay.arm_replay(result, robots.load("lwr4"), config)
+    path = view.write(out / "replay.html")
+    size = path.stat().st_size / 1e6
+    print(f"replay: {path} ({size:.1f} MB, one file: open it in a browser, offline)")
+    return path
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -195,7 +232,7 @@ _WHOLE_BODY = {
 def _whole_body(args: argparse.Namespace) -> int:
     """``taskqp run humanoid|mobile``: a whole-body robot places the part, known planes."""
     from .sims import report
-    from .sims.assembly import AssemblyConfig, AssemblyResult
+    from .sims.assembly import AssemblyConfig
     from .sims.humanoid import run_humanoid
     from .sims.mobile import run_mobile
 
@@ -217,7 +254,7 @@ def _whole_body(args: argparse.Namespace) -> int:
         calib_rot=args.calib_rot,
         seed=args.seed,
     )
-    out = None if args.out is None else Path(args.out)
+    out = _out(args)
     if out is not None:
         report.check_writable(out)
     print(
@@ -233,6 +270,8 @@ def _whole_body(args: argparse.Namespace) -> int:
     print("verdict: passed" if not failures else "verdict: FAILED\n  " + "\n  ".join(failures))
     if out is not None:
         files = result.write(out, plots=not args.no_plots)
+        if args.html:
+            files.append(_write_replay(result, out, args))
         print(f"wrote {', '.join(str(f) for f in files)}")
     return EXIT_PASSED if not failures else EXIT_FAILED
 
@@ -391,6 +430,12 @@ def parser() -> argparse.ArgumentParser:
         formatter_class=_HelpFormatter,
     )
     _add_run_options(demo, "results/demo", "6")
+    demo.add_argument(
+        "--no-html",
+        dest="html",
+        action="store_false",
+        help="skip replay.html, the run in one HTML file to open in a browser (written by default)",
+    )
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
@@ -401,6 +446,11 @@ def parser() -> argparse.ArgumentParser:
     )
     run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid", "mobile"])
     _add_run_options(run, None, "10 for redundancy, 6 for the others")
+    run.add_argument(
+        "--html",
+        action="store_true",
+        help="also write replay.html into --out: the run in one HTML file to open in a browser",
+    )
     run.set_defaults(func=_run)
     for name, what, func in (
         ("solvers", "list the installed QP back-ends", _solvers),

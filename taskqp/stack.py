@@ -6,6 +6,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
+from . import _compiled
 from ._validation import check_type
 from .exceptions import InvalidInput, InvalidType
 from .robot import Robot
@@ -128,6 +129,7 @@ class Stack:
                 seen[id(t)] = k
             self.levels.append(tasks)
         self._disabled: set[int] = set()
+        _compiled.ready(*_compiled.STEP_KERNELS)  # compiled (or loaded) now, not in a step
 
     def __len__(self) -> int:
         return len(self.levels)

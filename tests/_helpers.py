@@ -44,22 +44,23 @@ def closed_loop(robot: tq.Robot, stack: tq.Stack, steps: int, dt: float, **solve
 class RowsTask(tq.tasks.InequalityTask):
     """A task with fixed rows ``lower ≤ A q̇ ≤ upper``: random stacks for the scheme tests."""
 
-    def __init__(self, A, lower, upper, name: str = "rows"):
+    def __init__(self, A, lower, upper, name: str = "rows", weights=None):
         super().__init__(1.0, 1.0, name)
         self.A = np.atleast_2d(np.asarray(A, float))
         self.lower = np.asarray(lower, float)
         self.upper = np.asarray(upper, float)
+        self.weights = np.ones(self.A.shape[0]) if weights is None else np.asarray(weights, float)
         self.inequality = bool(np.any(self.lower != self.upper))  # type: ignore[misc]
 
     def linearize(self, robot: tq.Robot) -> tq.tasks.Rows:
         return tq.tasks.Rows(
-            self.A.copy(), self.lower.copy(), self.upper.copy(), np.ones(self.A.shape[0])
+            self.A.copy(), self.lower.copy(), self.upper.copy(), self.weights.copy()
         )
 
 
-def equality(A, b, name: str = "eq") -> RowsTask:
-    """Rows ``A q̇ = b``."""
-    return RowsTask(A, b, b, name)
+def equality(A, b, name: str = "eq", weights=None) -> RowsTask:
+    """Rows ``A q̇ = b`` (weights 1 unless given)."""
+    return RowsTask(A, b, b, name, weights)
 
 
 def random_stack(seed: int, harsh: bool = False, nv: int = 7) -> list[Level]:

@@ -13,8 +13,15 @@ import pinocchio as pin
 import pytest
 
 import taskqp as tq
-from taskqp.geometry import PlaneFit, PlaneTracker, extract_planes, fit_plane, ransac_plane
-from taskqp.geometry.fitting import MAX_COORDINATE
+from taskqp.geometry import (
+    ExtractionConfig,
+    PlaneFit,
+    PlaneTracker,
+    extract_planes,
+    fit_plane,
+    ransac_plane,
+)
+from taskqp.geometry.least_squares import MAX_COORDINATE
 
 NAN = float("nan")
 SHELF = tq.Plane(0.0, 0.0, 1.0, -0.1)
@@ -95,32 +102,32 @@ CASES: dict[str, tuple[Callable[[], object], type[Exception], str]] = {
     ),
     # extraction
     "extract max_planes=-1": (
-        lambda: extract_planes(_cloud(), max_planes=-1),
+        lambda: extract_planes(_cloud(), ExtractionConfig(max_planes=-1)),
         tq.InvalidParameter,
         "max_planes: expected an integer >= 1, got -1",
     ),
     "extract max_planes=1.5": (
-        lambda: extract_planes(_cloud(), max_planes=1.5),
+        lambda: extract_planes(_cloud(), ExtractionConfig(max_planes=1.5)),
         tq.InvalidParameter,
         "max_planes: expected an integer >= 1, got 1.5",
     ),
     "extract min_inliers=-1": (
-        lambda: extract_planes(_cloud(), min_inliers=-1),
+        lambda: extract_planes(_cloud(), ExtractionConfig(min_inliers=-1)),
         tq.InvalidParameter,
         "min_inliers: expected an integer >= 3, got -1",
     ),
     "extract iterations=0": (
-        lambda: extract_planes(_cloud(), iterations=0),
+        lambda: extract_planes(_cloud(), ExtractionConfig(iterations=0)),
         tq.InvalidParameter,
         "iterations: expected an integer >= 1, got 0",
     ),
     "extract iterations=1.5": (
-        lambda: extract_planes(_cloud(), iterations=1.5),
+        lambda: extract_planes(_cloud(), ExtractionConfig(iterations=1.5)),
         tq.InvalidParameter,
         "iterations: expected an integer >= 1, got 1.5",
     ),
     "extract threshold=NaN": (
-        lambda: extract_planes(_cloud(), threshold=NAN),
+        lambda: extract_planes(_cloud(), ExtractionConfig(threshold=NAN)),
         tq.InvalidParameter,
         r"threshold: expected a finite number > 0 \[m\], got nan",
     ),
@@ -253,12 +260,12 @@ def test_transformed_takes_a_rigid_matrix_as_its_se3() -> None:
 def test_a_cloud_far_from_the_origin_is_still_extracted() -> None:
     """A cloud scaled by 1e6 (within the coordinate limit) gives the same two planes."""
     assert 1e6 * 2 < MAX_COORDINATE
-    near = extract_planes(_cloud(), max_planes=2, min_inliers=3)
-    far = extract_planes(_cloud(1e6), max_planes=2, threshold=5e3, min_inliers=3)
+    near = extract_planes(_cloud(), ExtractionConfig(max_planes=2, min_inliers=3))
+    far = extract_planes(_cloud(1e6), ExtractionConfig(max_planes=2, threshold=5e3, min_inliers=3))
     assert [f.count for f in near] == [f.count for f in far] == [200, 200]
     for a, b in zip(near, far, strict=True):
         np.testing.assert_allclose(a.plane.normal, b.plane.normal, atol=1e-9)
-    assert len(extract_planes(_cloud(), max_planes=1)) == 1
+    assert len(extract_planes(_cloud(), ExtractionConfig(max_planes=1))) == 1
 
 
 def test_tracker_takes_any_sequence_of_fits_and_checks_settings_set_later() -> None:
@@ -271,3 +278,18 @@ def test_tracker_takes_any_sequence_of_fits_and_checks_settings_set_later() -> N
     with pytest.raises(tq.InvalidParameter, match="max_offset: expected a finite number > 0"):
         tracker.update([fit])
     assert tracker.planes["shelf"].lost_frames == 1  # left as the last good update made it
+
+
+def test_extraction_settings_are_keyword_only_frozen_and_typed() -> None:
+    """``ExtractionConfig`` takes names only, cannot change once checked, and is required."""
+    from dataclasses import FrozenInstanceError
+
+    config = ExtractionConfig(threshold=0.003)
+    assert config.threshold == 0.003 and config.max_planes == 3
+    with pytest.raises(TypeError):
+        ExtractionConfig(3)  # type: ignore[misc]
+    with pytest.raises(FrozenInstanceError):
+        config.threshold = 0.01  # type: ignore[misc]
+    cloud = np.random.default_rng(0).uniform(-1.0, 1.0, (100, 3))
+    with pytest.raises(tq.InvalidType, match=r"config: expected a taskqp\.geometry\.Extraction"):
+        extract_planes(cloud, {"threshold": 0.003})  # type: ignore[arg-type]

@@ -75,6 +75,27 @@ def test_demo_prints_distances_and_writes_results(
         assert (tmp_path / png).stat().st_size > 10_000
     assert summary["source"].startswith("depth sensor")
     assert summary["depth_frames"] == pytest.approx(181, abs=2)
+    assert f"replay: {tmp_path / 'replay.html'} (" in out  # written by default
+    assert (tmp_path / "replay.html").stat().st_size < 20e6
+
+
+def test_html_writes_the_replay_into_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``run --html`` writes replay.html into --out and says where; it needs --out.
+
+    The demo writes it unless given --no-html.
+    """
+    args = ["run", "shelf", "--kinematic", "--duration", "0.2", "--quiet", "--no-plots", "--html"]
+    assert main([*args, "--out", str(tmp_path)]) == EXIT_FAILED  # too short for wall 2
+    out = capsys.readouterr().out
+    assert f"replay: {tmp_path / 'replay.html'} (" in out
+    assert str(tmp_path / "replay.html") in out.splitlines()[-1]  # among the files written
+    assert (tmp_path / "replay.html").read_text().startswith("<!DOCTYPE html>")
+    assert main(args) == EXIT_ERROR
+    assert "--html: expected --out FOLDER too" in capsys.readouterr().err
+    assert cli.parser().parse_args(["demo"]).html is True
+    assert cli.parser().parse_args(["demo", "--no-html"]).html is False
 
 
 def test_run_kinematic_and_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

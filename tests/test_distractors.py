@@ -12,7 +12,7 @@ import pinocchio as pin
 import pytest
 
 import taskqp as tq
-from taskqp.geometry import PlaneTracker, extract_planes
+from taskqp.geometry import ExtractionConfig, PlaneTracker, extract_planes
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.sensing import ApproachInCollision
 from taskqp.sims.world import Occluder, true_distances
@@ -48,7 +48,9 @@ def _scene(box_height: float, tilt_deg: float) -> list:  # type: ignore[type-arg
     R = pin.exp3(np.radians(tilt_deg) * x)
     top = _patch(rng, (0.0, 0.0, 0.0), R @ x, R @ y, 0.14) + (-0.22, -0.22, box_height)
     cloud = np.vstack((shelf, wall1, wall2, top))
-    return extract_planes(cloud, max_planes=6, origin=(-0.4, -0.4, 0.4), min_inliers=40)
+    return extract_planes(
+        cloud, ExtractionConfig(max_planes=6, min_inliers=40), origin=(-0.4, -0.4, 0.4)
+    )
 
 
 def _expected(shelf_height: float, tilt_deg: float) -> dict[str, tq.Plane]:
@@ -96,7 +98,9 @@ def test_the_floor_within_the_window_is_not_taken_for_the_shelf(gated: bool) -> 
     wall2 = _patch(rng, (-0.3, 0.0, 0.0), x, z, 0.3)
     floor = _patch(rng, (-0.6, -0.6, -0.25), x, y, 0.5)
     cloud = np.vstack((wall1, wall2, floor))
-    fits = extract_planes(cloud, max_planes=6, origin=(-0.4, -0.4, 0.4), min_inliers=40)
+    fits = extract_planes(
+        cloud, ExtractionConfig(max_planes=6, min_inliers=40), origin=(-0.4, -0.4, 0.4)
+    )
     tracker = PlaneTracker(
         _expected(-0.2, 0.0),
         max_offset=0.3,

@@ -180,3 +180,86 @@ def test_a_nan_row_is_never_met(lwr4: tq.Robot) -> None:
         result = tq.solve(lwr4, stack, scheme=scheme)
         assert 1 in fast and result.levels[1].status == "infeasible"
         assert fast == [lv.index for lv in result.levels if lv.status != "optimal"]
+
+
+def _ending_in_a_full_rank_level(seed: int, weighed: bool) -> tq.Stack:
+    """A box, two feasible levels of 2 unit rows, and a last level of nv rows of full rank."""
+    rng = np.random.default_rng(seed)
+    box = rng.uniform(1.0, 2.0, NV)
+    levels = [[RowsTask(np.eye(NV), -box, box, "box")]]
+    for _ in range(2):
+        A = rng.normal(size=(2, NV))
+        A /= np.linalg.norm(A, axis=1, keepdims=True)
+        levels.append([equality(A, 0.1 * rng.normal(size=2))])
+    weights = rng.uniform(0.1, 10.0, NV) if weighed else None
+    levels.append([equality(rng.normal(size=(NV, NV)), rng.normal(size=NV), "last", weights)])
+    return tq.Stack(levels)
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+@pytest.mark.parametrize("weighed", [False, True])
+@pytest.mark.parametrize("seed", range(6))
+def test_a_full_rank_last_level_is_the_native_objective(
+    lwr4: tq.Robot, solver: str, weighed: bool, seed: int
+) -> None:
+    """A last level of nv equality rows (never met) gets the cascade's weighted optimum.
+
+    DAQP's answer is kept whole (no recovery), rows weighed differently included: the level
+    is DAQP's QP objective, where as a soft level its weights would be ignored. (Where a
+    level above is infeasible, DAQP's compromise for it is not the cascade's, with or
+    without the objective: the checks of ``test_native_and_cascade_agree`` hold there.)
+    """
+    stack = _ending_in_a_full_rank_level(seed, weighed)
+    native = tq.solve(lwr4, stack, solver=tq.schemes.NATIVE)
+    cascade = tq.solve(lwr4, stack, solver=solver)
+    assert native.solver == tq.schemes.NATIVE and not native.recoveries
+    assert native.levels[-1].status == "infeasible"
+    np.testing.assert_allclose(native.residuals, cascade.residuals, atol=1e-6)
+    np.testing.assert_allclose(native.qdot, cascade.qdot, atol=1e-6)
+
+
+def test_the_objective_is_only_a_full_rank_equality_level(lwr4: tq.Robot) -> None:
+    """``H = AᵀWA + εI`` and ``f = −AᵀWb`` where the level has full rank; None otherwise."""
+    from taskqp.schemes.hqp import _objective
+
+    config = tq.schemes.SchemeConfig()
+    rng = np.random.default_rng(0)
+    A, b, w = rng.normal(size=(NV, NV)), rng.normal(size=NV), rng.uniform(0.5, 2.0, NV)
+
+    def level(*tasks: RowsTask) -> tq.stack.LevelRows:
+        return tq.Stack([list(tasks)]).build(lwr4)[0]
+
+    objective = _objective(level(equality(A, b, weights=w)), NV, config)
+    assert objective is not None
+    H, f = objective
+    np.testing.assert_allclose(H, A.T @ np.diag(w) @ A + config.regularization * np.eye(NV))
+    np.testing.assert_allclose(f, -A.T @ (w * b))
+    rank_deficient = np.vstack([A[:3], A[:3], A[:1]])  # nv rows, rank 3
+    assert _objective(level(equality(rank_deficient, b)), NV, config) is None
+    assert _objective(level(equality(A[:5], b[:5])), NV, config) is None  # fewer rows than nv
+    assert _objective(level(RowsTask(A, b - 1.0, b + 1.0)), NV, config) is None  # inequalities
+    mixed = level(equality(A, b), RowsTask(A[:1], [-1.0], [1.0]))
+    assert _objective(mixed, NV, config) is None
+
+
+def test_a_posture_below_a_whole_body_stack_is_the_cascades(talos: tq.Robot) -> None:
+    """Talos, feet held, a hand on a target, then a posture: DAQP's answer is the cascade's."""
+    q = talos.home.copy()
+    talos.update(q)
+    feet = [tq.tasks.Contact.here(talos, f) for f in ("left_sole_link", "right_sole_link")]
+    hand = talos.frame_placement("arm_left_7_link").copy()
+    hand.translation += np.array([0.1, 0.05, 0.1])
+    stack = tq.Stack(
+        [
+            [*feet, tq.tasks.JointLimits(talos), tq.tasks.VelocityLimits(talos)],
+            [tq.tasks.FramePose("arm_left_7_link", hand, gain=5.0)],
+            [tq.tasks.FrameOrientation("torso_2_link", np.eye(3))],
+            [tq.tasks.Posture(talos, talos.home, weight=1e-3)],
+        ]
+    )
+    talos.update(talos.integrate(np.random.default_rng(1).normal(size=talos.nv), 0.05))
+    native = tq.solve(talos, stack, solver=tq.schemes.NATIVE)
+    cascade = tq.solve(talos, stack, solver="daqp")
+    assert native.solver == tq.schemes.NATIVE and not native.recoveries
+    assert [lv.status for lv in native.levels[:3]] == ["optimal"] * 3
+    np.testing.assert_allclose(native.qdot, cascade.qdot, atol=1e-6)

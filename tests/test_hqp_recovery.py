@@ -156,7 +156,8 @@ def test_a_level_no_back_end_solves_is_failed_and_stops_the_cascade(
     """
     import taskqp.schemes.hqp as hqp
 
-    monkeypatch.setattr(hqp, "solve_qp", lambda *args, **kwargs: (None, "refused"))
+    refused = tq.schemes.qp.QPSolution(None, "refused")
+    monkeypatch.setattr(hqp, "solve_qp", lambda *args, **kwargs: refused)
     stack = tq.Stack(
         [
             [tq.tasks.VelocityLimits(home)],

@@ -1,7 +1,8 @@
-"""The compiled kernels: each its numpy function, compiled once, never during a control step."""
+"""The compiled kernels: each its numpy function, compiled when a stack needs it, not in a step."""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -11,7 +12,7 @@ import pytest
 from _helpers import SEEDS, RowsTask, random_q
 
 import taskqp as tq
-from taskqp import _kernels
+from taskqp import _compiled, _kernels
 from taskqp.schemes.base import relative_gaps
 from taskqp.sims import KinematicConfig, run_kinematic
 from taskqp.tasks import gaze, point_to_plane
@@ -76,25 +77,108 @@ def test_the_seam_is_what_the_tasks_call(lwr4: tq.Robot, monkeypatch: pytest.Mon
     np.testing.assert_array_equal(task.error(lwr4), marked[0] - 0.01)
 
 
-def test_no_control_step_compiles() -> None:
-    """Import compiles (or loads) each kernel for the arrays the tasks and schemes pass.
+KERNELS = ("point_plane_rows", "gaze_rows", "daqp_rows", "worst_violations", "projector_solve")
 
-    A loop adds no compiled variant.
-    """
-    kernels = (
-        _kernels.point_plane_rows,
-        _kernels.gaze_rows,
-        _kernels.daqp_rows,
-        _kernels.worst_violations,
-        _kernels.projector_solve,  # the projector's parts compile with it, inside it
+
+def _run(code: str, **env: str) -> subprocess.CompletedProcess[str]:
+    """``code`` in a fresh interpreter, with ``env`` added to the environment."""
+    return subprocess.run(
+        [sys.executable, "-c", code],
+        env={**os.environ, **env},
+        capture_output=True,
+        text=True,
+        check=False,
     )
+
+
+def test_import_compiles_nothing_and_a_stack_readies_the_kernels_it_uses() -> None:
+    """``import taskqp`` imports no numba; a task and a stack ready only the kernels they use.
+
+    A point-to-plane task readies its rows' kernel, and a stack the kernels of the default
+    scheme's step (DAQP's rows, the feasibility check); the gaze and projector kernels stay
+    uncompiled, the first control step compiles nothing, and the first projector solve
+    readies the projector's kernel. A task constructed with its seam set to the numpy
+    function readies nothing.
+    """
+    code = f"""
+import json, sys
+import taskqp as tq
+from taskqp.tasks import point_to_plane
+assert "numba" not in sys.modules and "taskqp._kernels" not in sys.modules
+seam = point_to_plane.ROWS
+point_to_plane.ROWS = point_to_plane.point_plane_rows
+plane = tq.Plane(0, 0, 1, -0.2)
+tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], plane)
+assert "numba" not in sys.modules
+point_to_plane.ROWS = seam
+robot = tq.robots.load("lwr4")
+stack = tq.Stack([[tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], plane)]])
+from taskqp import _kernels
+def signatures():
+    return {{name: len(getattr(_kernels, name).signatures) for name in {KERNELS!r}}}
+built = signatures()
+assert not tq.solve(robot, stack).infeasible_levels
+stepped = signatures()
+tq.solve(robot, stack, scheme="projector")
+print(json.dumps([built, stepped, signatures()]))
+"""
+    out = _run(code)
+    assert out.returncode == 0, out.stderr
+    built, stepped, projector = json.loads(out.stdout)
+    assert built == {
+        "point_plane_rows": 1,
+        "gaze_rows": 0,
+        "daqp_rows": 1,
+        "worst_violations": 1,
+        "projector_solve": 0,
+    }
+    assert stepped == built
+    assert projector == {**built, "projector_solve": 1}
+
+
+def test_the_handles_ready_their_kernels_once() -> None:
+    """A handle readies its kernel once and calls it; :func:`ready` leaves other functions be."""
+    handle = _compiled.Kernel("worst_violations")
+    assert not handle.is_ready and repr(handle) == "Kernel('worst_violations', ready=False)"
+    _compiled.ready(handle, point_to_plane.point_plane_rows)
+    assert handle.is_ready and handle.ready() is _kernels.worst_violations
+    A, lower, upper = np.eye(2), np.zeros(2), np.ones(2)
+    sizes = np.array([1, 1], np.intp)
+    np.testing.assert_array_equal(
+        handle(A, lower, upper, np.full(2, 2.0), sizes),
+        _kernels.worst_violations(A, lower, upper, np.full(2, 2.0), sizes),
+    )
+    called = _compiled.Kernel("gaze_rows")
+    T, J = np.eye(4), np.zeros((6, 7))
+    T.setflags(write=False)
+    J.setflags(write=False)
+    e, _A, r = called(np.array([0.0, 0.0, 2.0]), T, np.array([0.0, 0.0, 1.0]), J)
+    assert called.is_ready and r == 2.0 and not e.any()  # a call readies it first
+
+
+def test_no_control_step_compiles() -> None:
+    """The stacks' tasks and the stacks ready their kernels; their loops add no compiled variant.
+
+    The projector's kernel is readied by the first projector solve.
+    """
+    lwr4 = tq.robots.load("lwr4")
+    plane = tq.Plane(0.2, -0.1, 1.0, -0.3)
+    stack = tq.Stack(
+        [
+            [tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])],
+            [tq.tasks.PlaneToPlane("sensor", FACE, plane, target=0.01)],
+        ]
+    )
+    _compiled.projector_solve.ready()
+    kernels = [getattr(_kernels, name) for name in KERNELS]
     before = [len(k.signatures) for k in kernels]
     assert before == [1] * len(kernels)
     run_kinematic(KinematicConfig(duration=0.05))
     run_kinematic(KinematicConfig(duration=0.05, scheme="projector"))
-    lwr4 = tq.robots.load("lwr4")
-    stack = tq.Stack([[tq.tasks.Gaze("sensor", [0.6, 0.3, 0.2])]])
-    assert not tq.solve(lwr4, stack).infeasible_levels
+    for scheme in ("hqp", "projector"):
+        assert not tq.solve(lwr4, stack, scheme=scheme).infeasible_levels
+    # weighted: one compromise between the levels, which the check of its step finds unmet
+    assert tq.solve(lwr4, stack, scheme="weighted").infeasible_levels == [0, 1]
     assert [len(k.signatures) for k in kernels] == before
 
 
@@ -165,10 +249,7 @@ def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
         "task = tq.tasks.PointToPlane('sensor', [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))\n"
         "print(repr(float(tq.solve(robot, tq.Stack([[task]])).qdot[0])))\n"
     )
-    env = {**os.environ, "NUMBA_CACHE_LOCATOR_CLASSES": "IPythonCacheLocator"}
-    out = subprocess.run(
-        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=False
-    )
+    out = _run(code, NUMBA_CACHE_LOCATOR_CLASSES="IPythonCacheLocator")
     assert out.returncode == 0, out.stderr
     robot = tq.robots.load("lwr4")
     task = tq.tasks.PointToPlane("sensor", [0.0, 0.0, 0.1], tq.Plane(0, 0, 1, -0.2))
@@ -176,13 +257,10 @@ def test_the_kernels_compile_where_no_cache_can_be_written() -> None:
 
 
 def _signatures() -> list[int]:
-    kernels = (
-        _kernels.point_plane_rows,
-        _kernels.gaze_rows,
-        _kernels.daqp_rows,
-        _kernels.worst_violations,
-    )
-    return [len(k.signatures) for k in kernels]
+    """How many variants each kernel that the tasks and the HQP call is compiled for."""
+    names = ("point_plane_rows", "gaze_rows", "daqp_rows", "worst_violations")
+    _compiled.ready(*(getattr(_compiled, name) for name in names))
+    return [len(getattr(_kernels, name).signatures) for name in names]
 
 
 def test_other_array_kinds_are_converted_not_compiled_for(lwr4: tq.Robot) -> None:

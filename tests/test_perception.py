@@ -166,7 +166,7 @@ def test_predicted_planes_are_as_accurate_as_a_search_from_scratch(
     larger than the full search's; and the predicting perception runs RANSAC less than
     half as often (only for what the predictions leave).
     """
-    import taskqp.geometry.fitting as fitting
+    import taskqp.geometry.extraction as fitting
 
     calls = {True: 0, False: 0}
     mode = [True]

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 
 import taskqp as tq
-from taskqp.geometry import DegenerateCloud, PlaneTracker, extract_planes, fit_plane
-from taskqp.geometry.fitting import ransac_plane
+from taskqp.geometry import (
+    DegenerateCloud,
+    ExtractionConfig,
+    PlaneTracker,
+    extract_planes,
+    fit_plane,
+    ransac_plane,
+)
 
 # a room corner seen from a sensor at the origin: shelf below, two walls ahead
 TRUTH = {
@@ -40,7 +46,9 @@ def _angle(a: tq.Plane, b: tq.Plane) -> float:
 def test_known_scene_gives_known_planes(sigma: float) -> None:
     """Three planes come out within 1° and 2 mm of the truth at up to 3 mm noise."""
     rng = np.random.default_rng(1)
-    fits = extract_planes(corner_cloud(rng, sigma), threshold=max(3 * sigma, 0.002), rng=rng)
+    fits = extract_planes(
+        corner_cloud(rng, sigma), ExtractionConfig(threshold=max(3 * sigma, 0.002)), rng=rng
+    )
     assert len(fits) == 3
     tracker = PlaneTracker(TRUTH)
     tracked = tracker.update(fits)
@@ -57,14 +65,16 @@ def test_orientation_puts_the_sensor_on_the_free_side() -> None:
     cloud = corner_cloud(rng, 0.001)
     for seed in range(5):
         shuffled = cloud[np.random.default_rng(seed).permutation(cloud.shape[0])]
-        for fit in extract_planes(shuffled, threshold=0.003, rng=np.random.default_rng(seed)):
+        for fit in extract_planes(
+            shuffled, ExtractionConfig(threshold=0.003), rng=np.random.default_rng(seed)
+        ):
             assert fit.plane.signed_distance([0.0, 0.0, 0.0])[0] > 0
 
 
 def test_matching_follows_normals_not_order() -> None:
     """Reordering the fits of a frame changes no assignment."""
     rng = np.random.default_rng(3)
-    fits = extract_planes(corner_cloud(rng, 0.001), threshold=0.003, rng=rng)
+    fits = extract_planes(corner_cloud(rng, 0.001), ExtractionConfig(threshold=0.003), rng=rng)
     reference = {n: t.plane for n, t in PlaneTracker(TRUTH).update(fits).items()}
     for order in ([2, 0, 1], [1, 2, 0], [0, 2, 1]):
         tracked = PlaneTracker(TRUTH).update([fits[i] for i in order])
@@ -77,14 +87,14 @@ def test_lost_plane_is_reported_and_kept() -> None:
     rng = np.random.default_rng(4)
     cloud = corner_cloud(rng, 0.001)
     tracker = PlaneTracker(TRUTH)
-    tracker.update(extract_planes(cloud, threshold=0.003, rng=rng))
+    tracker.update(extract_planes(cloud, ExtractionConfig(threshold=0.003), rng=rng))
     before = tracker.planes["wall2"].plane
     without = cloud[np.abs(cloud[:, 1] - 0.6) > 0.01]  # wall 2 occluded
-    tracked = tracker.update(extract_planes(without, threshold=0.003, rng=rng))
+    tracked = tracker.update(extract_planes(without, ExtractionConfig(threshold=0.003), rng=rng))
     assert tracked["wall2"].lost and tracked["wall2"].lost_frames == 1
     assert tracked["wall2"].plane == before
     assert not tracked["shelf"].lost and not tracked["wall1"].lost
-    tracked = tracker.update(extract_planes(cloud, threshold=0.003, rng=rng))
+    tracked = tracker.update(extract_planes(cloud, ExtractionConfig(threshold=0.003), rng=rng))
     assert not tracked["wall2"].lost and tracked["wall2"].lost_frames == 0
 
 
@@ -95,7 +105,9 @@ def test_a_plane_far_from_the_expected_one_is_not_taken() -> None:
     tilted = tq.Plane(np.sin(np.radians(40)), 0.0, np.cos(np.radians(40)), 0.4)
     pts = rng.uniform(-0.3, 0.3, (n, 3))
     pts -= np.outer(tilted.signed_distance(pts), tilted.normal)
-    tracked = PlaneTracker(TRUTH).update(extract_planes(pts, max_planes=1, threshold=0.002))
+    tracked = PlaneTracker(TRUTH).update(
+        extract_planes(pts, ExtractionConfig(max_planes=1, threshold=0.002))
+    )
     assert all(t.lost for t in tracked.values())
 
 
@@ -110,7 +122,7 @@ def test_bad_clouds_give_named_errors() -> None:
         fit_plane(line)
     with pytest.raises(tq.InvalidShape):
         fit_plane(np.zeros((10, 2)))
-    assert extract_planes(line, min_inliers=10) == []  # collinear: no plane to report
+    assert extract_planes(line, ExtractionConfig(min_inliers=10)) == []  # collinear: none
     assert issubclass(DegenerateCloud, tq.TaskQPError)
 
 
@@ -123,7 +135,7 @@ def test_smoothing_averages_frames_and_takes_the_first_match_whole() -> None:
     offsets_raw, offsets_smooth = [], []
     for k in range(40):
         pts = np.column_stack([rng.uniform(-0.3, 0.3, (300, 2)), -0.4 + rng.normal(0, 0.003, 300)])
-        fits = extract_planes(pts, max_planes=1, threshold=0.01, rng=rng)
+        fits = extract_planes(pts, ExtractionConfig(max_planes=1, threshold=0.01), rng=rng)
         r = raw.update(fits)["shelf"].plane
         s = smooth.update(fits)["shelf"].plane
         if k == 0:
@@ -165,9 +177,9 @@ def test_search_on_a_share_of_the_points_keeps_the_whole_clouds_accuracy() -> No
     """
     rng = np.random.default_rng(7)
     cloud = corner_cloud(rng, 0.001, n=4000)
-    full = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(1))
+    full = extract_planes(cloud, ExtractionConfig(threshold=0.003), rng=np.random.default_rng(1))
     shared = extract_planes(
-        cloud, threshold=0.003, rng=np.random.default_rng(1), search_points=1000
+        cloud, ExtractionConfig(threshold=0.003, search_points=1000), rng=np.random.default_rng(1)
     )
     assert len(shared) == len(full) == 3
     by_name = PlaneTracker(TRUTH).update(full)
@@ -185,7 +197,9 @@ def test_search_on_a_share_of_the_points_keeps_the_whole_clouds_accuracy() -> No
 
 def test_search_points_below_three_are_refused() -> None:
     with pytest.raises(tq.InvalidInput, match="search_points: expected None or an integer ≥ 3"):
-        extract_planes(corner_cloud(np.random.default_rng(0), 0.0), search_points=2)
+        extract_planes(
+            corner_cloud(np.random.default_rng(0), 0.0), ExtractionConfig(search_points=2)
+        )
 
 
 def test_repeated_points_give_no_degenerate_hypothesis() -> None:
@@ -203,7 +217,7 @@ def test_repeated_points_give_no_degenerate_hypothesis() -> None:
 def test_search_points_must_be_an_integer_and_origin_one_finite_point() -> None:
     cloud = corner_cloud(np.random.default_rng(0), 0.0)
     with pytest.raises(tq.InvalidInput, match="search_points: expected None or an integer"):
-        extract_planes(cloud, search_points=1000.0)  # type: ignore[arg-type]
+        extract_planes(cloud, ExtractionConfig(search_points=1000.0))  # type: ignore[arg-type]
     with pytest.raises(tq.NonFiniteValue):
         extract_planes(cloud, origin=(np.nan, 0.0, 0.0))
     with pytest.raises(tq.InvalidShape):
@@ -225,7 +239,9 @@ def test_a_planes_noise_tail_is_not_reported_as_a_second_plane() -> None:
     cloud[:, 2] += rng.normal(scale=0.0025, size=n)
     for seed in range(5):
         fits = extract_planes(
-            cloud, max_planes=3, threshold=0.005, min_inliers=30, rng=np.random.default_rng(seed)
+            cloud,
+            ExtractionConfig(max_planes=3, threshold=0.005, min_inliers=30),
+            rng=np.random.default_rng(seed),
         )
         assert len(fits) == 1, [(f.plane, f.count) for f in fits]
         assert fits[0].count > 0.95 * n
@@ -240,11 +256,11 @@ def test_hints_give_the_planes_of_a_full_search() -> None:
     """
     rng = np.random.default_rng(4)
     cloud = corner_cloud(rng, 0.001, n=2000)
-    full = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(1))
+    full = extract_planes(cloud, ExtractionConfig(threshold=0.003), rng=np.random.default_rng(1))
     tilt = tq.Plane(0.0, np.sin(np.radians(0.5)), np.cos(np.radians(0.5)), 0.401)
     hints = [tilt, TRUTH["wall1"], TRUTH["wall2"]]
     draws = np.random.default_rng(1)
-    hinted = extract_planes(cloud, threshold=0.003, rng=draws, hints=hints)
+    hinted = extract_planes(cloud, ExtractionConfig(threshold=0.003), rng=draws, hints=hints)
     assert len(hinted) == len(full) == 3
     reference = {n: t.plane for n, t in PlaneTracker(TRUTH).update(full).items()}
     tracked = PlaneTracker(TRUTH).update(hinted)
@@ -264,7 +280,9 @@ def test_a_hint_out_of_view_or_repeated_adds_no_plane() -> None:
     away = tq.Plane(0.0, 0.0, 1.0, -0.3)  # z = 0.3: no point there
     copy = tq.Plane(0.0, 0.0, 1.0, 0.402)
     hints = [TRUTH["shelf"], copy, away, TRUTH["wall1"]]
-    fits = extract_planes(cloud, threshold=0.003, rng=np.random.default_rng(2), hints=hints)
+    fits = extract_planes(
+        cloud, ExtractionConfig(threshold=0.003), rng=np.random.default_rng(2), hints=hints
+    )
     assert len(fits) == 3
     tracked = PlaneTracker(TRUTH).update(fits)
     for name, truth in TRUTH.items():
@@ -293,7 +311,10 @@ def test_a_hint_off_a_surface_becomes_that_surface(
     a = np.radians(tilt)
     hint = tq.Plane(0.0, np.sin(a), -np.cos(a), 0.5 + shift)  # through (0, 0, 0.5 + shift)
     fits = extract_planes(
-        cloud, threshold=0.005, rng=np.random.default_rng(0), hints=[hint], search_points=stride
+        cloud,
+        ExtractionConfig(threshold=0.005, search_points=stride),
+        rng=np.random.default_rng(0),
+        hints=[hint],
     )
     assert [f.count for f in fits] == [n]
     assert abs(fits[0].plane.normal[2]) > np.cos(np.radians(0.1))
@@ -313,7 +334,9 @@ def test_a_narrow_face_beside_a_wide_plane_is_kept() -> None:
     cloud = np.vstack([floor, face]) + [0.0, 0.0, -0.8]
     cloud += rng.normal(scale=3e-4, size=cloud.shape)
     fits = extract_planes(
-        cloud, max_planes=3, threshold=0.005, min_inliers=30, rng=np.random.default_rng(0)
+        cloud,
+        ExtractionConfig(max_planes=3, threshold=0.005, min_inliers=30),
+        rng=np.random.default_rng(0),
     )
     assert len(fits) == 2
     assert abs(fits[0].plane.normal[2]) > 0.999 and abs(fits[1].plane.normal[0]) > 0.999

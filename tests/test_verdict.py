@@ -10,8 +10,7 @@ import pinocchio as pin
 import pytest
 
 from taskqp import robots
-from taskqp.geometry import PlaneTracker
-from taskqp.geometry.fitting import PlaneFit
+from taskqp.geometry import PlaneFit, PlaneTracker
 from taskqp.geometry.plane import Plane
 from taskqp.robot import Robot
 from taskqp.sims import sensing

@@ -9,7 +9,7 @@ from enum import Enum
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import plain, worst_violations
+from .._compiled import plain, worst_violations
 from .._validation import check_positive
 from ..exceptions import InvalidInput
 from ..stack import LevelRows, stack_rows

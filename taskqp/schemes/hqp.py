@@ -32,12 +32,12 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import daqp_rows, plain, worst_violations
+from .._compiled import daqp_rows, plain, worst_violations
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from ..task import Rows, out_of_bounds
 from .base import LevelStatus, Outcome, SchemeConfig, relative_gaps, variable_damping
-from .qp import daqp, installed_solvers, solve_qp  # daqp: None where it is not installed
+from .qp import QP, daqp, installed_solvers, solve_qp  # daqp: None where not installed
 
 NATIVE = "daqp_native"
 # A level's QP is only semi-definite in the null space of its equality rows (ε = 1e-9): DAQP
@@ -262,11 +262,12 @@ class _Cascade:
                 options = {**_CASCADE_OPTIONS.get(solver, {})}
                 if solver == self.solvers[0]:
                     options.update(config.solver_options)
-                x, raw = solve_qp(P, q, C, lower, upper, solver, options)
-                if x is None:
+                solution = solve_qp(QP(P, q, C, lower, upper), solver, options)
+                raw = solution.status
+                if solution.x is None:
                     notes.append(f"{solver} found no solution ({raw})")
                     continue
-                kept = _keep_held(qdot, qdot + Z @ x[:r], HA, held_lo, held_up, tol)
+                kept = _keep_held(qdot, qdot + Z @ solution.x[:r], HA, held_lo, held_up, tol)
                 if _no_worse(rows, eq | ineq, kept, best, config.regularization, D, qdot):
                     best, chosen = kept, solver
                 else:
@@ -382,6 +383,38 @@ def _damped_bound(rows: Rows, config: SchemeConfig) -> float:
     return float(np.sum(np.maximum(lower, upper))) / config.singular_threshold
 
 
+# the last level is DAQP's objective only where each pivot of its Cholesky factor is above
+# this, relative to the largest diagonal entry: no direction is left to ``ε`` alone
+_OBJECTIVE_PIVOT = 1e-8
+
+
+def _objective(
+    level: LevelRows, nv: int, config: SchemeConfig
+) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """The last level as a least-squares cost ``(H, f)``, where it is one with a unique optimum.
+
+    A level of equality rows ``A q̇ = b`` (finite ``b``, weights ``W``) whose Gram matrix
+    has full rank (a posture, say) has for its optimum over the levels above the cascade's
+    own cost for it, ``½‖W^½(A q̇ − b)‖² + ½ε‖q̇‖²``: ``H = AᵀWA + εI``, ``f = −AᵀWb``.
+    DAQP's hierarchical mode takes it as its QP objective, in the one call; as a soft level
+    it would add a slack per row, and weigh every row alike.
+
+    None where the level holds an inequality, has fewer rows than ``nv``, or a pivot of
+    ``H``'s Cholesky factor is at most ``1e-8`` of ``H``'s largest diagonal entry: a
+    rank-deficient level leaves a pivot of the order of ``ε``, and its optimum to ``ε``.
+    """
+    rows = level.rows
+    if rows.size < nv or not (np.array_equal(rows.lower, rows.upper) and all_finite(rows.lower)):
+        return None
+    Aw = rows.A.T * rows.weight
+    H = Aw @ rows.A
+    H.ravel()[:: nv + 1] += config.regularization  # a view of the diagonal
+    pivots = np.square(np.diagonal(np.linalg.cholesky(H)))
+    if not pivots.min() > _OBJECTIVE_PIVOT * np.diagonal(H).max():
+        return None
+    return H, -(Aw @ rows.lower)
+
+
 def _weighs_rows(level: LevelRows) -> bool:
     """Whether the level's tasks give its rows different weights (DAQP ignores weights)."""
     weights = [w for part in level.parts for w in part.weight.tolist() if w > 0.0]
@@ -428,21 +461,25 @@ def solve_native(
 ) -> tuple[NDArray[np.float64], Outcome, str]:
     """DAQP's hierarchical mode, checked at the first level it leaves unmet.
 
-    DAQP solves the whole stack in one call. If its answer leaves a level other than the
-    last unmet (a row off by more than ``feasibility_tol`` of its scale), DAQP solves
-    again the levels down to that one alone. The whole stack's answer is kept if it does
-    as well on that level (its residual within 1e-6 relative). Otherwise the levels below
-    broke it: DAQP softens each level by ``rho_soft``, and the levels below can then leave
-    one above them off (benchmarks/native_softening.py); the check takes no threshold on
-    the gap, it runs at every such level. The answer is then that of the levels down to it
-    alone, with the levels below solved by the cascade on ``"daqp"``; should DAQP fail on
-    them alone, the cascade solves that level too, from DAQP's ``q̇`` (which meets every
-    level above it). A level's residual is thus the same with the levels below it removed.
+    DAQP solves the whole stack in one call. A last level of equality rows with a unique
+    least-squares optimum (a posture, say: :func:`_objective`), below two levels or more, is
+    DAQP's QP objective rather than a soft level: the same optimum, the rows weighed, in a
+    fraction of the time (benchmarks/step_time.py, the whole-body table). If its answer
+    leaves a level other than the last unmet (a row off by more than ``feasibility_tol`` of
+    its scale), DAQP solves again the levels down to that one alone. The whole stack's
+    answer is kept if it does as well on that level (its residual within 1e-6 relative).
+    Otherwise the levels below broke it: DAQP softens each level by ``rho_soft``, and the
+    levels below can then leave one above them off (benchmarks/native_softening.py); the
+    check takes no threshold on the gap, it runs at every such level. The answer is then
+    that of the levels down to it alone, with the levels below solved by the cascade on
+    ``"daqp"``; should DAQP fail on them alone, the cascade solves that level too, from
+    DAQP's ``q̇`` (which meets every level above it). A level's residual is thus the same
+    with the levels below it removed.
 
     DAQP does not damp: an answer with ``‖q̇‖`` above :func:`_damped_bound` (a nearly
     singular level) is solved again by the cascade on ``"daqp"``, which damps.
 
-    An infeasible level gets DAQP's own least-squares compromise: DAQP scales rows to
+    An infeasible soft level gets DAQP's own least-squares compromise: DAQP scales rows to
     unit norm and ignores task weights (see docs/schemes.md). Where a level its answer
     leaves unmet holds rows of different weights (a :class:`~taskqp.tasks.Damping` beside
     a task, say), that compromise is not the level's: the cascade on ``"daqp"`` solves the
@@ -468,7 +505,18 @@ def solve_native(
         return np.zeros(nv), Outcome(1, stacked=rows), NATIVE
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
-    x, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **opts)
+    nonempty = [lv for lv in levels if lv.size]
+    # the last level as the objective, below two levels or more with rows kept
+    objective = _objective(nonempty[-1], nv, config) if breaks.size > 2 else None
+    if objective is not None and breaks.size == len(nonempty):
+        end = int(breaks[-2])  # the rows above the last level
+        H, f = objective
+        x, _f, flag, _info = daqp.solve(
+            H, f, A[:end], bu[:end], bl[:end], sense[:end], breaks[:-1], **opts
+        )
+    else:
+        objective = None
+        x, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **opts)
     if flag not in (1, 2) or not all_finite(x):
         qdot, outcome = solve_cascade(levels, nv, "daqp", config)
         outcome.raw = {lv.index: f"{NATIVE} exit flag {flag}" for lv in levels}
@@ -484,7 +532,6 @@ def solve_native(
             "(a singular level): the cascade on daqp, damped",
         )
         return qdot, outcome, f"{NATIVE}->daqp"
-    nonempty = [lv for lv in levels if lv.size]
     worst = worst_violations(
         A_all, lower, upper, x, np.array([lv.size for lv in nonempty], np.intp)
     ).tolist()
@@ -497,7 +544,9 @@ def solve_native(
         return x, Outcome(int(flag), stacked=rows), NATIVE
     first = unmet[0]
     unmet_at = [lv.index for lv in nonempty].index(first)
-    weighed = [lv.index for lv in nonempty if lv.index in unmet and _weighs_rows(lv)]
+    # the objective weighs the last level's rows: only a soft level's weights are ignored
+    soft = nonempty[:-1] if objective is not None else nonempty
+    weighed = [lv.index for lv in soft if lv.index in unmet and _weighs_rows(lv)]
     if weighed:  # a compromise DAQP cannot weigh, at that level or below: the cascade
         return _cascade_from(
             levels, nonempty[:unmet_at], first, rows, nv, config, opts, weighed[0], int(flag)

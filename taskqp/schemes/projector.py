@@ -89,8 +89,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kernels import plain as c_ordered
-from .._kernels import projector_solve
+from .._compiled import plain as c_ordered
+from .._compiled import projector_solve
 from ..stack import LevelRows, stack_rows
 from ..task import Rows
 from .base import Outcome, SchemeConfig, variable_damping

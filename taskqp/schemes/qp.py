@@ -9,13 +9,14 @@ import os
 import re
 import sys
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
 
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
-from .._kernels import UNBOUNDED
+from .._compiled import UNBOUNDED
 from .._validation import all_finite
 from ..exceptions import InvalidSolverOption, UnknownSolver
 
@@ -148,94 +149,140 @@ def daqp_bounds(
     return bu, bl, sense
 
 
-def solve_qp(
-    P: NDArray[np.float64],
-    q: NDArray[np.float64],
-    C: NDArray[np.float64],
-    lower: NDArray[np.float64],
-    upper: NDArray[np.float64],
-    solver: str,
-    options: dict[str, object] | None = None,
-    lb: NDArray[np.float64] | None = None,
-    ub: NDArray[np.float64] | None = None,
-) -> tuple[NDArray[np.float64] | None, object]:
-    """Solve a dense QP with two-sided linear constraints and optional variable bounds.
+@dataclass(frozen=True, slots=True)
+class QPSolution:
+    """A back-end's answer to one QP.
 
-    ``lb ≤ x ≤ ub`` (both or neither) are passed to the back-end as bounds, not as rows.
-
-    Returns:
-        ``(x, status)``: ``x`` is None when the back-end found no solution; ``status`` is
-        the back-end's raw status (an exit flag or a string).
+    Attributes:
+        x: The solution, finite; None when the back-end found none.
+        status: The back-end's raw status (DAQP's exit flag, ProxQP's status, qpsolvers'
+            ``"found"`` or its error), for the reports.
     """
-    defaults = DEFAULT_OPTIONS.get(solver, _NO_OPTIONS)
-    opts = {**defaults, **options} if options else defaults
-    if solver == "daqp":  # the fast path: two-sided bounds natively, no conversion
-        if lb is not None and ub is not None:  # DAQP: the first n bounds apply to x itself
-            if C.shape[0]:
-                upper = np.concatenate([ub, upper])
-                lower = np.concatenate([lb, lower])
-            else:
-                upper, lower = ub, lb
-        bu, bl, sense = daqp_bounds(lower, upper)
-        x, _f, flag, _info = daqp.solve(
-            np.ascontiguousarray(P),
-            np.ascontiguousarray(q),
-            np.ascontiguousarray(C),
-            bu,
-            bl,
-            sense,
-            **opts,
-        )
-        ok = flag in (1, 2) and all_finite(x)
-        return (x if ok else None), int(flag)
-    if (
-        solver == "proxqp"
-    ):  # two-sided rows natively (one-sided pairs confuse its infeasibility test)
-        from proxsuite import proxqp
 
-        eq = (lower == upper) & np.isfinite(lower)
-        C_in, l_in, u_in = C[~eq], lower[~eq], upper[~eq]
-        result = proxqp.dense.solve(
-            P,
-            q,
-            C[eq] if np.any(eq) else None,
-            lower[eq] if np.any(eq) else None,
-            C_in if C_in.shape[0] else None,
-            np.where(np.isfinite(l_in), l_in, -_INF) if C_in.shape[0] else None,
-            np.where(np.isfinite(u_in), u_in, _INF) if C_in.shape[0] else None,
-            l_box=np.maximum(lb, -_INF) if lb is not None else None,
-            u_box=np.minimum(ub, _INF) if ub is not None else None,
-            **opts,
-        )
-        ok = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
-        x = np.asarray(result.x)
-        return (x if ok and np.all(np.isfinite(x)) else None), str(result.info.status)
-    finite_l = np.isfinite(lower)
-    finite_u = np.isfinite(upper)
+    x: NDArray[np.float64] | None
+    status: object
+
+    @property
+    def found(self) -> bool:
+        """Whether the back-end gave a solution."""
+        return self.x is not None
+
+
+@dataclass(frozen=True, slots=True)
+class QP:
+    """``min ½xᵀPx + qᵀx  s.t.  lower ≤ Cx ≤ upper`` and, if given, ``lb ≤ x ≤ ub``.
+
+    Equal bounds are equalities, infinite ones absent; ``lb`` and ``ub`` are both given or
+    neither, and go to the back-end as variable bounds, not rows.
+    """
+
+    P: NDArray[np.float64]
+    q: NDArray[np.float64]
+    C: NDArray[np.float64]
+    lower: NDArray[np.float64]
+    upper: NDArray[np.float64]
+    lb: NDArray[np.float64] | None = None
+    ub: NDArray[np.float64] | None = None
+
+
+def _finite(x: NDArray[np.float64] | None, ok: bool, status: object) -> QPSolution:
+    """The solution if the back-end says so and it is finite; none otherwise."""
+    return QPSolution(x if ok and x is not None and all_finite(x) else None, status)
+
+
+def _solve_daqp(qp: QP, options: Mapping[str, object]) -> QPSolution:
+    """DAQP: two-sided rows natively, the variable bounds as its first ``n`` rows."""
+    upper, lower = qp.upper, qp.lower
+    if qp.lb is not None and qp.ub is not None:
+        upper = np.concatenate([qp.ub, upper]) if qp.C.shape[0] else qp.ub
+        lower = np.concatenate([qp.lb, lower]) if qp.C.shape[0] else qp.lb
+    bu, bl, sense = daqp_bounds(lower, upper)
+    x, _f, flag, _info = daqp.solve(
+        np.ascontiguousarray(qp.P),
+        np.ascontiguousarray(qp.q),
+        np.ascontiguousarray(qp.C),
+        bu,
+        bl,
+        sense,
+        **options,
+    )
+    return _finite(x, flag in (1, 2), int(flag))
+
+
+def _solve_proxqp(qp: QP, options: Mapping[str, object]) -> QPSolution:
+    """ProxQP's dense solver: equality rows apart, two-sided inequality rows natively.
+
+    One-sided pairs would confuse its infeasibility test, so the rows stay two-sided.
+    """
+    from proxsuite import proxqp
+
+    C, lower, upper = qp.C, qp.lower, qp.upper
+    eq = (lower == upper) & np.isfinite(lower)
+    C_in, l_in, u_in = C[~eq], lower[~eq], upper[~eq]
+    rows = C_in.shape[0] > 0
+    result = proxqp.dense.solve(
+        qp.P,
+        qp.q,
+        C[eq] if np.any(eq) else None,
+        lower[eq] if np.any(eq) else None,
+        C_in if rows else None,
+        np.where(np.isfinite(l_in), l_in, -_INF) if rows else None,
+        np.where(np.isfinite(u_in), u_in, _INF) if rows else None,
+        l_box=np.maximum(qp.lb, -_INF) if qp.lb is not None else None,
+        u_box=np.minimum(qp.ub, _INF) if qp.ub is not None else None,
+        **options,
+    )
+    solved = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
+    return _finite(np.asarray(result.x), solved, str(result.info.status))
+
+
+def _solve_qpsolvers(solver: str, qp: QP, options: Mapping[str, object]) -> QPSolution:
+    """Any other back-end through qpsolvers: one-sided rows ``Gx ≤ h`` and ``Ax = b``."""
+    C, lower, upper = qp.C, qp.lower, qp.upper
+    finite_l, finite_u = np.isfinite(lower), np.isfinite(upper)
     eq = (lower == upper) & finite_l
     G = np.vstack([C[~eq & finite_u], -C[~eq & finite_l]])
     h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])
-    A = C[eq] if np.any(eq) else None
-    b = lower[eq] if np.any(eq) else None
     problem = qpsolvers.Problem(
-        P,
-        q,
+        qp.P,
+        qp.q,
         G if G.shape[0] else None,
         h if h.shape[0] else None,
-        A,
-        b,
-        np.maximum(lb, -_INF) if lb is not None else None,
-        np.minimum(ub, _INF) if ub is not None else None,
+        C[eq] if np.any(eq) else None,
+        lower[eq] if np.any(eq) else None,
+        np.maximum(qp.lb, -_INF) if qp.lb is not None else None,
+        np.minimum(qp.ub, _INF) if qp.ub is not None else None,
     )
     try:
         with warnings.catch_warnings(), _quiet_stdout(solver == "osqp"):
             # qpsolvers converts dense matrices for OSQP and says so
             warnings.simplefilter("ignore", qpsolvers.warnings.SparseConversionWarning)
             warnings.simplefilter("ignore", UserWarning)  # "OSQP exited with status ..."
-            solution = qpsolvers.solve_problem(problem, solver=solver, **opts)  # type: ignore[arg-type]
+            solution = qpsolvers.solve_problem(problem, solver=solver, **options)  # type: ignore[arg-type]
     except (qpsolvers.QPError, ValueError) as exc:  # e.g. quadprog: "P is not positive definite"
-        return None, f"{type(exc).__name__}: {exc}"
-    x = solution.x
-    if not solution.found or x is None or not np.all(np.isfinite(x)):
-        return None, solution.extras.get("status", "not found") if solution.extras else "not found"
-    return np.asarray(x), "found"
+        return QPSolution(None, f"{type(exc).__name__}: {exc}")
+    if not solution.found or solution.x is None:
+        status = solution.extras.get("status", "not found") if solution.extras else "not found"
+        return QPSolution(None, status)
+    return _finite(np.asarray(solution.x), True, "found")
+
+
+# the back-ends with an adapter of their own; every other one goes through qpsolvers
+_ADAPTERS: dict[str, Callable[[QP, Mapping[str, object]], QPSolution]] = {
+    "daqp": _solve_daqp,
+    "proxqp": _solve_proxqp,
+}
+
+
+def solve_qp(qp: QP, solver: str, options: Mapping[str, object] | None = None) -> QPSolution:
+    """Solve a dense QP on ``solver``, with its :data:`DEFAULT_OPTIONS` under ``options``.
+
+    Each back-end has one adapter (DAQP's and ProxQP's own calls, which take two-sided
+    rows; qpsolvers for the others) and every adapter returns a :class:`QPSolution`.
+    """
+    defaults = DEFAULT_OPTIONS.get(solver, _NO_OPTIONS)
+    opts = {**defaults, **options} if options else defaults
+    adapter = _ADAPTERS.get(solver)
+    if adapter is not None:
+        return adapter(qp, opts)
+    return _solve_qpsolvers(solver, qp, opts)

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from ..exceptions import InvalidInput
 from ..stack import LevelRows
 from .base import LevelStatus, Outcome, SchemeConfig
-from .qp import solve_qp
+from .qp import QP, solve_qp
 
 _NO_BOUNDS = np.zeros(0)
 
@@ -68,14 +68,16 @@ def solve_weighted(
                     ub = part.upper if ub is None else np.minimum(ub, part.upper)
                     continue
                 eq = part.lower == part.upper
-                flags = eq.tolist()
-                if not all(flags):  # its equality rows, if any, are costs like a task's
+                if not eq.any():  # inequality rows only: the constraints as they are
+                    C_parts.append(A)
+                    l_parts.append(part.lower)
+                    u_parts.append(part.upper)
+                    continue
+                if not eq.all():  # its equality rows are costs like a task's
                     C_parts.append(A[~eq])
                     l_parts.append(part.lower[~eq])
                     u_parts.append(part.upper[~eq])
-                    if not any(flags):
-                        continue
-                    A, b, w = A[eq], b[eq], w[eq]
+                A, b, w = A[eq], b[eq], w[eq]
             elif part.box:  # A = I: the cost ½ c w ‖q̇ − b‖² lies on the diagonal
                 cw = w if c == 1.0 else c * w
                 P.ravel()[:: nv + 1] += cw  # a view of the diagonal
@@ -88,17 +90,18 @@ def solve_weighted(
         if len(A_parts) == 1:
             A, b, w = A_parts[0], b_parts[0], w_parts[0]
         else:
-            A, b, w = np.vstack(A_parts), np.concatenate(b_parts), np.concatenate(w_parts)
+            A, b, w = np.concatenate(A_parts), np.concatenate(b_parts), np.concatenate(w_parts)
         Aw = A.T * w
         P += np.dot(Aw, A)
         q -= np.dot(Aw, b)
     if len(C_parts) == 1:
         C, lower, upper = C_parts[0], l_parts[0], u_parts[0]
     elif C_parts:
-        C, lower, upper = np.vstack(C_parts), np.concatenate(l_parts), np.concatenate(u_parts)
+        C, lower, upper = np.concatenate(C_parts), np.concatenate(l_parts), np.concatenate(u_parts)
     else:
         C, lower, upper = np.zeros((0, nv)), _NO_BOUNDS, _NO_BOUNDS
-    x, raw = solve_qp(P, q, C, lower, upper, solver, config.solver_options, lb, ub)
-    if x is None:
-        return np.zeros(nv), Outcome(raw, {lv.index: LevelStatus.SOLVER_FAILED for lv in levels})
-    return x, Outcome(raw)
+    solution = solve_qp(QP(P, q, C, lower, upper, lb, ub), solver, config.solver_options)
+    if solution.x is None:
+        failed = {lv.index: LevelStatus.SOLVER_FAILED for lv in levels}
+        return np.zeros(nv), Outcome(solution.status, failed)
+    return solution.x, Outcome(solution.status)

@@ -26,8 +26,9 @@ import pinocchio as pin
 from numpy.typing import NDArray
 from threadpoolctl import threadpool_limits
 
+from .._validation import check_integer
 from ..exceptions import InvalidInput, TaskQPError
-from ..geometry import Plane, PlaneFit, extract_planes
+from ..geometry import ExtractionConfig, Plane, PlaneFit, extract_planes
 from ..sensors import DepthSensor
 from .world import World
 
@@ -42,11 +43,16 @@ class Percept:
         fits: The planes found, in the world frame (largest first).
         sensing: Wall time of the capture (ray casting) [s].
         extraction: Wall time of the plane extraction [s].
+        time: Simulation time of the capture [s].
+        points: ``(k, 3)`` points of the frame in the world frame [m], at most
+            :attr:`Perception.keep_points` of them, evenly spread (None: none kept).
     """
 
     fits: list[PlaneFit]
     sensing: float
     extraction: float
+    time: float = 0.0
+    points: NDArray[np.float32] | None = None
 
 
 class Perception:
@@ -64,6 +70,8 @@ class Perception:
         predict: Start each frame's search from the planes of the previous frame, taken
             to the sensor's new pose (the structure is static in the world): RANSAC then
             only looks for the planes they miss. False: every frame searched from scratch.
+        keep_points: Each percept carries at most this many of its frame's points, in the
+            world frame (:attr:`Percept.points`; 0: none), for a replay of the run.
     """
 
     def __init__(
@@ -76,6 +84,7 @@ class Perception:
         max_planes: int = 6,
         search_points: int | None = None,
         predict: bool = False,
+        keep_points: int = 0,
     ):
         self.world = world
         self.sensor = sensor
@@ -85,6 +94,7 @@ class Perception:
         self.max_planes = max_planes
         self.search_points = search_points
         self.predict = bool(predict)
+        self.keep_points = check_integer("keep_points", keep_points, 0)
         self._previous: list[Plane] = []  # the last frame's planes, in the world
 
     def __call__(self, q: NDArray[np.float64], t: float) -> Percept:
@@ -99,16 +109,23 @@ class Perception:
             T_sw = T_ws.inverse()
             fits = extract_planes(
                 frame.points,
-                max_planes=self.max_planes,
-                threshold=self.threshold,
-                min_inliers=self.min_inliers,
+                ExtractionConfig(
+                    max_planes=self.max_planes,
+                    threshold=self.threshold,
+                    min_inliers=self.min_inliers,
+                    search_points=self.search_points,
+                ),
                 rng=self.rng,
-                search_points=self.search_points,
                 hints=[p.transformed(T_sw) for p in self._previous] if self.predict else (),
             )
         world_fits = [f.transformed(T_ws) for f in fits]
         self._previous = [f.plane for f in world_fits]
-        return Percept(world_fits, t1 - t0, time.perf_counter() - t1)
+        kept = None
+        if self.keep_points:  # p_w = R p_s + t, at evenly spread indices
+            count = frame.points.shape[0]
+            some = frame.points[np.linspace(0, count - 1, min(count, self.keep_points), dtype=int)]
+            kept = (some @ T_ws.rotation.T + T_ws.translation).astype(np.float32)
+        return Percept(world_fits, t1 - t0, time.perf_counter() - t1, float(t), kept)
 
     def rehearse(self, q: NDArray[np.float64], t: float = 0.0, frames: int = 2) -> None:
         """Run ``frames`` frames at ``q`` and forget them, as a driver started before the loop.

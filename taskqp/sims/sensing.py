@@ -39,10 +39,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from .._validation import check_positive
+from .._validation import check_integer, check_positive
 from ..exceptions import InvalidInput, TaskQPError
 from ..geometry import PlaneTracker
-from ..geometry.fitting import check_search_points
+from ..geometry.extraction import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
 from ..robots.build import assembly_arm
@@ -97,6 +97,9 @@ class SensingConfig(ScenarioConfig):
             or ``"parallel"`` (capture and extraction in a worker process on another core,
             the planes arriving one sensor period after capture; see
             :mod:`taskqp.sims.perception`).
+        cloud_points: Keep at most this many points of each depth frame, evenly spread,
+            in :attr:`SensingResult.clouds` (for a replay, :mod:`taskqp.replay`; 0: none).
+            A frame's points take 12 bytes each in memory.
 
     ``scheme`` is ``"hqp"`` or ``"projector"``; both run the same stack (the projector
     saturates the inequality rows, see :mod:`taskqp.schemes.projector`).
@@ -117,6 +120,7 @@ class SensingConfig(ScenarioConfig):
     collision: bool = True
     occluders: tuple[Occluder, ...] = ()
     pipeline: str = "sequential"
+    cloud_points: int = 0
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -132,6 +136,7 @@ class SensingConfig(ScenarioConfig):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("sensor_rate", self.sensor_rate)
         check_search_points(self.search_points)
+        check_integer("cloud_points", self.cloud_points, 0)
         self.resolution = check_resolution("resolution", self.resolution)
         self.occluders = check_occluders("occluders", self.occluders)
         Noise(self.noise, self.dropout, self.outliers)  # the noise settings, checked there
@@ -157,6 +162,12 @@ class SensingResult(KinematicResult):
             parallel the worker's fork, and in both pipelines a rehearsal of two frames
             (:meth:`Perception.rehearse`), as a sensor driver runs before the controller
             engages. Not part of :attr:`wall_time`.
+        planes: Per sub-task, ``(time [s], plane)``: the plane it held from that time on,
+            in the world frame; the believed plane from 0, then one entry per depth frame
+            that reached the controller (a lost plane's entry repeats the plane held).
+        clouds: ``(capture time [s], (k, 3) points [m])`` of each depth frame that reached
+            the controller, in the world frame; empty unless
+            :attr:`SensingConfig.cloud_points` is set.
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
@@ -165,6 +176,8 @@ class SensingResult(KinematicResult):
     time_split: dict[str, float] = field(default_factory=dict)
     wall_time: float = 0.0
     startup_time: float = 0.0
+    planes: dict[str, list[tuple[float, Plane]]] = field(default_factory=dict)
+    clouds: list[tuple[float, NDArray[np.float32]]] = field(default_factory=list)
 
     @property
     def real_time_factor(self) -> float:
@@ -374,6 +387,7 @@ def run_sensing(
         rng,
         search_points=cfg.search_points,
         predict=cfg.predict_planes,
+        keep_points=cfg.cloud_points,
     )
     # the perception is started, and rehearsed, before the loop: a sensor driver runs
     # before the controller engages (the random streams the rehearsal draws from are
@@ -398,11 +412,14 @@ def run_sensing(
     # after the loop); before the first frame arrives (one period, in parallel) no frame has
     # missed it yet, and the sub-task runs on the believed plane
     lost_from: dict[str, list[tuple[int, bool]]] = {n: [(0, False)] for n in subtasks}
+    clouds: list[tuple[float, NDArray[np.float32]]] = []  # with cloud_points only
 
     def apply(percept: Percept, step: int) -> None:
         """The planes of a frame reach the controller at ``step``."""
         split["sensing"] += percept.sensing
         split["extraction"] += percept.extraction
+        if percept.points is not None:
+            clouds.append((percept.time, percept.points))
         tracked = tracker.update(percept.fits)
         for name, task in subtasks.items():
             releases.hold(name, tracked[name].lost)  # do not chase a plane that is not there
@@ -468,6 +485,8 @@ def run_sensing(
         time_split=split,
         wall_time=wall,
         startup_time=startup_time,
+        planes={n: [(float(log.times[i]), plane) for i, plane in h] for n, h in held.items()},
+        clouds=clouds,
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,

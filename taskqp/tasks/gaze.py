@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .. import _kernels
+from .. import _compiled
 from .._validation import as_vector, check_name
 from ..exceptions import InvalidInput
 from ..task import Task
@@ -46,7 +46,7 @@ def gaze_rows(
     return S.dot(d), M.dot(pin.skew(w).dot(J[3:]) - J[:3]), r
 
 
-ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64], float]] = _kernels.gaze_rows
+ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64], float]] = _compiled.gaze_rows
 """What the tasks compute their rows with: :func:`gaze_rows` compiled, the same formula.
 
 ``benchmarks/task_rows.py`` times the two side by side; the tests compare them.
@@ -106,6 +106,7 @@ class Gaze(Task):
         self.frame = check_name("frame", frame)
         self.target = target
         self.axis = axis
+        _compiled.ready(ROWS)  # compiled (or loaded) now: no control step compiles it
 
     @property
     def target(self) -> NDArray[np.float64]:

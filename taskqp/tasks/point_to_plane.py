@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .. import _kernels
+from .. import _compiled
 from .._validation import as_points, check_name, check_number, check_type
 from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
@@ -42,7 +42,7 @@ def point_plane_rows(
     return delta, n_f.dot(J[:3]) + points.dot(pin.skew(n_f).dot(J[3:]))
 
 
-ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64]]] = _kernels.point_plane_rows
+ROWS: Callable[..., tuple[NDArray[np.float64], NDArray[np.float64]]] = _compiled.point_plane_rows
 """What the tasks compute their rows with: :func:`point_plane_rows` compiled, the same formula.
 
 ``benchmarks/task_rows.py`` times the two side by side; the tests compare them.
@@ -115,6 +115,7 @@ class PointToPlane(Task):
         ) = None
         self._world_plane: Plane | None = None
         self.set_plane(plane)
+        _compiled.ready(ROWS)  # compiled (or loaded) now: no control step compiles it
 
     @property
     def target(self) -> float:
