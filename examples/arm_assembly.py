@@ -30,7 +30,10 @@ def main(duration: float, scheme: str, html: str | None) -> int:
     result = tq.sims.run_sensing(config)
     print(report.table(result))
     outcome = verdict.evaluate(
-        result, tq.robots.load("lwr4"), verdict.check_calibration(config), clearance=None
+        result,
+        tq.robots.load("lwr4"),
+        verdict.check_calibration(config),
+        clearance=result.clearance or None,
     )
     print(outcome.text())
     if html:

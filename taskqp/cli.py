@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -99,6 +99,7 @@ def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     if duration is None:  # the redundancy run goes on until the 4th sub-task has stopped
         duration = 10.0 if args.scenario == "redundancy" else 6.0
     shared = {  # the fields of ScenarioConfig, common to both loops
+        "robot": args.robot,
         "scheme": args.scheme,
         "solver": args.solver,
         "duration": duration,
@@ -124,7 +125,6 @@ def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
 
 
 def _execute(args: argparse.Namespace, title: str) -> int:
-    from . import robots
     from .sims import report, verdict
     from .sims.kinematic import run_kinematic
     from .sims.sensing import SensingConfig, run_sensing
@@ -150,11 +150,11 @@ def _execute(args: argparse.Namespace, title: str) -> int:
             result = run_kinematic(config, progress=progress)
     print(report.table(result))
     outcome = verdict.evaluate(
-        result, robots.load("lwr4"), calibration, clearance=result.clearance or None
+        result, config.load_robot(), calibration, clearance=result.clearance or None
     )
     print(outcome.text())
     if out is not None:
-        files = report.write(result, out, plots=not args.no_plots, verdict=outcome)
+        files = report.write(result, out, plots=not args.no_plots, verdict=outcome, config=config)
         if args.html:
             files.append(_write_replay(result, out, args))
         print(f"wrote {', '.join(str(f) for f in files)}")
@@ -187,18 +187,21 @@ def _write_replay(
     if isinstance(result, AssemblyResult):
         view = replay.assembly_replay(result, config)
     else:
-        view = replay.arm_replay(result, robots.load("lwr4"), config)
+        view = replay.arm_replay(result, robots.load(result.robot, tool=True), config)
     path = view.write(out / "replay.html")
     size = path.stat().st_size / 1e6
     print(f"replay: {path} ({size:.1f} MB, one file: open it in a browser, offline)")
     return path
 
 
+_ARMS = {"lwr4": "an LWR4+", "iiwa14": "an LBR iiwa 14", "panda": "a Panda"}  # for the titles
+
+
 def _demo(args: argparse.Namespace) -> int:
     return _execute(
         args,
-        "taskqp demo: an LWR4+ brings a part to 1, 2 and 7 cm of a shelf and two walls it "
-        f"sees with a depth sensor ({args.noise} noise, calibration error "
+        f"taskqp demo: {_ARMS[args.robot]} brings a part to 1, 2 and 7 cm of a shelf and two "
+        f"walls it sees with a depth sensor ({args.noise} noise, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)",
     )
 
@@ -207,10 +210,11 @@ def _run(args: argparse.Namespace) -> int:
     if args.scenario in _WHOLE_BODY:
         return _whole_body(args)
     source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
-    return _execute(args, f"taskqp run {args.scenario}: {args.scheme}, {source}")
+    return _execute(args, f"taskqp run {args.scenario}: {args.robot}, {args.scheme}, {source}")
 
 
 _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-body runs take none
+    "robot": "lwr4",
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
@@ -276,15 +280,22 @@ def _whole_body(args: argparse.Namespace) -> int:
     return EXIT_PASSED if not failures else EXIT_FAILED
 
 
-def _seed(text: str) -> int:
-    """``--seed``: a non-negative integer (numpy's generators take no other)."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {value}")
-    return value
+def _at_least(minimum: int, expected: str) -> Callable[[str], int]:
+    """An option's type: an integer ``>= minimum``; the error says ``expected`` and the value."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {value}")
+        return value
+
+    return parse
+
+
+_seed = _at_least(0, "a non-negative integer")  # --seed: numpy's generators take no other
 
 
 def _duration(text: str) -> float:
@@ -322,6 +333,15 @@ class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str) -> None:
+    from .robots import TOOL_ARMS
+
+    p.add_argument(
+        "--robot",
+        default="lwr4",
+        choices=TOOL_ARMS,
+        help="the arm that carries the paper's tool (gripper, part, depth sensor) to the "
+        "corner; the structure stands at the same place for each",
+    )
     p.add_argument(
         "--scheme",
         default="hqp",
@@ -413,6 +433,18 @@ def _robots(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plot(args: argparse.Namespace) -> int:
+    """``taskqp plot DIR``: the PNG plots of a finished run, redrawn from its files."""
+    from .sims import report
+
+    data = report.read_run(Path(args.folder))
+    out = Path(args.folder if args.out is None else args.out)
+    report.check_writable(out)
+    files = report.draw(data, out)
+    print(f"wrote {', '.join(str(f) for f in files)}")
+    return EXIT_PASSED
+
+
 def parser() -> argparse.ArgumentParser:
     """The argument parser of ``taskqp``."""
     top = argparse.ArgumentParser(
@@ -452,11 +484,26 @@ def parser() -> argparse.ArgumentParser:
         help="also write replay.html into --out: the run in one HTML file to open in a browser",
     )
     run.set_defaults(func=_run)
+    plot = sub.add_parser(
+        "plot",
+        help="redraw the PNG plots of a finished run from its summary.json and trajectory.npz",
+        epilog="exit codes: 0 the plots were written, 2 the folder is not a run's (the missing "
+        "file named) or --out cannot be written",
+        formatter_class=_HelpFormatter,
+    )
+    plot.add_argument("folder", help="a run's folder (taskqp run or taskqp demo --out)")
+    plot.add_argument(
+        "--out", default=None, help="write the plots there (default: into the run's folder)"
+    )
+    plot.set_defaults(func=_plot)
     for name, what, func in (
         ("solvers", "list the installed QP back-ends", _solvers),
         ("robots", "list the robot models", _robots),
     ):
         sub.add_parser(name, help=what, formatter_class=_HelpFormatter).set_defaults(func=func)
+    from . import sweep  # here, not at the top: taskqp.sweep uses this module's helpers
+
+    sweep.add_parser(sub)
     return top
 
 

@@ -202,6 +202,26 @@ class UnknownRobot(TaskQPError, KeyError):
         return str(self.args[0])
 
 
+class ToolNotSupported(InvalidInput):
+    """A robot that cannot carry the paper's tool (gripper, held part, depth sensor) was given.
+
+    The paper's scenarios need it, and ``tq.robots.load(name, tool=True)`` mounts it on the
+    flange of the arms that can carry it.
+
+    Attributes:
+        robot: The robot's name (or the URDF path) given.
+        supported: The names of the arms that can carry the tool.
+    """
+
+    def __init__(self, robot: str, supported: Sequence[str]):
+        self.robot = robot
+        self.supported = list(supported)
+        super().__init__(
+            f"robot {robot!r} cannot carry the paper's tool (gripper, part and depth sensor "
+            f"on its flange): expected one of {', '.join(self.supported)}"
+        )
+
+
 class UnknownScheme(TaskQPError, ValueError):
     """A scheme name is not one of taskqp's schemes.
 

@@ -81,7 +81,7 @@ COLORS = {
     "wall2": 0x9467BD,
     "points": 0x8C8C8C,
 }
-"""The scene's colours (``0xRRGGBB``): the true structure, the believed one, the part's path,
+"""The scene's colours (``0xRRGGBB``) of the true structure, the believed one, the part's path,
 each sub-task's measured plane and its points, and the points on none of them."""
 
 

@@ -138,7 +138,9 @@ class Robot:
     # ----------------------------------------------------------------- state
     @property
     def home(self) -> NDArray[np.float64]:
-        """A reference configuration ``(nq,)`` [rad] (a copy); set: checked and copied.
+        """A reference configuration ``(nq,)`` [rad] (a copy).
+
+        Set: checked and copied.
 
         Raises:
             InvalidShape: Set to something other than ``nq`` entries.
@@ -409,12 +411,12 @@ class Robot:
 
     @property
     def part(self) -> PartGeometry | None:
-        """The part the robot holds (its frame and size), if any: the description's by default."""
+        """The part the robot holds (its frame and size), if any; the description's by default."""
         return self._part
 
     @property
     def support_mask(self) -> NDArray[np.float64]:
-        """``(njoints, nv)``: row ``j`` is 1 on the velocity columns of the joints moving ``j``.
+        """``(njoints, nv)``, row ``j`` is 1 on the velocity columns of the joints moving ``j``.
 
         Joint ``j``'s WORLD Jacobian is ``data.J`` times row ``j`` (``data.J`` holds every
         joint's columns after :meth:`update`). Read-only.

@@ -132,7 +132,10 @@ class Task(ABC):
 
     @property
     def name(self) -> str:
-        """Name shown in reports; set to None: the class name."""
+        """Name shown in reports.
+
+        Set to None: the class name.
+        """
         return self._name
 
     @name.setter

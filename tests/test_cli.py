@@ -48,7 +48,7 @@ def test_help_lists_commands(capsys: pytest.CaptureFixture[str]) -> None:
         main(["--help"])
     assert info.value.code == 0
     out = capsys.readouterr().out
-    for command in ("demo", "solvers", "robots"):
+    for command in ("demo", "solvers", "robots", "plot"):
         assert command in out
 
 
@@ -74,6 +74,8 @@ def test_demo_prints_distances_and_writes_results(
     for png in ("distances.png", "part_path.png", "joints.png"):
         assert (tmp_path / png).stat().st_size > 10_000
     assert summary["source"].startswith("depth sensor")
+    assert summary["config"]["kind"] == "sensing" and summary["config"]["scenario"] == "shelf"
+    assert summary["versions"]["taskqp"] == taskqp.__version__
     assert summary["depth_frames"] == pytest.approx(181, abs=2)
     assert f"replay: {tmp_path / 'replay.html'} (" in out  # written by default
     assert (tmp_path / "replay.html").stat().st_size < 20e6

@@ -62,3 +62,27 @@ def test_stated_prints_are_found() -> None:
     assert count == 1 and "_stated(1 == 2, 'True', '1 == 2')" in code
     with pytest.raises(AssertionError, match="1 == 2 printed False, the page says True"):
         exec(code, {"_stated": _stated})
+
+
+def toctree_entries(page: Path) -> set[str]:
+    """The pages that a page's ``{toctree}`` blocks list, as paths from it without ``.md``."""
+    entries = set()
+    for block in re.findall(r"```\{toctree\}\n(.*?)```", page.read_text(), re.S):
+        for line in block.splitlines():
+            line = line.strip()
+            if line and not line.startswith(":"):
+                target = re.fullmatch(r".*<(.+)>", line)  # "Title <page>"
+                entries.add((target.group(1) if target else line).removesuffix(".md"))
+    return entries
+
+
+@pytest.mark.parametrize("folder", [DOCS, DOCS / "api"], ids=["docs", "docs/api"])
+def test_every_page_is_in_the_toctree(folder: Path) -> None:
+    """Every page of docs/ (and of docs/api/) is in its index's toctree: none can be forgotten."""
+    pages = {p.stem for p in folder.glob("*.md")} - {"index"}
+    expected = (pages | {"api/index"}) if folder == DOCS else pages
+    listed = toctree_entries(folder / "index.md")
+    assert listed == expected, (
+        f"{folder.name}/index.md's toctree misses {sorted(expected - listed)}"
+        f" and lists {sorted(listed - expected)}, which are no pages"
+    )

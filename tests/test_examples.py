@@ -27,7 +27,13 @@ def _run(script: str, *args: str) -> str:
 
 
 def test_every_example_is_tested() -> None:
-    tested = {"arm_assembly.py", "compare_schemes.py", "humanoid_reach.py", "panda_reach.py"}
+    tested = {
+        "arm_assembly.py",
+        "compare_schemes.py",
+        "humanoid_reach.py",
+        "panda_reach.py",
+        "sweep_shelf.py",
+    }
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -65,3 +71,13 @@ def test_talos_reaches_with_its_feet_held_and_balanced(steps: str) -> None:
     assert len(drift) == 2 and max(drift) < 0.1
     margin = float(re.search(rf"at least {NUMBER} mm inside", out).group(1))  # type: ignore[union-attr]
     assert margin > 0.0
+
+
+def test_a_small_sweep_converges_and_names_its_worst_trial(tmp_path: Path) -> None:
+    out = _run(
+        "sweep_shelf.py", "--trials", "2", "--kinematic", "--duration", "6", "--out", str(tmp_path)
+    )
+    assert "2 of 2 trials passed their verdict (0 errors)" in out
+    command = re.search(r"worst trial: (taskqp run shelf .*)", out)
+    assert command is not None and "--kinematic" in command.group(1)
+    assert (tmp_path / "trials.csv").read_text().count("\n") == 3  # the header and 2 rows

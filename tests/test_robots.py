@@ -312,6 +312,33 @@ def test_panda_loads_offline_with_locked_fingers(panda: tq.Robot) -> None:
     assert len(panda.collision.model.collisionPairs) > 0
 
 
+def test_panda_table_is_the_urdf_arm(panda: tq.Robot) -> None:
+    """The Panda from Franka's published table is example-robot-data's arm.
+
+    Its flange (the tool's mount) is the URDF's ``panda_link8`` to 1e-6 at 50 random
+    configurations, position [m] and rotation; its position and velocity limits are the
+    URDF's, and its joint axes at q = 0 the table's (z, y, z, −y, z, −y, −z in the base).
+    """
+    table = tq.robots.load("panda", tool=True)
+    assert table.joint_names == panda.joint_names
+    np.testing.assert_array_equal(table.lower, panda.lower)
+    np.testing.assert_array_equal(table.upper, panda.upper)
+    np.testing.assert_array_equal(table.velocity_limits, panda.velocity_limits)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        q = rng.uniform(panda.lower, panda.upper)
+        table.update(q)
+        panda.update(q)
+        flange = table.frame_placement("flange")
+        link8 = panda.frame_placement("panda_link8")
+        np.testing.assert_allclose(flange.translation, link8.translation, rtol=0, atol=1e-6)
+        np.testing.assert_allclose(flange.rotation, link8.rotation, rtol=0, atol=1e-6)
+    table.update(np.zeros(table.nq))
+    world = table.frame_jacobian("flange", "world")[3:]
+    for i, label in enumerate(("z", "y", "z", "-y", "z", "-y", "-z")):
+        np.testing.assert_allclose(world[:, i], _axis(label), rtol=0, atol=1e-12)
+
+
 def test_panda_home_is_collision_free(panda: tq.Robot) -> None:
     """At home every self pair of the Panda is separated (distance > 0), none auto-excluded."""
     panda.update(panda.home)

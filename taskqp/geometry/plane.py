@@ -37,7 +37,7 @@ class Plane:
         a: First normal coefficient (any scale).
         b: Second normal coefficient.
         c: Third normal coefficient.
-        d: Offset, in the same scale as ``(a, b, c)`` [m × |(a, b, c)|].
+        d: Offset, in the same scale as ``(a, b, c)`` [m × ‖(a, b, c)‖].
 
     Raises:
         InvalidPlane: The normal ``(a, b, c)`` is zero, a coefficient is not a finite real
@@ -130,7 +130,7 @@ class Plane:
                 ``a``: a ``pin.SE3`` or a 4×4 homogeneous matrix.
 
         Returns:
-            The plane in frame ``a``: ``n_a = R n_b``, ``d_a = d_b − n_a·p``.
+            The plane in frame ``a``, with ``n_a = R n_b`` and ``d_a = d_b − n_a·p``.
 
         Raises:
             InvalidInput: ``transform`` is not a finite rigid transform.

@@ -1,4 +1,8 @@
-"""Robot models: by name (``load("lwr4")``, ``load("talos")``…) or from a URDF path."""
+"""Robot models: by name (``load("lwr4")``, ``load("talos")``…) or from a URDF path.
+
+The arms of :data:`TOOL_ARMS` carry the paper's tool (:mod:`taskqp.robots.tool`) with
+``load(name, tool=True)``; the LWR4+ carries it by default.
+"""
 
 from __future__ import annotations
 
@@ -6,12 +10,13 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .._validation import check_type
-from ..exceptions import InvalidInput, UnknownRobot
+from ..exceptions import InvalidInput, ToolNotSupported, UnknownRobot
 from ..robot import Robot
 from . import iiwa14, lwr4, panda
 from .build import FLOATING_BASES, from_description, from_urdf
 from .catalogue import CATALOGUE, load_entry
 from .description import ArmDescription, PartGeometry, to_mjcf, to_urdf
+from .tool import with_tool
 
 _LOADERS: dict[str, Callable[[], Robot]] = {
     "lwr4": lambda: from_description(lwr4.description()),
@@ -21,10 +26,20 @@ _LOADERS: dict[str, Callable[[], Robot]] = {
 
 KNOWN = (*_LOADERS, *CATALOGUE)
 
+_TOOL_DESCRIPTIONS: dict[str, Callable[[bool], ArmDescription]] = {
+    "lwr4": lwr4.description,
+    "iiwa14": iiwa14.description,
+    "panda": panda.description,
+}
+
+TOOL_ARMS = tuple(_TOOL_DESCRIPTIONS)
+"""The arms that carry the paper's tool with ``load(name, tool=True)``: its scenarios' arms."""
+
 
 def load(
     name_or_path: str | Path,
     *,
+    tool: bool | None = None,
     floating_base: bool | str | None = None,
     package_dirs: Sequence[str | Path] = (),
     locked_joints: dict[str, float] | None = None,
@@ -40,6 +55,12 @@ def load(
 
     Args:
         name_or_path: A name above, or a ``.urdf`` file.
+        tool: ``True``: the arm with the paper's tool on its flange (the gripper, the held
+            part, :attr:`Robot.part`, and the depth sensor frame), for the arms of
+            :data:`TOOL_ARMS`: ``"lwr4"``, ``"iiwa14"``, and ``"panda"`` from Franka's
+            published kinematics (the tool in place of its hand). ``False``: without it
+            (the bare LWR4+, its flange only). None: the model as named (the LWR4+ with the
+            tool, the iiwa 14 with a bare flange, the Panda's URDF with its hand).
         floating_base: ``False`` (fixed to the world), ``True`` or ``"free"`` (a free
             flyer), ``"planar"``; None: fixed for a URDF path, the catalogue's choice for a
             name.
@@ -52,7 +73,10 @@ def load(
             ``srdf``'s).
 
     Raises:
-        InvalidType: ``name_or_path`` is neither a string nor a path.
+        InvalidType: ``name_or_path`` is neither a string nor a path, or ``tool`` not a
+            bool or None.
+        ToolNotSupported: ``tool=True`` for a robot not in :data:`TOOL_ARMS` (the error
+            lists them).
         UnknownRobot: The name is not known and is not an existing ``.urdf`` file; the
             error lists the known names.
         InvalidInput: An option that the robot does not take (any for ``"lwr4"``,
@@ -61,6 +85,8 @@ def load(
         InvalidModelFile: The URDF file cannot be read (malformed, empty, a missing mesh).
     """
     check_type("name_or_path", name_or_path, (str, Path), "a robot name or a URDF path")
+    if tool is not None:
+        check_type("tool", tool, bool, "True, False or None")
     key = str(name_or_path)
     given = {
         "floating_base": floating_base is not None,
@@ -69,8 +95,14 @@ def load(
         "srdf": srdf is not None,
         "reference": reference is not None,
     }
+    if tool and key not in TOOL_ARMS:
+        raise ToolNotSupported(key, TOOL_ARMS)
     if key in _LOADERS:
         _refuse(key, [option for option, set_ in given.items() if set_])
+        if tool:
+            return from_description(_TOOL_DESCRIPTIONS[key](True))
+        if tool is False and key == "lwr4":  # the one arm that carries it unless told
+            return from_description(lwr4.description(tool=False))
         return _LOADERS[key]()
     if key in CATALOGUE:
         _refuse(key, [option for option in ("package_dirs", "srdf") if given[option]])
@@ -104,6 +136,7 @@ __all__ = [
     "CATALOGUE",
     "FLOATING_BASES",
     "KNOWN",
+    "TOOL_ARMS",
     "ArmDescription",
     "PartGeometry",
     "from_description",
@@ -111,4 +144,5 @@ __all__ = [
     "load",
     "to_mjcf",
     "to_urdf",
+    "with_tool",
 ]

@@ -12,7 +12,14 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_vector, check_number, check_type
-from ..exceptions import InvalidInput, InvalidJoint, InvalidModelFile, InvalidType, TaskQPError
+from ..exceptions import (
+    InvalidInput,
+    InvalidJoint,
+    InvalidModelFile,
+    InvalidType,
+    TaskQPError,
+    ToolNotSupported,
+)
 from ..robot import Robot
 from .description import ArmDescription, Box, Capsule, PartGeometry, to_mjcf, to_urdf
 
@@ -242,13 +249,18 @@ def assembly_arm(robot: Robot) -> tuple[ArmDescription, PartGeometry]:
     """The arm description and the held part that the paper's scenarios need.
 
     Raises:
-        InvalidInput: The robot was not built from an arm description holding a part (of
-            the shipped robots, ``"lwr4"`` holds one).
+        ToolNotSupported: The robot holds no part and is none of the arms that carry the
+            paper's tool (:data:`taskqp.robots.TOOL_ARMS`, which the error lists).
+        InvalidInput: The robot is one of them, loaded without the tool.
     """
+    from . import TOOL_ARMS
+
     description, part = robot.description, robot.part
-    if description is None or part is None:
-        raise InvalidInput(
-            f"robot {robot.name!r}: expected an arm that holds the assembly's part (built "
-            f"from an arm description with one, as 'lwr4' is), got none"
-        )
-    return description, part
+    if description is not None and part is not None:
+        return description, part
+    if robot.name not in TOOL_ARMS:
+        raise ToolNotSupported(robot.name, TOOL_ARMS)
+    raise InvalidInput(
+        f"robot {robot.name!r}: expected the arm with the paper's tool (tq.robots.load("
+        f"{robot.name!r}, tool=True)), got it without the tool"
+    )

@@ -158,7 +158,7 @@ class SolveResult:
 
     @property
     def infeasible_levels(self) -> list[int]:
-        """Indices of levels not met: least-squares only, failed or skipped.
+        """Indices of levels not met (least-squares only, failed or skipped).
 
         Read at every step of a loop, so it judges the worst relative violation of each
         level directly, without building the reports (the same statuses as :attr:`levels`).
@@ -191,7 +191,7 @@ class SolveResult:
 
     @property
     def recoveries(self) -> list[str]:
-        """What the scheme did where a back-end failed, one sentence each (empty: none).
+        """What the scheme did where a back-end failed, one sentence each (empty if none).
 
         For example a level whose QP the chosen back-end could not solve, handed to
         another back-end, or DAQP's hierarchical mode leaving a level unmet that the

@@ -247,7 +247,10 @@ class DepthSensor:
 
     @property
     def intrinsics(self) -> Intrinsics:
-        """Pinhole intrinsics; set: the rays are made again."""
+        """Pinhole intrinsics.
+
+        Set: the rays are made again.
+        """
         return self._intrinsics
 
     @intrinsics.setter

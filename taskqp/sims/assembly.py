@@ -24,6 +24,7 @@ from .._validation import as_times, check_integer, check_positive
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
+from ..robots.tool import PART as _TOOL_PART
 from ..schemes import solve
 from ..stack import Stack
 from ..task import Task
@@ -31,8 +32,8 @@ from ..tasks import FramePose, PlaneToPlane, Posture
 from .corner import MATES, Corner, part_target
 from .kinematic import SUBTASKS, Releases, StepLog
 
-PART = PartGeometry("part", (0.06, 0.03, 0.02))
-"""The paper's part, as the LWR4+ holds it: a 12 × 6 × 4 cm box."""
+PART = _TOOL_PART
+"""The paper's part, as the arms hold it (:data:`taskqp.robots.tool.PART`): a 12 × 6 × 4 cm box."""
 
 
 def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry = PART) -> Robot:

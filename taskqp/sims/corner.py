@@ -17,7 +17,9 @@ from .._validation import check_positive
 from ..geometry.plane import Plane
 
 # Believed corner: the shelf top at z = 0.30 m, wall 1 at x = 0.65 m, wall 2 at y = 0.30 m, in
-# front of and to the left of the LWR4+ base; normals point back toward the robot (free side).
+# front of and to the left of the arm's base, the same for every arm of the scenarios (each of
+# taskqp.robots.TOOL_ARMS reaches it from its home); normals point back toward the robot (free
+# side).
 NOMINAL_CORNER = pin.SE3(np.eye(3), np.array([0.65, 0.30, 0.30]))
 # Plane normals in the corner frame: shelf up, wall 1 toward −x, wall 2 toward −y.
 CORNER_NORMALS = {

@@ -1,7 +1,8 @@
 """Kinematic closed loop of the paper's experiment against known planes (no sensor yet).
 
 ``q`` is integrated from the commanded ``q̇`` at the control rate (1 kHz, the LWR4+ FRI
-rate). The part is first brought to the pose the controller believes right (from the
+rate). The arm, any of :data:`taskqp.robots.TOOL_ARMS` with the paper's tool, starts at its
+home; the part is first brought to the pose the controller believes right (from the
 believed corner), then the three plane-to-plane sub-tasks are activated at 0, 2 and 4 s
 against the true planes, in strict priority under joint and velocity limits (paper §4).
 """
@@ -16,9 +17,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .._validation import as_times, check_integer, check_number, check_positive
-from ..exceptions import InvalidInput
+from .._validation import as_times, check_integer, check_name, check_number, check_positive
+from ..exceptions import InvalidInput, ToolNotSupported
 from ..robot import Robot
+from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
 from ..schemes import SchemeConfig, SolveResult, solve
 from ..stack import Stack
@@ -42,6 +44,10 @@ class ScenarioConfig:
     """Settings shared by the paper's scenarios, with or without the sensor.
 
     Attributes:
+        robot: The arm that carries the paper's tool, one of :data:`taskqp.robots.TOOL_ARMS`
+            (``"lwr4"``, ``"iiwa14"``, ``"panda"``; loaded with ``tool=True``). It starts
+            at its home, and the structure stands where the scenario puts it
+            (:data:`taskqp.sims.corner.NOMINAL_CORNER`) whatever the arm.
         scheme: The scheme (``"hqp"``, ``"projector"``; ``"weighted"`` without sensor).
         solver: QP back-end (the scheme's default if None).
         duration: Simulated time after the approach [s].
@@ -58,7 +64,9 @@ class ScenarioConfig:
             paper's reading, §4: "activated by releasing the distance error"; in the stack
             from the start with its distance held, ``ė* = 0``, until its release) or
             ``"enabled"`` (out of the stack until its time).
-        joint: Joint of the redundancy sub-task (the 4th; :mod:`taskqp.sims.redundancy`).
+        joint: Joint of the redundancy sub-task (the 4th; :mod:`taskqp.sims.redundancy`);
+            None: the arm's first joint (its base's vertical axis: ``A1`` on the KUKA
+            arms, ``panda_joint1`` on the Panda).
         joint_speed: Its speed [rad/s].
         joint_damping: Damping ``μ`` of its level (:class:`~taskqp.tasks.Damping`).
         hold_tol: The 4th sub-task starts once the three are released and every distance
@@ -67,6 +75,7 @@ class ScenarioConfig:
             calibration translation plus 3 cm).
     """
 
+    robot: str = "lwr4"
     scheme: str = "hqp"
     solver: str | None = None
     duration: float = 6.0
@@ -78,13 +87,18 @@ class ScenarioConfig:
     calib_rot: float = 10.0
     seed: int = 0
     activation_mode: str = "held"
-    joint: str = "A1"
+    joint: str | None = None
     joint_speed: float = -0.3
     joint_damping: float = 0.1
     hold_tol: float = 5e-4
     standoff: float | None = None
 
     def __post_init__(self) -> None:
+        check_name("robot", self.robot)
+        if self.robot not in TOOL_ARMS:
+            raise ToolNotSupported(self.robot, TOOL_ARMS)
+        if self.joint is not None:
+            check_name("joint", self.joint)
         if self.activation_mode not in ACTIVATION_MODES:
             raise InvalidInput(
                 f"activation_mode: expected one of {', '.join(ACTIVATION_MODES)}, "
@@ -104,6 +118,16 @@ class ScenarioConfig:
     def approach_standoff(self) -> float:
         """Approach distance added to every target [m] (calibration translation + 3 cm)."""
         return self.calib_trans + 0.03 if self.standoff is None else self.standoff
+
+    def motion_joint(self, robot: Robot) -> str:
+        """The 4th sub-task's joint on ``robot``: :attr:`joint`, or the robot's first."""
+        return robot.joint_names[0] if self.joint is None else self.joint
+
+    def load_robot(self) -> Robot:
+        """The scenario's arm, :attr:`robot` with the paper's tool, at its home."""
+        from .. import robots
+
+        return robots.load(self.robot, tool=True)
 
 
 @dataclass
@@ -139,6 +163,7 @@ class KinematicResult:
             against the true structure (:func:`taskqp.sims.sensing.true_clearance`).
         activation_mode: ``"held"`` or ``"enabled"`` (:class:`ScenarioConfig`).
         joint_motion: What the 4th sub-task did (None: no 4th sub-task).
+        robot: The arm's name (:attr:`ScenarioConfig.robot`).
     """
 
     times: NDArray[np.float64]
@@ -156,6 +181,7 @@ class KinematicResult:
     clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     activation_mode: str = "held"
     joint_motion: JointMotion | None = None
+    robot: str = "lwr4"
 
     def moved_after(self, name: str, start: float) -> float:
         """Largest change of a sub-task's distances from time ``start`` [s] to the end [m]."""
@@ -244,7 +270,8 @@ def paper_stack(
     levels += [[subtasks[name]] for name in SUBTASKS]
     extra = None
     if config.redundancy:
-        extra = motion_level(robot, config.joint, config.joint_speed, config.joint_damping)
+        joint = config.motion_joint(robot)
+        extra = motion_level(robot, joint, config.joint_speed, config.joint_damping)
         levels.append(list(extra))
     return Stack(levels), subtasks, extra
 
@@ -324,15 +351,19 @@ def run_kinematic(
 
     Args:
         config: Settings.
-        robot: An LWR4+ with its tool (loaded if None).
+        robot: The arm :attr:`ScenarioConfig.robot` names, with its tool (loaded if None).
         progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
-    """
-    from .. import robots
 
+    Raises:
+        InvalidInput: ``robot`` is not the arm the config names, or holds no tool.
+    """
     cfg = config or KinematicConfig()
-    robot = robot or robots.load("lwr4")
-    if getattr(robot, "part", None) is None:
-        raise InvalidInput(f"robot {robot.name!r}: expected a robot holding a part (lwr4)")
+    robot = robot or cfg.load_robot()
+    if robot.name != cfg.robot:
+        raise InvalidInput(
+            f"robot: expected the config's arm, {cfg.robot!r}, got robot {robot.name!r}"
+        )
+    assembly_arm(robot)  # it holds the tool
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
     approach(robot, corner, cfg.approach_standoff)
@@ -342,7 +373,9 @@ def run_kinematic(
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
+    fourth = None
+    if motion is not None:
+        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol)
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     settings = SchemeConfig()
     part_frame = assembly_arm(robot)[1].frame
@@ -368,6 +401,7 @@ def run_kinematic(
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,
+        robot=cfg.robot,
     )
 
 

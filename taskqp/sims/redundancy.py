@@ -1,11 +1,12 @@
 """The paper's fourth sub-task (§4, Fig. 5): a joint speed in what the positioning leaves.
 
-Once the three plane-to-plane sub-tasks hold the part, the LWR4+ has one degree of freedom
+Once the three plane-to-plane sub-tasks hold the part, the arm has one degree of freedom
 left (6 distances, 7 joints). The fourth sub-task asks one joint for a constant speed in that
 freedom; the motion goes on "until it becomes incompatible with the higher priority
 sub-tasks", and the robot "finally stabilizes" with the part still in place.
 
-The joint and its sign: A1 at −0.3 rad/s. Along the self-motion the positioning leaves (the
+The joint and its sign: A1 (the first joint, the base's vertical axis, on every arm:
+``panda_joint1`` on the Panda) at −0.3 rad/s. Along the self-motion the positioning leaves (the
 part held at its target), A1 has an extremum: there the free direction no longer moves A1,
 the joint is at the end of its self-motion range and the hierarchy stops it. Turning A1
 negative swings the elbow away from wall 2, the surface nearest the arm when the part is

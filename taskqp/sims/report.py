@@ -8,18 +8,36 @@ started) is ``null`` in ``summary.json`` and a dash or a sentence in the table, 
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
+import platform
 import tempfile
+from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
-from .kinematic import SUBTASKS, KinematicResult
-from .sensing import SensingResult
+from .kinematic import SUBTASKS, KinematicConfig, KinematicResult
+from .sensing import SensingConfig, SensingResult
 from .verdict import Verdict
+from .world import Occluder
+
+VERSIONED = {  # the key in summary.json: the distributions that may carry it, in order
+    "taskqp": ("taskqp",),
+    "numpy": ("numpy",),
+    "pinocchio": ("pin", "pinocchio"),
+    "daqp": ("daqp",),
+    "mujoco": ("mujoco",),
+    "qpsolvers": ("qpsolvers",),
+    "matplotlib": ("matplotlib",),
+}
+ERROR_FLOOR = 1e-4
+"""The error plots' floor [mm]: an error below it (an exact zero included) is drawn on it."""
 
 
 def started(result: KinematicResult, name: str) -> bool:
@@ -50,17 +68,26 @@ def shelf_motion(result: KinematicResult) -> float | None:
     return result.decoupling()
 
 
-def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str, Any]:
+def summary(
+    result: KinematicResult,
+    verdict: Verdict | None = None,
+    config: KinematicConfig | SensingConfig | None = None,
+) -> dict[str, Any]:
     """The figures of a run, as plain data (strict JSON: no NaN, ``None`` where none applies).
+
+    The installed versions are under ``"versions"`` (:func:`versions`).
 
     Args:
         result: What the run recorded.
         verdict: The run's verdict, written under ``"verdict"`` if given.
+        config: The run's settings, written under ``"config"`` if given
+            (:func:`config_data`; :func:`read_config` reads them back).
     """
     errors = result.final_errors()
     trans, rot = result.corner.error
     motion = shelf_motion(result)
     figures = {
+        "robot": result.robot,
         "scheme": result.scheme,
         "solver": result.solver,
         "calibration_error": {"translation_m": trans, "rotation_deg": rot},
@@ -88,7 +115,68 @@ def summary(result: KinematicResult, verdict: Verdict | None = None) -> dict[str
     } | _sensing_summary(result)
     if verdict is not None:
         figures["verdict"] = verdict.as_dict()
+    if config is not None:
+        figures["config"] = config_data(config)
+    figures["versions"] = versions()
     return _json_ready(figures)
+
+
+def versions() -> dict[str, str | None]:
+    """The versions of Python, taskqp and the libraries a run's figures depend on.
+
+    A library that is not installed is None.
+    """
+    found: dict[str, str | None] = {"python": platform.python_version()}
+    for key, distributions in VERSIONED.items():
+        found[key] = None
+        for name in distributions:
+            try:
+                found[key] = metadata.version(name)
+                break
+            except metadata.PackageNotFoundError:
+                continue
+    return found
+
+
+def config_data(config: KinematicConfig | SensingConfig) -> dict[str, Any]:
+    """A run's settings as plain data: every field of the config, tuples as lists.
+
+    ``"kind"`` names the loop: ``"kinematic"`` (:class:`KinematicConfig`) or ``"sensing"``
+    (:class:`SensingConfig`).
+    """
+    kind = "sensing" if isinstance(config, SensingConfig) else "kinematic"
+    data: dict[str, Any] = _json_ready({"kind": kind} | dataclasses.asdict(config))
+    return data
+
+
+def read_config(data: dict[str, Any]) -> KinematicConfig | SensingConfig:
+    """The config that :func:`config_data` wrote (``summary.json``'s ``"config"``).
+
+    Raises:
+        InvalidInput: ``data`` names no known loop, or holds a field the config lacks.
+    """
+    fields = dict(data)
+    kind = fields.pop("kind", None)
+    classes: dict[Any, type[KinematicConfig] | type[SensingConfig]] = {
+        "kinematic": KinematicConfig,
+        "sensing": SensingConfig,
+    }
+    if kind not in classes:
+        raise InvalidInput(f"config: expected kind 'kinematic' or 'sensing', got {kind!r}")
+    cls = classes[kind]
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(fields) - set(known))
+    if unknown:
+        raise InvalidInput(
+            f"config: {cls.__name__} has no field {', '.join(unknown)} (its fields: "
+            f"{', '.join(known)})"
+        )
+    for name in ("activation", "resolution"):
+        if isinstance(fields.get(name), list):
+            fields[name] = tuple(fields[name])
+    if "occluders" in fields:
+        fields["occluders"] = tuple(Occluder(**box) for box in fields["occluders"])
+    return cls(**fields)
 
 
 def _joint_motion(result: KinematicResult) -> dict[str, Any] | None:
@@ -223,20 +311,28 @@ def check_writable(out: Path) -> None:
 
 
 def write(
-    result: KinematicResult, out: Path, plots: bool = True, verdict: Verdict | None = None
+    result: KinematicResult,
+    out: Path,
+    plots: bool = True,
+    verdict: Verdict | None = None,
+    config: KinematicConfig | SensingConfig | None = None,
 ) -> list[Path]:
     """Write ``summary.json``, ``trajectory.npz`` and (optionally) PNG plots into ``out``.
+
+    ``taskqp plot`` redraws the plots from the first two (:func:`read_run`).
 
     Args:
         result: What the run recorded.
         out: The folder (created if needed).
         plots: Also write the PNG plots.
         verdict: The run's verdict, written in ``summary.json`` if given.
+        config: The run's settings, written in ``summary.json`` if given.
     """
     out.mkdir(parents=True, exist_ok=True)
+    data = plot_data(result)
     written = []
     path = out / "summary.json"
-    path.write_text(json.dumps(summary(result, verdict), indent=2, allow_nan=False) + "\n")
+    path.write_text(json.dumps(summary(result, verdict, config), indent=2, allow_nan=False) + "\n")
     written.append(path)
     path = out / "trajectory.npz"
     arrays: dict[str, np.ndarray] = {
@@ -244,6 +340,7 @@ def write(
         "q": result.q,
         "qdot": result.qdot,
         "part_path": result.part_path,
+        "joint_names": np.array(data.joint_names, dtype=str),
         **{f"distance_{k}": v for k, v in result.distances.items()},
     }
     if isinstance(result, SensingResult):
@@ -252,59 +349,246 @@ def write(
     np.savez_compressed(path, allow_pickle=False, **arrays)
     written.append(path)
     if plots:
-        written += _plots(result, out)
+        written += draw(data, out)
     return written
 
 
-def _plots(result: KinematicResult, out: Path) -> list[Path]:
+@dataclass(frozen=True)
+class PlotData:
+    """What the plots draw, as plain arrays: from a live run or from its files.
+
+    Attributes:
+        times: ``(N,)`` times [s].
+        q: ``(N, nv)`` configurations [rad].
+        qdot: ``(N, nv)`` commanded joint velocities [rad/s].
+        part_path: ``(N, 3)`` position of the part [m].
+        distances: Per sub-task, ``(N, k)`` true distances [m].
+        measured: Per sub-task, ``(N, k)`` measured distances [m] (empty: known planes).
+        lost: Per sub-task, ``(N,)`` whether its plane was lost (empty: known planes).
+        targets: Per sub-task, its target distance [m].
+        activation: Per sub-task, its activation time [s].
+        scheme: The scheme's name.
+        joint_names: The arm's joints, in the order of ``q``.
+        joint_motion: The 4th sub-task's figures as in ``summary.json`` (``joint``,
+            ``speed_rad_s``, ``start_s``, ``ended_by``; None: no 4th sub-task).
+    """
+
+    times: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+    part_path: NDArray[np.float64]
+    distances: dict[str, NDArray[np.float64]]
+    measured: dict[str, NDArray[np.float64]]
+    lost: dict[str, NDArray[np.bool_]]
+    targets: dict[str, float]
+    activation: dict[str, float]
+    scheme: str
+    joint_names: tuple[str, ...]
+    joint_motion: dict[str, Any] | None = None
+
+    @property
+    def source(self) -> str:
+        """``"sensor"`` (measured distances recorded) or ``"known planes"``."""
+        return "sensor" if self.measured else "known planes"
+
+
+def plot_data(result: KinematicResult) -> PlotData:
+    """The plots' data of a live run; the joints are named from the arm's model."""
+    from .. import robots
+
+    names = tuple(robots.load(result.robot, tool=True).joint_names)
+    if len(names) != result.q.shape[1]:  # a model whose joints are not q's columns
+        names = tuple(f"q{j + 1}" for j in range(result.q.shape[1]))
+    measured: dict[str, NDArray[np.float64]] = {}
+    lost: dict[str, NDArray[np.bool_]] = {}
+    if isinstance(result, SensingResult):
+        measured, lost = dict(result.measured), dict(result.lost)
+    return PlotData(
+        times=result.times,
+        q=result.q,
+        qdot=result.qdot,
+        part_path=result.part_path,
+        distances=dict(result.distances),
+        measured=measured,
+        lost=lost,
+        targets=dict(result.targets),
+        activation=dict(result.activation),
+        scheme=result.scheme,
+        joint_names=names,
+        joint_motion=None if result.joint_motion is None else result.joint_motion.as_dict(),
+    )
+
+
+RUN_FILES = ("summary.json", "trajectory.npz")
+
+
+def read_run(folder: Path) -> PlotData:
+    """The plots' data of a finished run, from the files :func:`write` left in ``folder``.
+
+    Raises:
+        InvalidInput: A file is missing (named), or the folder holds another kind of run
+            (a whole-body run's: ``taskqp run humanoid|mobile``).
+    """
+    missing = [name for name in RUN_FILES if not (folder / name).is_file()]
+    if missing:
+        raise InvalidInput(
+            f"plot: {str(folder)!r} is not a run's folder: {' and '.join(missing)} not found "
+            "(written by taskqp run or taskqp demo with --out)"
+        )
+    try:
+        info = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise InvalidInput(f"plot: cannot read {str(folder / 'summary.json')!r}: {exc}") from None
+    with np.load(folder / "trajectory.npz", allow_pickle=False) as npz:
+        arrays = {k: npz[k] for k in npz.files}
+    needed = ["times", "q", "qdot", "part_path", *(f"distance_{k}" for k in SUBTASKS)]
+    lacking = [k for k in needed if k not in arrays]
+    if not isinstance(info.get("subtasks"), dict) or lacking:
+        raise InvalidInput(
+            f"plot: {str(folder)!r} holds no arm run's files (trajectory.npz lacks "
+            f"{', '.join(lacking) or 'nothing'}; summary.json "
+            f"{'has' if isinstance(info.get('subtasks'), dict) else 'lacks'} 'subtasks'): "
+            "taskqp plot redraws the runs of taskqp demo and taskqp run shelf|redundancy"
+        )
+    if "joint_names" in arrays:
+        names = tuple(str(n) for n in arrays["joint_names"])
+    else:  # written before the names were
+        from .. import robots
+
+        names = tuple(robots.load(info["robot"], tool=True).joint_names)
+    tasks = info["subtasks"]
+    return PlotData(
+        times=arrays["times"],
+        q=arrays["q"],
+        qdot=arrays["qdot"],
+        part_path=arrays["part_path"],
+        distances={k: arrays[f"distance_{k}"] for k in SUBTASKS},
+        measured={k: arrays[f"measured_{k}"] for k in SUBTASKS if f"measured_{k}" in arrays},
+        lost={k: arrays[f"lost_{k}"] for k in SUBTASKS if f"lost_{k}" in arrays},
+        targets={k: float(tasks[k]["target_m"]) for k in SUBTASKS},
+        activation={k: float(tasks[k]["activation_s"]) for k in SUBTASKS},
+        scheme=str(info["scheme"]),
+        joint_names=names,
+        joint_motion=info.get("joint_motion"),
+    )
+
+
+def draw(data: PlotData, out: Path) -> list[Path]:
+    """Write the run's PNG plots into ``out``; their paths.
+
+    ``distances.png``, ``part_path.png``, ``joints.png``, and ``fig5.png`` where the run
+    had a 4th sub-task.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    files = []
-    t = result.times
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
-    for ax, name in zip(axes, SUBTASKS, strict=True):
-        d = result.distances[name] * 1e3
-        for j in range(d.shape[1]):
-            ax.plot(t, d[:, j], label=f"point {j + 1} (true)")
-        if isinstance(result, SensingResult):
-            m = result.measured[name] * 1e3
-            for j in range(m.shape[1]):
-                ax.plot(
-                    t, m[:, j], ls="--", lw=0.8, color=f"C{j}", label=f"point {j + 1} (measured)"
+    files = [_distances(data, out / "distances.png", plt)]
+    files.append(_part_path(data, out / "part_path.png", plt))
+    files.append(_joints(data, out / "joints.png", plt))
+    if data.joint_motion is not None:
+        files.append(_fig5(data, out / "fig5.png", plt))
+    return files
+
+
+def _save(fig: Any, path: Path, plt: Any) -> Path:
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def _outside(ax: Any, **kwargs: Any) -> None:
+    """The axes' legend to their right, off the data."""
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, **kwargs)
+
+
+def _activations(data: PlotData, axes: Any, label: bool) -> None:
+    """A dotted line at each activation within the run; its sub-tasks named atop if ``label``.
+
+    Sub-tasks activated together share one line and one label; one activated after the
+    run's end has none.
+    """
+    at: dict[float, list[str]] = {}
+    for name in SUBTASKS:
+        if data.activation[name] <= float(data.times[-1]):
+            at.setdefault(data.activation[name], []).append(name)
+    for ax in axes:
+        for t, names in at.items():
+            ax.axvline(t, color="grey", ls=":", lw=0.8)
+            if label:
+                ax.text(
+                    t,
+                    1.01,
+                    ", ".join(names),
+                    transform=ax.get_xaxis_transform(),
+                    ha="left" if t <= data.times[0] else "center",
+                    va="bottom",
+                    fontsize=8,
+                    color="dimgrey",
                 )
-            if result.lost[name].any():
+
+
+def _distances(data: PlotData, path: Path, plt: Any) -> Path:
+    """Per sub-task, its distances (left) and their errors ``|d − d*|`` on a log scale (right)."""
+    t = data.times
+    fig, axes = plt.subplots(3, 2, figsize=(13, 9), sharex=True, layout="constrained")
+    for row, name in zip(axes, SUBTASKS, strict=True):
+        left, right = row
+        target = data.targets[name]
+        d = data.distances[name]
+        m = data.measured.get(name)
+        for j in range(d.shape[1]):
+            left.plot(t, d[:, j] * 1e3, color=f"C{j}", lw=1.5, label=f"point {j + 1} (true)")
+            err = np.maximum(np.abs(d[:, j] - target) * 1e3, ERROR_FLOOR)
+            right.semilogy(t, err, color=f"C{j}", lw=1.5)
+        if m is not None:  # on top of the true lines, dashed and see-through
+            for j in range(m.shape[1]):
+                style = {"color": f"C{j}", "ls": "--", "lw": 1.0, "alpha": 0.7}
+                left.plot(t, m[:, j] * 1e3, label=f"point {j + 1} (measured)", **style)
+                err = np.maximum(np.abs(m[:, j] - target) * 1e3, ERROR_FLOOR)
+                right.semilogy(t, err, **style)
+        lost = data.lost.get(name)
+        if lost is not None and lost.any():
+            for ax in row:
                 ax.fill_between(
                     t,
                     0,
                     1,
-                    where=result.lost[name],
+                    where=lost,
                     transform=ax.get_xaxis_transform(),
                     color="red",
                     alpha=0.1,
-                    label="plane lost",
+                    label="plane lost" if ax is left else None,
                 )
-        ax.axhline(result.targets[name] * 1e3, color="k", ls="--", lw=0.8, label="target")
-        for other in SUBTASKS:
-            ax.axvline(result.activation[other], color="grey", ls=":", lw=0.8)
-        ax.set_ylabel(f"{name} [mm]")
-        ax.legend(loc="upper right", fontsize=8)
-        ax.grid(alpha=0.3)
-    source = "sensor" if isinstance(result, SensingResult) else "known planes"
-    axes[0].set_title(
-        f"Part-to-plane distances ({result.scheme}, {source}); dotted: sub-task activations"
+        left.axhline(target * 1e3, color="k", ls="--", lw=0.8, label="target")
+        left.set_ylabel(f"{name} distance [mm]")
+        right.set_ylabel(f"{name} |d − d*| [mm]")
+        for ax in row:
+            ax.grid(alpha=0.3)
+        right.grid(alpha=0.3, which="minor", lw=0.4)
+        _outside(right, handles=left.get_legend_handles_labels()[0])
+    _activations(data, axes[:, 0], label=False)
+    _activations(data, axes[:, 1], label=False)
+    _activations(data, axes[0], label=True)
+    measured = ", measured dashed" if data.measured else ""
+    fig.suptitle(
+        f"Part-to-plane distances ({data.scheme}, {data.source}): true solid{measured}; "
+        f"dotted: sub-task activations"
     )
-    axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
-    files.append(out / "distances.png")
-    fig.savefig(files[-1], dpi=120)
-    plt.close(fig)
+    axes[0, 0].set_title("distance", fontsize=10, pad=14)
+    axes[0, 1].set_title(
+        f"error to the target, log scale (floor {ERROR_FLOOR:g} mm)", fontsize=10, pad=14
+    )
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    return _save(fig, path, plt)
 
+
+def _part_path(data: PlotData, path: Path, plt: Any) -> Path:
     fig = plt.figure(figsize=(6, 5))
     ax3 = fig.add_subplot(projection="3d")
-    p = result.part_path
+    p = data.part_path
     ax3.plot(p[:, 0], p[:, 1], p[:, 2])
     ax3.scatter(*p[0], color="g", label="start")
     ax3.scatter(*p[-1], color="r", label="end")
@@ -314,62 +598,60 @@ def _plots(result: KinematicResult, out: Path) -> list[Path]:
     ax3.set_title("Cartesian path of the part")
     ax3.legend()
     fig.tight_layout()
-    files.append(out / "part_path.png")
-    fig.savefig(files[-1], dpi=120)
-    plt.close(fig)
+    return _save(fig, path, plt)
 
-    fig, ax = plt.subplots(figsize=(8, 4))
-    for j in range(result.q.shape[1]):
-        ax.plot(t, np.degrees(result.q[:, j]), label=f"A{j + 1}")
+
+def _joints(data: PlotData, path: Path, plt: Any) -> Path:
+    fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
+    for j, name in enumerate(data.joint_names):
+        ax.plot(data.times, np.degrees(data.q[:, j]), label=name)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint angle [deg]")
     ax.set_title("Joint trajectories")
-    ax.legend(ncol=7, fontsize=8)
+    _outside(ax)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
-    files.append(out / "joints.png")
-    fig.savefig(files[-1], dpi=120)
-    plt.close(fig)
-    if result.joint_motion is not None:
-        files.append(_fig5(result, out, plt))
-    return files
+    return _save(fig, path, plt)
 
 
-def _fig5(result: KinematicResult, out: Path, plt: Any) -> Path:
+def _fig5(data: PlotData, path: Path, plt: Any) -> Path:
     """The paper's Fig. 5 form: the 4th sub-task's joint speed, every joint's, the distances."""
-    jm = result.joint_motion
-    assert jm is not None
-    t = result.times
-    j = jm.index
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    jm = data.joint_motion
+    assert jm is not None  # draw() calls it only then
+    t = data.times
+    j = data.joint_names.index(jm["joint"])
+    start = jm["start_s"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, layout="constrained")
     ax = axes[0]
-    ax.plot(t, result.qdot[:, j], label=f"{jm.joint} speed")
-    if jm.start is not None:
-        asked = np.where(t >= jm.start, jm.speed, 0.0)
+    ax.plot(t, data.qdot[:, j], label=f"{jm['joint']} speed")
+    if start is not None:
+        asked = np.where(t >= start, jm["speed_rad_s"], 0.0)
         ax.plot(t, asked, ls="--", color="k", lw=0.8, label="asked")
     ax.set_ylabel("4th sub-task [rad/s]")
-    ax.set_title(f"4th sub-task ({result.scheme}): ended by {jm.ended_by}")
-    ax.legend(loc="upper right", fontsize=8)
-    ax.grid(alpha=0.3)
+    ax.set_title(f"4th sub-task ({data.scheme}): ended by {jm['ended_by']}", pad=14)
     ax = axes[1]
-    for k in range(result.qdot.shape[1]):
-        ax.plot(t, result.qdot[:, k], lw=0.8, label=f"A{k + 1}")
+    for k, name in enumerate(data.joint_names):
+        ax.plot(t, data.qdot[:, k], lw=0.8, label=name)
     ax.set_ylabel("joint velocities [rad/s]")
-    ax.legend(ncol=7, fontsize=7, loc="upper right")
-    ax.grid(alpha=0.3)
     ax = axes[2]
     for name in SUBTASKS:
-        err = np.max(np.abs(result.distances[name] - result.targets[name]), axis=1) * 1e3
-        ax.semilogy(t, np.maximum(err, 1e-4), label=f"{name} max |d − d*|")
+        err = np.max(np.abs(data.distances[name] - data.targets[name]), axis=1) * 1e3
+        ax.semilogy(t, np.maximum(err, ERROR_FLOOR), label=f"{name} max |d − d*|")
     ax.set_ylabel("distance error [mm]")
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right", fontsize=8)
-    ax.grid(alpha=0.3)
     for ax in axes:
-        if jm.start is not None:
-            ax.axvline(jm.start, color="grey", ls=":", lw=0.8)
-    fig.tight_layout()
-    path = out / "fig5.png"
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+        _outside(ax)
+        ax.grid(alpha=0.3)
+        if start is not None:
+            ax.axvline(start, color="grey", ls=":", lw=0.8)
+    if start is not None:
+        axes[0].text(
+            start,
+            1.01,
+            "4th sub-task",
+            transform=axes[0].get_xaxis_transform(),
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            color="dimgrey",
+        )
+    return _save(fig, path, plt)

@@ -288,10 +288,8 @@ def run_sensing(
         config: Settings.
         progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
     """
-    from .. import robots
-
     cfg = config or SensingConfig()
-    robot = robots.load("lwr4")
+    robot = cfg.load_robot()
     description, part = assembly_arm(robot)
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     thickness = THICKNESS
@@ -352,7 +350,7 @@ def run_sensing(
     levels += [[subtasks[name]] for name in SUBTASKS]
     motion = None
     if cfg.scenario == "redundancy":  # the 4th sub-task, damped (taskqp.sims.redundancy)
-        motion = motion_level(robot, cfg.joint, cfg.joint_speed, cfg.joint_damping)
+        motion = motion_level(robot, cfg.motion_joint(robot), cfg.joint_speed, cfg.joint_damping)
         levels.append(list(motion))
     # below the sub-tasks: the sensor keeps looking at the corner (all three planes in view),
     # and the configuration stays near the approach one with whatever freedom is left
@@ -367,7 +365,9 @@ def run_sensing(
         stack.disable(avoidance)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    fourth = None if motion is None else FourthSubTask(stack, motion, cfg.joint, cfg.hold_tol)
+    fourth = None
+    if motion is not None:
+        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol)
 
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     steps = log.times.size
@@ -490,6 +490,7 @@ def run_sensing(
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,
+        robot=cfg.robot,
     )
 
 

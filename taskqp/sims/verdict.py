@@ -314,9 +314,7 @@ def view_angles(config: SensingConfig) -> tuple[float, float]:
     Raises:
         InvalidInput: The resolution or the field of view is out of the sensor's range.
     """
-    from .. import robots
-
-    robot = robots.load("lwr4")
+    robot = config.load_robot()
     corner = make_corner(config.calib_trans, 0.0)  # the believed corner and t alone matter
     approach(robot, corner, config.approach_standoff)
     sensor = robot.frame_placement("sensor")

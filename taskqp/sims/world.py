@@ -1,6 +1,6 @@
 """The MuJoCo world of the paper's experiment, generated from the robot's own table.
 
-The LWR4+ body tree comes from the same :class:`~taskqp.robots.ArmDescription` as the
+The arm's body tree comes from the same :class:`~taskqp.robots.ArmDescription` as the
 Pinocchio model (no second hand-written copy). The structure is the *true* corner: a shelf
 and two walls, boxes of a given thickness, static, in geom group 0 where the depth sensor
 sees them. The robot's geoms are in group 1 (the sensor does not see them), occluders in
@@ -232,18 +232,25 @@ class World:
 
 
 def true_distances(
-    q: NDArray[np.float64], corner: Corner, occluders: Sequence[Occluder] = ()
+    q: NDArray[np.float64],
+    corner: Corner,
+    occluders: Sequence[Occluder] = (),
+    robot: str = "lwr4",
 ) -> dict[str, NDArray[np.float64]]:
     """Per sub-task, ``(N, k)`` distances of the part's points to the true structure's faces.
 
     Ground truth apart from the controller: the part's pose is MuJoCo's (its site in the
-    world model, at each ``q`` of an LWR4+ run), and each face is the model's
-    (:meth:`World.structure_faces`), not a :class:`~taskqp.Plane` of the tasks.
+    world model, at each ``q`` of a run of the arm ``robot`` with its tool), and each face
+    is the model's (:meth:`World.structure_faces`), not a :class:`~taskqp.Plane` of the
+    tasks.
+
+    Raises:
+        ToolNotSupported: ``robot`` cannot carry the paper's tool.
     """
     from .. import robots
     from .corner import MATES
 
-    description, part = assembly_arm(robots.load("lwr4"))
+    description, part = assembly_arm(robots.load(robot, tool=True))
     world = World(description, corner, occluders=occluders)
     faces = world.structure_faces()
     points = {n: part.face_points(face, k) for n, (face, k, _target) in MATES.items()}

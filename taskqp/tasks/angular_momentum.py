@@ -54,7 +54,10 @@ class AngularMomentum(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The target angular momentum ``L*`` [kg m²/s], world axes; set: checked and copied."""
+        """The target angular momentum ``L*`` [kg m²/s], world axes.
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter

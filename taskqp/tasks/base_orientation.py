@@ -177,7 +177,10 @@ class BaseOrientation(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The target rotation ``R*`` ``(3, 3)``, world frame; set: checked and copied."""
+        """The target rotation ``R*`` ``(3, 3)``, world frame.
+
+        Set: checked and copied.
+        """
         return self._orientation.target
 
     @target.setter

@@ -48,7 +48,10 @@ class CenterOfMass(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The target position ``c*`` [m], world frame; set: checked and copied."""
+        """The target position ``c*`` [m], world frame.
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter

@@ -58,7 +58,10 @@ class Damping(Task):
 
     @property
     def damping(self) -> float:
-        """``μ = √weight``; set: checked (a finite number > 0), the weight becomes ``μ²``."""
+        """``μ = √weight``.
+
+        Set: checked (a finite number > 0), the weight becomes ``μ²``.
+        """
         return float(np.sqrt(self.weight))
 
     @damping.setter
@@ -67,7 +70,7 @@ class Damping(Task):
 
     @property
     def identity_jacobian(self) -> bool:
-        """``J = I``: the rows may go to a back-end as a cost on the diagonal."""
+        """``J = I``, so the rows may go to a back-end as a cost on the diagonal."""
         return True
 
     def error(self, robot: Robot) -> NDArray[np.float64]:

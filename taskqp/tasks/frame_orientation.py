@@ -51,7 +51,10 @@ class FrameOrientation(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The target rotation ``R*`` ``(3, 3)``, world frame; set: checked and copied."""
+        """The target rotation ``R*`` ``(3, 3)``, world frame.
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter

@@ -54,7 +54,10 @@ class FramePose(Task):
 
     @property
     def target(self) -> pin.SE3:
-        """Target placement (a copy); set: a ``pin.SE3`` or a 4×4 matrix, checked and copied."""
+        """Target placement (a copy).
+
+        Set: a ``pin.SE3`` or a 4×4 matrix, checked and copied.
+        """
         return pin.SE3(self._target)
 
     @target.setter

@@ -50,7 +50,10 @@ class FramePosition(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The target position ``p*`` [m], world frame; set: checked and copied."""
+        """The target position ``p*`` [m], world frame.
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter

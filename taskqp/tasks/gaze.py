@@ -110,7 +110,10 @@ class Gaze(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The point to look at [m], world frame (a read-only view); set: checked and copied."""
+        """The point to look at [m], world frame (a read-only view).
+
+        Set: checked and copied.
+        """
         view = self._target.view()
         view.setflags(write=False)  # set the attribute to change it: the rows follow
         return view
@@ -121,7 +124,10 @@ class Gaze(Task):
 
     @property
     def axis(self) -> NDArray[np.float64]:
-        """The unit axis in the frame (a read-only view); set: checked, copied and normalized."""
+        """The unit axis in the frame (a read-only view).
+
+        Set: checked, copied and normalized.
+        """
         view = self._axis.view()
         view.setflags(write=False)
         return view

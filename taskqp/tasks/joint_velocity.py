@@ -58,7 +58,10 @@ class JointVelocity(Task):
 
     @property
     def velocity(self) -> float:
-        """The joint speed ``ω`` asked for [rad/s]; set: checked."""
+        """The joint speed ``ω`` asked for [rad/s].
+
+        Set: checked.
+        """
         return self._velocity
 
     @velocity.setter

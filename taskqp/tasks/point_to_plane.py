@@ -119,7 +119,10 @@ class PointToPlane(Task):
 
     @property
     def target(self) -> float:
-        """Desired signed distance ``d*`` [m]; set: checked."""
+        """Desired signed distance ``d*`` [m].
+
+        Set: checked.
+        """
         return self._target
 
     @target.setter
@@ -128,7 +131,10 @@ class PointToPlane(Task):
 
     @property
     def plane(self) -> Plane:
-        """The plane in ``plane_frame`` coordinates; set: as :meth:`set_plane` without a robot."""
+        """The plane in ``plane_frame`` coordinates.
+
+        Set: as :meth:`set_plane` without a robot.
+        """
         return self._plane
 
     @plane.setter
@@ -137,7 +143,10 @@ class PointToPlane(Task):
 
     @property
     def plane_frame(self) -> str:
-        """``"world"`` or the robot frame the plane is measured in; set: re-anchored."""
+        """``"world"`` or the robot frame the plane is measured in.
+
+        Set: re-anchored.
+        """
         return self._plane_frame
 
     @plane_frame.setter
@@ -147,7 +156,10 @@ class PointToPlane(Task):
 
     @property
     def points(self) -> NDArray[np.float64]:
-        """``(k, 3)`` points [m] in ``frame`` coordinates, read-only; set: checked and copied."""
+        """``(k, 3)`` points [m] in ``frame`` coordinates, read-only.
+
+        Set: checked and copied.
+        """
         view = self._points.view()
         view.setflags(write=False)  # set the attribute to change them: the rows follow
         return view

@@ -58,7 +58,10 @@ class Posture(Task):
 
     @property
     def target(self) -> NDArray[np.float64]:
-        """The reference configuration ``q*`` ``(nq,)`` [rad]; set: checked and copied."""
+        """The reference configuration ``q*`` ``(nq,)`` [rad].
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter
@@ -71,7 +74,7 @@ class Posture(Task):
 
     @property
     def identity_jacobian(self) -> bool:
-        """Every joint is Euclidean (``nq = nv``): ``J = I``, the rows may be bounds."""
+        """Every joint is Euclidean (``nq = nv``), so ``J = I`` and the rows may be bounds."""
         return self._identity is not None
 
     def error(self, robot: Robot) -> NDArray[np.float64]:

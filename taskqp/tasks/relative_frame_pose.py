@@ -62,7 +62,10 @@ class RelativeFramePose(Task):
 
     @property
     def target(self) -> pin.SE3:
-        """``T_AB*``; set: checked and copied."""
+        """``T_AB*``.
+
+        Set: checked and copied.
+        """
         return self._target
 
     @target.setter

@@ -65,7 +65,10 @@ class SupportPolygon(DamperTask):
 
     @property
     def vertices(self) -> NDArray[np.float64]:
-        """The polygon's corners ``(k, 2)`` [m]; set: checked, the edges computed again."""
+        """The polygon's corners ``(k, 2)`` [m].
+
+        Set: checked, the edges computed again.
+        """
         return self._vertices
 
     @vertices.setter

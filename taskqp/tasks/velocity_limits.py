@@ -63,7 +63,9 @@ class VelocityLimits(InequalityTask):
 
     @property
     def limits(self) -> np.ndarray:
-        """The bounds ``s v_max`` [rad/s] applied (read-only); set: checked, rows rebuilt.
+        """The bounds ``s v_max`` [rad/s] applied (read-only).
+
+        Set: checked, rows rebuilt.
 
         Raises:
             InvalidShape: Set to something other than ``nv`` entries.
