@@ -9,8 +9,10 @@ it is made ready, for the arrays its callers pass. This module imports no numba,
   module's ``ROWS`` seam holds (:func:`ready` leaves a numpy function set there alone);
 - a :class:`~taskqp.Stack`, when it is constructed: :data:`STEP_KERNELS`, those of a step
   of ``tq.solve``'s default scheme;
-- the projector's kernel, which only ``scheme="projector"`` calls, at the first projector
-  solve of the process (a handle called before it is ready is made ready by that call).
+- the projector's kernel, which only ``scheme="projector"`` calls, by
+  :func:`taskqp.schemes.prepare` (the scenarios call it before their loops), or else at the
+  first projector solve of the process (a handle called before it is ready is made ready
+  by that call).
 
 :func:`plain` and :data:`UNBOUNDED` are the array form and the bound the kernels take.
 """

@@ -20,13 +20,13 @@ have their numpy forms in ``tests/test_kernels.py`` only.
 nothing. The package reaches each kernel through its handle in :mod:`taskqp._compiled`,
 which compiles it (or loads it from the disk cache) for the arrays of
 :func:`example_arguments` when the task or the stack that uses it is constructed (the
-projector's at its first solve), so that no control step of a constructed stack pays for
-a compilation. The compiled code is cached on disk (numba's ``cache=True``, next to this
-file or in the user's cache directory where it is read-only; where neither is writable a
-kernel is compiled in each process that uses it instead). Their callers hand them
-C-ordered float64 arrays only (the tasks' checked attributes,
-:func:`taskqp._compiled.plain` for the stacked rows): other kinds would each compile a
-variant of their own.
+projector's by :func:`taskqp.schemes.prepare` or at its first solve), so that no control
+step of a constructed stack pays for a compilation. The compiled code is cached on disk
+(numba's ``cache=True``, next to this file or in the user's cache directory where it is
+read-only; where neither is writable a kernel is compiled in each process that uses it
+instead). Their callers hand them C-ordered float64 arrays only (the tasks' checked
+attributes, :func:`taskqp._compiled.plain` for the stacked rows): other kinds would each
+compile a variant of their own.
 """
 
 from __future__ import annotations

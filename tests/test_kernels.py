@@ -96,9 +96,9 @@ def test_import_compiles_nothing_and_a_stack_readies_the_kernels_it_uses() -> No
 
     A point-to-plane task readies its rows' kernel, and a stack the kernels of the default
     scheme's step (DAQP's rows, the feasibility check); the gaze and projector kernels stay
-    uncompiled, the first control step compiles nothing, and the first projector solve
-    readies the projector's kernel. A task constructed with its seam set to the numpy
-    function readies nothing.
+    uncompiled, and the first control step compiles nothing; ``tq.schemes.prepare`` readies
+    the projector's kernel, and the projector's first solve then compiles nothing either. A
+    task constructed with its seam set to the numpy function readies nothing.
     """
     code = f"""
 import json, sys
@@ -119,12 +119,14 @@ def signatures():
 built = signatures()
 assert not tq.solve(robot, stack).infeasible_levels
 stepped = signatures()
+tq.schemes.prepare("projector")
+prepared = signatures()
 tq.solve(robot, stack, scheme="projector")
-print(json.dumps([built, stepped, signatures()]))
+print(json.dumps([built, stepped, prepared, signatures()]))
 """
     out = _run(code)
     assert out.returncode == 0, out.stderr
-    built, stepped, projector = json.loads(out.stdout)
+    built, stepped, prepared, projector = json.loads(out.stdout)
     assert built == {
         "point_plane_rows": 1,
         "gaze_rows": 0,
@@ -133,7 +135,8 @@ print(json.dumps([built, stepped, signatures()]))
         "projector_solve": 0,
     }
     assert stepped == built
-    assert projector == {**built, "projector_solve": 1}
+    assert prepared == {**built, "projector_solve": 1}
+    assert projector == prepared
 
 
 def test_the_handles_ready_their_kernels_once() -> None:
@@ -307,3 +310,8 @@ def test_other_array_kinds_are_converted_not_compiled_for(lwr4: tq.Robot) -> Non
             atol=1e-12,
         )
     assert _signatures() == before
+
+
+def test_prepare_names_the_schemes_it_knows() -> None:
+    with pytest.raises(tq.UnknownScheme, match="expected one of hqp, projector, weighted"):
+        tq.schemes.prepare("pseudoinverse")

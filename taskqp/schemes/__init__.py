@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 
+from .. import _compiled
 from .._validation import all_finite
 from ..exceptions import InvalidInput, SolverFailed, UnknownScheme, UnknownSolver
 from ..robot import Robot
@@ -46,6 +47,24 @@ def _default_solver(scheme: str) -> str:
     if not solvers:
         raise UnknownSolver("any", [])
     return solvers[0]
+
+
+def prepare(scheme: str = "hqp") -> None:
+    """Compile (or load from numba's cache) what a step of ``scheme`` calls, before the loop.
+
+    A :class:`~taskqp.Stack` readies the kernels of every scheme's step when it is
+    constructed (DAQP's rows, the feasibility check); the projector's own kernel is readied
+    by its first solve, inside that control step, unless this is called first. The
+    scenarios call it before their loops; a controller of a real robot should too.
+
+    Raises:
+        UnknownScheme: ``scheme`` is not one of ``SCHEMES``.
+    """
+    if scheme not in SCHEMES:
+        raise UnknownScheme(scheme, SCHEMES)
+    _compiled.ready(*_compiled.STEP_KERNELS)
+    if scheme == "projector":
+        _compiled.ready(_compiled.projector_solve)
 
 
 def solve(
@@ -134,5 +153,6 @@ __all__ = [
     "SolveResult",
     "Timings",
     "available_solvers",
+    "prepare",
     "solve",
 ]

@@ -25,7 +25,7 @@ from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
 from ..robots.tool import PART as _TOOL_PART
-from ..schemes import solve
+from ..schemes import prepare, solve
 from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, PlaneToPlane, Posture
@@ -165,6 +165,7 @@ def closed_loop(
     )
     steps = round(config.duration / config.dt) + 1
     log = StepLog(steps, config.dt, robot, subtasks)
+    prepare(config.scheme)  # the scheme's kernels now: no control step compiles one
     next_report = 0.0
     for i, t in enumerate(log.times):
         releases.at(float(t))

@@ -22,7 +22,7 @@ from ..exceptions import InvalidInput, ToolNotSupported
 from ..robot import Robot
 from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
-from ..schemes import SchemeConfig, SolveResult, solve
+from ..schemes import SchemeConfig, SolveResult, prepare, solve
 from ..stack import Stack
 from ..tasks import (
     Damping,
@@ -379,6 +379,7 @@ def run_kinematic(
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     settings = SchemeConfig()
     part_frame = assembly_arm(robot)[1].frame
+    prepare(cfg.scheme)  # the scheme's kernels now: no control step compiles one
     next_report = 0.0
     for i, t in enumerate(log.times):
         releases.at(float(t))

@@ -46,7 +46,7 @@ from ..geometry.extraction import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
 from ..robots.build import assembly_arm
-from ..schemes import solve
+from ..schemes import prepare, solve
 from ..sensors import DepthSensor, Intrinsics, Noise
 from ..sensors.depth import check_resolution
 from ..stack import Stack
@@ -434,6 +434,7 @@ def run_sensing(
                 _move_structure(robot, seen, thickness)
                 stack.enable(avoidance)
 
+    prepare(cfg.scheme)  # the scheme's kernels now: no control step compiles one
     try:
         for i, t in enumerate(log.times.tolist()):
             if t >= next_frame - 1e-12:
