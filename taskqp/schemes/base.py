@@ -274,6 +274,18 @@ class SchemeConfig:
             )
 
 
+def least_squares_cost(
+    A: NDArray[np.float64], b: NDArray[np.float64], w: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(AᵀWA, −AᵀWb)``: the quadratic form of ``½‖W^½(A q̇ − b)‖²``, less its constant.
+
+    The weighted rows' cost, wherever a scheme makes one (the weighted scheme's levels, the
+    native mode's last level as DAQP's objective); ``W = diag(w)``.
+    """
+    Aw = A.T * w
+    return Aw @ A, -(Aw @ b)
+
+
 def variable_damping(s: NDArray[np.float64], config: SchemeConfig) -> NDArray[np.float64]:
     r"""``λ²(σ)`` of singular values ``s``: the variable damping of Chiaverini (1997).
 

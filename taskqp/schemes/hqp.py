@@ -36,7 +36,14 @@ from .._compiled import daqp_rows, plain, worst_violations
 from .._validation import all_finite
 from ..stack import LevelRows, stack_rows
 from ..task import Rows, out_of_bounds
-from .base import LevelStatus, Outcome, SchemeConfig, relative_gaps, variable_damping
+from .base import (
+    LevelStatus,
+    Outcome,
+    SchemeConfig,
+    least_squares_cost,
+    relative_gaps,
+    variable_damping,
+)
 from .qp import QP, daqp, installed_solvers, solve_qp  # daqp: None where not installed
 
 NATIVE = "daqp_native"
@@ -406,13 +413,12 @@ def _objective(
     rows = level.rows
     if rows.size < nv or not (np.array_equal(rows.lower, rows.upper) and all_finite(rows.lower)):
         return None
-    Aw = rows.A.T * rows.weight
-    H = Aw @ rows.A
+    H, f = least_squares_cost(rows.A, rows.lower, rows.weight)
     H.ravel()[:: nv + 1] += config.regularization  # a view of the diagonal
     pivots = np.square(np.diagonal(np.linalg.cholesky(H)))
     if not pivots.min() > _OBJECTIVE_PIVOT * np.diagonal(H).max():
         return None
-    return H, -(Aw @ rows.lower)
+    return H, f
 
 
 def _weighs_rows(level: LevelRows) -> bool:
@@ -464,7 +470,7 @@ def solve_native(
     DAQP solves the whole stack in one call. A last level of equality rows with a unique
     least-squares optimum (a posture, say: :func:`_objective`), below two levels or more, is
     DAQP's QP objective rather than a soft level: the same optimum, the rows weighed, in a
-    fraction of the time (benchmarks/step_time.py, the whole-body table). If its answer
+    fraction of the time (benchmarks/native_objective.py). If its answer
     leaves a level other than the last unmet (a row off by more than ``feasibility_tol`` of
     its scale), DAQP solves again the levels down to that one alone. The whole stack's
     answer is kept if it does as well on that level (its residual within 1e-6 relative).
@@ -506,16 +512,16 @@ def solve_native(
     options = config.solver_options
     opts = {**_NATIVE_OPTIONS, **options} if options else _NATIVE_OPTIONS
     nonempty = [lv for lv in levels if lv.size]
-    # the last level as the objective, below two levels or more with rows kept
-    objective = _objective(nonempty[-1], nv, config) if breaks.size > 2 else None
-    if objective is not None and breaks.size == len(nonempty):
+    # the last level as the objective, below two levels or more, every level with rows kept
+    whole = breaks.size == len(nonempty) > 2
+    objective = _objective(nonempty[-1], nv, config) if whole else None
+    if objective is not None:
         end = int(breaks[-2])  # the rows above the last level
         H, f = objective
         x, _f, flag, _info = daqp.solve(
             H, f, A[:end], bu[:end], bl[:end], sense[:end], breaks[:-1], **opts
         )
     else:
-        objective = None
         x, _f, flag, _info = daqp.solve(None, None, A, bu, bl, sense, breaks, **opts)
     if flag not in (1, 2) or not all_finite(x):
         qdot, outcome = solve_cascade(levels, nv, "daqp", config)

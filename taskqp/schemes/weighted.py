@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
 from ..stack import LevelRows
-from .base import LevelStatus, Outcome, SchemeConfig
+from .base import LevelStatus, Outcome, SchemeConfig, least_squares_cost
 from .qp import QP, solve_qp
 
 _NO_BOUNDS = np.zeros(0)
@@ -91,9 +91,9 @@ def solve_weighted(
             A, b, w = A_parts[0], b_parts[0], w_parts[0]
         else:
             A, b, w = np.concatenate(A_parts), np.concatenate(b_parts), np.concatenate(w_parts)
-        Aw = A.T * w
-        P += np.dot(Aw, A)
-        q -= np.dot(Aw, b)
+        H, g = least_squares_cost(A, b, w)
+        P += H
+        q += g
     if len(C_parts) == 1:
         C, lower, upper = C_parts[0], l_parts[0], u_parts[0]
     elif C_parts:
