@@ -35,9 +35,11 @@ class Rows:
         lower: ``(m,)`` lower bounds, ``-inf`` where unbounded.
         upper: ``(m,)`` upper bounds, ``+inf`` where unbounded.
         weight: ``(m,)`` non-negative weights of the rows within their level.
-        box: ``A`` is the identity (joint and velocity limits, a posture of Euclidean
-            joints): a scheme may pass inequality rows to the back-end as variable bounds,
-            and add an equality task's cost on the diagonal.
+        columns: ``(m,)`` increasing velocity indices where row ``i`` of ``A`` is the unit
+            row of ``q̇[columns[i]]`` (joint and velocity limits, a posture of Euclidean
+            joints), or None for general rows: a scheme may pass such inequality rows to
+            the back-end as variable bounds, and add such an equality task's cost on the
+            diagonal.
 
     The arrays may be read-only and shared between steps (the limits' rows, the weights,
     the infinite side of the collision rows), and an equality's ``lower`` and ``upper`` may
@@ -48,12 +50,17 @@ class Rows:
     lower: NDArray[np.float64]
     upper: NDArray[np.float64]
     weight: NDArray[np.float64]
-    box: bool = False
+    columns: NDArray[np.intp] | None = None
 
     @property
     def size(self) -> int:
         """Number of rows."""
         return int(self.A.shape[0])
+
+    @property
+    def box(self) -> bool:
+        """``A`` is the identity: the rows are one per velocity, in order."""
+        return self.columns is not None and self.columns.size == self.A.shape[1]
 
     @property
     def is_equality(self) -> NDArray[np.bool_]:
@@ -63,6 +70,18 @@ class Rows:
     def violation(self, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """Signed distance of ``A q̇`` to the box ``[lower, upper]`` (0 where satisfied)."""
         return out_of_bounds(self.A @ qdot, self.lower, self.upper)
+
+
+_ALL_COLUMNS: dict[int, NDArray[np.intp]] = {}
+
+
+def all_columns(nv: int) -> NDArray[np.intp]:
+    """``0, 1, …, nv − 1`` (read-only, made once per ``nv``): the columns of an identity ``A``."""
+    columns = _ALL_COLUMNS.get(nv)
+    if columns is None:
+        columns = _ALL_COLUMNS[nv] = np.arange(nv)
+        columns.setflags(write=False)
+    return columns
 
 
 def shared_full(cache: dict[int, NDArray[np.float64]], m: int, value: float) -> NDArray[np.float64]:
@@ -187,7 +206,8 @@ class Task(ABC):
     def identity_jacobian(self) -> bool:
         """The Jacobian is the identity ``(nv, nv)`` (a posture of Euclidean joints, say).
 
-        The rows are then flagged ``box``: a scheme may add their cost on the diagonal.
+        The rows then name their ``columns`` (all of them): a scheme may add their cost on
+        the diagonal.
         """
         return False
 
@@ -202,7 +222,8 @@ class Task(ABC):
         rate = self.feedforward(robot)
         if rate is not None:
             target = target + rate
-        return Rows(J, target, target, self.row_weights(target.size), box=self.identity_jacobian)
+        columns = all_columns(J.shape[1]) if self.identity_jacobian else None
+        return Rows(J, target, target, self.row_weights(target.size), columns)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, gain={self.gain}, weight={self.weight})"

@@ -171,6 +171,8 @@ def test_a_floating_base_bounds_its_joints_and_leaves_the_base_free() -> None:
     rows = tq.tasks.JointLimits(floating).linearize(floating)
     reference = tq.tasks.JointLimits(fixed).linearize(fixed)
     assert rows.A.shape == (32, 38) and not rows.box
+    # each row is the unit row of the velocity it names
+    np.testing.assert_array_equal(rows.A, np.eye(38)[rows.columns])
     np.testing.assert_array_equal(rows.A[:, :6], 0.0)
     np.testing.assert_array_equal(rows.A[:, 6:], reference.A)
     np.testing.assert_array_equal(rows.lower, reference.lower)

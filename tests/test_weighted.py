@@ -93,3 +93,43 @@ def test_unconstrained_optimum_is_the_weighted_normal_equations(
             P += c * w * np.outer(a, a)
             q -= c * w * b * a
     np.testing.assert_allclose(res.qdot, np.linalg.solve(P, -q), rtol=1e-6, atol=1e-8)
+
+
+class _GeneralRows(tq.tasks.InequalityTask):
+    """Another task's rows, without their ``columns``: the back-end gets them as rows."""
+
+    def __init__(self, inner: tq.tasks.InequalityTask):
+        super().__init__(name=f"{inner.name} as rows")
+        self.inner = inner
+
+    def linearize(self, robot: tq.Robot) -> tq.tasks.Rows:
+        rows = self.inner.linearize(robot)
+        return tq.tasks.Rows(rows.A, rows.lower, rows.upper, rows.weight)
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+def test_limits_as_bounds_on_a_floating_base(talos: tq.Robot, solver: str) -> None:
+    """Talos's limits (32 rows on 38 velocities) go as variable bounds: the same answer as rows.
+
+    The joints start near their limits and a hand pulls them on, so the bounds are active.
+    """
+    q = talos.home
+    q[7:] = np.clip(q[7:] + 0.3, talos.lower[7:], talos.upper[7:] - 0.05)
+    talos.update(q)
+    limits = [tq.tasks.JointLimits(talos), tq.tasks.VelocityLimits(talos, scale=0.2)]
+    for task in limits:
+        rows = task.linearize(talos)
+        assert rows.columns is not None and rows.columns.size == 32
+    hand = talos.frame_placement("arm_left_7_link").translation + [0.3, 0.2, 0.4]
+    reach = tq.tasks.FramePosition("arm_left_7_link", hand, gain=20.0)
+    posture = tq.tasks.Posture(talos, q, gain=1.0)  # the base held, loosely
+    as_bounds = tq.Stack([limits, [reach, posture]])
+    as_rows = tq.Stack([[_GeneralRows(t) for t in limits], [reach, posture]])
+    bounds = tq.solve(talos, as_bounds, scheme="weighted", solver=solver)
+    rows = tq.solve(talos, as_rows, scheme="weighted", solver=solver)
+    assert bounds.levels[0].status == rows.levels[0].status == "optimal"
+    speeds = limits[1].linearize(talos)
+    active = np.isclose(np.abs(speeds.A @ bounds.qdot), speeds.upper, rtol=0.0, atol=1e-7)
+    assert active.any()  # the pull saturates a bound: the bounds are at work
+    np.testing.assert_allclose(bounds.qdot, rows.qdot, atol=1e-6)
+    assert np.linalg.norm(bounds.qdot[6:]) > 0.1  # the joints move, not the base alone

@@ -6,9 +6,9 @@
 
 with level weights ``c_k`` (default ``1e-3**k``) and task weights ``w_i``. Priorities hold
 only approximately: a lower level trades against a higher one in proportion to ``c_k``.
-Rows whose ``A`` is the identity (``Rows.box``: joint and velocity limits, a posture)
-go to the back-end as variable bounds (inequalities) or onto the diagonal of the cost
-(equalities); a task of weight 0 is left out.
+Rows on single velocities (``Rows.columns``: joint and velocity limits, on a floating base
+too, a posture of Euclidean joints) go to the back-end as variable bounds (inequalities) or
+onto the diagonal of the cost (equalities); a task of weight 0 is left out.
 """
 
 from __future__ import annotations
@@ -53,7 +53,8 @@ def solve_weighted(
         )
     P = _regularization(nv, config.weighted_regularization).copy()
     q = np.zeros(nv)
-    lb = ub = None
+    lb: NDArray[np.float64] | None = None
+    ub: NDArray[np.float64] | None = None
     A_parts, b_parts, w_parts = [], [], []
     C_parts, l_parts, u_parts = [], [], []
     for level in levels:
@@ -62,10 +63,13 @@ def solve_weighted(
             if task.weight == 0.0:  # weight 0: the task is off, as in the other schemes
                 continue
             A, b, w = part.A, part.lower, part.weight
+            columns = part.columns
             if task.inequality:
-                if part.box:
-                    lb = part.lower if lb is None else np.maximum(lb, part.lower)
-                    ub = part.upper if ub is None else np.minimum(ub, part.upper)
+                if columns is not None:  # rows on single velocities: variable bounds
+                    if lb is None or ub is None:
+                        lb, ub = np.full(nv, -np.inf), np.full(nv, np.inf)
+                    lb[columns] = np.maximum(lb[columns], part.lower)
+                    ub[columns] = np.minimum(ub[columns], part.upper)
                     continue
                 eq = part.lower == part.upper
                 if not eq.any():  # inequality rows only: the constraints as they are
@@ -78,10 +82,10 @@ def solve_weighted(
                     l_parts.append(part.lower[~eq])
                     u_parts.append(part.upper[~eq])
                 A, b, w = A[eq], b[eq], w[eq]
-            elif part.box:  # A = I: the cost ½ c w ‖q̇ − b‖² lies on the diagonal
+            elif columns is not None:  # unit rows: ½ c w ‖q̇[columns] − b‖² lies on the diagonal
                 cw = w if c == 1.0 else c * w
-                P.ravel()[:: nv + 1] += cw  # a view of the diagonal
-                q -= cw * b
+                P[columns, columns] += cw
+                q[columns] -= cw * b
                 continue
             A_parts.append(A)
             b_parts.append(b)

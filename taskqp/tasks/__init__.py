@@ -1,6 +1,6 @@
 """Task types: each turns the robot state into rows ``A q̇ ∈ [lower, upper]``."""
 
-from ..task import InequalityTask, Rows, Task
+from ..task import InequalityTask, Rows, Task, all_columns
 from .angular_momentum import AngularMomentum
 from .base_orientation import BaseOrientation
 from .center_of_mass import CenterOfMass
@@ -42,4 +42,5 @@ __all__ = [
     "SupportPolygon",
     "Task",
     "VelocityLimits",
+    "all_columns",
 ]

@@ -72,9 +72,11 @@ class JointLimits(DamperTask):
         self._hi = upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), columns] = 1.0
-        self._A.setflags(write=False)  # shared between steps
-        # every joint bounded, one coordinate each: A is the identity and q is read whole
-        self._box = self._index.size == robot.nv == robot.nq
+        self._columns = columns  # row i is the unit row of q̇[columns[i]]
+        for array in (self._A, self._columns):
+            array.setflags(write=False)  # shared between steps
+        # every joint bounded, one coordinate each: q is read whole
+        self._whole = self._index.size == robot.nv == robot.nq
         # the rows far from every limit, shared between steps
         self._free = (np.full(self._lo.size, -np.inf), np.full(self._lo.size, np.inf))
         for array in self._free:
@@ -90,13 +92,13 @@ class JointLimits(DamperTask):
             WrongRobot: ``robot`` is another model than the task was built for.
         """
         self._binding.check(robot, self)
-        q = robot.q if self._box else robot.q[self._index]
+        q = robot.q if self._whole else robot.q[self._index]
         below, above = q - self._lo, self._hi - q
         weights = self.row_weights(q.size)
         if min(below.min(initial=np.inf), above.min(initial=np.inf)) >= self._influence:
             lower, upper = self._free  # no joint within d_i of a limit: every side free
-            return Rows(self._A, lower, upper, weights, box=self._box)
+            return Rows(self._A, lower, upper, weights, self._columns)
         settings = (self._gain, self._influence, self._safety_distance)
         lower = damper_bound(below, *settings)
         upper = -damper_bound(above, *settings)
-        return Rows(self._A, lower, upper, weights, box=self._box)
+        return Rows(self._A, lower, upper, weights, self._columns)

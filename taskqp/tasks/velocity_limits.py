@@ -82,8 +82,8 @@ class VelocityLimits(InequalityTask):
         self._A = np.eye(self._nv)[index]
         self._lower = -v[index]
         self._upper = v[index]
-        self._box = index.size == self._nv  # every velocity bounded: A is the identity
-        for array in (self._limits, self._A, self._lower, self._upper):
+        self._columns = index  # row i is the unit row of q̇[index[i]]
+        for array in (self._limits, self._A, self._lower, self._upper, self._columns):
             array.setflags(write=False)
 
     def linearize(self, robot: Robot) -> Rows:
@@ -94,4 +94,4 @@ class VelocityLimits(InequalityTask):
         """
         self._binding.check(robot, self)
         m = self._A.shape[0]
-        return Rows(self._A, self._lower, self._upper, self.row_weights(m), box=self._box)
+        return Rows(self._A, self._lower, self._upper, self.row_weights(m), self._columns)
