@@ -19,7 +19,7 @@ import numpy as np
 
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.corner import MATES
-from taskqp.sims.sensing import ApproachInCollision
+from taskqp.sims.structure import ApproachInCollision
 from taskqp.sims.world import Occluder, true_distances
 
 SHELF_TOP = 0.30  # the believed shelf's height [m]

@@ -12,7 +12,7 @@ after a first run):
   speed on A3 of ``benchmarks/step_time.py``): building it (its tasks and stacks, which
   make their kernels ready), then the first, the second and the median of the next 50
   control steps (``robot.update``, ``tq.solve``, ``infeasible_levels``), all at the
-  approach pose of the paper's runs (``taskqp.sims.kinematic.approach``, computed once in
+  approach pose of the paper's runs (``taskqp.sims.scenario.approach``, computed once in
   a process of its own).
 
 ``--path DIR`` (repeatable) times the taskqp checkout at ``DIR`` too (an older version,

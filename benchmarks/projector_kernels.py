@@ -24,7 +24,8 @@ from taskqp.schemes import SchemeConfig
 from taskqp.schemes.hqp import solve_native
 from taskqp.schemes.projector import solve_projector, solve_rows
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
+from taskqp.sims.kinematic import KinematicConfig, paper_stack
+from taskqp.sims.scenario import approach
 
 
 def paper_levels(steps: int) -> tuple[list, int]:

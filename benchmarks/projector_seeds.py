@@ -10,7 +10,7 @@ per seed, from the trajectory:
   criterion is ``|q̇ᵢ| ≤ v_max,i`` to the schemes' ``feasibility_tol`` of the limit, 1e-9);
 - ``clearance``: the smallest signed distance of the links, the gripper, the sensor and
   the held part to the *true* structure boxes [mm] (negative: penetration), as the run
-  records it after the loop (``result.clearance``, :func:`taskqp.sims.sensing.true_clearance`);
+  records it after the loop (``result.clearance``, :func:`taskqp.sims.structure.true_clearance`);
 - ``final error``: the largest ``|d − d*|`` of the sub-tasks' true distances at the end
   [mm];
 - ``lost``: how many sub-tasks ever lost their plane.

@@ -38,7 +38,7 @@ import numpy as np
 
 from taskqp import robots
 from taskqp.sims import SensingConfig, SensingResult, run_sensing
-from taskqp.sims.sensing import with_structure
+from taskqp.sims.structure import with_structure
 
 LWR4 = robots.load("lwr4")
 VMAX = LWR4.velocity_limits

@@ -29,9 +29,10 @@ import numpy as np
 from taskqp import Robot, robots, solve
 from taskqp.sims import KinematicConfig, run_kinematic
 from taskqp.sims.corner import Corner, make_corner
-from taskqp.sims.kinematic import approach, paper_stack
+from taskqp.sims.kinematic import paper_stack
 from taskqp.sims.redundancy import self_motion
-from taskqp.sims.sensing import (
+from taskqp.sims.scenario import approach
+from taskqp.sims.structure import (
     SELF_SAFETY_DISTANCE,
     STRUCTURE_SAFETY_DISTANCE,
     pair_categories,

@@ -57,7 +57,8 @@ from taskqp.robots.build import example_robot_data_dir
 from taskqp.robots.catalogue import CATALOGUE
 from taskqp.robots.panda import HOME as PANDA_HOME
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import KinematicConfig, approach, paper_stack
+from taskqp.sims.kinematic import KinematicConfig, paper_stack
+from taskqp.sims.scenario import approach
 
 
 def peer(module: str, distribution: str | None = None) -> ModuleType:

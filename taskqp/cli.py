@@ -25,7 +25,8 @@ from .exceptions import InvalidInput, TaskQPError
 
 if TYPE_CHECKING:
     from .sims.assembly import AssemblyResult
-    from .sims.kinematic import KinematicConfig, KinematicResult
+    from .sims.kinematic import KinematicConfig
+    from .sims.record import KinematicResult
     from .sims.sensing import SensingConfig
 
 EXIT_PASSED = 0

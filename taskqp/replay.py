@@ -66,7 +66,7 @@ from .robot import Robot
 if TYPE_CHECKING:
     from .sims.assembly import AssemblyResult
     from .sims.corner import Corner
-    from .sims.kinematic import KinematicResult
+    from .sims.record import KinematicResult
     from .sims.sensing import SensingResult
 
 ROBOT_NODE = "robot"
@@ -725,7 +725,8 @@ def arm_replay(result: KinematicResult, robot: Robot, config: ReplayConfig | Non
     sub-task held (hidden while lost) and the point clouds, each point coloured by the
     measured plane it lies on.
     """
-    from .sims.sensing import THICKNESS, SensingResult
+    from .sims.sensing import SensingResult
+    from .sims.structure import THICKNESS
 
     cfg = config or ReplayConfig()
     picked = sample(result.times, cfg.fps)
@@ -772,7 +773,7 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
         InvalidInput: A scenario this module does not know.
     """
     from .sims import humanoid, mobile
-    from .sims.sensing import THICKNESS
+    from .sims.structure import THICKNESS
 
     makers = {
         "humanoid": (humanoid.humanoid_robot, humanoid.make_humanoid_corner),

@@ -96,7 +96,7 @@ def test_bad_parameters_are_named(scene) -> None:
 def test_rendered_depth_matches_ray_casting() -> None:
     """MuJoCo's offscreen depth (optional, needs OpenGL) equals the ray-cast depth."""
     from taskqp.sims.corner import make_corner
-    from taskqp.sims.kinematic import approach
+    from taskqp.sims.scenario import approach
     from taskqp.sims.world import World
 
     robot = tq.robots.load("lwr4")

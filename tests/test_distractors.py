@@ -14,7 +14,7 @@ import pytest
 import taskqp as tq
 from taskqp.geometry import ExtractionConfig, PlaneTracker, extract_planes
 from taskqp.sims import SensingConfig, run_sensing
-from taskqp.sims.sensing import ApproachInCollision
+from taskqp.sims.structure import ApproachInCollision
 from taskqp.sims.world import Occluder, true_distances
 
 GATES = {

@@ -11,8 +11,8 @@ from taskqp.geometry import PlaneTracker
 from taskqp.sensors import DepthSensor, Intrinsics, Noise
 from taskqp.sims import SensingConfig, run_sensing
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import approach
 from taskqp.sims.perception import ParallelPerception, Percept, Perception
+from taskqp.sims.scenario import approach
 from taskqp.sims.world import World
 
 FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0, "noise": "none"}
@@ -75,7 +75,7 @@ def test_search_points_below_three_are_named() -> None:
 
 def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
     """After the loop, each step's believed distance uses the plane held at that step."""
-    from taskqp.sims.sensing import _beliefs
+    from taskqp.sims.feedback import replay_beliefs
 
     robot = tq.robots.load("lwr4")
     rng = np.random.default_rng(0)
@@ -85,7 +85,7 @@ def test_replayed_beliefs_equal_the_distances_at_each_step() -> None:
     q = np.array([robot.random_configuration(rng, margin=0.3) for _ in range(12)])
     held = {"shelf": [(0, planes[0]), (4, planes[1]), (9, planes[2])]}
     out = {"shelf": np.zeros((12, 3))}
-    record = _beliefs({"shelf": task}, held, out)
+    record = replay_beliefs({"shelf": task}, held, out)
     for i in range(12):  # as StepLog.replay drives it
         robot.update(q[i])
         record(i, robot)

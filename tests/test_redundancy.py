@@ -14,8 +14,9 @@ import pytest
 import taskqp as tq
 from taskqp.cli import main
 from taskqp.sims import SensingConfig, run_sensing
-from taskqp.sims.kinematic import SUBTASKS, KinematicConfig, paper_stack, run_kinematic
+from taskqp.sims.kinematic import KinematicConfig, paper_stack, run_kinematic
 from taskqp.sims.redundancy import STOPPED
+from taskqp.sims.scenario import SUBTASKS
 
 SCHEMES = ["hqp", "projector"]
 
@@ -75,7 +76,7 @@ def test_keeps_the_positioning_while_it_moves(kinematic) -> None:
 
 def test_turns_the_elbow_away_from_wall_2(kinematic) -> None:
     """A1 negative swings the elbow (link 4) away from wall 2, the surface nearest the arm."""
-    from taskqp.sims.sensing import with_structure
+    from taskqp.sims.structure import with_structure
 
     jm = kinematic.joint_motion
     truth = with_structure(tq.robots.load("lwr4"), kinematic.corner.true)
@@ -111,7 +112,7 @@ def test_self_collision_that_ends_it_is_named() -> None:
     The self pairs' task (``"self"``) is named, and the robot's own clearance comes to the
     1 mm it keeps (``SELF_SAFETY_DISTANCE``), and no less.
     """
-    from taskqp.sims.sensing import SELF_SAFETY_DISTANCE
+    from taskqp.sims.structure import SELF_SAFETY_DISTANCE
 
     result = run_kinematic(
         KinematicConfig(redundancy=True, joint="A3", joint_speed=0.3, seed=0, duration=8.0)
@@ -172,7 +173,7 @@ def test_cli_reports_what_ended_it_and_starts_all_together(tmp_path) -> None:
 def test_releases_hold_lost_and_waiting_sub_tasks_in_both_modes() -> None:
     """Gain 0 until the release and while the plane is lost; in the stack or out of it."""
     from taskqp.sims.corner import make_corner
-    from taskqp.sims.kinematic import Releases
+    from taskqp.sims.scenario import Releases
 
     corner = make_corner(0.1, 10.0, 0)
     robot = tq.robots.load("lwr4")  # paper_stack adds the structure to its robot

@@ -33,7 +33,7 @@ import taskqp as tq
 from taskqp import replay
 from taskqp.sims.assembly import AssemblyConfig, AssemblyResult
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import StepLog
+from taskqp.sims.record import StepLog
 from taskqp.sims.sensing import SensingConfig, run_sensing
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")

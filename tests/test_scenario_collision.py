@@ -7,14 +7,13 @@ import pytest
 
 import taskqp as tq
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import approach
-from taskqp.sims.sensing import (
+from taskqp.sims.scenario import approach
+from taskqp.sims.sensing import SensingConfig, run_sensing
+from taskqp.sims.structure import (
     SELF_SAFETY_DISTANCE,
     ApproachInCollision,
-    SensingConfig,
     check_approach,
     pair_categories,
-    run_sensing,
     true_clearance,
     with_structure,
 )

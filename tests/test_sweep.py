@@ -16,7 +16,7 @@ import pytest
 from taskqp import sweep
 from taskqp.cli import EXIT_ERROR, main
 from taskqp.exceptions import InvalidInput
-from taskqp.sims.kinematic import SUBTASKS
+from taskqp.sims.scenario import SUBTASKS
 from taskqp.sweep import COLUMNS, TIMING_COLUMNS, SweepConfig, Trial
 
 # known planes, the three sub-tasks together, 1 s: about 1.5 s a trial
@@ -176,13 +176,13 @@ def test_a_trial_that_raises_is_recorded_and_the_others_run(
 
     A trial recorded with an error runs again when the sweep is resumed.
     """
-    from taskqp.sims import kinematic
+    from taskqp.sims import kinematic, record
 
     config = SweepConfig(**{**KINEMATIC.__dict__, "duration": 0.5})
     doomed = sweep.draw_trials(config)[1].seed
     run = kinematic.run_kinematic
 
-    def failing(cfg: kinematic.KinematicConfig, **kwargs: Any) -> kinematic.KinematicResult:
+    def failing(cfg: kinematic.KinematicConfig, **kwargs: Any) -> record.KinematicResult:
         if cfg.seed == doomed:
             raise RuntimeError("boom")
         return run(cfg, **kwargs)
@@ -209,9 +209,9 @@ def test_exit_code_is_one_when_a_trial_raises(
 
     Without ``--quiet``, it draws no progress bar where standard error is not a terminal.
     """
-    from taskqp.sims import kinematic
+    from taskqp.sims import kinematic, record
 
-    def failing(cfg: kinematic.KinematicConfig, **kwargs: Any) -> kinematic.KinematicResult:
+    def failing(cfg: kinematic.KinematicConfig, **kwargs: Any) -> record.KinematicResult:
         raise RuntimeError("boom")
 
     monkeypatch.setattr(kinematic, "run_kinematic", failing)

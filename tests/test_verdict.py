@@ -13,9 +13,10 @@ from taskqp import robots
 from taskqp.geometry import PlaneFit, PlaneTracker
 from taskqp.geometry.plane import Plane
 from taskqp.robot import Robot
-from taskqp.sims import sensing
+from taskqp.sims import feedback, sensing
 from taskqp.sims.corner import NOMINAL_CORNER, make_corner
-from taskqp.sims.kinematic import SUBTASKS, KinematicResult
+from taskqp.sims.record import KinematicResult
+from taskqp.sims.scenario import SUBTASKS
 from taskqp.sims.sensing import SensingConfig, SensingResult
 from taskqp.sims.verdict import (
     ANGLE_MARGIN,
@@ -226,7 +227,7 @@ def test_run_sensing_builds_its_tracker_with_the_verdict_margins(
             seen.append((self.max_angle, self.max_offset))
             super().__post_init__()
 
-    monkeypatch.setattr(sensing, "PlaneTracker", Spy)
+    monkeypatch.setattr(feedback, "PlaneTracker", Spy)
     config = SensingConfig(
         calib_trans=0.07, calib_rot=7.0, duration=0.005, noise="none", resolution=(20, 15)
     )

@@ -10,7 +10,7 @@ from _helpers import random_q
 import taskqp as tq
 from taskqp.sensors import DepthSensor
 from taskqp.sims.corner import make_corner
-from taskqp.sims.kinematic import approach
+from taskqp.sims.scenario import approach
 from taskqp.sims.world import World
 
 

@@ -9,7 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from .corner import Corner, make_corner
-from .kinematic import KinematicConfig, KinematicResult, run_kinematic
+from .kinematic import KinematicConfig, run_kinematic
+from .record import KinematicResult
 from .sensing import SCENARIOS, SensingConfig, SensingResult, run_sensing
 
 

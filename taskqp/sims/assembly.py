@@ -5,7 +5,7 @@ planes whose true pose is off the believed one by a calibration error; the part 
 to the believed target off by a standoff (:func:`approach`), then the three plane-to-plane
 sub-tasks (:func:`plane_subtasks`) are released in turn against the true planes
 (:func:`closed_loop`). The runs record the trajectory, and the true distances are computed
-from it afterwards (:meth:`~taskqp.sims.kinematic.StepLog.replay`), outside the timed loop.
+from it afterwards (:meth:`~taskqp.sims.record.StepLog.replay`), outside the timed loop.
 """
 
 from __future__ import annotations
@@ -30,7 +30,8 @@ from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, PlaneToPlane, Posture
 from .corner import MATES, Corner, part_target
-from .kinematic import SUBTASKS, Releases, StepLog
+from .record import StepLog
+from .scenario import SUBTASKS, Releases
 
 PART = _TOOL_PART
 """The paper's part, as the arms hold it (:data:`taskqp.robots.tool.PART`): a 12 × 6 × 4 cm box."""

@@ -7,6 +7,7 @@ are defined in the believed frame; only a sensor, or here the kinematic loop, se
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,6 +15,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import check_positive
+from ..exceptions import InvalidInput
 from ..geometry.plane import Plane
 
 # Believed corner: the shelf top at z = 0.30 m, wall 1 at x = 0.65 m, wall 2 at y = 0.30 m, in
@@ -92,3 +94,34 @@ def part_target(corner_frame: pin.SE3, half: NDArray[np.float64], standoff: floa
         [-(d_wall1 + half[0]), -(d_wall2 + half[1]), d_shelf + half[2]]
     )  # in the corner frame: inside the free region
     return corner_frame * pin.SE3(rotation, centre)
+
+
+def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
+    """The corner frame of three measured planes.
+
+    The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
+    top is the measured shelf), and x points toward wall 1.
+
+    Raises:
+        InvalidInput: The planes do not meet in one point (their normals' triple product
+            is under 1e-9; the tracker's planes are near the believed, orthogonal ones).
+    """
+    a, b, c = shelf.normal.tolist(), wall1.normal.tolist(), wall2.normal.tolist()
+    bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
+    det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]  # a · (b × c)
+    if abs(det) < 1e-9:
+        raise InvalidInput("planes: expected three planes that meet in one point")
+    # Cramer's rule for n_i · o = −d_i
+    d1, d2, d3 = -shelf.offset / det, -wall1.offset / det, -wall2.offset / det
+    origin = [d1 * bc[k] + d2 * ca[k] + d3 * ab[k] for k in range(3)]
+    z = a
+    along = b[0] * z[0] + b[1] * z[1] + b[2] * z[2]
+    x = [along * z[k] - b[k] for k in range(3)]  # −n₁ without its part along z
+    norm = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+    x = [v / norm for v in x]
+    y = _cross(z, x)
+    return pin.SE3(np.array((x, y, z)).T, np.array(origin))
+
+
+def _cross(u: list[float], v: list[float]) -> list[float]:
+    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]

@@ -22,7 +22,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
-from .kinematic import SUBTASKS, KinematicConfig, KinematicResult
+from .kinematic import KinematicConfig
+from .record import KinematicResult
+from .scenario import SUBTASKS
 from .sensing import SensingConfig, SensingResult
 from .verdict import Verdict
 from .world import Occluder

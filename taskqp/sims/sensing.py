@@ -17,31 +17,33 @@ sensor only:
    corner, so that collision avoidance (top level, with the joint and velocity limits) acts
    on what the sensor sees; it keeps the links, the gripper, the sensor and the held part
    3 mm clear of it (below the part's nearest target, 1 cm), and the robot 1 mm clear of
-   itself from the start (:data:`STRUCTURE_SAFETY_DISTANCE`, :data:`SELF_SAFETY_DISTANCE`).
+   itself from the start (:data:`~taskqp.sims.structure.STRUCTURE_SAFETY_DISTANCE`,
+   :data:`~taskqp.sims.structure.SELF_SAFETY_DISTANCE`).
    The approach pose is checked against the true structure and the robot itself
-   (:func:`check_approach`), and the true clearance of each pair category is recorded after
-   the run (:func:`true_clearance`).
+   (:func:`~taskqp.sims.structure.check_approach`), and the true clearance of each pair
+   category is recorded after the run (:func:`~taskqp.sims.structure.true_clearance`).
 
 Joints are integrated kinematically at the control rate (1 kHz by default). The capture and
 the extraction run in the loop (``pipeline="sequential"``) or in a worker process beside it
 (``"parallel"``, the planes one sensor period late; :mod:`taskqp.sims.perception`).
+
+The pieces: the scenario (:mod:`~taskqp.sims.scenario`), the structure as obstacles and its
+clearances (:mod:`~taskqp.sims.structure`), the MuJoCo world (:mod:`~taskqp.sims.world`),
+the perception (:mod:`~taskqp.sims.perception`), the planes fed back to the controller
+(:mod:`~taskqp.sims.feedback`), the record (:mod:`~taskqp.sims.record`); the loop is here.
 """
 
 from __future__ import annotations
 
-import functools
-import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import check_integer, check_positive
-from ..exceptions import InvalidInput, TaskQPError
-from ..geometry import PlaneTracker
+from ..exceptions import InvalidInput
 from ..geometry.extraction import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
@@ -59,10 +61,20 @@ from ..tasks import (
     VelocityLimits,
 )
 from .corner import MATES, Corner, make_corner
-from .kinematic import SUBTASKS, KinematicResult, Releases, ScenarioConfig, StepLog, approach
-from .perception import PIPELINES, ParallelPerception, Percept, Perception
+from .feedback import PlaneFeedback, structure_tracker
+from .perception import PIPELINES, ParallelPerception, Perception
+from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
-from .world import Occluder, World, check_occluders, structure_boxes
+from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
+from .structure import (
+    THICKNESS,
+    add_structure,
+    check_approach,
+    self_avoidance,
+    structure_avoidance,
+    true_clearance,
+)
+from .world import Occluder, World, check_occluders
 
 SCENARIOS = ("shelf", "redundancy")
 
@@ -185,145 +197,38 @@ class SensingResult(KinematicResult):
         return float(self.times[-1] / self.wall_time) if self.wall_time > 0 else float("nan")
 
 
-def corner_from_planes(shelf: Plane, wall1: Plane, wall2: Plane) -> pin.SE3:
-    """The corner frame of three measured planes.
+@dataclass
+class SensingStack:
+    """The sensor loop's stack and the tasks the loop drives.
 
-    The origin is at their intersection, z is the shelf normal exactly (so the shelf box's
-    top is the measured shelf), and x points toward wall 1.
-
-    Raises:
-        InvalidInput: The planes do not meet in one point (their normals' triple product
-            is under 1e-9; the tracker's planes are near the believed, orthogonal ones).
+    Attributes:
+        stack: Level 0 the joint and velocity limits, collision against the structure
+            (off until the three planes are seen: the believed pose is wrong) and against
+            the robot itself; then shelf, wall 1, wall 2; the 4th sub-task's level in the
+            redundancy scenario; the gaze at the corner beside a tighter speed box; the
+            posture.
+        subtasks: The plane-to-plane sub-tasks, on the believed planes.
+        gaze: The sensor's gaze at the (believed, then measured) corner.
+        avoidance: The collision task against the structure, or None without collision.
+        motion: The 4th sub-task's level (:func:`~taskqp.sims.redundancy.motion_level`),
+            or None.
     """
-    a, b, c = shelf.normal.tolist(), wall1.normal.tolist(), wall2.normal.tolist()
-    bc, ca, ab = _cross(b, c), _cross(c, a), _cross(a, b)
-    det = a[0] * bc[0] + a[1] * bc[1] + a[2] * bc[2]  # a · (b × c)
-    if abs(det) < 1e-9:
-        raise InvalidInput("planes: expected three planes that meet in one point")
-    # Cramer's rule for n_i · o = −d_i
-    d1, d2, d3 = -shelf.offset / det, -wall1.offset / det, -wall2.offset / det
-    origin = [d1 * bc[k] + d2 * ca[k] + d3 * ab[k] for k in range(3)]
-    z = a
-    along = b[0] * z[0] + b[1] * z[1] + b[2] * z[2]
-    x = [along * z[k] - b[k] for k in range(3)]  # −n₁ without its part along z
-    norm = math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
-    x = [v / norm for v in x]
-    y = _cross(z, x)
-    return pin.SE3(np.array((x, y, z)).T, np.array(origin))
+
+    stack: Stack
+    subtasks: dict[str, PlaneToPlane]
+    gaze: Gaze
+    avoidance: CollisionAvoidance | None
+    motion: tuple | None
 
 
-def _cross(u: list[float], v: list[float]) -> list[float]:
-    return [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
+def sensing_stack(robot: Robot, corner: Corner, cfg: SensingConfig) -> SensingStack:
+    """The stack of the sensor loop on ``robot``, which holds the paper's tool.
 
-
-def _structure_placements(
-    corner_frame: pin.SE3, thickness: float
-) -> list[tuple[str, pin.SE3, NDArray[np.float64]]]:
-    """``(geometry name, placement in the world, half sizes)`` of each structure box."""
-    R, p = corner_frame.rotation, corner_frame.translation
-    return [
-        (f"structure_{name}", pin.SE3(R, p + R.dot(centre)), half)
-        for name, (centre, half) in _boxes(thickness).items()
-    ]
-
-
-@functools.cache
-def _boxes(thickness: float) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-    """:func:`structure_boxes` of a thickness, computed once (read-only)."""
-    boxes = structure_boxes(thickness)
-    for centre, half in boxes.values():
-        centre.setflags(write=False)
-        half.setflags(write=False)
-    return boxes
-
-
-def add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
-    """Add the shelf and wall boxes at ``corner_frame`` as the robot's obstacles; their names."""
-    names = []
-    for name, placement, half in _structure_placements(corner_frame, thickness):
-        robot.collision.add_box(name, 2 * half, placement)
-        names.append(name)
-    return names
-
-
-def _move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
-    for name, placement, _half in _structure_placements(corner_frame, thickness):
-        robot.collision.move_obstacle(name, placement)
-
-
-def _beliefs(
-    subtasks: dict[str, PlaneToPlane],
-    held: dict[str, list[tuple[int, Plane]]],
-    out: dict[str, NDArray[np.float64]],
-) -> Callable[[int, Robot], None]:
-    """A replay step that records the distances each sub-task believed at step ``i``.
-
-    Its plane then (the last of ``held`` from a step ≤ ``i``), at the robot's state.
+    With :attr:`SensingConfig.collision`, the structure's boxes are added to the robot's
+    collision scene at the believed corner.
     """
-    probes = {
-        name: PlaneToPlane(task.frame, task.points, held[name][0][1], task.target)
-        for name, task in subtasks.items()
-    }
-    # the step at which each sub-task's next plane takes over
-    changes = {name: iter(held[name][1:]) for name in subtasks}
-    upcoming = {name: next(changes[name], None) for name in subtasks}
-
-    def record(i: int, robot: Robot) -> None:
-        for name, probe in probes.items():
-            while (change := upcoming[name]) is not None and change[0] <= i:
-                probe.set_plane(change[1])
-                upcoming[name] = next(changes[name], None)
-            out[name][i] = probe.distance(robot)
-
-    return record
-
-
-def run_sensing(
-    config: SensingConfig | None = None,
-    progress: Callable[[float, float], None] | None = None,
-) -> SensingResult:
-    """Run a scenario with the depth sensor in the loop.
-
-    Args:
-        config: Settings.
-        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
-    """
-    cfg = config or SensingConfig()
-    robot = cfg.load_robot()
-    description, part = assembly_arm(robot)
-    corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
-    thickness = THICKNESS
-    world = World(description, corner, thickness, cfg.occluders)
-    approach(robot, corner, cfg.approach_standoff)
-    check_approach(robot, corner)  # refuses to start in contact
-    width, height = cfg.resolution
-    sensor = DepthSensor(
-        world.model,
-        world.data,
-        intrinsics=Intrinsics.from_fov(width, height, cfg.fov),
-        noise=Noise(cfg.noise, cfg.dropout, cfg.outliers),
-        seed=cfg.seed,
-    )
+    part = assembly_arm(robot)[1]
     believed = corner.planes("believed")
-    true_planes = corner.planes("true")
-    tracker = PlaneTracker(
-        believed,
-        max_angle=cfg.calib_rot + 10.0,
-        max_offset=cfg.calib_trans + 0.05,
-        min_inliers=cfg.min_inliers,
-        reference=tuple(corner.believed.translation),
-        smoothing=cfg.plane_smoothing,
-        # what the structure's planes hold frame after frame (the corner is static, its
-        # faces orthogonal, each seen over more than 5 cm and meeting the other two along
-        # an edge), with margins over the sensor's noise: a surface that breaks one of
-        # them is no structure plane, whatever its place within the calibration window
-        max_turn=4.0,
-        max_jump=0.015,
-        min_extent=0.05,
-        max_skew=6.0,
-        max_gap=0.05,
-        acquire_together=True,
-    )
     subtasks = {
         name: PlaneToPlane(
             part.frame,
@@ -339,10 +244,7 @@ def run_sensing(
     avoidance: CollisionAvoidance | None = None
     top: list = [JointLimits(robot), VelocityLimits(robot)]
     if cfg.collision:
-        add_structure(robot, corner.believed, thickness)
-        # The links, the gripper, the sensor and the held part against the structure,
-        # STRUCTURE_SAFETY_DISTANCE clear. Off until the sensor has seen the three planes: the
-        # believed pose is wrong.
+        add_structure(robot, corner.believed, THICKNESS)
         avoidance = structure_avoidance(robot)
         top.append(avoidance)
     top.append(self_avoidance(robot))  # the robot's own geometry: true, on from the start
@@ -363,20 +265,50 @@ def run_sensing(
     stack = Stack(levels)
     if avoidance is not None:
         stack.disable(avoidance)
+    return SensingStack(stack, subtasks, gaze, avoidance, motion)
+
+
+def run_sensing(
+    config: SensingConfig | None = None,
+    progress: Callable[[float, float], None] | None = None,
+) -> SensingResult:
+    """Run a scenario with the depth sensor in the loop.
+
+    Args:
+        config: Settings.
+        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
+    """
+    cfg = config or SensingConfig()
+    robot = cfg.load_robot()
+    description, part = assembly_arm(robot)
+    corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    world = World(description, corner, THICKNESS, cfg.occluders)
+    approach(robot, corner, cfg.approach_standoff)
+    check_approach(robot, corner)  # refuses to start in contact
+    width, height = cfg.resolution
+    sensor = DepthSensor(
+        world.model,
+        world.data,
+        intrinsics=Intrinsics.from_fov(width, height, cfg.fov),
+        noise=Noise(cfg.noise, cfg.dropout, cfg.outliers),
+        seed=cfg.seed,
+    )
+    built = sensing_stack(robot, corner, cfg)
+    stack, subtasks = built.stack, built.subtasks
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     fourth = None
-    if motion is not None:
-        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol)
-
+    if built.motion is not None:
+        fourth = FourthSubTask(stack, built.motion, cfg.motion_joint(robot), cfg.hold_tol)
+    tracker = structure_tracker(
+        corner, cfg.calib_trans, cfg.calib_rot, cfg.min_inliers, cfg.plane_smoothing
+    )
+    feedback = PlaneFeedback(
+        tracker, subtasks, releases, built.gaze, robot, stack, built.avoidance, THICKNESS
+    )
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     steps = log.times.size
-    meas_d = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
-    lost = {n: np.zeros(steps, dtype=bool) for n in subtasks}
-    truth = {
-        n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
-    }
-    split = {"sensing": 0.0, "extraction": 0.0, "control": 0.0, "logging": 0.0}
+    split = {"control": 0.0}
     startup = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
     perception = Perception(
@@ -404,42 +336,12 @@ def run_sensing(
     next_frame = 0.0
     frames = 0
     next_report = 0.0
-
-    # what the controller believes, replayed after the loop: the plane each sub-task held
-    # from a step on, and whether it was lost
-    held: dict[str, list[tuple[int, Plane]]] = {n: [(0, t.plane)] for n, t in subtasks.items()}
-    # whether each sub-task's plane is lost, from a step on (the steps between are filled in
-    # after the loop); before the first frame arrives (one period, in parallel) no frame has
-    # missed it yet, and the sub-task runs on the believed plane
-    lost_from: dict[str, list[tuple[int, bool]]] = {n: [(0, False)] for n in subtasks}
-    clouds: list[tuple[float, NDArray[np.float32]]] = []  # with cloud_points only
-
-    def apply(percept: Percept, step: int) -> None:
-        """The planes of a frame reach the controller at ``step``."""
-        split["sensing"] += percept.sensing
-        split["extraction"] += percept.extraction
-        if percept.points is not None:
-            clouds.append((percept.time, percept.points))
-        tracked = tracker.update(percept.fits)
-        for name, task in subtasks.items():
-            releases.hold(name, tracked[name].lost)  # do not chase a plane that is not there
-            if not tracked[name].lost:
-                task.set_plane(tracked[name].plane)
-            lost_from[name].append((step, tracked[name].lost))
-            held[name].append((step, task.plane))  # the plane it holds from this step on
-        if not any(p.lost for p in tracked.values()):
-            seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
-            gaze.set_target(seen.translation)
-            if avoidance is not None:
-                _move_structure(robot, seen, thickness)
-                stack.enable(avoidance)
-
     prepare(cfg.scheme)  # the scheme's kernels now: no control step compiles one
     try:
         for i, t in enumerate(log.times.tolist()):
             if t >= next_frame - 1e-12:
                 if worker is None:
-                    apply(perception(robot.q, float(t)), i)
+                    feedback.apply(perception(robot.q, float(t)), i)
                 else:  # the previous frame arrives as this one is taken
                     # asked for first: the worker starts on it while the previous frame
                     # is read and applied here (the same request, the same planes)
@@ -448,7 +350,7 @@ def run_sensing(
                         t0 = time.perf_counter()
                         percept = worker.collect()
                         split["waiting"] += time.perf_counter() - t0
-                        apply(percept, i)
+                        feedback.apply(percept, i)
                 frames += 1
                 next_frame += period
             releases.at(t)
@@ -468,185 +370,30 @@ def run_sensing(
         if worker is not None:
             worker.close()
     joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
+    split = {"sensing": feedback.sensing, "extraction": feedback.extraction, **split}
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
-    for name, changes in lost_from.items():
-        ends = [start for start, _flag in changes[1:]] + [steps]
-        for (start, flag), end in zip(changes, ends, strict=True):
-            lost[name][start:end] = flag
     # the true and the believed distances, from the trajectory
-    log.replay(robot, part.frame, truth, each=_beliefs(subtasks, held, meas_d))
+    true_planes = corner.planes("true")
+    truth = {
+        n: PlaneToPlane(part.frame, t.points, true_planes[n], t.target) for n, t in subtasks.items()
+    }
+    measured = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+    log.replay(robot, part.frame, truth, each=feedback.beliefs(measured))
     clearance = true_clearance(robot, log.q, corner)
     return SensingResult(
         **log.result_fields(corner, cfg.scheme, activation),
-        measured=meas_d,
-        lost=lost,
+        measured=measured,
+        lost=feedback.lost(steps),
         frames=frames,
         time_split=split,
         wall_time=wall,
         startup_time=startup_time,
-        planes={n: [(float(log.times[i]), plane) for i, plane in h] for n, h in held.items()},
-        clouds=clouds,
+        planes=feedback.planes(log.times),
+        clouds=feedback.clouds,
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,
         robot=cfg.robot,
     )
-
-
-CLEARANCE_RANGE = 0.1
-"""Clearances are resolved up to this distance [m]; a larger one is recorded as this value."""
-
-THICKNESS = 0.03
-"""Thickness of the scenarios' shelf and walls [m]."""
-
-STRUCTURE_SAFETY_DISTANCE = 0.003
-"""Security distance of the robot, its tool and the held part from the structure [m].
-
-Below the part's nearest target (1 cm), so that the damper never pushes the part back from
-a plane it approaches. The sensor loop avoids the structure where it measures it, and the
-margin covers part of that measurement's error.
-"""
-
-SELF_SAFETY_DISTANCE = 0.001
-"""Security distance of the robot and its tool from themselves [m].
-
-Smaller than :data:`STRUCTURE_SAFETY_DISTANCE`: the robot's own geometry is known exactly (it moves
-with the kinematics the controller uses), where the structure's is measured. At 3 mm the
-target of seed 1 (10 cm / 10°) leaves no elbow swing in which the sensor box clears the
-link-5 capsule (1.3 mm at best, ``tests/test_scenario_collision.py``), and the part stops
-short of wall 2.
-"""
-
-
-def structure_avoidance(robot: Robot) -> CollisionAvoidance:
-    """The scenarios' collision task against the structure, :data:`STRUCTURE_SAFETY_DISTANCE` clear.
-
-    It pairs the robot, its tool and the held part with the structure's boxes, which must
-    be added first.
-    """
-    return CollisionAvoidance(
-        robot,
-        pairs="environment",
-        influence=0.02,
-        safety_distance=STRUCTURE_SAFETY_DISTANCE,
-        gain=0.3,
-    )
-
-
-def self_avoidance(robot: Robot) -> CollisionAvoidance:
-    """The scenarios' collision task of the robot against itself, ``SELF_SAFETY_DISTANCE`` clear.
-
-    Named ``"self"``. The pairs of adjacent links and those touching at home are not in the
-    robot's list.
-    """
-    return CollisionAvoidance(
-        robot,
-        pairs="self",
-        influence=0.02,
-        safety_distance=SELF_SAFETY_DISTANCE,
-        gain=0.3,
-        name="self",
-    )
-
-
-def pair_categories(robot: Robot) -> dict[str, list[int]]:
-    """The robot's collision pairs by category, as indices into its pair list.
-
-    ``"self"``: two geometries of the robot (with its tool and part); ``"links_structure"``:
-    a link, the gripper or the sensor with a ``structure_*`` obstacle; ``"part_structure"``:
-    the held part (geometries named after its frame) with one. Pairs with other obstacles
-    (occluders the robot is given) are in no category.
-    """
-    part = assembly_arm(robot)[1].frame
-    own = set(robot.collision.geometry_names)
-    out: dict[str, list[int]] = {"self": [], "links_structure": [], "part_structure": []}
-    for k, (first, second) in enumerate(robot.collision.pair_names):
-        if first in own and second in own:
-            out["self"].append(k)
-            continue
-        mine, other = (first, second) if first in own else (second, first)
-        if other.startswith("structure_"):
-            held = mine.startswith(f"{part}_")
-            out["part_structure" if held else "links_structure"].append(k)
-    return out
-
-
-def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICKNESS) -> Robot:
-    """A second robot of the same model and geometry, with the structure at ``corner_frame``.
-
-    It has the robot's own geometries and self pairs (the pairs filtered out of the robot's
-    list stay out) and none of its obstacles; the structure boxes are paired with every
-    moving geometry. The robot itself is not changed.
-    """
-    source = robot.collision.model
-    geometry = pin.GeometryModel()
-    ids = {}
-    for name in robot.collision.geometry_names:
-        ids[name] = geometry.addGeometryObject(
-            source.geometryObjects[source.getGeometryId(name)].copy()
-        )
-    for first, second in robot.collision.pair_names:
-        if first in ids and second in ids:
-            geometry.addCollisionPair(pin.CollisionPair(ids[first], ids[second]))
-    twin = Robot(
-        robot.model,
-        geometry,
-        name=robot.name,
-        home=robot.home,
-        self_collision=False,
-        description=robot.description,
-    )
-    add_structure(twin, corner_frame, thickness)
-    return twin
-
-
-def true_clearance(robot: Robot, q: NDArray[np.float64], corner: Corner) -> dict[str, NDArray]:
-    """Per pair category (:func:`pair_categories`), the smallest true clearance at each step.
-
-    Computed from the logged configurations ``q`` ``(N, nq)`` against the TRUE structure
-    (not the one the controller measured), after the run: ``(N,)`` signed distances [m],
-    negative where two geometries penetrate, capped at :data:`CLEARANCE_RANGE`.
-    """
-    truth = with_structure(robot, corner.true)
-    categories = pair_categories(truth)
-    of_pair = {k: name for name, pairs in categories.items() for k in pairs}
-    out = {name: np.full(len(q), CLEARANCE_RANGE) for name in categories}
-    for i, qi in enumerate(q):
-        truth.update(qi)
-        for d in truth.collision.distances(max_distance=CLEARANCE_RANGE):
-            values = out[of_pair[d.pair]]
-            values[i] = min(values[i], d.distance)
-    return out
-
-
-class ApproachInCollision(TaskQPError):
-    """The approach pose puts two geometries in contact: the run does not start.
-
-    Attributes:
-        names: The two geometry names.
-        distance: Their signed distance [m] (< 0: penetration).
-    """
-
-    def __init__(self, names: tuple[str, str], distance: float):
-        self.names = names
-        self.distance = distance
-        super().__init__(
-            f"approach pose in collision: {names[0]} and {names[1]} at "
-            f"{distance * 1e3:.1f} mm (the calibration error exceeds the standoff, or the "
-            "arm folds onto itself); refusing to start"
-        )
-
-
-def check_approach(robot: Robot, corner: Corner, clearance: float = 0.0) -> None:
-    """Refuse an approach pose closer than ``clearance`` [m] to itself or the true structure.
-
-    Raises:
-        ApproachInCollision: A pair is closer (the closest such pair is named).
-    """
-    truth = with_structure(robot, corner.true)
-    truth.update(robot.q)
-    closest = min(truth.collision.distances(), key=lambda d: d.distance)
-    if closest.distance < clearance:
-        raise ApproachInCollision(closest.names, closest.distance)

@@ -30,7 +30,8 @@ from ..exceptions import InvalidShape
 from ..robot import Robot
 from ..sensors import Intrinsics
 from .corner import NOMINAL_CORNER, make_corner
-from .kinematic import KinematicResult, approach
+from .record import KinematicResult
+from .scenario import approach
 from .sensing import SensingConfig, SensingResult
 
 # The tracker's matching window in the sensor loop (run_sensing): a fit matches a plane if

@@ -1,0 +1,157 @@
+"""What a closed loop of the paper's scenario records.
+
+:class:`StepLog` during the loop, :class:`KinematicResult` after it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..robot import Robot
+from ..schemes import SolveResult
+from ..tasks import PlaneToPlane
+from .corner import MATES, Corner
+from .redundancy import JointMotion
+from .scenario import SUBTASKS
+
+
+@dataclass
+class KinematicResult:
+    """What the run recorded.
+
+    Attributes:
+        times: ``(N,)`` times [s] from the activation of the first sub-task.
+        q: ``(N, nv)`` configurations [rad].
+        qdot: ``(N, nv)`` commanded joint velocities [rad/s].
+        distances: Per sub-task, ``(N, k)`` true point-to-plane distances [m].
+        targets: Per sub-task, its target distance [m].
+        activation: Per sub-task, its activation time [s].
+        part_path: ``(N, 3)`` position of the part [m].
+        step_times: ``(N,)`` wall time of each control step [s].
+        corner: The believed and true corner.
+        scheme: Scheme used.
+        solver: Back-end used.
+        infeasible: Levels reported infeasible at some step.
+        clearance: Per pair category (``"self"``, ``"links_structure"``,
+            ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
+            against the true structure (:func:`taskqp.sims.structure.true_clearance`).
+        activation_mode: ``"held"`` or ``"enabled"`` (:class:`ScenarioConfig`).
+        joint_motion: What the 4th sub-task did (None: no 4th sub-task).
+        robot: The arm's name (:attr:`ScenarioConfig.robot`).
+    """
+
+    times: NDArray[np.float64]
+    q: NDArray[np.float64]
+    qdot: NDArray[np.float64]
+    distances: dict[str, NDArray[np.float64]]
+    targets: dict[str, float]
+    activation: dict[str, float]
+    part_path: NDArray[np.float64]
+    step_times: NDArray[np.float64]
+    corner: Corner
+    scheme: str
+    solver: str
+    infeasible: list[int] = field(default_factory=list)
+    clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    activation_mode: str = "held"
+    joint_motion: JointMotion | None = None
+    robot: str = "lwr4"
+
+    def moved_after(self, name: str, start: float) -> float:
+        """Largest change of a sub-task's distances from time ``start`` [s] to the end [m]."""
+        first = int(np.searchsorted(self.times, start - 1e-12))
+        d = self.distances[name][first:]
+        return float(np.max(np.abs(d - d[0]))) if d.size else 0.0
+
+    def final_errors(self) -> dict[str, NDArray[np.float64]]:
+        """Final distance minus target [m], per sub-task and point."""
+        return {k: d[-1] - self.targets[k] for k, d in self.distances.items()}
+
+    def decoupling(self) -> float:
+        """Largest change of the shelf distances after the later sub-tasks start [m].
+
+        Measured from the activation of wall 1 to the end: under strict priority the lower
+        sub-tasks cannot move the higher one (paper Fig. 4c).
+        """
+        return self.moved_after("shelf", self.activation["wall1"])
+
+    def convergence_time(self, name: str, tol: float = 5e-4) -> float:
+        """Time after activation when a sub-task's error last leaves ``tol`` [s] (nan: never in)."""
+        err = np.max(np.abs(self.distances[name] - self.targets[name]), axis=1)
+        outside = np.flatnonzero(err > tol)
+        if outside.size == 0:
+            return 0.0
+        if outside[-1] == err.size - 1:
+            return float("nan")
+        return float(self.times[outside[-1] + 1] - self.activation[name])
+
+
+class StepLog:
+    """What a closed loop records at every control step, shared by the scenario loops."""
+
+    def __init__(
+        self, steps: int, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
+    ) -> None:
+        self.times = np.arange(steps, dtype=float) * dt
+        self.q = np.zeros((steps, robot.nq))  # nq ≠ nv on a floating base
+        self.qdot = np.zeros((steps, robot.nv))
+        self.part_path = np.zeros((steps, 3))
+        self.step_times = np.zeros(steps)
+        self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
+        self.infeasible: set[int] = set()
+        self.solver = ""
+
+    def record(self, i: int, robot: Robot, result: SolveResult, elapsed: float) -> None:
+        """Log step ``i``: state, command, timing, and the levels not met."""
+        self.step_times[i] = elapsed
+        self.solver = result.solver
+        self.infeasible.update(result.infeasible_levels)
+        self.q[i] = robot.q
+        self.qdot[i] = result.qdot
+
+    def replay(
+        self,
+        robot: Robot,
+        part_frame: str,
+        planes: dict[str, PlaneToPlane],
+        each: Callable[[int, Robot], None] | None = None,
+    ) -> None:
+        """After the loop: the part's path and ``planes``' distances at every logged ``q``.
+
+        Ground truth is no part of the controller: it is computed from the trajectory,
+        outside the timed loop. ``each(i, robot)``, if given, runs at every step too, with
+        the robot at ``q[i]``. The robot is left where it was.
+        """
+        final = robot.q
+        for i, q in enumerate(self.q):
+            robot.update(q)
+            self.part_path[i] = robot.frame_placement(part_frame).translation
+            for name, task in planes.items():
+                self.distances[name][i] = task.distance(robot)
+            if each is not None:
+                each(i, robot)
+        robot.update(final)
+
+    def result_fields(
+        self, corner: Corner, scheme: str, activation: dict[str, float]
+    ) -> dict[str, Any]:
+        """The fields of :class:`KinematicResult` this log fills."""
+        return {
+            "times": self.times,
+            "q": self.q,
+            "qdot": self.qdot,
+            "distances": self.distances,
+            "targets": {name: MATES[name][2] for name in SUBTASKS},
+            "activation": activation,
+            "part_path": self.part_path,
+            "step_times": self.step_times,
+            "corner": corner,
+            "scheme": scheme,
+            "solver": self.solver,
+            "infeasible": sorted(self.infeasible),
+        }
