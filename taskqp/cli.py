@@ -118,7 +118,7 @@ def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
         noise=args.noise,
         dropout=args.dropout,
         outliers=args.outliers,
-        resolution=args.resolution,
+        resolution=args.resolution or _ARM_RESOLUTION,
         pipeline=args.pipeline,
         predict_planes=not args.no_predict,
         cloud_points=_replay_points() if args.html else 0,
@@ -214,12 +214,14 @@ def _run(args: argparse.Namespace) -> int:
     return _execute(args, f"taskqp run {args.scenario}: {args.robot}, {args.scheme}, {source}")
 
 
+_ARM_RESOLUTION = (80, 60)  # the arm's depth image where --resolution is not given
+
 _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-body runs take none
     "robot": "lwr4",
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
-    "resolution": (80, 60),  # the parser's "80x60"
+    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), Talos's 160x120
     "force": False,
     "activation_mode": "held",
     "together": False,
@@ -234,22 +236,42 @@ _WHOLE_BODY = {
 }
 
 
+_CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head camera's
+
+
 def _whole_body(args: argparse.Namespace) -> int:
-    """``taskqp run humanoid|mobile``: a whole-body robot places the part, known planes."""
+    """``taskqp run humanoid|mobile``: a whole-body robot places the part.
+
+    Talos measures the planes with its head camera (known planes with ``--kinematic``);
+    TIAGo runs on known planes.
+    """
     from .sims import report
     from .sims.assembly import AssemblyConfig
+    from .sims.camera import SensorSettings
     from .sims.humanoid import run_humanoid
     from .sims.mobile import run_mobile
 
+    camera = args.scenario == "humanoid" and not args.kinematic
     refused = [
         f"--{name.replace('_', '-')} {getattr(args, name)!r}"
         for name, default in _ARM_ONLY.items()
-        if getattr(args, name) != default
+        if getattr(args, name) != default and not (camera and name in _CAMERA_OPTIONS)
     ]
     if refused:
+        kept = (
+            f"its head camera's ({', '.join('--' + n for n in _CAMERA_OPTIONS)}) only"
+            if camera
+            else "none (it runs against known planes)"
+        )
         raise InvalidInput(
-            f"run {args.scenario}: expected none of the sensor loop's options (it runs against "
-            f"known planes, its sub-tasks released at 0, 2 and 4 s), got {', '.join(refused)}"
+            f"run {args.scenario}: expected of the arm's sensor-loop options {kept}, its "
+            f"sub-tasks released at 0, 2 and 4 s; got {', '.join(refused)}"
+        )
+    sensor = None
+    if camera:
+        given = {"resolution": args.resolution} if args.resolution is not None else {}
+        sensor = SensorSettings(
+            noise=args.noise, dropout=args.dropout, outliers=args.outliers, **given
         )
     config = AssemblyConfig(
         scheme=args.scheme,
@@ -258,13 +280,15 @@ def _whole_body(args: argparse.Namespace) -> int:
         calib_trans=args.calib_trans,
         calib_rot=args.calib_rot,
         seed=args.seed,
+        sensor=sensor,
     )
     out = _out(args)
     if out is not None:
         report.check_writable(out)
+    planes = f"head camera, {args.noise} noise" if camera else "known planes"
     print(
         f"taskqp run {args.scenario}: {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 cm of a shelf "
-        f"and two walls ({args.scheme}, known planes, calibration error "
+        f"and two walls ({args.scheme}, {planes}, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
     )
     run = run_humanoid if args.scenario == "humanoid" else run_mobile
@@ -364,7 +388,11 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str)
     p.add_argument("--dropout", type=float, default=0.0, help="missing depth pixels, 0–1")
     p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
     p.add_argument(
-        "--resolution", type=_resolution, default="80x60", help="depth image WxH (up to 320x240)"
+        "--resolution",
+        type=_resolution,
+        default=None,
+        help="depth image WxH, up to 320x240 (default: 80x60 on the arms, 160x120 for Talos's "
+        "head camera)",
     )
     p.add_argument("--calib-trans", type=float, default=0.10, help="calibration error [m]")
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")
@@ -472,8 +500,8 @@ def parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
-        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos) or mobile "
-        "(TIAGo), the last two against known planes",
+        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos, its head "
+        "camera measuring the planes) or mobile (TIAGo, against known planes)",
         epilog=_EXIT_CODES,
         formatter_class=_HelpFormatter,
     )

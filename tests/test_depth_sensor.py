@@ -78,6 +78,47 @@ def test_range_is_clipped(scene) -> None:
     assert frame.points.shape == (0, 3) and np.all(np.isnan(frame.depth))
 
 
+SCREEN = """
+<mujoco>
+  <worldbody>
+    <site name="cam"/>
+    <geom type="box" pos="0 0 1.05" size="3 3 0.05" group="0"/>
+    <geom type="box" pos="0.25 0 0.5" size="0.25 3 0.01" group="3"/>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_a_filtered_group_hides_what_lies_behind_it_and_gives_no_point() -> None:
+    """A screen in group 3 over the image's right half (x > 0): filtered, it is no point.
+
+    Its pixels see neither it nor the wall behind it (the rays stop there, as on a robot's
+    own arm): the left half alone gives the wall's points, at 1 m.
+    """
+    model = mujoco.MjModel.from_xml_string(SCREEN)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    seen = (1, 0, 0, 1, 0, 0)
+    plain = DepthSensor(model, data, site="cam", geomgroup=seen).capture()
+    filtered = DepthSensor(model, data, site="cam", geomgroup=seen, filtered_groups=(3,))
+    frame = filtered.capture()
+    right = plain.points[:, 0] > 0
+    np.testing.assert_allclose(plain.points[right, 2], 0.49, atol=1e-9)  # the screen's face
+    assert frame.points.shape[0] == int((~right).sum()) > 1000
+    np.testing.assert_allclose(frame.points[:, 2], 1.0, atol=1e-9)
+    assert np.all(frame.points[:, 0] < 0)
+    assert np.all(np.isnan(frame.depth[:, 40:]))  # the right half: no return kept
+
+
+def test_a_filtered_group_must_be_seen(scene) -> None:
+    """A group the rays do not see, or not a tuple of groups, names the groups they see."""
+    model, data = scene
+    with pytest.raises(tq.InvalidInput, match=r"the geom groups the rays see \(0, 2\)"):
+        DepthSensor(model, data, site="cam", filtered_groups=(1,))
+    with pytest.raises(tq.InvalidInput, match="filtered_groups"):
+        DepthSensor(model, data, site="cam", filtered_groups=3)  # type: ignore[arg-type]
+
+
 def test_bad_parameters_are_named(scene) -> None:
     """Unknown sites or noise models, a too large image, far ≤ near: named errors."""
     model, data = scene

@@ -11,13 +11,69 @@ import pytest
 import taskqp as tq
 from taskqp.cli import main
 from taskqp.sims.assembly import PART
-from taskqp.sims.humanoid import FEET, HumanoidConfig, HumanoidResult, humanoid_robot, run_humanoid
+from taskqp.sims.camera import SensorSettings
+from taskqp.sims.humanoid import (
+    FEET,
+    HumanoidConfig,
+    HumanoidResult,
+    humanoid_robot,
+    make_humanoid_corner,
+    run_humanoid,
+)
 
 
 @pytest.fixture(scope="module", params=["hqp", "projector"])
 def run(request: pytest.FixtureRequest) -> HumanoidResult:
     """One run per scheme, the paper's 10 cm / 10° calibration error (seed 0)."""
     return run_humanoid(HumanoidConfig(scheme=request.param))
+
+
+@pytest.fixture(scope="module")
+def seen() -> HumanoidResult:
+    """The head's camera measures the planes (Kinect noise, 160×120), hqp, seed 0."""
+    return run_humanoid(HumanoidConfig(sensor=SensorSettings()))
+
+
+def test_with_its_head_camera_talos_places_the_part_within_a_millimetre(
+    seen: HumanoidResult,
+) -> None:
+    """The planes measured by the head (never lost at the end): 1, 2, 7 cm to < 1 mm, true.
+
+    The sub-tasks start on the believed planes, 10 cm / 10° off; what the controller
+    believes at the end is within 0.5 mm of the truth.
+    """
+    assert seen.failures() == []
+    assert seen.sensing is not None and seen.sensing.frames == 181
+    assert seen.sensing.lost_at_end() == []
+    for name, error in seen.final_errors().items():
+        assert error < 1e-3, name
+        believed = seen.sensing.measured[name][-1]
+        np.testing.assert_allclose(believed, seen.distances[name][-1], atol=5e-4)
+    corner = make_humanoid_corner(seen.config.calib_trans, seen.config.calib_rot, 0)
+    for name, believed_plane in corner.planes("believed").items():
+        start = seen.sensing.planes[name][0]
+        assert start == (0.0, believed_plane)  # held from the start, until the first frame
+    summary = seen.summary()
+    assert summary["planes"] == "sensor" and summary["frames"] == 181
+
+
+def test_with_its_head_camera_the_feet_and_the_balance_hold(seen: HumanoidResult) -> None:
+    """Level 0 holds while the camera's planes move the sub-tasks: soles still, CoM inside."""
+    for sole in FEET:
+        assert seen.feet_drift[sole].max() < 1e-4, sole
+    assert seen.com_margin.min() > 0.009
+
+
+def test_the_camera_settings_are_checked() -> None:
+    """Out-of-range camera settings raise the project's errors, naming the setting."""
+    with pytest.raises(tq.InvalidParameter, match="smoothing"):
+        SensorSettings(smoothing=1.5)
+    with pytest.raises(tq.InvalidParameter, match="far"):
+        SensorSettings(far=0.0)
+    with pytest.raises(tq.InvalidInput, match="none, kinect"):
+        SensorSettings(noise="gaussian")
+    with pytest.raises(tq.InvalidInput, match="sensor: expected None or a SensorSettings"):
+        HumanoidConfig(sensor="kinect")  # type: ignore[arg-type]
 
 
 def test_talos_holds_the_part_in_its_right_hand() -> None:
@@ -94,5 +150,7 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
     summary = json.loads((out / "summary.json").read_text())
     assert summary["passed"] is False and any("shelf" in f for f in summary["failures"])
     assert "verdict: FAILED" in capsys.readouterr().out
-    assert main(["run", "humanoid", "--quiet", "--noise", "none"]) == 2
+    assert main(["run", "humanoid", "--quiet", "--pipeline", "parallel"]) == 2
+    assert "--pipeline" in capsys.readouterr().err
+    assert main(["run", "mobile", "--quiet", "--noise", "none"]) == 2  # TIAGo: known planes
     assert "--noise" in capsys.readouterr().err

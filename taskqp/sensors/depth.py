@@ -171,12 +171,15 @@ class DepthFrame:
         depth: ``(height, width)`` depth image [m], NaN where there is no return.
         pose: ``T_ws`` at capture, as a 4×4 matrix.
         time: Simulation time of the capture [s].
+        geoms: ``(height, width)`` the MuJoCo geom each pixel's ray hit (-1: none), before
+            the range, the noise and the filtered groups: where a pixel has no depth, why.
     """
 
     points: NDArray[np.float64]
     depth: NDArray[np.float64]
     pose: NDArray[np.float64]
     time: float
+    geoms: NDArray[np.int32]
 
 
 class DepthSensor:
@@ -193,6 +196,9 @@ class DepthSensor:
         geomgroup: Geom groups the rays see (MuJoCo's 6 flags); by default groups 0 and 2
             (structure and occluders), not 1 (the robot).
         seed: Seed of the noise.
+        filtered_groups: Geom groups whose returns are dropped, as a self filter drops the
+            points on the robot's own body: the rays see them (they hide what lies behind)
+            and the frame has no point there. Each must be a group the rays see.
         static_scene: Cast the rays in a copy of the geoms they can hit when those are all
             primitives fixed in the world (see the module's notes); False casts them in
             ``model`` always. The images are the same: the copy is made again when the
@@ -208,7 +214,8 @@ class DepthSensor:
     Raises:
         InvalidType: ``model`` or ``data`` is not MuJoCo's, ``site`` not a name,
             ``intrinsics`` not :class:`Intrinsics` or ``noise`` not :class:`Noise`.
-        InvalidInput: No such site, or ``geomgroup`` not six flags 0 or 1.
+        InvalidInput: No such site, ``geomgroup`` not six flags 0 or 1, or a filtered group
+            not one the rays see.
         InvalidParameter: ``near`` or ``far`` not a finite number > 0, ``far ≤ near``, or
             ``seed`` not an integer ≥ 0.
     """
@@ -224,6 +231,7 @@ class DepthSensor:
         noise: Noise | None = None,
         geomgroup: tuple[int, ...] = (1, 0, 1, 0, 0, 0),
         seed: int = 0,
+        filtered_groups: tuple[int, ...] = (),
         static_scene: bool = True,
     ):
         check_type("model", model, mujoco.MjModel, "a mujoco.MjModel")
@@ -243,6 +251,7 @@ class DepthSensor:
         self.noise = noise or Noise()
         self.rng = np.random.default_rng(check_integer("seed", seed, 0))
         self._geomgroup = self._checked_groups(geomgroup)
+        self.filtered_groups = self._checked_filter(filtered_groups)
         self.intrinsics = intrinsics or Intrinsics.from_fov()  # the rays, then the scene
 
     @property
@@ -310,6 +319,19 @@ class DepthSensor:
     @geomgroup.setter
     def geomgroup(self, value: tuple[int, ...]) -> None:
         self._geomgroup = self._checked_groups(value)
+
+    def _checked_filter(self, value: object) -> tuple[int, ...]:
+        """``value`` as groups the rays see, whose returns are dropped."""
+        groups = tuple(value) if isinstance(value, (tuple, list)) else None
+        seen = [g for g in range(mujoco.mjNGROUP) if self._geomgroup[g]]
+        if groups is None or not all(
+            isinstance(g, int) and not isinstance(g, bool) and g in seen for g in groups
+        ):
+            raise InvalidInput(
+                f"filtered_groups: expected a tuple of the geom groups the rays see "
+                f"({', '.join(map(str, seen))}), got {value!r}"
+            )
+        return groups
 
     @staticmethod
     def _checked_groups(value: object) -> NDArray[np.uint8]:
@@ -409,13 +431,18 @@ class DepthSensor:
             self._model_ids.take(self._scene_geomid, out=self._geomid)
         z = self._dist * self._rays[:, 2]  # depth along the optical axis, a new array
         z[self._geomid < 0] = np.nan
+        if self.filtered_groups:  # a return on a filtered geom is no point
+            hit = self._geomid >= 0
+            group = self.model.geom_group[self._geomid[hit]]
+            z[np.flatnonzero(hit)[np.isin(group, self.filtered_groups)]] = np.nan
         self._apply_noise(z)
         with np.errstate(invalid="ignore"):  # NaN compares False: no return stays invalid
             valid = (z >= self.near) & (z <= self.far)
         z[~valid] = np.nan
         depth = z.reshape(self.intrinsics.height, self.intrinsics.width)
         points = self._points(z[valid], valid)
-        return DepthFrame(points, depth, T, float(self.data.time))
+        geoms = self._geomid.reshape(self.intrinsics.height, self.intrinsics.width).copy()
+        return DepthFrame(points, depth, T, float(self.data.time), geoms)
 
     def render_depth(self, camera: str | None = None) -> NDArray[np.float64]:
         """A depth image from MuJoCo's offscreen renderer, exact, to compare with capture().

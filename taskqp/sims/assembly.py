@@ -3,9 +3,10 @@
 A robot holds the paper's part (:func:`with_part`); the structure is a corner of three
 planes whose true pose is off the believed one by a calibration error; the part is brought
 to the believed target off by a standoff (:func:`approach`), then the three plane-to-plane
-sub-tasks (:func:`plane_subtasks`) are released in turn against the true planes
-(:func:`closed_loop`). The runs record the trajectory, and the true distances are computed
-from it afterwards (:meth:`~taskqp.sims.record.StepLog.replay`), outside the timed loop.
+sub-tasks (:func:`plane_subtasks`) are released in turn (:func:`closed_loop`), against the
+true planes or, with a camera (:attr:`AssemblyConfig.sensor`, :mod:`taskqp.sims.camera`),
+against the planes it measures. The runs record the trajectory, and the true distances are
+computed from it afterwards (:meth:`Assembly.replay`), outside the timed loop.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from ..schemes import prepare, solve
 from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, PlaneToPlane, Posture
+from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
 from .corner import MATES, Corner, part_target
 from .record import StepLog
 from .scenario import SUBTASKS, Releases
@@ -80,6 +82,8 @@ class AssemblyConfig:
         calib_rot: Calibration error, rotation [deg].
         seed: Draws the directions of the calibration error.
         approach_time: The longest the approach may take [s].
+        sensor: The robot's depth camera measures the planes (None: they are known, the
+            true ones).
     """
 
     scheme: str = "hqp"
@@ -93,6 +97,7 @@ class AssemblyConfig:
     calib_rot: float = 10.0
     seed: int = 0
     approach_time: float = 10.0
+    sensor: SensorSettings | None = None
 
     def __post_init__(self) -> None:
         if self.scheme not in ("hqp", "projector"):
@@ -103,6 +108,10 @@ class AssemblyConfig:
         check_positive("calib_rot", self.calib_rot, allow_zero=True, unit="deg")
         self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
         check_integer("seed", self.seed, 0)
+        if self.sensor is not None and not isinstance(self.sensor, SensorSettings):
+            raise InvalidInput(
+                f"sensor: expected None or a SensorSettings, got {type(self.sensor).__name__}"
+            )
 
     @property
     def standoff(self) -> float:
@@ -111,15 +120,15 @@ class AssemblyConfig:
 
 
 def plane_subtasks(
-    corner: Corner, config: AssemblyConfig, part: PartGeometry = PART
+    corner: Corner, config: AssemblyConfig, part: PartGeometry = PART, planes: str = "true"
 ) -> dict[str, PlaneToPlane]:
-    """The paper's three sub-tasks against the true planes: 3, 2 and 1 distances."""
-    planes = corner.planes("true")
+    """The paper's three sub-tasks on the ``"true"`` or ``"believed"`` planes: 3, 2, 1 points."""
+    held = corner.planes(planes)
     return {
         name: PlaneToPlane(
             part.frame,
             part.face_points(MATES[name][0], MATES[name][1]),
-            planes[name],
+            held[name],
             MATES[name][2],
             gain=config.gain,
             max_rate=config.max_rate,
@@ -130,9 +139,16 @@ def plane_subtasks(
 
 
 def approach(
-    robot: Robot, corner: Corner, first: Sequence[Task], config: AssemblyConfig
+    robot: Robot,
+    corner: Corner,
+    first: Sequence[Task],
+    config: AssemblyConfig,
+    look: Sequence[Task] = (),
 ) -> int | None:
     """Bring the part to the believed target off by the standoff, under level ``first``.
+
+    ``look``, if given, is a level between the pose and the posture (the camera's gaze at
+    the corner, so that the sensor sees it when the sub-tasks start).
 
     Returns the control steps it took, or None if the part was not within 1e-4 of the
     target pose (``log6``'s norm) after ``approach_time``.
@@ -140,7 +156,11 @@ def approach(
     part = robot.part if robot.part is not None else PART
     target = part_target(corner.believed, np.asarray(part.half), config.standoff)
     pose = FramePose(part.frame, target, gain=5.0)
-    stack = Stack([list(first), [pose], [Posture(robot, robot.home)]])
+    levels: list[list[Task]] = [list(first), [pose]]
+    if look:
+        levels.append(list(look))
+    levels.append([Posture(robot, robot.home)])
+    stack = Stack(levels)
     steps = round(config.approach_time / config.dt)
     for i in range(steps):
         result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
@@ -154,30 +174,77 @@ def closed_loop(
     robot: Robot,
     stack: Stack,
     subtasks: dict[str, PlaneToPlane],
+    releases: Releases,
     config: AssemblyConfig,
     progress: Callable[[float, float], None] | None = None,
+    sensing: SensorLoop | None = None,
 ) -> StepLog:
     """Run the stack, the sub-tasks released at their times (held at gain 0 before).
 
-    The log's distances are filled afterwards, from the trajectory (:meth:`StepLog.replay`).
+    With ``sensing``, a depth frame is taken every sensor period and its planes reach the
+    sub-tasks at capture. The log's distances are filled afterwards, from the trajectory
+    (:meth:`Assembly.replay`).
     """
-    releases = Releases(
-        stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
-    )
     steps = round(config.duration / config.dt) + 1
     log = StepLog(steps, config.dt, robot, subtasks)
     prepare(config.scheme)  # the scheme's kernels now: no control step compiles one
     next_report = 0.0
-    for i, t in enumerate(log.times):
-        releases.at(float(t))
+    for i, t in enumerate(log.times.tolist()):
+        if sensing is not None:
+            sensing.at(i, t, robot.q)
+        releases.at(t)
         start = time.perf_counter()
         result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
         log.record(i, robot, result, time.perf_counter() - start)
         robot.update(robot.integrate(result.qdot, config.dt))
         if progress is not None and t >= next_report:
-            progress(float(t), config.duration)
+            progress(t, config.duration)
             next_report += 0.1
     return log
+
+
+@dataclass
+class Assembly:
+    """What :func:`assemble` ran.
+
+    Attributes:
+        first: Level 0's tasks.
+        log: The trajectory (its distances filled by :meth:`replay`).
+        subtasks: The sub-tasks as the loop left them.
+        truth: The same sub-tasks on the true planes: the ground truth of the replay.
+        approach_steps: The approach's control steps (None: it did not converge).
+        part_frame: The held part's frame.
+        sensing: The camera's loop, or None (known planes).
+    """
+
+    first: list[Task]
+    log: StepLog
+    subtasks: dict[str, PlaneToPlane]
+    truth: dict[str, PlaneToPlane]
+    approach_steps: int | None
+    part_frame: str
+    sensing: SensorLoop | None = None
+
+    def replay(
+        self, robot: Robot, each: Callable[[int, Robot], None] | None = None
+    ) -> SensingRecord | None:
+        """After the loop: the true distances and the part's path into the log.
+
+        ``each(i, robot)``, if given, runs at every step with the robot at ``q[i]``. With
+        the camera, the distances the controller believed are replayed too, into the
+        record returned (None without the camera).
+        """
+        record = None if self.sensing is None else self.sensing.record(self.log.times)
+        beliefs = None if self.sensing is None or record is None else self.sensing.beliefs(record)
+
+        def step(i: int, at: Robot) -> None:
+            if beliefs is not None:
+                beliefs(i, at)
+            if each is not None:
+                each(i, at)
+
+        self.log.replay(robot, self.part_frame, self.truth, step)
+        return record
 
 
 def assemble(
@@ -187,22 +254,48 @@ def assemble(
     below: Sequence[Sequence[Task]],
     config: AssemblyConfig,
     progress: Callable[[float, float], None] | None = None,
-) -> tuple[list[Task], StepLog, dict[str, PlaneToPlane], int | None]:
+    camera: Camera | None = None,
+) -> Assembly:
     """The run: the approach under ``level_zero``, then the sub-tasks and ``below``.
 
     Level 0 is built anew after the approach (contacts held where it left them), then come
-    the three sub-tasks, one level each, then the levels ``below``.
+    the three sub-tasks, one level each, then the levels ``below``. With
+    :attr:`AssemblyConfig.sensor`, the sub-tasks start on the believed planes and the
+    ``camera`` measures them (its gaze, one of the levels ``below``, also turns the camera
+    to the corner during the approach); otherwise they hold the true planes.
 
-    Returns:
-        Level 0's tasks, the trajectory, the sub-tasks and the approach's control steps
-        (None: it did not converge).
+    Raises:
+        InvalidInput: ``config.sensor`` is set and the run gives no ``camera``.
     """
-    approach_steps = approach(robot, corner, level_zero(robot), config)
+    if config.sensor is not None and camera is None:
+        raise InvalidInput("sensor: expected a run with a camera (this robot's run has none)")
+    look = [camera.gaze] if config.sensor is not None and camera is not None else []
+    approach_steps = approach(robot, corner, level_zero(robot), config, look)
     first = level_zero(robot)
-    subtasks = plane_subtasks(corner, config, robot.part if robot.part is not None else PART)
+    part = robot.part if robot.part is not None else PART
+    planes = "believed" if config.sensor is not None else "true"
+    subtasks = plane_subtasks(corner, config, part, planes)
     stack = Stack([first, *([t] for t in subtasks.values()), *(list(lv) for lv in below)])
-    log = closed_loop(robot, stack, subtasks, config, progress)
-    return first, log, subtasks, approach_steps
+    releases = Releases(
+        stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
+    )
+    sensing = None
+    if config.sensor is not None and camera is not None:
+        sensing = SensorLoop(
+            robot,
+            corner,
+            camera,
+            part,
+            config.sensor,
+            subtasks,
+            releases,
+            stack,
+            (config.calib_trans, config.calib_rot),
+            config.seed,
+        )
+    log = closed_loop(robot, stack, subtasks, releases, config, progress, sensing)
+    truth = plane_subtasks(corner, config, part, "true")
+    return Assembly(first, log, subtasks, truth, approach_steps, part.frame, sensing)
 
 
 @dataclass
@@ -214,6 +307,7 @@ class AssemblyResult:
         config: The settings.
         log: What the loop recorded, the true distances replayed into it.
         approach_steps: Control steps the approach took (None: it did not converge).
+        sensing: What the depth camera gave (None: known planes).
     """
 
     scenario: str
@@ -221,6 +315,7 @@ class AssemblyResult:
     config: AssemblyConfig
     log: StepLog
     approach_steps: int | None
+    sensing: SensingRecord | None = None
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -260,6 +355,9 @@ class AssemblyResult:
         ]
         if 0 in self.log.infeasible:
             out.append("level 0 (the hard level) not met at some step (expected met at every step)")
+        if self.sensing is not None and self.sensing.lost_at_end():
+            lost = ", ".join(self.sensing.lost_at_end())
+            out.append(f"planes: {lost} lost at the end (expected each seen by the last frame)")
         return out
 
     def figures(self) -> dict[str, object]:
@@ -277,10 +375,25 @@ class AssemblyResult:
             "final_errors_m": self.final_errors(),
             **self.figures(),
             "approach_steps": self.approach_steps,
+            "planes": "known" if self.sensing is None else "sensor",
+            **({} if self.sensing is None else self._sensing_summary(self.sensing)),
             "step_time_median_s": float(np.median(self.log.step_times)),
             "infeasible_levels": sorted(self.log.infeasible),
             "passed": not self.failures(),
             "failures": self.failures(),
+        }
+
+    @staticmethod
+    def _sensing_summary(record: SensingRecord) -> dict[str, object]:
+        """The camera's figures: frames, the steps each plane was lost, the believed errors."""
+        return {
+            "frames": record.frames,
+            "lost_steps": {name: int(lost.sum()) for name, lost in record.lost.items()},
+            "lost_at_end": record.lost_at_end(),
+            "final_measured_errors_m": {
+                name: float(np.abs(d[-1] - MATES[name][2]).max())
+                for name, d in record.measured.items()
+            },
         }
 
     def table(self) -> str:
@@ -292,6 +405,12 @@ class AssemblyResult:
             f"control step {np.median(self.log.step_times) * 1e3:.2f} ms (median, "
             f"{self.config.scheme})"
         )
+        if self.sensing is not None:
+            lost = {name: int(flags.sum()) for name, flags in self.sensing.lost.items()}
+            lines.append(
+                f"depth frames {self.sensing.frames}; steps with the plane lost: "
+                + ", ".join(f"{name} {count}" for name, count in lost.items())
+            )
         return "\n".join(lines)
 
     def write(self, out: Path, plots: bool = True) -> list[Path]:

@@ -32,6 +32,7 @@ def structure_tracker(
     calib_rot: float,
     min_inliers: int,
     smoothing: float,
+    max_gap: float = 0.05,
 ) -> PlaneTracker:
     """A tracker of the corner's three planes, from the believed ones.
 
@@ -39,7 +40,9 @@ def structure_tracker(
     ``calib_trans + 5`` cm) and, frame after frame, only what the structure's planes hold:
     the corner is static and its faces orthogonal, each seen over more than 5 cm and meeting
     the other two along an edge, with margins over the sensor's noise. A surface that breaks
-    one of them is no structure plane, whatever its place within the window.
+    one of them is no structure plane, whatever its place within the window. ``max_gap`` [m]
+    is how far a face's footprint may stop short of the face it meets: 5 cm for a sensor on
+    the hand; more where the robot's own body hides the faces' edges from its camera.
     """
     return PlaneTracker(
         corner.planes("believed"),
@@ -52,7 +55,7 @@ def structure_tracker(
         max_jump=0.015,
         min_extent=0.05,
         max_skew=6.0,
-        max_gap=0.05,
+        max_gap=max_gap,
         acquire_together=True,
     )
 

@@ -12,10 +12,13 @@ structure, in strict priority:
 5. the posture (half sitting).
 
 The part is first brought to the pose the controller believes right, off by a standoff
-(:func:`approach`). The planes are known, as in the arm's kinematic loop: a depth sensor on
-Talos's head would need its model in MuJoCo, which this loop does not build. The run reports
-what a humanoid adds to the arm's: how far each sole drifted and how far inside its polygon
-the centre of mass stayed.
+(:func:`~taskqp.sims.assembly.approach`). With :attr:`AssemblyConfig.sensor
+<taskqp.sims.assembly.AssemblyConfig.sensor>` the head's RGB-D camera (``rgbd_optical_frame``)
+measures the planes (:mod:`taskqp.sims.camera`): Talos is posed in a MuJoCo world of the
+true structure, its body hiding what lies behind it, and the gaze keeps the corner in view
+from the approach on; otherwise the planes are known, the true ones. The run reports what a
+humanoid adds to the arm's: how far each sole drifted and how far inside its polygon the
+centre of mass stayed.
 """
 
 from __future__ import annotations
@@ -40,7 +43,8 @@ from ..tasks import (
     SupportPolygon,
     VelocityLimits,
 )
-from .assembly import PART, AssemblyConfig, AssemblyResult, assemble, with_part
+from .assembly import AssemblyConfig, AssemblyResult, assemble, with_part
+from .camera import Camera
 from .corner import Corner, calibration_error
 
 FEET = ("left_sole_link", "right_sole_link")
@@ -172,10 +176,11 @@ def run_humanoid(
     corner = make_humanoid_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     gaze = Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
     posture = Posture(robot, robot.home, gain=0.5, name="posture")
-    first, log, subtasks, approach_steps = assemble(
-        robot, corner, level_zero, [[gaze], [posture]], cfg, progress
+    run = assemble(
+        robot, corner, level_zero, [[gaze], [posture]], cfg, progress, Camera(CAMERA, gaze)
     )
-    polygon = next(t for t in first if isinstance(t, SupportPolygon))
+    log = run.log
+    polygon = next(t for t in run.first if isinstance(t, SupportPolygon))
     steps = log.q.shape[0]
     com_margin = np.zeros(steps)
     feet_drift = {sole: np.zeros(steps) for sole in FEET}
@@ -188,13 +193,14 @@ def run_humanoid(
             start = starts.setdefault(sole, position)  # at q[0], where the approach ended
             feet_drift[sole][i] = float(np.linalg.norm(position - start))
 
-    log.replay(robot, PART.frame, subtasks, balance)
+    sensing = run.replay(robot, balance)
     return HumanoidResult(
         "humanoid",
         robot.name,
         cfg,
         log,
-        approach_steps,
+        run.approach_steps,
+        sensing,
         com_margin=com_margin,
         feet_drift=feet_drift,
     )

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from ..robot import Robot
 from ..task import Task
 from ..tasks import JointLimits, JointVelocity, Posture, VelocityLimits
-from .assembly import PART, AssemblyConfig, AssemblyResult, assemble, with_part
+from .assembly import AssemblyConfig, AssemblyResult, assemble, with_part
 from .corner import Corner, calibration_error
 
 HAND = "arm_tool_link"
@@ -174,16 +174,16 @@ def run_mobile(
     corner = make_mobile_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     base_start = robot.q[:2]
     posture = Posture(robot, robot.home, gain=0.5, name="posture")
-    _first, log, subtasks, approach_steps = assemble(
-        robot, corner, level_zero, [[posture]], cfg, progress
-    )
-    log.replay(robot, PART.frame, subtasks)
+    run = assemble(robot, corner, level_zero, [[posture]], cfg, progress)
+    log = run.log
+    run.replay(robot)
     return MobileResult(
         "mobile",
         robot.name,
         cfg,
         log,
-        approach_steps,
+        run.approach_steps,
+        None,
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
     )

@@ -19,7 +19,7 @@ import time
 import traceback
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import pinocchio as pin
@@ -30,9 +30,19 @@ from .._validation import check_integer
 from ..exceptions import InvalidInput, TaskQPError
 from ..geometry import ExtractionConfig, Plane, PlaneFit, extract_planes
 from ..sensors import DepthSensor
-from .world import World
 
 PIPELINES = ("sequential", "parallel")
+
+
+class Scene(Protocol):
+    """A MuJoCo world whose robot a perception poses at each frame.
+
+    :class:`~taskqp.sims.world.World` (the arm's body tree) and
+    :class:`~taskqp.sims.posed_world.PosedWorld` (any robot, posed from Pinocchio).
+    """
+
+    def set_q(self, q: Any, time: float | None = None) -> None:
+        """Pose the robot at ``q`` (and set the time) and update the kinematics."""
 
 
 @dataclass
@@ -76,7 +86,7 @@ class Perception:
 
     def __init__(
         self,
-        world: World,
+        world: Scene,
         sensor: DepthSensor,
         threshold: float,
         min_inliers: int,

@@ -1,0 +1,119 @@
+"""A MuJoCo world posed from Pinocchio: Talos's geometries where Pinocchio puts them, its camera."""
+
+from __future__ import annotations
+
+import collections
+
+import mujoco
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import taskqp as tq
+from taskqp.geometry import ExtractionConfig, extract_planes
+from taskqp.sensors import DepthSensor, Intrinsics
+from taskqp.sims import humanoid
+from taskqp.sims.assembly import PART, AssemblyConfig, approach
+from taskqp.sims.posed_world import ROBOT_GROUP, SENSOR_GEOMGROUP, PosedWorld
+
+
+@pytest.fixture(scope="module")
+def looking() -> tuple[tq.Robot, tq.sims.Corner, PosedWorld]:
+    """Talos after the approach, its head's camera on the corner (10 cm / 10°, seed 0)."""
+    robot = humanoid.humanoid_robot()
+    corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
+    gaze = tq.tasks.Gaze(humanoid.CAMERA, corner.believed.translation, gain=1.0)
+    config = AssemblyConfig()
+    assert approach(robot, corner, humanoid.level_zero(robot), config, [gaze]) is not None
+    return robot, corner, PosedWorld(robot, corner, humanoid.CAMERA, PART)
+
+
+def _sensor(world: PosedWorld, filtered: bool) -> DepthSensor:
+    return DepthSensor(
+        world.model,
+        world.data,
+        intrinsics=Intrinsics.from_fov(160, 120, 58.0),
+        geomgroup=SENSOR_GEOMGROUP,
+        filtered_groups=(ROBOT_GROUP,) if filtered else (),
+    )
+
+
+def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
+    looking: tuple[tq.Robot, tq.sims.Corner, PosedWorld],
+) -> None:
+    """At a random configuration (floating base too), each mocap body is its geometry's oMg.
+
+    The sensor site is the camera frame; the part's box is at the part's frame.
+    """
+    robot, corner, _ = looking
+    world = PosedWorld(robot, corner, humanoid.CAMERA, PART)
+    q = robot.random_configuration(np.random.default_rng(3), margin=0.05)
+    looked = robot.q
+    world.set_q(q)
+    robot.update(q)
+    geometry = robot.collision.model
+    data = pin.GeometryData(geometry)
+    pin.updateGeometryPlacements(robot.model, robot.data, geometry, data)
+    posed = 0
+    for k, obj in enumerate(geometry.geometryObjects):
+        body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, obj.name)
+        if body < 0:  # the camera's own link: left out
+            head = robot.model.frames[robot.frame_id(humanoid.CAMERA)].parentJoint
+            assert obj.parentJoint == head
+            continue
+        np.testing.assert_allclose(world.data.xpos[body], data.oMg[k].translation, atol=1e-12)
+        R = world.data.xmat[body].reshape(3, 3)
+        np.testing.assert_allclose(R, data.oMg[k].rotation, atol=1e-9)
+        posed += 1
+    assert posed >= 45
+    site = world.model.site("sensor").id
+    camera = robot.frame_placement(humanoid.CAMERA)
+    np.testing.assert_allclose(world.data.site_xpos[site], camera.translation, atol=1e-12)
+    np.testing.assert_allclose(world.data.site_xmat[site].reshape(3, 3), camera.rotation, atol=1e-9)
+    part = world.model.body(PART.frame).id
+    np.testing.assert_allclose(
+        world.data.xpos[part], robot.frame_placement(PART.frame).translation, atol=1e-12
+    )
+    robot.update(looked)  # the fixture's robot, back where it looks at the corner
+
+
+def test_the_head_sees_the_true_planes_and_its_arm_hides_some(
+    looking: tuple[tq.Robot, tq.sims.Corner, PosedWorld],
+) -> None:
+    """Without noise, a frame from the head holds the three true planes to 1e-9.
+
+    The arm and the part are in view: unfiltered, rays return on them; filtered, those
+    rays give no point, and no other ray changes.
+    """
+    robot, corner, world = looking
+    world.set_q(robot.q)
+    plain, filtered = _sensor(world, False), _sensor(world, True)
+    frame, kept = plain.capture(), filtered.capture()
+    hits = collections.Counter(
+        int(world.model.geom_group[g]) for g in frame.geoms.ravel() if g >= 0
+    )
+    assert hits[ROBOT_GROUP] > 100 and hits[0] > 1000
+    assert kept.points.shape[0] == frame.points.shape[0] - hits[ROBOT_GROUP]
+    same = np.isfinite(kept.depth)
+    np.testing.assert_array_equal(kept.depth[same], frame.depth[same])
+    T_ws = pin.SE3(kept.pose)
+    fits = extract_planes(
+        kept.points,
+        ExtractionConfig(max_planes=8, threshold=0.002, min_inliers=40),
+        rng=np.random.default_rng(0),
+    )
+    planes = [fit.transformed(T_ws).plane for fit in fits]
+    for name, truth in corner.planes("true").items():
+        best = min(
+            np.linalg.norm(p.normal - truth.normal) + abs(p.offset - truth.offset) for p in planes
+        )
+        assert best < 1e-9, name
+
+
+def test_a_robot_without_that_frame_is_refused(
+    looking: tuple[tq.Robot, tq.sims.Corner, PosedWorld],
+) -> None:
+    """An unknown camera frame raises InvalidFrame, which lists the robot's frames."""
+    robot, corner, _ = looking
+    with pytest.raises(tq.InvalidFrame, match="rgbd_optical_frame"):
+        PosedWorld(robot, corner, "no_such_camera")
