@@ -57,6 +57,19 @@ def test_with_its_head_camera_talos_places_the_part_within_a_millimetre(
     assert summary["planes"] == "sensor" and summary["frames"] == 181
 
 
+def test_with_its_head_camera_a_run_writes_what_the_camera_gave(
+    seen: HumanoidResult, tmp_path: Path
+) -> None:
+    """``summary.json`` names the planes' source, the frames and the steps each was lost."""
+    files = seen.write(tmp_path)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["planes"] == "sensor" and summary["lost_at_end"] == []
+    assert set(summary["lost_steps"]) == {"shelf", "wall1", "wall2"}
+    assert summary["config"]["sensor"]["resolution"] == [160, 120]
+    assert all(e < 5e-4 for e in summary["final_measured_errors_m"].values())
+    assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
+
+
 def test_with_its_head_camera_the_feet_and_the_balance_hold(seen: HumanoidResult) -> None:
     """Level 0 holds while the camera's planes move the sub-tasks: soles still, CoM inside."""
     for sole in FEET:

@@ -437,7 +437,17 @@ class AssemblyResult:
         for name, d in self.distances.items():
             error = np.abs(d - self.targets[name]).max(axis=1)
             label = f"{name} (target {self.targets[name] * 100:.0f} cm)"
-            ax.semilogy(self.times, np.maximum(error, 1e-7) * 1e3, label=label)
+            (line,) = ax.semilogy(self.times, np.maximum(error, 1e-7) * 1e3, label=label)
+            if self.sensing is not None:  # what the controller believed, dashed
+                believed = np.abs(self.sensing.measured[name] - self.targets[name]).max(axis=1)
+                ax.semilogy(
+                    self.times,
+                    np.maximum(believed, 1e-7) * 1e3,
+                    color=line.get_color(),
+                    ls="--",
+                    lw=0.9,
+                    label=f"{name}, measured",
+                )
         for name, start in zip(SUBTASKS, self.config.activation, strict=True):
             ax.axvline(start, color="0.7", lw=0.8, ls="--")
             ax.annotate(
@@ -452,7 +462,8 @@ class AssemblyResult:
             )
         ax.set_xlabel("time [s]")
         ax.set_ylabel("|distance − target|, worst point [mm]")
-        ax.set_title(f"{self.robot} places the part: each sub-task's error (true planes)")
+        planes = "true solid, measured dashed" if self.sensing is not None else "true planes"
+        ax.set_title(f"{self.robot} places the part: each sub-task's error ({planes})")
         ax.legend(loc="lower left", fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         fig.tight_layout()
