@@ -84,7 +84,7 @@ def _progress(args: argparse.Namespace) -> contextlib.AbstractContextManager[_Pr
     return contextlib.nullcontext() if args.quiet else _Progress()
 
 
-def _config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
+def run_config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     """The run's settings from the arguments, every value checked before the run starts."""
     from .sensors import Noise
     from .sims.corner import make_corner
@@ -130,7 +130,7 @@ def _execute(args: argparse.Namespace, title: str) -> int:
     from .sims.kinematic import run_kinematic
     from .sims.sensing import SensingConfig, run_sensing
 
-    config = _config(args)
+    config = run_config(args)
     calibration = None
     if isinstance(config, SensingConfig):
         calibration = verdict.check_calibration(config)
@@ -305,7 +305,7 @@ def _whole_body(args: argparse.Namespace) -> int:
     return EXIT_PASSED if not failures else EXIT_FAILED
 
 
-def _at_least(minimum: int, expected: str) -> Callable[[str], int]:
+def at_least(minimum: int, expected: str) -> Callable[[str], int]:
     """An option's type: an integer ``>= minimum``; the error says ``expected`` and the value."""
 
     def parse(text: str) -> int:
@@ -320,10 +320,10 @@ def _at_least(minimum: int, expected: str) -> Callable[[str], int]:
     return parse
 
 
-_seed = _at_least(0, "a non-negative integer")  # --seed: numpy's generators take no other
+parse_seed = at_least(0, "a non-negative integer")  # --seed: numpy's generators take no other
 
 
-def _duration(text: str) -> float:
+def parse_duration(text: str) -> float:
     """``--duration``: seconds, finite, > 0 and at most :data:`MAX_DURATION`."""
     try:
         value = float(text)
@@ -336,7 +336,7 @@ def _duration(text: str) -> float:
     return value
 
 
-def _resolution(text: str) -> tuple[int, int]:
+def parse_resolution(text: str) -> tuple[int, int]:
     """``--resolution``: ``WxH`` in whole pixels (the sensor checks the range)."""
     parts = text.lower().split("x")
     if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
@@ -344,7 +344,7 @@ def _resolution(text: str) -> tuple[int, int]:
     return int(parts[0]), int(parts[1])
 
 
-class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Shows the default of each option that takes a value, as ``(default: …)``.
 
     An option whose default is None says in its own help what None means; a flag (an
@@ -389,7 +389,7 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str)
     p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
     p.add_argument(
         "--resolution",
-        type=_resolution,
+        type=parse_resolution,
         default=None,
         help="depth image WxH, up to 320x240 (default: 80x60 on the arms, 160x120 for Talos's "
         "head camera)",
@@ -401,10 +401,10 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str)
         action="store_true",
         help="run a calibration error beyond what the sensor can recover (the verdict fails)",
     )
-    p.add_argument("--seed", type=_seed, default=0, help="draws the error's directions (>= 0)")
+    p.add_argument("--seed", type=parse_seed, default=0, help="draws the error's directions (>= 0)")
     p.add_argument(
         "--duration",
-        type=_duration,
+        type=parse_duration,
         default=None,
         help=f"seconds, at most {MAX_DURATION:g} (default: {duration})",
     )
@@ -480,7 +480,7 @@ def parser() -> argparse.ArgumentParser:
         prog="taskqp",
         description="Sensor-based, strictly prioritized robot task control.",
         epilog=_EXIT_CODES,
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     top.add_argument("--version", action="version", version=f"taskqp {__version__}")
     sub = top.add_subparsers(dest="command", required=True)
@@ -488,7 +488,7 @@ def parser() -> argparse.ArgumentParser:
         "demo",
         help="the paper's shelf experiment with the depth sensor, 10 cm / 10° error",
         epilog=_EXIT_CODES,
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     _add_run_options(demo, "results/demo", "6")
     demo.add_argument(
@@ -503,7 +503,7 @@ def parser() -> argparse.ArgumentParser:
         help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos, its head "
         "camera measuring the planes) or mobile (TIAGo, against known planes)",
         epilog=_EXIT_CODES,
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid", "mobile"])
     _add_run_options(run, None, "10 for redundancy, 6 for the others")
@@ -518,7 +518,7 @@ def parser() -> argparse.ArgumentParser:
         help="redraw the PNG plots of a finished run from its summary.json and trajectory.npz",
         epilog="exit codes: 0 the plots were written, 2 the folder is not a run's (the missing "
         "file named) or --out cannot be written",
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     plot.add_argument("folder", help="a run's folder (taskqp run or taskqp demo --out)")
     plot.add_argument(
@@ -529,7 +529,7 @@ def parser() -> argparse.ArgumentParser:
         ("solvers", "list the installed QP back-ends", _solvers),
         ("robots", "list the robot models", _robots),
     ):
-        sub.add_parser(name, help=what, formatter_class=_HelpFormatter).set_defaults(func=func)
+        sub.add_parser(name, help=what, formatter_class=HelpFormatter).set_defaults(func=func)
     from . import sweep  # here, not at the top: taskqp.sweep uses this module's helpers
 
     sweep.add_parser(sub)

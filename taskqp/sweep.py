@@ -272,7 +272,7 @@ def trial_config(config: SweepConfig, trial: Trial) -> Any:
     """The run's settings (a ``KinematicConfig`` or ``SensingConfig``), as ``taskqp run``'s."""
     from . import cli
 
-    return cli._config(_run_args(config, trial))
+    return cli.run_config(_run_args(config, trial))
 
 
 def run_trial(config: SweepConfig, trial: Trial) -> dict[str, str]:
@@ -867,9 +867,9 @@ def _interval(text: str) -> Interval:
 
 def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add ``taskqp sweep`` to the ``taskqp`` command's subparsers; the new parser."""
-    from .cli import _at_least, _duration, _HelpFormatter, _resolution, _seed
+    from .cli import HelpFormatter, at_least, parse_duration, parse_resolution, parse_seed
 
-    positive = _at_least(1, "a positive integer")
+    positive = at_least(1, "a positive integer")
 
     p = subparsers.add_parser(
         "sweep",
@@ -880,7 +880,7 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         epilog="exit codes: 0 every trial ran (whatever its verdict), 1 a trial raised an "
         "error (recorded in trials.csv), 2 bad input or an error (named), 130 interrupted "
         "(re-run the same command to resume)",
-        formatter_class=_HelpFormatter,
+        formatter_class=HelpFormatter,
     )
     p.add_argument("scenario", choices=SCENARIOS, help="the scenario, as in taskqp run")
     p.add_argument("--robot", default="lwr4", choices=TOOL_ARMS, help="the arm, as in taskqp run")
@@ -897,7 +897,9 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
         default="0:10",
         help="range of the calibration rotation LOW:HIGH [deg]",
     )
-    p.add_argument("--seed", type=_seed, default=0, help="draws every trial's parameters (>= 0)")
+    p.add_argument(
+        "--seed", type=parse_seed, default=0, help="draws every trial's parameters (>= 0)"
+    )
     p.add_argument(
         "--scheme", default="hqp", choices=["hqp", "projector"], help="the control scheme"
     )
@@ -908,11 +910,14 @@ def add_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--dropout", type=float, default=0.0, help="missing depth pixels, 0–1")
     p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
     p.add_argument(
-        "--resolution", type=_resolution, default="80x60", help="depth image WxH (up to 320x240)"
+        "--resolution",
+        type=parse_resolution,
+        default="80x60",
+        help="depth image WxH (up to 320x240)",
     )
     p.add_argument(
         "--duration",
-        type=_duration,
+        type=parse_duration,
         default=None,
         help="simulated seconds of each trial (default: 10 for redundancy, 6 for shelf)",
     )
