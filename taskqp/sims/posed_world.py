@@ -127,14 +127,16 @@ class PosedWorld:
         sensor.add_site(name="sensor")
         self.model = spec.compile()
         self.data = mujoco.MjData(self.model)
-        self._mocap = {
-            name: int(self.model.body(name).mocapid[0])
-            for name in [*(geometry.geometryObjects[i].name for i in self._shown), "sensor_body"]
-            + ([] if part is None else [part.frame])
-        }
-        self._part_name = None if part is None else part.frame
+        # each posed geometry's mocap slot; then the camera's and the part's
+        self._slots = [self._slot(geometry.geometryObjects[i].name) for i in self._shown]
+        self._sensor_slot = self._slot("sensor_body")
+        self._part_slot = None if part is None else self._slot(part.frame)
         self._nq = robot.nq
         self.set_q(robot.q)
+
+    def _slot(self, body: str) -> int:
+        """The mocap index of a body of the compiled model."""
+        return int(self.model.body(body).mocapid[0])
 
     @staticmethod
     def _add_geom(spec: mujoco.MjSpec, body: mujoco.MjsBody, obj: pin.GeometryObject) -> None:
@@ -167,10 +169,9 @@ class PosedWorld:
                 f"sphere or a capsule, got {kind}"
             )
 
-    def _place(self, name: str, placement: pin.SE3) -> None:
-        k = self._mocap[name]
-        self.data.mocap_pos[k] = placement.translation
-        self.data.mocap_quat[k] = _quat(placement.rotation)
+    def _place(self, slot: int, placement: pin.SE3) -> None:
+        self.data.mocap_pos[slot] = placement.translation
+        self.data.mocap_quat[slot] = _quat(placement.rotation)
 
     def set_q(self, q: ArrayLike, time: float | None = None) -> None:
         """Pose the robot at ``q`` and update the world's kinematics.
@@ -185,12 +186,11 @@ class PosedWorld:
         pin.forwardKinematics(model, data, configuration)
         pin.updateFramePlacements(model, data)
         pin.updateGeometryPlacements(model, data, self._geometry, self._geometry_data)
-        for index in self._shown:
-            name = self._geometry.geometryObjects[index].name
-            self._place(name, self._geometry_data.oMg[index])
-        self._place("sensor_body", data.oMf[self._camera])
-        if self._part is not None and self._part_name is not None:
-            self._place(self._part_name, data.oMf[self._part])
+        for index, slot in zip(self._shown, self._slots, strict=True):
+            self._place(slot, self._geometry_data.oMg[index])
+        self._place(self._sensor_slot, data.oMf[self._camera])
+        if self._part is not None and self._part_slot is not None:
+            self._place(self._part_slot, data.oMf[self._part])
         if time is not None:
             self.data.time = check_positive("time", time, allow_zero=True, unit="s")
         mujoco.mj_kinematics(self.model, self.data)
