@@ -61,3 +61,27 @@ def test_bad_target_raises() -> None:
         tq.tasks.FramePose("flange", M)  # type: ignore[arg-type]
     with pytest.raises(tq.InvalidParameter):
         tq.tasks.FramePose("flange", pin.SE3.Identity(), gain=-2.0)
+
+
+def test_rows_follow_the_state_and_the_target(lwr4: tq.Robot) -> None:
+    """The error and Jacobian, made once per update, are those of the current q and target.
+
+    A task built anew at each state is the reference: the reused one matches it after an
+    update, after a new target without an update, and on another robot of the same model.
+    """
+    lwr4.update(random_q(lwr4, 3))
+    task = tq.tasks.FramePose("flange", lwr4.frame_placement("flange"))
+    for seed in (4, 5):
+        lwr4.update(random_q(lwr4, seed))
+        for target in (random_q(lwr4, seed + 10), random_q(lwr4, seed + 20)):
+            lwr4_target = tq.robots.load("lwr4")
+            lwr4_target.update(target)
+            task.target = lwr4_target.frame_placement("flange")  # no update of lwr4 between
+            fresh = tq.tasks.FramePose("flange", task.target)
+            np.testing.assert_array_equal(task.error(lwr4), fresh.error(lwr4))
+            np.testing.assert_array_equal(task.jacobian(lwr4), fresh.jacobian(lwr4))
+    other = tq.robots.load("lwr4")
+    other.update(random_q(other, 6))
+    fresh = tq.tasks.FramePose("flange", task.target)
+    np.testing.assert_array_equal(task.error(other), fresh.error(other))
+    np.testing.assert_array_equal(task.jacobian(lwr4), fresh.jacobian(lwr4))

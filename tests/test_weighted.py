@@ -133,3 +133,38 @@ def test_limits_as_bounds_on_a_floating_base(talos: tq.Robot, solver: str) -> No
     assert active.any()  # the pull saturates a bound: the bounds are at work
     np.testing.assert_allclose(bounds.qdot, rows.qdot, atol=1e-6)
     assert np.linalg.norm(bounds.qdot[6:]) > 0.1  # the joints move, not the base alone
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_variable_bounds_are_the_tightest_per_velocity(seed: int) -> None:
+    """variable_bounds gives, per velocity, the max of the lower and the min of the upper bounds.
+
+    Parts of random columns (every velocity in order, a box, or a random increasing subset)
+    against the plain loop over every row; ±inf where no row bounds a velocity.
+    """
+    from taskqp.schemes.weighted import variable_bounds
+
+    rng = np.random.default_rng(seed)
+    nv = int(rng.integers(3, 12))
+    parts = []
+    for _ in range(int(rng.integers(1, 4))):
+        if rng.random() < 0.5:
+            columns = tq.tasks.all_columns(nv)
+        else:
+            columns = np.flatnonzero(rng.random(nv) < 0.5)
+        m = columns.size
+        A = np.zeros((m, nv))
+        A[np.arange(m), columns] = 1.0
+        lower = -rng.random(m)
+        upper = rng.random(m)
+        lower[rng.random(m) < 0.2] = -np.inf
+        parts.append(tq.tasks.Rows(A, lower, upper, np.ones(m), columns))
+    lb, ub = variable_bounds(parts, nv)
+    expected_lb, expected_ub = np.full(nv, -np.inf), np.full(nv, np.inf)
+    for part in parts:
+        assert part.columns is not None
+        for i, j in enumerate(part.columns):
+            expected_lb[j] = max(expected_lb[j], part.lower[i])
+            expected_ub[j] = min(expected_ub[j], part.upper[i])
+    np.testing.assert_array_equal(lb, expected_lb)
+    np.testing.assert_array_equal(ub, expected_ub)

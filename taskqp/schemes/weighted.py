@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 
 from ..exceptions import InvalidInput
 from ..stack import LevelRows
+from ..task import Rows
 from .base import LevelStatus, Outcome, SchemeConfig, least_squares_cost
 from .qp import QP, solve_qp
 
@@ -39,6 +40,31 @@ def _regularization(nv: int, epsilon: float) -> NDArray[np.float64]:
     return P
 
 
+def variable_bounds(
+    parts: Sequence[Rows], nv: int
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``(lb, ub)``, ``(nv,)`` each: the tightest bounds the unit rows put on each velocity.
+
+    ``lb[j] = max{lowerᵢ : columnsᵢ = j}`` and ``ub[j] = min{upperᵢ : columnsᵢ = j}`` over
+    the rows of every part, ``∓inf`` where no row bounds ``q̇[j]``. Each part's bounds are
+    first spread over all ``nv`` velocities (a part whose columns are every velocity in
+    order, a fixed-base arm's limits, is so already), then met elementwise.
+    """
+    lb: NDArray[np.float64] | None = None
+    ub: NDArray[np.float64] | None = None
+    for part in parts:
+        lower, upper = part.lower, part.upper
+        if not part.box:
+            lower, upper = np.full(nv, -np.inf), np.full(nv, np.inf)
+            lower[part.columns] = part.lower
+            upper[part.columns] = part.upper
+        lb = lower if lb is None else np.maximum(lb, lower)
+        ub = upper if ub is None else np.minimum(ub, upper)
+    if lb is None or ub is None:
+        raise InvalidInput("variable_bounds: expected at least one part of unit rows, got none")
+    return lb, ub
+
+
 def solve_weighted(
     levels: Sequence[LevelRows], nv: int, solver: str, config: SchemeConfig
 ) -> tuple[NDArray[np.float64], Outcome]:
@@ -52,9 +78,9 @@ def solve_weighted(
             f"level_weights: expected one weight per level ({len(levels)}), got {len(weights)}"
         )
     P = _regularization(nv, config.weighted_regularization).copy()
+    diagonal = P.ravel()[:: nv + 1]  # a view of P's diagonal (P is a new C-ordered array)
     q = np.zeros(nv)
-    lb: NDArray[np.float64] | None = None
-    ub: NDArray[np.float64] | None = None
+    bound_parts: list[Rows] = []
     A_parts, b_parts, w_parts = [], [], []
     C_parts, l_parts, u_parts = [], [], []
     for level in levels:
@@ -66,10 +92,7 @@ def solve_weighted(
             columns = part.columns
             if task.inequality:
                 if columns is not None:  # rows on single velocities: variable bounds
-                    if lb is None or ub is None:
-                        lb, ub = np.full(nv, -np.inf), np.full(nv, np.inf)
-                    lb[columns] = np.maximum(lb[columns], part.lower)
-                    ub[columns] = np.minimum(ub[columns], part.upper)
+                    bound_parts.append(part)
                     continue
                 eq = part.lower == part.upper
                 if not eq.any():  # inequality rows only: the constraints as they are
@@ -84,7 +107,7 @@ def solve_weighted(
                 A, b, w = A[eq], b[eq], w[eq]
             elif columns is not None:  # unit rows: ½ c w ‖q̇[columns] − b‖² lies on the diagonal
                 cw = w if c == 1.0 else c * w
-                P[columns, columns] += cw
+                diagonal[columns] += cw
                 q[columns] -= cw * b
                 continue
             A_parts.append(A)
@@ -104,6 +127,7 @@ def solve_weighted(
         C, lower, upper = np.concatenate(C_parts), np.concatenate(l_parts), np.concatenate(u_parts)
     else:
         C, lower, upper = np.zeros((0, nv)), _NO_BOUNDS, _NO_BOUNDS
+    lb, ub = variable_bounds(bound_parts, nv) if bound_parts else (None, None)
     solution = solve_qp(QP(P, q, C, lower, upper, lb, ub), solver, config.solver_options)
     if solution.x is None:
         failed = {lv.index: LevelStatus.SOLVER_FAILED for lv in levels}

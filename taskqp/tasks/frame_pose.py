@@ -12,7 +12,7 @@ from .._validation import as_se3, check_name
 from ..task import Task
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot import FrameState, Robot
 
 
 class FramePose(Task):
@@ -63,15 +63,25 @@ class FramePose(Task):
     @target.setter
     def target(self, value: pin.SE3 | NDArray[np.float64]) -> None:
         self._target = as_se3("target", value)
+        # T*⁻¹ T_WF, made once per robot update for error and jacobian alike: the robot's
+        # FrameState it was made from, and the transform
+        self._relative_to: tuple[FrameState, pin.SE3] | None = None
 
     def set_target(self, target: pin.SE3 | NDArray[np.float64]) -> None:
         """Replace the target placement (copied)."""
         self.target = target
 
     def _relative(self, robot: Robot) -> tuple[pin.SE3, NDArray[np.float64]]:
-        """``(T*⁻¹ T_WF, ᶠJ_F)``: the frame seen from the target, and its LOCAL Jacobian."""
-        T, J = robot.frame_state(self.frame)
-        return self._target.actInv(pin.SE3(T)), J
+        """``(T*⁻¹ T_WF, ᶠJ_F)``: the frame seen from the target, and its LOCAL Jacobian.
+
+        Computed once per robot update (the robot hands out a new :class:`FrameState` after
+        each) and target.
+        """
+        state = robot.frame_state(self.frame)
+        memo = self._relative_to
+        if memo is None or memo[0] is not state:
+            memo = self._relative_to = (state, self._target.actInv(pin.SE3(state.transform)))
+        return memo[1], state.jacobian
 
     def error(self, robot: Robot) -> NDArray[np.float64]:
         """``log6(T*⁻¹ T)`` [m, rad], shape ``(6,)``."""
