@@ -1,13 +1,17 @@
 """Time one full control step (update + linearize + solve), side by side, in one run.
 
-1. The paper stack on the LWR4+ (level 0 joint and velocity limits; levels 1–3 shelf,
-   wall 1, wall 2 with 3 + 2 + 1 distances; level 4 a speed on joint A3), replayed on the
-   same 2000 states of a closed loop, under ``hqp`` (DAQP's native mode and the cascade on
-   every installed back-end), ``projector`` (the limits saturated in the null space) and
-   ``weighted``.
+1. The paper stack on the LWR4+ (level 0 joint and velocity limits and the collision level,
+   the structure's and the self pairs' distances; levels 1–3 shelf, wall 1, wall 2 with
+   3 + 2 + 1 distances; level 4 a speed on joint A3), replayed on the same 2000 states of a
+   closed loop, under ``hqp`` (DAQP's native mode and the cascade on every installed
+   back-end), ``projector`` (the limits saturated in the null space) and ``weighted``; a
+   last row times the native mode on the stack without its collision level.
 2. The common Panda stack (frame pose + joint and velocity limits + posture at low weight,
-   weighted) against placo on the same stack and the same moving target. Moving the target
-   (and, for taskqp, integrating q̇) is left out of the timed step.
+   weighted) against placo on the same stack and the same moving target, and against the
+   same step written out by hand (pinocchio calls and one ``daqp.solve``). Moving the target
+   (and, for taskqp, integrating q̇) is left out of the timed step. With table 1, the
+   ratios the targets are set on follow: the paper stack's native step over the Panda
+   stack's, the Panda stack's over the hand-written step.
 3. The whole-body stack on Talos (nv = 38, floating base; level 0 both feet ``Contact``,
    joint and velocity limits, the centre of mass over the feet's polygon; level 1 the left
    hand's ``FramePose`` on a moving target; level 2 the head camera's ``Gaze`` at a point;
@@ -128,8 +132,15 @@ def table(collected: dict[str, list[float]]) -> None:
             reference = float(np.median(samples) * 1e6)
 
 
-def paper(steps: int, rounds: int, only: set[str] | None = None) -> None:
-    """The paper table; ``only``: the names of the variants to time (None: all of them)."""
+NO_COLLISION = "hqp daqp_native, no collision"
+"""The paper table's variant that times the stack without its collision level."""
+
+
+def paper(steps: int, rounds: int, only: set[str] | None = None) -> dict[str, float]:
+    """The paper table; ``only``: the names of the variants to time (None: all of them).
+
+    Returns each variant's median step [s].
+    """
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.10, 10.0, 0)
     approach(robot, corner, standoff=0.13)
@@ -149,6 +160,15 @@ def paper(steps: int, rounds: int, only: set[str] | None = None) -> None:
             variants.append((f"hqp cascade {name}", "hqp", name))
     variants.append(("projector", "projector", None))
     variants.append(("weighted daqp", "weighted", "daqp"))
+    # the five strict levels alone: level 0 without the collision level that the trust work
+    # added to the paper stack (its structure and self pairs' distances)
+    bare = tq.Stack(
+        [
+            [t for t in stack.levels[0] if not isinstance(t, tq.tasks.CollisionAvoidance)],
+            *stack.levels[1:],
+        ]
+    )
+    variants.append((NO_COLLISION, "hqp", tq.schemes.NATIVE))
     if only is not None:
         unknown = only - {name for name, *_ in variants}
         if unknown:
@@ -166,12 +186,13 @@ def paper(steps: int, rounds: int, only: set[str] | None = None) -> None:
         for b, first in enumerate(range(0, steps, BLOCK)):
             turn = variants[b % len(variants) :] + variants[: b % len(variants)]
             for name, scheme, backend in turn:
+                timed_stack = bare if name == NO_COLLISION else stack
                 robot.update(states[max(first - 1, 0)])
-                tq.solve(robot, stack, scheme=scheme, solver=backend)
+                tq.solve(robot, timed_stack, scheme=scheme, solver=backend)
                 for i in range(first, min(first + BLOCK, steps)):
                     start = time.perf_counter()
                     robot.update(states[i])
-                    result = tq.solve(robot, stack, scheme=scheme, solver=backend)
+                    result = tq.solve(robot, timed_stack, scheme=scheme, solver=backend)
                     if round_:
                         collected[name].append(time.perf_counter() - start)
                         solves[name].append(result.timings.solve)
@@ -182,9 +203,11 @@ def paper(steps: int, rounds: int, only: set[str] | None = None) -> None:
     table(collected)
     print("\nthe scheme's part of those steps (SolveResult.timings.solve, after the build)")
     table(solves)
+    return {name: float(np.median(times)) for name, times in collected.items()}
 
 
-def panda(steps: int, rounds: int) -> None:
+def panda(steps: int, rounds: int) -> float:
+    """The Panda table; returns taskqp's median step [s]."""
     robot = tq.robots.load("panda")
     q0 = np.array(PANDA_HOME)
     robot.update(q0)
@@ -285,6 +308,11 @@ def panda(steps: int, rounds: int) -> None:
     print(
         f"final position error: taskqp {ours_error * 1e3:.2f} mm, placo {placo_error * 1e3:.2f} mm"
     )
+    print(
+        f"taskqp / hand-written: {np.median(ours_samples) / np.median(floor_samples):.2f} "
+        "(target ≤ 1.6)"
+    )
+    return float(np.median(ours_samples))
 
 
 def hand_written(
@@ -881,10 +909,15 @@ def main() -> None:
     if {"panda", "whole-body"} & set(tables):
         peer("placo")  # before the first table, not after it
     print(f"taskqp {tq.__version__}, numpy {np.__version__}, pinocchio {pin.__version__}")
-    if "paper" in tables:
-        paper(args.steps, args.rounds, only)
+    medians = paper(args.steps, args.rounds, only) if "paper" in tables else {}
     if "panda" in tables:
-        panda(args.steps, args.rounds)
+        common = panda(args.steps, args.rounds)
+        for name in ("hqp daqp_native", NO_COLLISION):
+            if name in medians:
+                print(
+                    f"paper stack {name} / the Panda stack's weighted step: "
+                    f"{medians[name] / common:.2f}" + (" (target ≤ 1.2)" if "," not in name else "")
+                )
         if args.breakdown:
             breakdown(args.steps)
     if "whole-body" in tables:
