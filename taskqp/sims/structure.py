@@ -32,7 +32,7 @@ THICKNESS = 0.03
 """Thickness of the scenarios' shelf and walls [m]."""
 
 STRUCTURE_SAFETY_DISTANCE = 0.003
-"""Security distance of the robot, its tool and the held part from the structure [m].
+"""Safety distance of the robot, its tool and the held part from the structure [m].
 
 Below the part's nearest target (1 cm), so that the damper never pushes the part back from
 a plane it approaches. The sensor loop avoids the structure where it measures it, and the
@@ -40,7 +40,7 @@ margin covers part of that measurement's error.
 """
 
 SELF_SAFETY_DISTANCE = 0.001
-"""Security distance of the robot and its tool from themselves [m].
+"""Safety distance of the robot and its tool from themselves [m].
 
 Smaller than :data:`STRUCTURE_SAFETY_DISTANCE`: the robot's own geometry is known exactly (it moves
 with the kinematics the controller uses), where the structure's is measured. At 3 mm the
