@@ -18,7 +18,8 @@ rotation magnitude in ``calib_rot`` [deg], and a seed for the directions of the 
 - **What is written** into the output folder: ``settings.json`` (before the first trial),
   ``trials.csv`` (a row per trial, appended as each one ends: :data:`COLUMNS`),
   ``summary.json`` (success rate, worst trials, settings, versions), ``success.png`` (the
-  success rate over translation × rotation bins) and ``final_errors.png``.
+  success rate over translation × rotation bins, a × where a trial raised) and
+  ``final_errors.png``.
 - **Resume.** Run again on the same folder, a sweep skips the trials that have a row
   (those recorded with an error are run again); the settings must be the same.
 - **Errors.** A trial that raises is recorded with its traceback and the others go on; a
@@ -826,9 +827,20 @@ def _write_results(
                     fontsize=8,
                 )
     fig.colorbar(mesh, ax=ax, label="success rate")
+    raised = summary["trials_with_errors"]  # no verdict: each marked where it was drawn
+    if raised:
+        ax.plot(
+            [t["calib_rot_deg"] for t in raised],
+            [t["calib_trans_m"] * 100.0 for t in raised],
+            "kx",
+            markersize=8,
+            label="raised (no verdict)",
+        )
+        ax.legend(loc="upper left", bbox_to_anchor=(0.0, -0.12), frameon=False)
     ax.set_xlabel("calibration rotation [deg]")
     ax.set_ylabel("calibration translation [cm]")
-    ax.set_title(f"verdict passed: {summary['passed']} / {summary['ok']} trials")
+    title = f"verdict passed: {summary['passed']} / {summary['ok']} trials"
+    ax.set_title(title + (f", {len(raised)} more raised (×)" if raised else ""))
     path = folder / "success.png"
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)

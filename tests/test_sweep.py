@@ -197,6 +197,7 @@ def test_a_trial_that_raises_is_recorded_and_the_others_run(
     assert "in failing" in row["traceback"] and row["traceback"].endswith("RuntimeError: boom\n")
     assert result.summary["errors"] == 1 and result.summary["ok"] == 2
     assert result.summary["trials_with_errors"][0]["trial"] == 1
+    assert (tmp_path / "success.png").stat().st_size > 5_000  # the raised trial marked on it
     monkeypatch.setattr(kinematic, "run_kinematic", run)
     resumed = sweep.run_sweep(config, tmp_path, workers=1, progress=False)
     assert resumed.ran == [1] and resumed.errors == []
