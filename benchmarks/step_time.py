@@ -46,10 +46,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -63,6 +65,10 @@ from taskqp.robots.panda import HOME as PANDA_HOME
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, paper_stack
 from taskqp.sims.scenario import approach
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # also when loaded from elsewhere
+from panda_loop import hand_written, panda_stack, panda_target, timed
+from panda_loop import taskqp_loop as taskqp_panda_loop
 
 
 def peer(module: str, distribution: str | None = None) -> ModuleType:
@@ -80,30 +86,6 @@ def peer(module: str, distribution: str | None = None) -> ModuleType:
             f"step_time.py: {distribution or module} is not installed: it is a peer of the "
             'bench extra, installed by pip install -e ".[bench]" (or make bench)'
         ) from None
-
-
-def timed(
-    step: Callable[[int], object],
-    count: int,
-    prepare: Callable[[int], None] | None = None,
-    warmup: int = 200,
-) -> np.ndarray:
-    """Wall time of ``step(i)`` for i in range(count), after ``warmup`` untimed calls.
-
-    ``prepare(i)``, if given, runs untimed before each step (moving the target, say).
-    """
-    for i in range(warmup):
-        if prepare is not None:
-            prepare(i % count)
-        step(i % count)
-    out = np.empty(count)
-    for i in range(count):
-        if prepare is not None:
-            prepare(i)
-        start = time.perf_counter()
-        step(i)
-        out[i] = time.perf_counter() - start
-    return out
 
 
 def row(name: str, samples: np.ndarray, reference: float | None) -> str:
@@ -213,38 +195,10 @@ def panda(steps: int, rounds: int) -> float:
     robot.update(q0)
     T0 = robot.frame_placement("panda_hand")
     dt = 1e-3
+    target = panda_target(T0)
 
-    def target(i: int) -> pin.SE3:
-        phase = 2 * np.pi * i / 1000.0
-        offset = 0.1 * np.array([np.cos(phase) - 1.0, np.sin(phase), 0.5 * np.sin(phase)])
-        return pin.SE3(T0.rotation, T0.translation + offset)
-
-    # gain 1/dt: the whole pose error is asked for in one step, as placo's solve does
-    pose = tq.tasks.FramePose("panda_hand", T0, gain=1.0 / dt)
-    posture = tq.tasks.Posture(robot, q0, gain=1.0 / dt, weight=1e-3)
-    stack = tq.Stack([[tq.tasks.JointLimits(robot), tq.tasks.VelocityLimits(robot), pose, posture]])
-
-    q = q0.copy()
-    qdot = np.zeros(robot.nv)
-
-    def move(i: int) -> None:  # untimed: the new target and the integration of the last q̇
-        nonlocal q
-        pose.set_target(target(i))
-        q = pin.integrate(robot.model, q, qdot * dt)
-
-    def ours(i: int) -> None:  # timed: update + linearize + solve
-        nonlocal qdot
-        robot.update(q)
-        qdot = tq.solve(robot, stack, scheme="weighted", solver="daqp").qdot
-
-    def ours_round() -> tuple[np.ndarray, float]:
-        nonlocal q, qdot
-        q, qdot = q0.copy(), np.zeros(robot.nv)
-        robot.update(q0)
-        samples = timed(ours, steps, prepare=move)
-        robot.update(pin.integrate(robot.model, q, qdot * dt))  # the last step's motion
-        error = robot.frame_placement("panda_hand").translation - target(steps - 1).translation
-        return samples, float(np.linalg.norm(error))
+    def ours_round() -> tuple[np.ndarray, float]:  # the stack anew, from home
+        return taskqp_panda_loop(robot, q0, target, steps)
 
     placo = peer("placo")  # the peer, on the same URDF
 
@@ -290,7 +244,7 @@ def panda(steps: int, rounds: int) -> float:
         collected["ours"].append(samples)
         samples, placo_error = placo_round()
         collected["placo"].append(samples)
-        collected["floor"].append(hand_written(robot, q0, target, steps, dt))
+        collected["floor"].append(hand_written(robot, q0, target, steps))
     ours_samples, placo_samples, floor_samples = (
         np.concatenate(collected[k]) for k in ("ours", "placo", "floor")
     )
@@ -315,58 +269,13 @@ def panda(steps: int, rounds: int) -> float:
     return float(np.median(ours_samples))
 
 
-def hand_written(
-    robot: tq.Robot, q0: np.ndarray, target: Callable[[int], pin.SE3], steps: int, dt: float
-) -> np.ndarray:
-    """The same step written out by hand: the floor of pinocchio + DAQP calls from Python.
-
-    Frame pose (gain 1/dt), posture at 1e-3, velocity limits and a joint-limit bound
-    ``(q_lim − q)/dt`` as variable bounds, one ``daqp.solve``.
-    """
-    import daqp
-
-    model, data = robot.model, robot.data
-    fid = robot.frame_id("panda_hand")
-    lower, upper, vmax = robot.lower, robot.upper, robot.velocity_limits
-    eye = np.eye(robot.nv)
-    no_rows = np.zeros((0, robot.nv))
-    sense = np.zeros(robot.nv, dtype=np.intc)
-    q = q0.copy()
-    qdot = np.zeros(robot.nv)
-    goal = target(0)
-
-    def move(i: int) -> None:
-        nonlocal q, goal
-        goal = target(i)
-        q = pin.integrate(model, q, qdot * dt)
-
-    def step(i: int) -> None:
-        nonlocal qdot
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        T = goal.actInv(data.oMf[fid])
-        J = pin.Jlog6(T) @ pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL)
-        H = J.T @ J + 1e-3 * eye
-        f = (J.T @ pin.log6(T).vector + 1e-3 * (q - q0)) / dt
-        ub = np.minimum(vmax, (upper - q) / dt)
-        lb = np.maximum(-vmax, (lower - q) / dt)
-        qdot = daqp.solve(H, f, no_rows, ub, lb, sense)[0]
-
-    return timed(step, steps, prepare=move)
-
-
 def breakdown(steps: int) -> None:
     """Median time of each call of the Panda step, in isolation, at a fixed state."""
     robot = tq.robots.load("panda")
     q0 = np.array(PANDA_HOME)
-    robot.update(q0)
-    dt = 1e-3
-    goal = robot.frame_placement("panda_hand") * pin.SE3(np.eye(3), np.array([0.01, 0, 0]))
-    limits = tq.tasks.JointLimits(robot)
-    speeds = tq.tasks.VelocityLimits(robot)
-    pose = tq.tasks.FramePose("panda_hand", goal, gain=1.0 / dt)
-    posture = tq.tasks.Posture(robot, q0, gain=1.0 / dt, weight=1e-3)
-    stack = tq.Stack([[limits, speeds, pose, posture]])
+    stack, pose = panda_stack(robot, q0)
+    pose.set_target(pose.target * pin.SE3(np.eye(3), np.array([0.01, 0, 0])))
+    limits, speeds, _, posture = stack.levels[0]
     levels = stack.build(robot)
     config = tq.schemes.SchemeConfig()
     from taskqp.schemes.weighted import solve_weighted

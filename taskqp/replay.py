@@ -765,7 +765,10 @@ def _held_at(result: SensingResult, t: float) -> dict[str, Plane]:
 
 
 def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) -> Replay:
-    """The replay of a whole-body run (``"humanoid"``, ``"mobile"``): known planes, no sensor.
+    """The replay of a whole-body run (``"humanoid"``, ``"mobile"``): no planes, no clouds.
+
+    Talos's runs measure the planes with its head camera and TIAGo's run on known planes;
+    the replay draws neither the measured planes nor the camera's clouds.
 
     The robot and the corner are made again as the run made them, from its settings.
 

@@ -77,6 +77,39 @@ def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
     robot.update(looked)  # the fixture's robot, back where it looks at the corner
 
 
+def test_obstacles_of_the_robot_are_not_posed_as_the_robot() -> None:
+    """The collision scene's obstacles are no robot geoms, and one added later changes nothing.
+
+    The believed structure added to Talos's collision scene (as the scenarios' collision
+    level does) would otherwise stand, as the robot, where the planes are believed, and hide
+    the true ones behind returns the self filter drops.
+    """
+    from taskqp.sims.structure import THICKNESS, add_structure
+
+    robot = humanoid.humanoid_robot()
+    corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
+    add_structure(robot, corner.believed, THICKNESS)
+    assert robot.collision.obstacles  # the believed shelf and walls
+    world = PosedWorld(robot, corner, humanoid.CAMERA, PART)
+    bodies = {world.model.body(b).name for b in range(world.model.nbody)}
+    assert not bodies & set(robot.collision.obstacles)
+    robot.collision.add_box("late", [0.1, 0.1, 0.1], pin.SE3.Identity())
+    q = robot.random_configuration(np.random.default_rng(4), margin=0.05)
+    world.set_q(q)  # the geometries posed are the robot's own, as at construction
+    robot.update(q)
+    geometry = robot.collision.model
+    posed = 0
+    for name in robot.collision.geometry_names:
+        body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if body < 0:  # the camera's own link
+            continue
+        obj = geometry.geometryObjects[geometry.getGeometryId(name)]
+        expected = robot.data.oMi[obj.parentJoint] * obj.placement
+        np.testing.assert_allclose(world.data.xpos[body], expected.translation, atol=1e-12)
+        posed += 1
+    assert posed >= 45
+
+
 def test_the_head_sees_the_true_planes_and_its_arm_hides_some(
     looking: tuple[tq.Robot, tq.sims.Corner, PosedWorld],
 ) -> None:

@@ -63,7 +63,7 @@ class PosedWorld:
         InvalidFrame: The robot has no frame ``camera`` or the part's frame.
         InvalidParameter: ``thickness`` is not a finite number > 0.
         InvalidInput: A collision geometry is of a kind this world cannot show (the error
-            names it and the kinds it can).
+            names it and the kinds it can), or MuJoCo cannot read its mesh file.
     """
 
     def __init__(
@@ -82,9 +82,13 @@ class PosedWorld:
         self._camera = robot.frame_id(camera)  # raises InvalidFrame with the frame names
         self._part = None if part is None else robot.frame_id(part.frame)
         head = robot.model.frames[self._camera].parentJoint
+        # the robot's own geometries (not the obstacles its collision scene holds), but the
+        # camera's link's: each posed from its joint, so that obstacles added later change
+        # nothing here
         geometry = robot.collision.model
-        self._geometry = geometry
-        self._geometry_data = pin.GeometryData(geometry)
+        own = [geometry.getGeometryId(name) for name in robot.collision.geometry_names]
+        shown = [geometry.geometryObjects[g] for g in own]
+        shown = [obj for obj in shown if obj.parentJoint != head]
         spec = mujoco.MjSpec()
         spec.modelname = f"{robot.name}_corner"
         world = spec.worldbody
@@ -107,13 +111,9 @@ class PosedWorld:
                 rgba=[0.75, 0.6, 0.45, 1.0],
                 group=STRUCTURE_GROUP,
             )
-        self._shown: list[int] = []  # the geometries posed, in the order of the mocap bodies
-        for index, obj in enumerate(geometry.geometryObjects):
-            if obj.parentJoint == head:
-                continue
+        for obj in shown:
             body = world.add_body(name=obj.name, mocap=True)
             self._add_geom(spec, body, obj)
-            self._shown.append(index)
         if part is not None:
             body = world.add_body(name=part.frame, mocap=True)
             body.add_geom(
@@ -125,10 +125,15 @@ class PosedWorld:
             )
         sensor = world.add_body(name="sensor_body", mocap=True)
         sensor.add_site(name="sensor")
-        self.model = spec.compile()
+        try:
+            self.model = spec.compile()
+        except ValueError as error:  # a mesh file MuJoCo cannot read, say
+            raise InvalidInput(f"{robot.name}'s geometries in MuJoCo: {error}") from None
         self.data = mujoco.MjData(self.model)
-        # each posed geometry's mocap slot; then the camera's and the part's
-        self._slots = [self._slot(geometry.geometryObjects[i].name) for i in self._shown]
+        # each posed geometry: its mocap slot, its joint and its placement on the joint
+        self._posed = [
+            (self._slot(obj.name), int(obj.parentJoint), pin.SE3(obj.placement)) for obj in shown
+        ]
         self._sensor_slot = self._slot("sensor_body")
         self._part_slot = None if part is None else self._slot(part.frame)
         self._nq = robot.nq
@@ -185,9 +190,8 @@ class PosedWorld:
         model, data = self._model, self._data
         pin.forwardKinematics(model, data, configuration)
         pin.updateFramePlacements(model, data)
-        pin.updateGeometryPlacements(model, data, self._geometry, self._geometry_data)
-        for index, slot in zip(self._shown, self._slots, strict=True):
-            self._place(slot, self._geometry_data.oMg[index])
+        for slot, joint, placement in self._posed:  # as pin.updateGeometryPlacements does
+            self._place(slot, data.oMi[joint] * placement)
         self._place(self._sensor_slot, data.oMf[self._camera])
         if self._part is not None and self._part_slot is not None:
             self._place(self._part_slot, data.oMf[self._part])
