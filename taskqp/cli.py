@@ -271,7 +271,11 @@ def _whole_body(args: argparse.Namespace) -> int:
     if camera:
         given = {"resolution": args.resolution} if args.resolution is not None else {}
         sensor = SensorSettings(
-            noise=args.noise, dropout=args.dropout, outliers=args.outliers, **given
+            noise=args.noise,
+            dropout=args.dropout,
+            outliers=args.outliers,
+            cloud_points=_replay_points() if args.html else 0,
+            **given,
         )
     config = AssemblyConfig(
         scheme=args.scheme,

@@ -35,7 +35,7 @@ from __future__ import annotations
 import base64
 import html
 import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
@@ -67,7 +67,6 @@ if TYPE_CHECKING:
     from .sims.assembly import AssemblyResult
     from .sims.corner import Corner
     from .sims.record import KinematicResult
-    from .sims.sensing import SensingResult
 
 ROBOT_NODE = "robot"
 """The robot's node in the viewer: its geometries are ``/meshcat/robot/visuals/<name>``."""
@@ -732,31 +731,54 @@ def arm_replay(result: KinematicResult, robot: Robot, config: ReplayConfig | Non
     picked = sample(result.times, cfg.fps)
     objects: list[SceneObject] = [*structure(result.corner, THICKNESS)]
     objects.append(Polyline("part_path", result.part_path[picked], COLORS["path"]))
-    if isinstance(result, SensingResult) and result.planes:
-        faces = _faces(result.corner, THICKNESS)
-        for name, held in result.planes.items():
-            times = np.array([t for t, _ in held])
-            steps = np.searchsorted(result.times, times - 1e-12)
-            lost = result.lost.get(name)
-            planes = tuple(
-                None if lost is not None and lost[min(s, lost.size - 1)] else p
-                for s, (_, p) in zip(steps, held, strict=True)
-            )
-            face, size = faces[name]
-            objects.append(PlaneTrack(f"{name}_measured", times, planes, face, size, COLORS[name]))
-    if isinstance(result, SensingResult) and result.clouds:
-        times = np.array([t for t, _ in result.clouds])
-        clouds = tuple(points for _, points in result.clouds)
-        colors = tuple(_cloud_colors(points, _held_at(result, t)) for t, points in result.clouds)
-        objects.append(CloudTrack("clouds", times, clouds, colors))
+    if isinstance(result, SensingResult):
+        objects += measured_objects(
+            result.corner, result.times, result.planes, result.lost, result.clouds
+        )
     cfg = _facing(cfg, result.corner)
     return Replay(robot, result.times[picked], result.q[picked], objects, cfg)
 
 
-def _held_at(result: SensingResult, t: float) -> dict[str, Plane]:
+def measured_objects(
+    corner: Corner,
+    times: NDArray[np.float64],
+    planes: Mapping[str, Sequence[tuple[float, Plane]]],
+    lost: Mapping[str, NDArray[np.bool_]],
+    clouds: Sequence[tuple[float, NDArray[np.float32]]],
+) -> list[SceneObject]:
+    """What a sensor run measured: the planes each sub-task held, and the point clouds.
+
+    Each sub-task's plane is a patch on its face of the believed structure, from each time
+    it took a plane on (hidden at the steps of ``times`` where ``lost`` says it was lost);
+    each cloud from its capture time on, each point coloured by the plane held then that it
+    lies on (within 1 cm), grey otherwise.
+    """
+    from .sims.structure import THICKNESS
+
+    objects: list[SceneObject] = []
+    faces = _faces(corner, THICKNESS)
+    for name, held in planes.items():
+        starts = np.array([t for t, _ in held])
+        steps = np.searchsorted(times, starts - 1e-12)
+        gone = lost.get(name)
+        shown = tuple(
+            None if gone is not None and gone.size and gone[min(s, gone.size - 1)] else p
+            for s, (_, p) in zip(steps, held, strict=True)
+        )
+        face, size = faces[name]
+        objects.append(PlaneTrack(f"{name}_measured", starts, shown, face, size, COLORS[name]))
+    if clouds:
+        captured = np.array([t for t, _ in clouds])
+        points = tuple(cloud for _, cloud in clouds)
+        colors = tuple(_cloud_colors(cloud, _held_at(planes, t)) for t, cloud in clouds)
+        objects.append(CloudTrack("clouds", captured, points, colors))
+    return objects
+
+
+def _held_at(planes: Mapping[str, Sequence[tuple[float, Plane]]], t: float) -> dict[str, Plane]:
     """The plane each sub-task held at time ``t`` [s]."""
     out = {}
-    for name, held in result.planes.items():
+    for name, held in planes.items():
         for start, plane in held:
             if start > t + 1e-12:
                 break
@@ -765,12 +787,13 @@ def _held_at(result: SensingResult, t: float) -> dict[str, Plane]:
 
 
 def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) -> Replay:
-    """The replay of a whole-body run (``"humanoid"``, ``"mobile"``): no planes, no clouds.
+    """The replay of a whole-body run (``"humanoid"``, ``"mobile"``).
 
-    Talos's runs measure the planes with its head camera and TIAGo's run on known planes;
-    the replay draws neither the measured planes nor the camera's clouds.
-
-    The robot and the corner are made again as the run made them, from its settings.
+    The structure true and believed, the part's path; where the robot's camera measured the
+    planes (Talos's head, unless the run was on known planes), the planes each sub-task
+    held (hidden while lost) and, where the run kept them, the camera's point clouds, as in
+    :func:`arm_replay`. The robot and the corner are made again as the run made them, from
+    its settings.
 
     Raises:
         InvalidInput: A scenario this module does not know.
@@ -796,6 +819,9 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
         *structure(corner, THICKNESS),
         Polyline("part_path", path, COLORS["path"]),
     ]
+    if result.sensing is not None:
+        seen = result.sensing
+        objects += measured_objects(corner, result.times, seen.planes, seen.lost, seen.clouds)
     return Replay(make_robot(), result.times[picked], result.log.q[picked], objects, cfg)
 
 
@@ -822,6 +848,7 @@ __all__ = [
     "SceneObject",
     "arm_replay",
     "assembly_replay",
+    "measured_objects",
     "replay_html",
     "sample",
     "structure",

@@ -28,10 +28,14 @@ def run(request: pytest.FixtureRequest) -> HumanoidResult:
     return run_humanoid(HumanoidConfig(scheme=request.param))
 
 
+CLOUD_POINTS = 300
+"""The points the camera run keeps of each frame, for its replay."""
+
+
 @pytest.fixture(scope="module")
 def seen() -> HumanoidResult:
     """The head's camera measures the planes (Kinect noise, 160×120), hqp, seed 0."""
-    return run_humanoid(HumanoidConfig(sensor=SensorSettings()))
+    return run_humanoid(HumanoidConfig(sensor=SensorSettings(cloud_points=CLOUD_POINTS)))
 
 
 def test_with_its_head_camera_talos_places_the_part_within_a_millimetre(
@@ -68,6 +72,31 @@ def test_with_its_head_camera_a_run_writes_what_the_camera_gave(
     assert summary["config"]["sensor"]["resolution"] == [160, 120]
     assert all(e < 5e-4 for e in summary["final_measured_errors_m"].values())
     assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
+
+
+def test_with_its_head_camera_the_replay_shows_the_planes_and_the_clouds(
+    seen: HumanoidResult,
+) -> None:
+    """The replay draws each sub-task's measured planes and the frames' points, as the arm's.
+
+    One cloud per frame, at most ``cloud_points`` points each, most of them on a measured
+    plane (coloured as it); the patches start with the believed planes, at time 0.
+    """
+    from taskqp import replay
+
+    assert seen.sensing is not None and len(seen.sensing.clouds) == seen.sensing.frames
+    view = replay.assembly_replay(seen)
+    tracks = {o.name: o for o in view.objects if isinstance(o, replay.PlaneTrack)}
+    assert set(tracks) == {"shelf_measured", "wall1_measured", "wall2_measured"}
+    assert all(track.times[0] == 0.0 for track in tracks.values())
+    (clouds,) = [o for o in view.objects if isinstance(o, replay.CloudTrack)]
+    assert len(clouds.clouds) == seen.sensing.frames
+    assert all(0 < len(c) <= CLOUD_POINTS for c in clouds.clouds)
+    assert clouds.colors is not None
+    color = replay.COLORS["points"]  # 0xRRGGBB: the points on no plane
+    grey = np.array([(color >> 16) & 255, (color >> 8) & 255, color & 255])
+    on_planes = np.mean([np.mean(np.any(c != grey, axis=1)) for c in clouds.colors])
+    assert on_planes > 0.5
 
 
 def test_with_its_head_camera_the_feet_and_the_balance_hold(seen: HumanoidResult) -> None:

@@ -59,6 +59,8 @@ class SensorSettings:
             (:func:`~taskqp.sims.feedback.structure_tracker`): Talos's right arm and the
             part hide the lower edge of wall 1 from its head, by up to 16 cm at 10 cm /
             10° (seed 2).
+        cloud_points: Keep at most this many points of each depth frame, evenly spread,
+            in :attr:`SensingRecord.clouds` (for a replay, :mod:`taskqp.replay`; 0: none).
 
     Raises:
         InvalidParameter: A number is out of its range (the error names it and the range).
@@ -77,6 +79,7 @@ class SensorSettings:
     search_points: int | None = 4800
     smoothing: float = 0.3
     max_gap: float = 0.25
+    cloud_points: int = 0
 
     def __post_init__(self) -> None:
         Noise(self.noise, self.dropout, self.outliers)  # the noise settings, checked there
@@ -89,6 +92,7 @@ class SensorSettings:
         check_search_points(self.search_points)
         check_number("smoothing", self.smoothing, 0.0, 1.0, low_open=True)
         check_positive("max_gap", self.max_gap, unit="m")
+        check_integer("cloud_points", self.cloud_points, 0)
 
 
 @dataclass
@@ -113,12 +117,15 @@ class SensingRecord:
         lost: Per sub-task, ``(N,)`` whether its plane was lost at each step.
         measured: Per sub-task, ``(N, k)`` the distances the controller believed [m].
         planes: Per sub-task, ``(time [s], plane)``: the plane it held from that time on.
+        clouds: ``(capture time [s], (k, 3) points [m])`` of each depth frame, where
+            :attr:`SensorSettings.cloud_points` is set.
     """
 
     frames: int
     lost: dict[str, NDArray[np.bool_]]
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     planes: dict[str, list[tuple[float, Plane]]] = field(default_factory=dict)
+    clouds: list[tuple[float, NDArray[np.float32]]] = field(default_factory=list)
 
     def lost_at_end(self) -> list[str]:
         """The sub-tasks whose plane was lost at the last step."""
@@ -175,6 +182,7 @@ class SensorLoop:
             np.random.default_rng(seed + 1),
             search_points=settings.search_points,
             predict=True,
+            keep_points=settings.cloud_points,
         )
         tracker = structure_tracker(
             corner,
@@ -210,6 +218,7 @@ class SensorLoop:
             self.feedback.lost(steps),
             measured,
             self.feedback.planes(times),
+            self.feedback.clouds,
         )
 
     def beliefs(self, record: SensingRecord) -> Callable[[int, Robot], None]:
