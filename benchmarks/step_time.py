@@ -114,7 +114,7 @@ def table(collected: dict[str, list[float]]) -> None:
             reference = float(np.median(samples) * 1e6)
 
 
-NO_COLLISION = "hqp daqp_native, no collision"
+NO_COLLISION = "hqp daqp_native no-collision"
 """The paper table's variant that times the stack without its collision level."""
 
 
@@ -823,9 +823,10 @@ def main() -> None:
         common = panda(args.steps, args.rounds)
         for name in ("hqp daqp_native", NO_COLLISION):
             if name in medians:
+                goal = " (target ≤ 1.2)" if name != NO_COLLISION else ""
                 print(
                     f"paper stack {name} / the Panda stack's weighted step: "
-                    f"{medians[name] / common:.2f}" + (" (target ≤ 1.2)" if "," not in name else "")
+                    f"{medians[name] / common:.2f}{goal}"
                 )
         if args.breakdown:
             breakdown(args.steps)

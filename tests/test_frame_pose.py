@@ -84,4 +84,4 @@ def test_rows_follow_the_state_and_the_target(lwr4: tq.Robot) -> None:
     other.update(random_q(other, 6))
     fresh = tq.tasks.FramePose("flange", task.target)
     np.testing.assert_array_equal(task.error(other), fresh.error(other))
-    np.testing.assert_array_equal(task.jacobian(lwr4), fresh.jacobian(lwr4))
+    np.testing.assert_array_equal(task.jacobian(other), fresh.jacobian(other))

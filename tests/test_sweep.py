@@ -10,6 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import matplotlib.figure
 import numpy as np
 import pytest
 
@@ -188,6 +189,14 @@ def test_a_trial_that_raises_is_recorded_and_the_others_run(
         return run(cfg, **kwargs)
 
     monkeypatch.setattr(kinematic, "run_kinematic", failing)  # forked workers inherit it
+    drawn: dict[str, Any] = {}  # each figure the sweep saves, by file name
+    save = matplotlib.figure.Figure.savefig
+
+    def keep(figure: matplotlib.figure.Figure, path: Any, *args: Any, **kwargs: Any) -> None:
+        drawn[Path(path).name] = figure
+        save(figure, path, *args, **kwargs)
+
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", keep)
     result = sweep.run_sweep(config, tmp_path, workers=workers, progress=False)
     assert result.errors == [1]
     assert [r["status"] for r in result.rows] == ["ok", "error", "ok"]
@@ -197,7 +206,12 @@ def test_a_trial_that_raises_is_recorded_and_the_others_run(
     assert "in failing" in row["traceback"] and row["traceback"].endswith("RuntimeError: boom\n")
     assert result.summary["errors"] == 1 and result.summary["ok"] == 2
     assert result.summary["trials_with_errors"][0]["trial"] == 1
-    assert (tmp_path / "success.png").stat().st_size > 5_000  # the raised trial marked on it
+    (axes, *_) = drawn["success.png"].axes  # the raised trial marked where it was drawn
+    assert axes.get_title().endswith(", 1 more raised (×)")
+    (marks,) = [line for line in axes.get_lines() if line.get_marker() == "x"]
+    drawn_at = sweep.draw_trials(config)[1]
+    assert marks.get_xdata().tolist() == [drawn_at.calib_rot]
+    assert marks.get_ydata().tolist() == pytest.approx([drawn_at.calib_trans * 100.0])
     monkeypatch.setattr(kinematic, "run_kinematic", run)
     resumed = sweep.run_sweep(config, tmp_path, workers=1, progress=False)
     assert resumed.ran == [1] and resumed.errors == []
