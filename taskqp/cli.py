@@ -221,7 +221,7 @@ _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-b
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
-    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), Talos's 160x120
+    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), the heads' 160x120
     "force": False,
     "activation_mode": "held",
     "together": False,
@@ -242,8 +242,8 @@ _CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head cam
 def _whole_body(args: argparse.Namespace) -> int:
     """``taskqp run humanoid|mobile``: a whole-body robot places the part.
 
-    Talos measures the planes with its head camera (known planes with ``--kinematic``);
-    TIAGo runs on known planes.
+    Talos and TIAGo measure the planes with their head's camera (known planes with
+    ``--kinematic``).
     """
     from .sims import report
     from .sims.assembly import AssemblyConfig
@@ -251,7 +251,7 @@ def _whole_body(args: argparse.Namespace) -> int:
     from .sims.humanoid import run_humanoid
     from .sims.mobile import run_mobile
 
-    camera = args.scenario == "humanoid" and not args.kinematic
+    camera = not args.kinematic
     refused = [
         f"--{name.replace('_', '-')} {getattr(args, name)!r}"
         for name, default in _ARM_ONLY.items()
@@ -396,7 +396,7 @@ def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str)
         type=parse_resolution,
         default=None,
         help="depth image WxH, up to 320x240 (default: 80x60 on the arms, 160x120 for Talos's "
-        "head camera)",
+        "and TIAGo's head cameras)",
     )
     p.add_argument("--calib-trans", type=float, default=0.10, help="calibration error [m]")
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")
@@ -504,8 +504,8 @@ def parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
-        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos, its head "
-        "camera measuring the planes) or mobile (TIAGo, against known planes)",
+        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos) or mobile "
+        "(TIAGo), their head camera measuring the planes",
         epilog=_EXIT_CODES,
         formatter_class=HelpFormatter,
     )

@@ -194,5 +194,6 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
     assert "verdict: FAILED" in capsys.readouterr().out
     assert main(["run", "humanoid", "--quiet", "--pipeline", "parallel"]) == 2
     assert "--pipeline" in capsys.readouterr().err
-    assert main(["run", "mobile", "--quiet", "--noise", "none"]) == 2  # TIAGo: known planes
+    known = ["run", "mobile", "--quiet", "--kinematic", "--noise", "none"]
+    assert main(known) == 2  # known planes: no camera to take the option
     assert "--noise" in capsys.readouterr().err

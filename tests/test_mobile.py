@@ -10,8 +10,10 @@ import pytest
 
 import taskqp as tq
 from taskqp.cli import main
+from taskqp.sims.camera import SensorSettings
 from taskqp.sims.mobile import (
     BASE_LIMITS,
+    CAMERA,
     HAND,
     LATERAL,
     MobileConfig,
@@ -25,6 +27,12 @@ from taskqp.sims.mobile import (
 def run() -> MobileResult:
     """The HQP run, the paper's 10 cm / 10° calibration error (seed 0)."""
     return run_mobile(MobileConfig())
+
+
+@pytest.fixture(scope="module")
+def seen() -> MobileResult:
+    """The head's depth camera measures the planes (Kinect noise, 160×120), hqp, seed 0."""
+    return run_mobile(MobileConfig(sensor=SensorSettings()))
 
 
 @pytest.fixture(scope="module")
@@ -103,3 +111,38 @@ def test_the_command_says_a_failed_run_failed(tmp_path: Path) -> None:
         MobileConfig(calib_rot=-1.0)
     with pytest.raises(tq.InvalidInput, match="scheme: expected 'hqp' or 'projector'"):
         MobileConfig(scheme="weighted")
+
+
+def test_with_its_head_camera_tiago_places_the_part_within_a_millimetre(
+    seen: MobileResult,
+) -> None:
+    """TIAGo's head camera measures the planes (never lost at the end): < 1 mm, true.
+
+    The sub-tasks start on the believed planes, 10 cm / 10° off; what the controller
+    believes at the end is within 0.5 mm of the truth; the base still never slides, and the
+    camera is TIAGo's own (its head's depth frame).
+    """
+    assert seen.failures() == []
+    assert seen.sensing is not None and seen.sensing.frames == 181
+    assert seen.sensing.lost_at_end() == []
+    for name, error in seen.final_errors().items():
+        assert error < 1e-3, name
+        believed = seen.sensing.measured[name][-1]
+        np.testing.assert_allclose(believed, seen.distances[name][-1], atol=5e-4)
+    assert seen.sideways < 1e-12
+    assert CAMERA in {frame.name for frame in mobile_robot().model.frames}
+    summary = seen.summary()
+    assert summary["planes"] == "sensor" and summary["frames"] == 181
+
+
+def test_with_its_head_camera_the_command_runs_it_and_kinematic_knows_the_planes(
+    tmp_path: Path,
+) -> None:
+    """``taskqp run mobile`` uses the camera, ``--kinematic`` the known planes."""
+    out = tmp_path / "mobile"
+    base = ["run", "mobile", "--quiet", "--no-plots", "--duration", "0.3"]
+    assert main([*base, "--resolution", "80x60", "--out", str(out)]) == 1  # too short to pass
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["planes"] == "sensor" and summary["config"]["sensor"]["resolution"] == [80, 60]
+    assert main([*base, "--kinematic", "--out", str(out)]) == 1
+    assert json.loads((out / "summary.json").read_text())["planes"] == "known"

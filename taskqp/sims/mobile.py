@@ -8,12 +8,16 @@ one stack, in strict priority:
    motion of the base (a differential drive: the planar joint's lateral speed is 0);
 1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance), released at
    0, 2 and 4 s as in the paper's Fig. 4;
-4. the posture (home).
+4. with the camera, its gaze at the corner;
+5. the posture (home).
 
-The part is first brought to the pose the controller believes right, off by a standoff;
-the planes are known (no sensor in this loop). The hand's fingers are locked at 0 rad (where
-the model's neutral pose holds them, on the lower limit of most). The run reports how far
-the base drove, its top speed and its largest sideways speed.
+The part is first brought to the pose the controller believes right, off by a standoff.
+With :attr:`AssemblyConfig.sensor <taskqp.sims.assembly.AssemblyConfig.sensor>` the head's
+depth camera (``xtion_depth_optical_frame``) measures the planes, as Talos's does
+(:mod:`taskqp.sims.camera`: TIAGo posed in a MuJoCo world of the true structure, its body
+hiding what lies behind it); without it, the planes are known. The hand's fingers are
+locked at 0 rad (where the model's neutral pose holds them, on the lower limit of most).
+The run reports how far the base drove, its top speed and its largest sideways speed.
 """
 
 from __future__ import annotations
@@ -29,11 +33,14 @@ from numpy.typing import NDArray
 
 from ..robot import Robot
 from ..task import Task
-from ..tasks import JointLimits, JointVelocity, Posture, VelocityLimits
+from ..tasks import Gaze, JointLimits, JointVelocity, Posture, VelocityLimits
 from .assembly import AssemblyConfig, AssemblyResult, assemble, with_part
+from .camera import Camera
 from .corner import Corner, calibration_error
 
 HAND = "arm_tool_link"
+CAMERA = "xtion_depth_optical_frame"
+"""The head's depth camera (an Xtion's optical frame: z along its axis, x right, y down)."""
 PART_IN_HAND = pin.SE3(np.eye(3), np.array([0.10, 0.0, 0.0]))
 """The part frame in the tool's: 10 cm along the tool's x axis."""
 NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([1.80, -0.30, 0.70]))
@@ -174,16 +181,21 @@ def run_mobile(
     corner = make_mobile_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     base_start = robot.q[:2]
     posture = Posture(robot, robot.home, gain=0.5, name="posture")
-    run = assemble(robot, corner, level_zero, [[posture]], cfg, progress)
+    if cfg.sensor is None:  # known planes: nothing to look at
+        run = assemble(robot, corner, level_zero, [[posture]], cfg, progress)
+    else:
+        gaze = Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
+        camera = Camera(CAMERA, gaze)
+        run = assemble(robot, corner, level_zero, [[gaze], [posture]], cfg, progress, camera)
     log = run.log
-    run.replay(robot)
+    sensing = run.replay(robot)
     return MobileResult(
         "mobile",
         robot.name,
         cfg,
         log,
         run.approach_steps,
-        None,
+        sensing,
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
     )

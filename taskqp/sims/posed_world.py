@@ -1,11 +1,13 @@
 """A MuJoCo world for a robot of any model: the true structure, and the robot posed from Pinocchio.
 
 The arm's world (:class:`~taskqp.sims.world.World`) compiles the arm's own body tree. A robot
-loaded from a URDF (Talos) is put in MuJoCo geometry by geometry instead: each of its
-collision geometries (a convex mesh, read by MuJoCo from the same STL file, a cylinder or a
-box) is a mocap body, placed where Pinocchio puts that geometry at each ``q``, and the
-depth sensor's site is a mocap body at the camera frame. MuJoCo only casts the sensor's rays
-here; the robot is driven kinematically, as in the arm's world.
+loaded from a URDF (Talos, TIAGo) is put in MuJoCo geometry by geometry instead: each of its
+collision geometries (a mesh, read by MuJoCo from the same STL or OBJ file, or, from a file
+MuJoCo cannot read such as COLLADA, the convex hull of Pinocchio's collision model; a
+cylinder, a box, a sphere or a capsule) is a mocap body, placed where Pinocchio puts that
+geometry at each ``q``, and the depth sensor's site is a mocap body at the camera frame.
+MuJoCo only casts the sensor's rays here; the robot is driven kinematically, as in the
+arm's world.
 
 Geom groups: the structure and the floor in :data:`~taskqp.sims.world.STRUCTURE_GROUP` (0),
 the robot and the part it holds in :data:`ROBOT_GROUP` (3). The sensor sees both: the robot
@@ -16,6 +18,8 @@ rays start inside them.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -28,6 +32,9 @@ from ..robot import Robot
 from ..robots.description import PartGeometry
 from .corner import Corner
 from .world import STRUCTURE_GROUP, structure_boxes
+
+MUJOCO_MESH_FILES = (".stl", ".obj", ".msh")
+"""The mesh files MuJoCo reads: a geometry from one is the file's mesh, as on disk."""
 
 ROBOT_GROUP = 3
 """The geom group of the robot and its part: seen by the sensor, their returns filtered."""
@@ -149,8 +156,15 @@ class PosedWorld:
         shape = obj.geometry
         kind = type(shape).__name__
         common = {"name": obj.name, "group": ROBOT_GROUP, "rgba": [0.6, 0.6, 0.65, 1.0]}
-        if kind in ("Convex", "BVHModelOBBRSS") and obj.meshPath:
+        if kind in ("Convex", "BVHModelOBBRSS") and Path(obj.meshPath).suffix.lower() in (
+            MUJOCO_MESH_FILES
+        ):
             mesh = spec.add_mesh(name=obj.name, file=obj.meshPath, scale=obj.meshScale)
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, **common)
+        elif kind == "Convex":  # a file MuJoCo cannot read (COLLADA, say): the convex hull
+            # Pinocchio's collision model holds, from its vertices (MuJoCo makes their hull)
+            vertices = np.asarray(shape.points(), dtype=float)
+            mesh = spec.add_mesh(name=obj.name, uservert=vertices.ravel().tolist())
             body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, **common)
         elif kind == "Cylinder":
             body.add_geom(
