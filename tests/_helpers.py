@@ -96,3 +96,18 @@ def random_stack(seed: int, harsh: bool = False, nv: int = 7) -> list[Level]:
 def as_stack(levels: list[Level]) -> tq.Stack:
     """The levels as a stack, one :class:`RowsTask` each."""
     return tq.Stack([[RowsTask(lv.A, lv.lower, lv.upper, f"L{k}")] for k, lv in enumerate(levels)])
+
+
+def assert_camera_run_placed_the_part(result) -> None:
+    """A whole-body run on its head camera's planes passed, as measured and as believed.
+
+    181 depth frames, no plane lost at the end, each sub-task within 1 mm of its target
+    (true distances), and what the controller believed at the end within 0.5 mm of them.
+    """
+    assert result.failures() == []
+    assert result.sensing is not None and result.sensing.frames == 181
+    assert result.sensing.lost_at_end() == []
+    for name, error in result.final_errors().items():
+        assert error < 1e-3, name
+        believed = result.sensing.measured[name][-1]
+        np.testing.assert_allclose(believed, result.distances[name][-1], atol=5e-4)

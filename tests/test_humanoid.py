@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _helpers import assert_camera_run_placed_the_part
 
 import taskqp as tq
 from taskqp.cli import main
@@ -46,13 +47,8 @@ def test_with_its_head_camera_talos_places_the_part_within_a_millimetre(
     The sub-tasks start on the believed planes, 10 cm / 10° off; what the controller
     believes at the end is within 0.5 mm of the truth.
     """
-    assert seen.failures() == []
-    assert seen.sensing is not None and seen.sensing.frames == 181
-    assert seen.sensing.lost_at_end() == []
-    for name, error in seen.final_errors().items():
-        assert error < 1e-3, name
-        believed = seen.sensing.measured[name][-1]
-        np.testing.assert_allclose(believed, seen.distances[name][-1], atol=5e-4)
+    assert_camera_run_placed_the_part(seen)
+    assert seen.sensing is not None
     corner = make_humanoid_corner(seen.config.calib_trans, seen.config.calib_rot, 0)
     for name, believed_plane in corner.planes("believed").items():
         start = seen.sensing.planes[name][0]

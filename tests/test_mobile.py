@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _helpers import assert_camera_run_placed_the_part
 
 import taskqp as tq
 from taskqp.cli import main
@@ -122,13 +123,8 @@ def test_with_its_head_camera_tiago_places_the_part_within_a_millimetre(
     believes at the end is within 0.5 mm of the truth; the base still never slides, and the
     camera is TIAGo's own (its head's depth frame).
     """
-    assert seen.failures() == []
-    assert seen.sensing is not None and seen.sensing.frames == 181
-    assert seen.sensing.lost_at_end() == []
-    for name, error in seen.final_errors().items():
-        assert error < 1e-3, name
-        believed = seen.sensing.measured[name][-1]
-        np.testing.assert_allclose(believed, seen.distances[name][-1], atol=5e-4)
+    assert_camera_run_placed_the_part(seen)
+    assert seen.sensing is not None
     assert seen.sideways < 1e-12
     assert CAMERA in {frame.name for frame in mobile_robot().model.frames}
     summary = seen.summary()
