@@ -197,9 +197,6 @@ def panda(steps: int, rounds: int) -> float:
     dt = 1e-3
     target = panda_target(T0)
 
-    def ours_round() -> tuple[np.ndarray, float]:  # the stack anew, from home
-        return taskqp_panda_loop(robot, q0, target, steps)
-
     placo = peer("placo")  # the peer, on the same URDF
 
     share = example_robot_data_dir()
@@ -240,7 +237,7 @@ def panda(steps: int, rounds: int) -> float:
     # rounds interleaved, so that the machine's drift falls on every variant alike
     collected: dict[str, list[np.ndarray]] = {"ours": [], "placo": [], "floor": []}
     for _ in range(rounds):
-        samples, ours_error = ours_round()
+        samples, ours_error = taskqp_panda_loop(robot, q0, target, steps)  # the stack anew
         collected["ours"].append(samples)
         samples, placo_error = placo_round()
         collected["placo"].append(samples)

@@ -789,8 +789,8 @@ def _held_at(planes: Mapping[str, Sequence[tuple[float, Plane]]], t: float) -> d
 def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) -> Replay:
     """The replay of a whole-body run (``"humanoid"``, ``"mobile"``).
 
-    The structure true and believed, the part's path; where the robot's camera measured the
-    planes (Talos's head, unless the run was on known planes), the planes each sub-task
+    The structure true and believed, the part's path; where the robot's head camera measured
+    the planes (Talos's, TIAGo's; not on known planes), the planes each sub-task
     held (hidden while lost) and, where the run kept them, the camera's point clouds, as in
     :func:`arm_replay`. The robot and the corner are made again as the run made them, from
     its settings.

@@ -93,9 +93,11 @@ class PosedWorld:
         # camera's link's: each posed from its joint, so that obstacles added later change
         # nothing here
         geometry = robot.collision.model
-        own = [geometry.getGeometryId(name) for name in robot.collision.geometry_names]
-        shown = [geometry.geometryObjects[g] for g in own]
-        shown = [obj for obj in shown if obj.parentJoint != head]
+        own = (
+            geometry.geometryObjects[geometry.getGeometryId(name)]
+            for name in robot.collision.geometry_names
+        )
+        shown = [obj for obj in own if obj.parentJoint != head]
         spec = mujoco.MjSpec()
         spec.modelname = f"{robot.name}_corner"
         world = spec.worldbody
