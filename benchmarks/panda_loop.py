@@ -12,8 +12,11 @@ Usage::
 
     git archive <commit> taskqp | tar -x -C /tmp/<tree>
     PYTHONPATH=/tmp/<tree> .venv/bin/python benchmarks/panda_loop.py [--rounds R] [--steps N]
+        [--build]
 
-Prints taskqp's median step, the hand-written one's and their ratio (the target: ≤ 1.6).
+Prints taskqp's median step, the hand-written one's and their ratio (the target: ≤ 1.6);
+with ``--build``, also the median of ``robot.update`` + ``Stack.build`` alone (the tasks'
+rows, before any scheme) in the same loop, against the whole hand-written step.
 ``step_time.py`` takes its Panda target, stack and hand-written step from here.
 """
 
@@ -80,23 +83,43 @@ def panda_stack(robot: tq.Robot, q0: np.ndarray) -> tuple[tq.Stack, tq.tasks.Fra
 
 
 def taskqp_loop(
-    robot: tq.Robot, q0: np.ndarray, target: Callable[[int], pin.SE3], steps: int
+    robot: tq.Robot,
+    q0: np.ndarray,
+    target: Callable[[int], pin.SE3],
+    steps: int,
+    build_only: bool = False,
 ) -> tuple[np.ndarray, float]:
-    """The timed taskqp steps (update + solve) and the hand's last position error [m]."""
+    """The timed taskqp steps (update + solve) and the hand's last position error [m].
+
+    ``build_only``: the same closed loop, but only ``robot.update`` and ``Stack.build`` are
+    timed; the scheme's solve of those rows runs untimed, before the next step.
+    """
     stack, pose = panda_stack(robot, q0)
     q, qdot = q0.copy(), np.zeros(robot.nv)
+    built = False  # build_only: a step's rows are built, their solve not yet run
+
+    def solve() -> np.ndarray:
+        return tq.solve(robot, stack, scheme="weighted", solver="daqp").qdot
 
     def move(i: int) -> None:  # untimed: the new target and the integration of the last q̇
-        nonlocal q
+        nonlocal q, qdot, built
+        if built:  # the last step's solve, the robot still at its q and target
+            qdot, built = solve(), False
         pose.set_target(target(i))
         q = pin.integrate(robot.model, q, qdot * DT)
 
     def step(i: int) -> None:
-        nonlocal qdot
+        nonlocal qdot, built
         robot.update(q)
-        qdot = tq.solve(robot, stack, scheme="weighted", solver="daqp").qdot
+        if build_only:
+            stack.build(robot)
+            built = True
+        else:
+            qdot = solve()
 
     samples = timed(step, steps, prepare=move)
+    if built:
+        qdot = solve()
     robot.update(pin.integrate(robot.model, q, qdot * DT))  # the last step's motion
     error = robot.frame_placement(HAND).translation - target(steps - 1).translation
     return samples, float(np.linalg.norm(error))
@@ -146,20 +169,33 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=2000, help="timed steps a round")
     parser.add_argument("--rounds", type=int, default=3, help="alternate rounds of each")
+    parser.add_argument(
+        "--build",
+        action="store_true",
+        help="also time robot.update + Stack.build alone, in the same closed loop",
+    )
     args = parser.parse_args()
     robot = tq.robots.load("panda")
     q0 = np.array(PANDA_HOME)
     robot.update(q0)
     target = panda_target(robot.frame_placement(HAND))
-    ours, floor = [], []
+    ours, floor, builds = [], [], []
     for _ in range(args.rounds):
         ours.append(taskqp_loop(robot, q0, target, args.steps)[0])
         floor.append(hand_written(robot, q0, target, args.steps))
+        if args.build:
+            builds.append(taskqp_loop(robot, q0, target, args.steps, build_only=True)[0])
     a, b = np.median(np.concatenate(ours)) * 1e6, np.median(np.concatenate(floor)) * 1e6
     print(
         f"taskqp {tq.__version__} ({tq.__file__}): Panda stack {a:.1f} µs, hand-written "
         f"{b:.1f} µs, ratio {a / b:.2f} (target ≤ 1.6); {args.rounds} rounds of {args.steps}"
     )
+    if builds:
+        c = np.median(np.concatenate(builds)) * 1e6
+        print(
+            f"robot.update + Stack.build alone: {c:.1f} µs, {c / b:.2f}× the whole "
+            f"hand-written step; the scheme's part: {a - c:.1f} µs"
+        )
 
 
 if __name__ == "__main__":

@@ -470,3 +470,30 @@ def test_step_time_names_the_bench_extra_when_placo_is_missing(
     assert capsys.readouterr().out == ""  # no table started
     with pytest.raises(SystemExit, match="pin-pink is not installed"):
         step_time.peer("pink_not_installed", "pin-pink")
+
+
+def test_panda_loop_times_the_build_alone_on_the_same_closed_loop(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """``panda_loop.py --build`` runs the loop it times: the same states, to the last bit.
+
+    Its build-only loop solves each step's rows untimed, before the next step, so the robot
+    must end where the timed update + solve loop ends.
+    """
+    spec = importlib.util.spec_from_file_location("panda_loop", ROOT / "benchmarks/panda_loop.py")
+    assert spec is not None and spec.loader is not None
+    panda_loop = importlib.util.module_from_spec(spec)
+    monkeypatch.setitem(sys.modules, "panda_loop", panda_loop)
+    spec.loader.exec_module(panda_loop)
+    robot = taskqp.robots.load("panda")
+    q0 = robot.home
+    robot.update(q0)
+    target = panda_loop.panda_target(robot.frame_placement(panda_loop.HAND))
+    samples, error = panda_loop.taskqp_loop(robot, q0, target, 300)
+    solved = robot.q
+    built, built_error = panda_loop.taskqp_loop(robot, q0, target, 300, build_only=True)
+    assert samples.shape == built.shape == (300,)
+    assert (samples > 0).all() and (built > 0).all()
+    assert built_error == error < 0.01  # the hand on its circle, in both loops
+    assert (robot.q == solved).all()
+    assert not (solved == q0).all()  # the loop moved the robot
