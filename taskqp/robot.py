@@ -77,8 +77,8 @@ class Robot:
             ``pin.GeometryModel``, or ``name`` not a string.
         InvalidShape: ``home`` or a reference does not have ``nq`` entries.
         NonFiniteValue: ``home`` or a reference holds NaN or inf.
-        InvalidInput: ``home`` holds a quaternion (a free flyer's, say) that is not of
-            unit norm.
+        InvalidInput: ``home`` or a reference holds a quaternion (a free flyer's, say)
+            that is not of unit norm.
     """
 
     def __init__(
@@ -126,7 +126,7 @@ class Robot:
             self._frame_ids.setdefault(frame_name, i)
         self._joint_names = [model.names[j] for j in range(1, model.njoints)]
         self._references = {
-            check_name("references", key): as_vector(f"references[{key!r}]", value, self._nq)
+            check_name("references", key): self.check_configuration(value, f"references[{key!r}]")
             for key, value in (references or {}).items()
         }
         self.home = pin.neutral(model) if home is None else home
@@ -150,18 +150,30 @@ class Robot:
 
     @home.setter
     def home(self, value: ArrayLike) -> None:
-        self._home = self._configuration("home", value)
+        self._home = self.check_configuration(value, "home")
 
     @property
     def references(self) -> dict[str, NDArray[np.float64]]:
         """Named reference configurations ``(nq,)`` each, from the SRDF (a copy)."""
         return {key: value.copy() for key, value in self._references.items()}
 
-    def _configuration(self, name: str, value: ArrayLike) -> NDArray[np.float64]:
-        """``value`` as a configuration: ``nq`` finite numbers, unit quaternions where due.
+    def check_configuration(self, value: ArrayLike, name: str = "q") -> NDArray[np.float64]:
+        """``value`` as a configuration of this robot (a copy), checked.
 
-        A free flyer's orientation is a unit quaternion and an unbounded revolute or planar
-        joint's angle a (cos, sin) pair: ``pin.isNormalized`` checks them to 1e-6.
+        ``nq`` finite numbers, and unit quaternions where due: a free flyer's orientation is
+        a unit quaternion and an unbounded revolute or planar joint's angle a (cos, sin)
+        pair; ``pin.isNormalized`` checks them to 1e-6. Every configuration the robot or a
+        task takes (``q``, ``home``, the references, a posture's target) is checked here.
+
+        Args:
+            value: The configuration ``(nq,)``.
+            name: Its name in the error messages.
+
+        Raises:
+            InvalidType: ``value`` is not real numbers.
+            InvalidShape: ``value`` does not have ``nq`` entries.
+            NonFiniteValue: ``value`` holds NaN or inf.
+            InvalidInput: A quaternion or a (cos, sin) pair is not of unit norm.
         """
         q = as_vector(name, value, self._nq)
         if not self._vector_space and not pin.isNormalized(self.model, q, 1e-6):
@@ -197,7 +209,7 @@ class Robot:
             InvalidInput: ``q`` holds a quaternion or a (cos, sin) pair not of unit norm.
         """
         if q is not None:
-            self._q = self._configuration("q", q)
+            self._q = self.check_configuration(q)
         pin.computeJointJacobians(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
         if self._frames:
@@ -284,7 +296,7 @@ class Robot:
             elif joint.nq == 2 and joint.nv == 1:  # an unbounded revolute joint
                 angle = rng.uniform(-np.pi, np.pi)
                 q[i : i + 2] = [math.cos(angle), math.sin(angle)]
-        return self._configuration("q", q)  # a joint of another kind is refused here
+        return self.check_configuration(q)  # a joint of another kind is refused here
 
     # ---------------------------------------------------------------- limits
     @property

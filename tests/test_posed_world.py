@@ -150,3 +150,18 @@ def test_a_robot_without_that_frame_is_refused(
     robot, corner, _ = looking
     with pytest.raises(tq.InvalidFrame, match="rgbd_optical_frame"):
         PosedWorld(robot, corner, "no_such_camera")
+
+
+def test_a_configuration_not_of_the_robot_is_refused(
+    looking: tuple[tq.Robot, tq.sims.Corner, PosedWorld],
+) -> None:
+    """set_q checks q as the robot does: a quaternion not of unit norm poses nothing."""
+    robot, _, world = looking
+    before = world.data.mocap_pos.copy()
+    bad = robot.q
+    bad[3:7] = [0.0, 0.0, 0.0, 2.0]
+    with pytest.raises(tq.InvalidInput, match="q: expected unit quaternions"):
+        world.set_q(bad)
+    np.testing.assert_array_equal(world.data.mocap_pos, before)
+    with pytest.raises(tq.InvalidShape):
+        world.set_q(robot.q[:-1])

@@ -137,6 +137,29 @@ def test_a_quaternion_not_of_unit_norm_is_refused(talos: tq.Robot) -> None:
         talos.home = bad
 
 
+@pytest.mark.parametrize("quaternion", [[0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 2.0]])
+def test_every_configuration_a_robot_or_task_takes_is_checked(
+    talos: tq.Robot, quaternion: list[float]
+) -> None:
+    """A posture's target, a reference and a posed world's q are refused as q is.
+
+    A zero quaternion made the posture's error NaN before; a non-unit one was taken as a
+    rotation it is not.
+    """
+    bad = talos.home
+    bad[3:7] = quaternion
+    with pytest.raises(tq.InvalidInput, match=r"target: expected unit quaternions .*q\[3:7\]"):
+        tq.tasks.Posture(talos, bad)
+    posture = tq.tasks.Posture(talos)
+    with pytest.raises(tq.InvalidInput, match="target: expected unit quaternions"):
+        posture.target = bad
+    np.testing.assert_array_equal(posture.target, talos.home)  # the last target kept
+    assert np.isfinite(posture.error(talos)).all()
+    with pytest.raises(tq.InvalidInput, match=r"references\['crouch'\]: expected unit"):
+        tq.Robot(talos.model, references={"crouch": bad})
+    np.testing.assert_array_equal(talos.check_configuration(talos.home), talos.home)
+
+
 @pytest.mark.parametrize(
     ("scheme", "solver"),
     [("hqp", s) for s in HQP_SOLVERS] + [("projector", None), ("weighted", "daqp")],

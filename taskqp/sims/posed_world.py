@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import as_vector, check_positive, check_type
+from .._validation import check_positive, check_type
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
@@ -145,7 +145,7 @@ class PosedWorld:
         ]
         self._sensor_slot = self._slot("sensor_body")
         self._part_slot = None if part is None else self._slot(part.frame)
-        self._nq = robot.nq
+        self._robot = robot  # checks each configuration set_q is given
         self.set_q(robot.q)
 
     def _slot(self, body: str) -> int:
@@ -200,9 +200,10 @@ class PosedWorld:
         Raises:
             InvalidShape: ``q`` does not have ``nq`` entries.
             NonFiniteValue: ``q`` holds NaN or inf.
+            InvalidInput: ``q`` holds a quaternion or a (cos, sin) pair not of unit norm.
             InvalidParameter: ``time`` is not a finite number >= 0.
         """
-        configuration = as_vector("q", q, self._nq)
+        configuration = self._robot.check_configuration(q)
         model, data = self._model, self._data
         pin.forwardKinematics(model, data, configuration)
         pin.updateFramePlacements(model, data)

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._validation import RobotBinding, as_vector
+from .._validation import RobotBinding
 from ..task import Task
 
 if TYPE_CHECKING:
@@ -34,6 +34,7 @@ class Posture(Task):
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
         InvalidShape: ``target`` does not have ``nq`` entries.
         NonFiniteValue: ``target`` holds NaN or inf.
+        InvalidInput: ``target`` holds a quaternion or a (cos, sin) pair not of unit norm.
         WrongRobot: (from :meth:`~taskqp.Task.linearize`, :meth:`error`, :meth:`jacobian`)
             evaluated on another robot than its own.
     """
@@ -48,7 +49,7 @@ class Posture(Task):
     ):
         self._binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(gain, weight, name)
-        self._nq = robot.nq
+        self._robot = robot  # checks each target as one of its configurations
         # nq == nv: every joint is Euclidean (revolute, prismatic), q ⊖ q* = q − q* and J = I
         self._identity: NDArray[np.float64] | None = None
         if robot.nq == robot.nv:
@@ -60,13 +61,14 @@ class Posture(Task):
     def target(self) -> NDArray[np.float64]:
         """The reference configuration ``q*`` ``(nq,)`` [rad].
 
-        Set: checked and copied.
+        Set: checked as a configuration of the robot (unit quaternions included) and
+        copied.
         """
         return self._target
 
     @target.setter
     def target(self, value: ArrayLike) -> None:
-        self._target = as_vector("target", value, self._nq)
+        self._target = self._robot.check_configuration(value, "target")
 
     def set_target(self, target: ArrayLike) -> None:
         """Replace the reference configuration (copied)."""
