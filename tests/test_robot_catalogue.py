@@ -57,7 +57,8 @@ def test_talos_stands_at_half_sitting(talos: tq.Robot) -> None:
 def test_a_urdf_path_with_the_options_is_the_named_robot(talos: tq.Robot) -> None:
     """load(path, floating_base=True, package_dirs, srdf, reference) is load("talos").
 
-    Without the SRDF its disabled pairs stay: more collision pairs, and no postures.
+    Without the SRDF its disabled pairs stay: more collision pairs, and no postures. Without
+    package_dirs, its package:// meshes resolve from the folders above the URDF.
     """
     share = example_robot_data_dir()
     folder = share / "example-robot-data/robots/talos_data"
@@ -69,7 +70,9 @@ def test_a_urdf_path_with_the_options_is_the_named_robot(talos: tq.Robot) -> Non
     np.testing.assert_array_equal(same.home, talos.home)
     pairs = len(talos.collision.model.collisionPairs)
     assert len(same.collision.model.collisionPairs) == pairs
-    unfiltered = tq.robots.load(urdf, floating_base=True, package_dirs=[share])
+    unfiltered = tq.robots.load(urdf, floating_base=True)  # the issue's own first try
+    geometries = [obj.name for obj in talos.collision.model.geometryObjects]
+    assert [obj.name for obj in unfiltered.collision.model.geometryObjects] == geometries
     assert len(unfiltered.collision.model.collisionPairs) > pairs
     assert unfiltered.references == {}
 

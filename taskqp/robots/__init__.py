@@ -65,7 +65,7 @@ def load(
             flyer), ``"planar"``; None: fixed for a URDF path, the catalogue's choice for a
             name.
         package_dirs: For a URDF path: folders that resolve its ``package://`` meshes (its
-            own folder by default).
+            own folder and each folder above it by default).
         locked_joints: Joints to lock, with their value (a URDF path or a catalogue robot).
         srdf: For a URDF path: an SRDF whose ``disable_collisions`` pairs are removed and
             whose postures are read into :attr:`Robot.references`.

@@ -143,7 +143,8 @@ def from_urdf(
         floating_base: How the URDF's root link joins the world: ``False`` fixed, ``True``
             or ``"free"`` a free flyer (6 DoF, ``nq = nv + 1``: its orientation is a unit
             quaternion), ``"planar"`` a planar joint (x, y, yaw; a mobile base).
-        package_dirs: Folders that resolve ``package://`` mesh paths.
+        package_dirs: Folders that resolve ``package://`` mesh paths (the URDF's folder
+            and each folder above it by default).
         locked_joints: Joints to lock, with their fixed value (e.g. gripper fingers).
         srdf: An SRDF file: its ``disable_collisions`` pairs are removed, and its named
             postures (``group_state``) are read into :attr:`Robot.references`.
@@ -176,7 +177,10 @@ def from_urdf(
             f"reference={reference!r} with srdf={srdf!r} and home "
             f"{'given' if home is not None else 'None'}"
         )
-    dirs = [str(p) for p in package_dirs] or [str(path.parent)]
+    # by default the URDF's folder and those above it: a package:// path names a package
+    # folder the URDF usually lies in (example-robot-data's robots/talos_data/robots/...)
+    folders = package_dirs or [path.resolve().parent, *path.resolve().parent.parents]
+    dirs = [str(p) for p in folders]
     try:
         model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs, root)
     except ValueError as exc:  # pinocchio's error for every parsing and mesh problem
