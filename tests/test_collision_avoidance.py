@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from _helpers import SEEDS, random_q
+from _helpers import HQP_SOLVERS, SEEDS, random_q
 
 import taskqp as tq
 from taskqp.tasks.damper import damper_bound
@@ -314,3 +314,44 @@ def test_collision_rows_are_a_function_of_the_state_alone() -> None:
             np.testing.assert_allclose(rows_.lower, lower, rtol=0, atol=1e-12)
         rows += len(near)
     assert rows > 200  # pairs within reach were there to linearize
+
+
+@pytest.fixture(scope="module")
+def tiago() -> tq.Robot:
+    return tq.robots.load("tiago")
+
+
+@pytest.mark.parametrize(
+    ("scheme", "solver"),
+    [("hqp", s) for s in HQP_SOLVERS] + [("projector", None), ("weighted", "daqp")],
+)
+def test_on_a_mobile_base_the_self_pairs_hold_while_the_hand_reaches(
+    tiago: tq.Robot, scheme: str, solver: str | None
+) -> None:
+    """TIAGo, planar base: self-collision at level 0 from home, met at every step.
+
+    Its hand's finger phalanges and its shoulder rest within the 5 mm safety distance of
+    each other at home; the loader leaves those pairs out, so level 0 is feasible from the
+    first step. The hand then reaches 40 cm away, no pair closer than 5 mm.
+    """
+    tiago.update(tiago.home)
+    hand = "arm_tool_link"
+    start = tiago.frame_placement(hand)
+    goal = pin.SE3(start.rotation, start.translation + np.array([0.3, 0.2, 0.1]))
+    pose = tq.tasks.FramePose(hand, goal, gain=4.0)
+    collision = tq.tasks.CollisionAvoidance(tiago, pairs="self")
+    stack = tq.Stack(
+        [
+            [tq.tasks.JointLimits(tiago), tq.tasks.VelocityLimits(tiago), collision],
+            [pose],
+            [tq.tasks.Posture(tiago, weight=1e-3)],
+        ]
+    )
+    closest = np.inf
+    for _ in range(400):
+        result = tq.solve(tiago, stack, scheme=scheme, solver=solver)
+        assert 0 not in result.infeasible_levels
+        tiago.update(tiago.integrate(result.qdot, 0.01))
+        closest = min(closest, min(d.distance for d in collision.distances(tiago)))
+    assert closest > tq.collision.SAFETY_DISTANCE - 1e-6
+    assert np.linalg.norm(pose.error(tiago)) < 1e-3

@@ -7,6 +7,7 @@ manifold (``pin.integrate`` and ``pin.log6``), which share no code with the Jaco
 
 from __future__ import annotations
 
+import coal
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -44,6 +45,54 @@ def test_a_named_robot_loads_offline_with_its_base(name: str) -> None:
         np.testing.assert_array_equal(robot.home, robot.references[entry.reference])
     assert len(robot.collision.model.collisionPairs) > 0
     assert pin.isNormalized(robot.model, robot.home, 1e-12)
+
+
+def _vertices(robot: tq.Robot, geometry: int) -> np.ndarray | None:
+    """A convex geometry's vertices in the world ``(n, 3)``, None for a primitive shape."""
+    shape = robot.collision.model.geometryObjects[geometry].geometry
+    if not isinstance(shape, coal.ConvexBase):
+        return None
+    placement = robot.collision.data.oMg[geometry]
+    return np.array(shape.points()) @ placement.rotation.T + placement.translation
+
+
+@pytest.mark.parametrize("name", [*EXPECTED, "panda"])
+def test_every_mesh_distance_is_the_exact_distance_between_the_hulls(name: str) -> None:
+    """At random configurations, each pair's distance has its certificate, whatever came before.
+
+    The plane through the witness points, normal to the pair's normal, separates the two
+    convex geometries: no vertex of the first lies beyond it, none of the second before
+    it. A distance longer than the true one fails this (the two sets then reach past the
+    plane). The pairs are computed in one order, then in the reverse order: the same
+    distances, to 1 µm (coal's support search on a hull starts from the vertex its last
+    call on that pair ended at; on G1's hulls of up to 2000 vertices the answer moves by
+    up to 0.5 µm with that start).
+    """
+    robot = tq.robots.load(name)
+    rng = np.random.default_rng(7)
+    checked = 0
+    for _ in range(3):
+        robot.update(robot.random_configuration(rng, margin=0.05))
+        pairs = list(range(len(robot.collision.pairs)))
+        distances = robot.collision.distances(pairs)
+        again = robot.collision.distances(pairs[::-1])[::-1]
+        np.testing.assert_allclose(
+            [d.distance for d in again], [d.distance for d in distances], rtol=0, atol=1e-6
+        )
+        for d in distances:
+            if d.distance < 1e-4:  # in contact: no separating plane to check
+                continue
+            pair = robot.collision.model.collisionPairs[d.pair]
+            n = d.normal
+            assert abs(n @ (d.point2 - d.point1) - d.distance) < 1e-8, d.names
+            first, second = _vertices(robot, pair.first), _vertices(robot, pair.second)
+            if first is not None:
+                assert (first @ n).max() <= n @ d.point1 + 1e-7, d.names
+                checked += 1
+            if second is not None:
+                assert (second @ n).min() >= n @ d.point2 - 1e-7, d.names
+                checked += 1
+    assert checked > 100
 
 
 def test_talos_stands_at_half_sitting(talos: tq.Robot) -> None:

@@ -30,6 +30,19 @@ if TYPE_CHECKING:
 
 GJK_TOLERANCE = 1e-10
 
+SAFETY_DISTANCE = 0.005
+"""The distance [m] a collision pair keeps by default (``CollisionAvoidance``'s ``d_s``).
+
+The loaders remove the self pairs of links closer than this at the robot's home: links
+that rest within it by design (a hand's finger phalanges, an arm's shoulder against its
+torso column) would otherwise hold level 0 infeasible from the first step.
+"""
+
+
+def adjacent(model: pin.Model, joint1: int, joint2: int) -> bool:
+    """Whether two joints' links are one link or neighbours: their pairs are never checked."""
+    return joint1 == joint2 or model.parents[joint1] == joint2 or model.parents[joint2] == joint1
+
 
 @dataclass(slots=True)
 class Distance:
@@ -131,15 +144,11 @@ class CollisionScene:
     def _add_self_pairs(self) -> None:
         """Pair the robot's geometries two by two, skipping those on adjacent links."""
         geoms = self.model.geometryObjects
-        parents = self._robot.model.parents
+        model = self._robot.model
         for i in self._robot_geometries:
             for j in self._robot_geometries:
-                if j <= i:
-                    continue
-                ji, jj = geoms[i].parentJoint, geoms[j].parentJoint
-                if ji == jj or parents[ji] == jj or parents[jj] == ji:
-                    continue
-                self.model.addCollisionPair(pin.CollisionPair(i, j))
+                if j > i and not adjacent(model, geoms[i].parentJoint, geoms[j].parentJoint):
+                    self.model.addCollisionPair(pin.CollisionPair(i, j))
 
     def exclude_pairs_in_contact(self, q: ArrayLike, margin: float = 0.0) -> list[tuple[str, str]]:
         """Remove the self pairs of links closer than ``margin`` [m] at ``q`` (overlap by design).
@@ -190,7 +199,10 @@ class CollisionScene:
         from its default guess at every call, not from the previous call's answer: where
         the witness points are not unique (a capsule parallel to a face) a warm start
         returns other points, so the distances, witness points and normals, and the rows
-        built from them, are a function of the current placements alone.
+        built from them, are a function of the current placements alone. On a convex
+        hull of many vertices (a mesh's), coal's support search still starts from the
+        vertex the pair's last call ended at: the distance then moves with it within GJK's
+        convergence, by up to 0.5 µm on G1's hulls of 2000 vertices.
         """
         self.data = pin.GeometryData(self.model)
         for request in self.data.distanceRequests:

@@ -12,6 +12,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_vector, check_number, check_type
+from ..collision.scene import SAFETY_DISTANCE, adjacent
 from ..exceptions import (
     InvalidInput,
     InvalidJoint,
@@ -70,7 +71,7 @@ def from_description(desc: ArmDescription) -> Robot:
         description=desc,
         urdf=urdf,
     )
-    robot.collision.exclude_pairs_in_contact(robot.home, margin=0.0)
+    robot.collision.exclude_pairs_in_contact(robot.home, margin=SAFETY_DISTANCE)
     return robot
 
 
@@ -202,17 +203,22 @@ def from_urdf(
         for obj in collision.geometryObjects:
             geom = obj.geometry
             if isinstance(geom, coal.BVHModelBase):
-                geom.buildConvexRepresentation(False)
+                # the hull of the mesh's vertices (qhull, triangulated): coal's GJK finds a
+                # support point by climbing the polytope's vertex graph, exact on a convex
+                # one only. The mesh's own triangles as a "convex" (buildConvexRepresentation)
+                # hold a non-convex mesh's local maxima: on G1 its distances came out up to
+                # 16 cm long, and changed from call to call with the climb's starting vertex.
+                geom.buildConvexHull(False, "Qt")
                 obj.geometry = geom.convex
     collision.addAllCollisionPairs()
-    adjacent = []
-    for k, cp in enumerate(collision.collisionPairs):
-        ji = collision.geometryObjects[cp.first].parentJoint
-        jj = collision.geometryObjects[cp.second].parentJoint
-        if ji == jj or model.parents[ji] == jj or model.parents[jj] == ji:
-            adjacent.append(k)
-    for k in reversed(adjacent):
-        collision.removeCollisionPair(collision.collisionPairs[k])
+    geoms = collision.geometryObjects
+    neighbours = [  # copies: removing a pair moves the vector's entries
+        pin.CollisionPair(cp.first, cp.second)
+        for cp in collision.collisionPairs
+        if adjacent(model, geoms[cp.first].parentJoint, geoms[cp.second].parentJoint)
+    ]
+    for cp in neighbours:
+        collision.removeCollisionPair(cp)
     references: dict[str, NDArray[np.float64]] = {}
     if srdf is not None:
         if not Path(srdf).is_file():
@@ -245,7 +251,7 @@ def from_urdf(
         source=str(path),
         references=references,
     )
-    robot.collision.exclude_pairs_in_contact(robot.home, margin=0.0)
+    robot.collision.exclude_pairs_in_contact(robot.home, margin=SAFETY_DISTANCE)
     return robot
 
 

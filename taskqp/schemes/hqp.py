@@ -42,6 +42,7 @@ from .base import (
     SchemeConfig,
     least_squares_cost,
     relative_gaps,
+    row_scales,
     variable_damping,
 )
 from .qp import QP, daqp, installed_solvers, solve_qp  # daqp: None where not installed
@@ -55,7 +56,10 @@ _CASCADE_OPTIONS: dict[str, dict[str, object]] = {
     "daqp": {"eps_prox": 1e-4, "eta_prox": 1e-10},
     "osqp": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iter": 20000},
 }
-_HELD_SLACK = 1e-10  # held boxes are widened by this, against rounding
+_HELD_SLACK = 1e-10
+"""Held boxes are widened by this much of each row's scale (:func:`row_scales`), against
+rounding: relative, as the feasibility tolerance is, so that a row of small scale (a
+distance row of a finger's link, ‖a‖ ≈ 0.01) stays within it below several levels."""
 _NATIVE_OPTIONS: dict[str, object] = {"rho_soft": 1e-9, "primal_tol": 1e-10}
 
 
@@ -174,6 +178,7 @@ class _Cascade:
         Z: Orthonormal basis of the directions that leave every fixed equality row unchanged.
         held_A, held_lower, held_upper: The inequality rows of the levels above, with their
             boxes shifted by the slack each needed: no lower level may make them worse.
+        held_scale: Their scales (:func:`row_scales` of their own bounds).
     """
 
     def __init__(self, nv: int, solvers: Sequence[str], config: SchemeConfig):
@@ -182,6 +187,7 @@ class _Cascade:
         self.held_A = np.zeros((0, nv))
         self.held_lower = np.zeros(0)
         self.held_upper = np.zeros(0)
+        self.held_scale = np.zeros(0)
         self.solvers = list(solvers)
         self.config = config
         self.recoveries: list[str] = []
@@ -204,6 +210,7 @@ class _Cascade:
             self.held_A = np.vstack([self.held_A, A_in])
             self.held_lower = np.concatenate([self.held_lower, l_in + shift])
             self.held_upper = np.concatenate([self.held_upper, u_in + shift])
+            self.held_scale = np.concatenate([self.held_scale, row_scales(A_in, l_in, u_in)])
 
     def adopt(self, levels: Sequence[LevelRows], qdot: NDArray[np.float64]) -> None:
         """Take ``qdot``, which meets these levels within tolerance, as their solution.
@@ -255,8 +262,9 @@ class _Cascade:
             C[:m_in, r:] = -np.eye(m_in)
             C[m_in:, :r] = HA @ Z
             held_value = HA @ qdot  # y = 0 must stay feasible despite the solvers' tolerance
-            held_lo = np.minimum(Hl, held_value) - _HELD_SLACK
-            held_up = np.maximum(Hu, held_value) + _HELD_SLACK
+            slack = _HELD_SLACK * self.held_scale
+            held_lo = np.minimum(Hl, held_value) - slack
+            held_up = np.maximum(Hu, held_value) + slack
             base = np.concatenate([A_in @ qdot, held_value])
             lower = np.concatenate([l_in, held_lo]) - base
             upper = np.concatenate([u_in, held_up]) - base

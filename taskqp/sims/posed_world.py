@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import coal
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -158,12 +159,13 @@ class PosedWorld:
         shape = obj.geometry
         kind = type(shape).__name__
         common = {"name": obj.name, "group": ROBOT_GROUP, "rgba": [0.6, 0.6, 0.65, 1.0]}
-        if kind in ("Convex", "BVHModelOBBRSS") and Path(obj.meshPath).suffix.lower() in (
+        convex = isinstance(shape, coal.ConvexBase)  # a mesh's hull (the loaders make one)
+        if (convex or kind == "BVHModelOBBRSS") and Path(obj.meshPath).suffix.lower() in (
             MUJOCO_MESH_FILES
         ):
             mesh = spec.add_mesh(name=obj.name, file=obj.meshPath, scale=obj.meshScale)
             body.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, **common)
-        elif kind == "Convex":  # a file MuJoCo cannot read (COLLADA, say): the convex hull
+        elif convex:  # a file MuJoCo cannot read (COLLADA, say): the convex hull
             # Pinocchio's collision model holds, from its vertices (MuJoCo makes their hull)
             vertices = np.asarray(shape.points(), dtype=float)
             mesh = spec.add_mesh(name=obj.name, uservert=vertices.ravel().tolist())

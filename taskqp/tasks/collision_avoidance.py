@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._validation import RobotBinding, check_type
+from ..collision.scene import SAFETY_DISTANCE
 from ..exceptions import InvalidInput, InvalidType
 from ..robot import Robot
 from ..task import Rows, shared_full
@@ -38,7 +39,8 @@ class CollisionAvoidance(DamperTask):
             come close to the structure).
         gain: ``ξ`` [m/s].
         influence: ``d_i`` [m].
-        safety_distance: ``d_s`` [m].
+        safety_distance: ``d_s`` [m] (:data:`~taskqp.collision.SAFETY_DISTANCE`, 5 mm, by
+            default: the loaders leave out the self pairs closer than it at home).
         weight: Weight of the slack within the level.
         name: Name in reports.
 
@@ -57,7 +59,7 @@ class CollisionAvoidance(DamperTask):
         exclude: Iterable[str] = (),
         gain: float = 0.3,
         influence: float = 0.05,
-        safety_distance: float = 0.005,
+        safety_distance: float = SAFETY_DISTANCE,
         weight: float = 1.0,
         name: str | None = None,
     ):
