@@ -98,13 +98,25 @@ def as_stack(levels: list[Level]) -> tq.Stack:
     return tq.Stack([[RowsTask(lv.A, lv.lower, lv.upper, f"L{k}")] for k, lv in enumerate(levels)])
 
 
+def placement_failures(result) -> list[str]:
+    """A whole-body run's failures but its collisions with the true structure or itself.
+
+    The humanoid's and the mobile manipulator's hands reach past the held part's faces
+    (Talos's fingertips 3.2 cm past its shelf face, TIAGo's safety box and fingers 8 cm
+    and more): their verdict fails on it (``test_humanoid.py``, ``test_mobile.py`` check
+    that it does); every other check must hold.
+    """
+    return [f for f in result.failures() if not f.startswith("collision (")]
+
+
 def assert_camera_run_placed_the_part(result) -> None:
-    """A whole-body run on its head camera's planes passed, as measured and as believed.
+    """A whole-body run on its head camera's planes placed the part, measured and believed.
 
     181 depth frames, no plane lost at the end, each sub-task within 1 mm of its target
-    (true distances), and what the controller believed at the end within 0.5 mm of them.
+    (true distances), and what the controller believed at the end within 0.5 mm of them;
+    no failure but the collisions (:func:`placement_failures`).
     """
-    assert result.failures() == []
+    assert placement_failures(result) == []
     assert result.sensing is not None and result.sensing.frames == 181
     assert result.sensing.lost_at_end() == []
     for name, error in result.final_errors().items():

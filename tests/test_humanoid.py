@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _helpers import assert_camera_run_placed_the_part
+from _helpers import assert_camera_run_placed_the_part, placement_failures
 
 import taskqp as tq
 from taskqp.cli import main
@@ -125,11 +125,26 @@ def test_talos_holds_the_part_in_its_right_hand() -> None:
 
 
 def test_every_sub_task_ends_within_a_millimetre(run: HumanoidResult) -> None:
-    """The verdict passes: 1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in."""
-    assert run.failures() == []
+    """1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in: no other failure."""
+    assert placement_failures(run) == []
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
-    assert run.summary()["passed"] is True
+
+
+def test_the_verdict_finds_the_fingertips_in_the_shelf(run: HumanoidResult) -> None:
+    """The gripper's fingertips reach 3.2 cm past the part's shelf face: they enter the shelf.
+
+    The true clearance, every 20 ms against the true structure, finds them 2 cm into it,
+    and the run fails on it; the part itself keeps its 1 cm.
+    """
+    smallest = run.smallest_clearance()
+    assert smallest["links_structure"] < -0.02
+    assert run.closest["links_structure"][0].startswith("gripper_right_fingertip")
+    assert run.closest["links_structure"][1] == "structure_shelf"
+    assert 0.009 < smallest["part_structure"] < 0.011
+    collisions = [f for f in run.failures() if f.startswith("collision (links–structure)")]
+    assert len(collisions) == 1 and "structure_shelf" in collisions[0]
+    assert run.summary()["passed"] is False
 
 
 def test_the_feet_do_not_move_and_the_centre_of_mass_stays_inside(run: HumanoidResult) -> None:
@@ -160,7 +175,8 @@ def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path)
     """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is True and summary["scenario"] == "humanoid"
+    assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "humanoid"
+    assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
     assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
     for f in files[1:]:
@@ -180,7 +196,8 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
 ) -> None:
     """A run too short to place the part exits 1 with its failures; a sensor option exits 2.
 
-    (The fixtures' runs, 6 s, pass: the command's exit 0 is the same verdict.)
+    (The fixtures' runs, 6 s, fail on their collisions only: the command's exit 1 is the
+    same verdict.)
     """
     out = tmp_path / "humanoid"
     args = ["run", "humanoid", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _helpers import assert_camera_run_placed_the_part
+from _helpers import assert_camera_run_placed_the_part, placement_failures
 
 import taskqp as tq
 from taskqp.cli import main
@@ -54,7 +54,7 @@ def test_tiago_holds_the_part_on_a_planar_base_with_its_fingers_locked() -> None
 
 def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileResult) -> None:
     """Every sub-task ends within 1 mm, with the base 0.5 m or more from where it stood."""
-    assert run.failures() == []
+    assert placement_failures(run) == []
     assert run.displacement > 0.5
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
@@ -85,14 +85,30 @@ def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) 
     space of the levels above (``test_projector.py``).
     """
     assert projector_run.sideways < 1e-9
-    assert projector_run.failures() == []
+    assert placement_failures(projector_run) == []
+
+
+def test_the_verdict_finds_the_hand_in_the_shelf(run: MobileResult) -> None:
+    """TIAGo's hand encloses the part (10 cm out of its tool frame): it enters the shelf.
+
+    Its safety box and its fingers reach 8 cm and more past the part's shelf face; the
+    true clearance finds the box 8 cm into the shelf and the run fails on it, while the
+    part itself keeps its 1 cm.
+    """
+    smallest = run.smallest_clearance()
+    assert smallest["links_structure"] < -0.07
+    assert run.closest["links_structure"] == ("hand_safety_box_0", "structure_shelf")
+    assert 0.009 < smallest["part_structure"] < 0.011
+    assert any(f.startswith("collision (links–structure)") for f in run.failures())
+    assert run.summary()["passed"] is False
 
 
 def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -> None:
     """``summary.json`` carries the base's figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is True and summary["scenario"] == "mobile"
+    assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "mobile"
+    assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert summary["base_displacement_m"] == pytest.approx(run.displacement)
     assert {f.name for f in files} == {"summary.json", "distances.png", "base.png"}
     for f in files[1:]:

@@ -57,9 +57,9 @@ def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
     posed = 0
     for k, obj in enumerate(geometry.geometryObjects):
         body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, obj.name)
-        if body < 0:  # the camera's own link: left out
+        if body < 0:  # the camera's own link, and the part's box (drawn as the part's body)
             head = robot.model.frames[robot.frame_id(humanoid.CAMERA)].parentJoint
-            assert obj.parentJoint == head
+            assert obj.parentJoint == head or obj.name == f"{PART.frame}_box0"
             continue
         np.testing.assert_allclose(world.data.xpos[body], data.oMg[k].translation, atol=1e-12)
         R = world.data.xmat[body].reshape(3, 3)

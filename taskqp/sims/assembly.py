@@ -14,14 +14,16 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_times, check_integer, check_positive
+from ..collision.scene import adjacent
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
@@ -34,29 +36,43 @@ from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
 from .corner import MATES, Corner, part_target
 from .record import StepLog
 from .scenario import SUBTASKS, Releases
+from .structure import closest_pairs
+
+CLEARANCE_PERIOD = 0.02
+"""How often a whole-body run's true clearance is computed after it [s] (50 Hz)."""
 
 PART = _TOOL_PART
 """The paper's part, as the arms hold it (:data:`taskqp.robots.tool.PART`): a 12 × 6 × 4 cm box."""
 
 
 def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry = PART) -> Robot:
-    """A new robot: ``robot``'s model and geometry (copies) with ``part``'s frame in ``parent``.
+    """A new robot: ``robot``'s model and geometry (copies), holding ``part`` in ``parent``.
 
-    The frame is fixed at ``placement`` in ``parent``. The collision pairs are kept as
-    loaded (``self_collision=False`` adds no others); the MJCF text, the description and the
-    record of excluded pairs are not carried over.
+    The part's frame is fixed at ``placement`` in ``parent``, and its box is a collision
+    geometry there (``<frame>_box0``, as the arms' part is), paired with every geometry of
+    the robot not on the hand's own link or its neighbours, so that the part's clearance
+    from the robot and the structure is computed as the links' is. The robot's pairs are
+    kept as loaded (``self_collision=False`` adds no others); the MJCF text, the
+    description and the record of excluded pairs are not carried over.
     """
     model = pin.Model(robot.model)
     fid = model.getFrameId(parent)
     frame = model.frames[fid]
-    model.addFrame(
-        pin.Frame(
-            part.frame, frame.parentJoint, fid, frame.placement * placement, pin.FrameType.OP_FRAME
-        )
+    at = frame.placement * placement
+    part_frame = model.addFrame(
+        pin.Frame(part.frame, frame.parentJoint, fid, at, pin.FrameType.OP_FRAME)
     )
+    geometry = robot.collision.model.copy()
+    box = coal.Box(*(2.0 * np.asarray(part.half, dtype=float)))
+    held = geometry.addGeometryObject(
+        pin.GeometryObject(f"{part.frame}_box0", frame.parentJoint, part_frame, at, box)
+    )
+    for other in range(held):
+        if not adjacent(model, geometry.geometryObjects[other].parentJoint, frame.parentJoint):
+            geometry.addCollisionPair(pin.CollisionPair(other, held))
     return Robot(
         model,
-        robot.collision.model.copy(),
+        geometry,
         name=robot.name,
         home=robot.home,
         self_collision=False,
@@ -225,6 +241,18 @@ class Assembly:
     part_frame: str
     sensing: SensorLoop | None = None
 
+    def clearance(
+        self, robot: Robot, corner: Corner, period: float = CLEARANCE_PERIOD
+    ) -> tuple[dict[str, NDArray[np.float64]], dict[str, tuple[str, str]]]:
+        """The true clearance of each pair category, every ``period`` [s] of the loop.
+
+        Against the TRUE structure (:func:`~taskqp.sims.structure.closest_pairs`): per
+        category (``"self"``, ``"links_structure"``, ``"part_structure"``), the smallest
+        signed distance at each sampled step [m], and the pair closest over the run.
+        """
+        stride = max(1, round(period / float(self.log.times[1] - self.log.times[0])))
+        return closest_pairs(robot, self.log.q[::stride], corner)
+
     def replay(
         self, robot: Robot, each: Callable[[int, Robot], None] | None = None
     ) -> SensingRecord | None:
@@ -308,6 +336,11 @@ class AssemblyResult:
         log: What the loop recorded, the true distances replayed into it.
         approach_steps: Control steps the approach took (None: it did not converge).
         sensing: What the depth camera gave (None: known planes).
+        clearance: Per pair category (``"self"``, ``"links_structure"``,
+            ``"part_structure"``), the smallest true clearance every
+            :data:`CLEARANCE_PERIOD` of the loop [m] (:meth:`Assembly.clearance`; empty:
+            not computed).
+        closest: Per category, the two geometries closest over the run.
     """
 
     scenario: str
@@ -316,6 +349,8 @@ class AssemblyResult:
     log: StepLog
     approach_steps: int | None
     sensing: SensingRecord | None = None
+    clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    closest: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -358,7 +393,19 @@ class AssemblyResult:
         if self.sensing is not None and self.sensing.lost_at_end():
             lost = ", ".join(self.sensing.lost_at_end())
             out.append(f"planes: {lost} lost at the end (expected each seen by the last frame)")
+        for category, smallest in self.smallest_clearance().items():
+            if not smallest >= 0.0:
+                first, second = self.closest.get(category, ("?", "?"))
+                where = "" if category == "self" else ", the structure where it truly is"
+                out.append(
+                    f"collision ({category.replace('_', '–')}): {first} and {second} "
+                    f"{-smallest * 1e3:.1f} mm into each other{where} (expected apart)"
+                )
         return out
+
+    def smallest_clearance(self) -> dict[str, float]:
+        """Per pair category, the smallest true clearance over the run [m]."""
+        return {name: float(values.min()) for name, values in self.clearance.items()}
 
     def figures(self) -> dict[str, object]:
         """The scenario's own figures for ``summary.json`` (none here)."""
@@ -378,6 +425,8 @@ class AssemblyResult:
             "planes": "known" if self.sensing is None else "sensor",
             **({} if self.sensing is None else self._sensing_summary(self.sensing)),
             "step_time_median_s": float(np.median(self.log.step_times)),
+            "clearance_min_m": self.smallest_clearance(),
+            "closest_pairs": {name: list(pair) for name, pair in self.closest.items()},
             "infeasible_levels": sorted(self.log.infeasible),
             "passed": not self.failures(),
             "failures": self.failures(),
@@ -410,6 +459,15 @@ class AssemblyResult:
             lines.append(
                 f"depth frames {self.sensing.frames}; steps with the plane lost: "
                 + ", ".join(f"{name} {count}" for name, count in lost.items())
+            )
+        if self.clearance:
+            lines.append(
+                f"true clearance (every {CLEARANCE_PERIOD * 1e3:g} ms): "
+                + "; ".join(
+                    f"{name.replace('_', '–')} {value * 1e3:.2f} mm"
+                    + (f" ({' and '.join(self.closest[name])})" if name in self.closest else "")
+                    for name, value in self.smallest_clearance().items()
+                )
             )
         return "\n".join(lines)
 

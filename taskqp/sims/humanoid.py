@@ -194,6 +194,7 @@ def run_humanoid(
             feet_drift[sole][i] = float(np.linalg.norm(position - start))
 
     sensing = run.replay(robot, balance)
+    clearance, closest = run.clearance(robot, corner)
     return HumanoidResult(
         "humanoid",
         robot.name,
@@ -201,6 +202,8 @@ def run_humanoid(
         log,
         run.approach_steps,
         sensing,
+        clearance,
+        closest,
         com_margin=com_margin,
         feet_drift=feet_drift,
     )

@@ -189,6 +189,7 @@ def run_mobile(
         run = assemble(robot, corner, level_zero, [[gaze], [posture]], cfg, progress, camera)
     log = run.log
     sensing = run.replay(robot)
+    clearance, closest = run.clearance(robot, corner)
     return MobileResult(
         "mobile",
         robot.name,
@@ -196,6 +197,8 @@ def run_mobile(
         log,
         run.approach_steps,
         sensing,
+        clearance,
+        closest,
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
     )

@@ -98,7 +98,13 @@ class PosedWorld:
             geometry.geometryObjects[geometry.getGeometryId(name)]
             for name in robot.collision.geometry_names
         )
-        shown = [obj for obj in own if obj.parentJoint != head]
+        # the held part, if given, is drawn as its own body below (its box, coloured)
+        held = None if part is None else f"{part.frame}_"
+        shown = [
+            obj
+            for obj in own
+            if obj.parentJoint != head and not (held and obj.name.startswith(held))
+        ]
         spec = mujoco.MjSpec()
         spec.modelname = f"{robot.name}_corner"
         world = spec.worldbody

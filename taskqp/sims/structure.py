@@ -125,7 +125,7 @@ def pair_categories(robot: Robot) -> dict[str, list[int]]:
     the held part (geometries named after its frame) with one. Pairs with other obstacles
     (occluders the robot is given) are in no category.
     """
-    part = assembly_arm(robot)[1].frame
+    part = robot.part.frame if robot.part is not None else assembly_arm(robot)[1].frame
     own = set(robot.collision.geometry_names)
     out: dict[str, list[int]] = {"self": [], "links_structure": [], "part_structure": []}
     for k, (first, second) in enumerate(robot.collision.pair_names):
@@ -163,6 +163,7 @@ def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICK
         home=robot.home,
         self_collision=False,
         description=robot.description,
+        part=robot.part,
     )
     add_structure(twin, corner_frame, thickness)
     return twin
@@ -175,16 +176,32 @@ def true_clearance(robot: Robot, q: NDArray[np.float64], corner: Corner) -> dict
     (not the one the controller measured), after the run: ``(N,)`` signed distances [m],
     negative where two geometries penetrate, capped at :data:`CLEARANCE_RANGE`.
     """
+    return closest_pairs(robot, q, corner)[0]
+
+
+def closest_pairs(
+    robot: Robot, q: NDArray[np.float64], corner: Corner
+) -> tuple[dict[str, NDArray[np.float64]], dict[str, tuple[str, str]]]:
+    """:func:`true_clearance`, and per category the pair closest over the whole run.
+
+    A category none of whose pairs came within :data:`CLEARANCE_RANGE` names no pair.
+    """
     truth = with_structure(robot, corner.true)
     categories = pair_categories(truth)
     of_pair = {k: name for name, pairs in categories.items() for k in pairs}
     out = {name: np.full(len(q), CLEARANCE_RANGE) for name in categories}
+    closest: dict[str, tuple[float, tuple[str, str]]] = {}
     for i, qi in enumerate(q):
         truth.update(qi)
         for d in truth.collision.distances(max_distance=CLEARANCE_RANGE):
-            values = out[of_pair[d.pair]]
+            category = of_pair.get(d.pair)
+            if category is None:  # a pair of no category (an occluder's)
+                continue
+            values = out[category]
             values[i] = min(values[i], d.distance)
-    return out
+            if d.distance < closest.get(category, (np.inf, ("", "")))[0]:
+                closest[category] = (d.distance, d.names)
+    return out, {name: names for name, (_d, names) in closest.items()}
 
 
 class ApproachInCollision(TaskQPError):
