@@ -67,7 +67,10 @@ def test_with_its_head_camera_a_run_writes_what_the_camera_gave(
     assert set(summary["lost_steps"]) == {"shelf", "wall1", "wall2"}
     assert summary["config"]["sensor"]["resolution"] == [160, 120]
     assert all(e < 5e-4 for e in summary["final_measured_errors_m"].values())
-    assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
+    pngs = {"distances.png", "part_path.png", "joints.png", "balance.png"}
+    assert {f.name for f in files} == {"summary.json", "trajectory.npz", *pngs}
+    with np.load(tmp_path / "trajectory.npz") as npz:  # what the camera gave, for the plots
+        assert {"measured_shelf", "lost_shelf"} <= set(npz.files)
 
 
 def test_with_its_head_camera_the_replay_shows_the_planes_and_the_clouds(
@@ -178,9 +181,18 @@ def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path)
     assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "humanoid"
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
-    assert {f.name for f in files} == {"summary.json", "distances.png", "balance.png"}
-    for f in files[1:]:
-        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    pngs = {"distances.png", "part_path.png", "joints.png", "balance.png"}
+    assert {f.name for f in files} == {"summary.json", "trajectory.npz", *pngs}
+    for f in files:
+        if f.suffix == ".png":
+            assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # taskqp plot redraws the arm runs' plots from the two files, Talos's 32 joints named
+    redrawn = tmp_path / "redrawn"
+    assert main(["plot", str(tmp_path), "--out", str(redrawn)]) == 0
+    assert {f.name for f in redrawn.iterdir()} == {"distances.png", "part_path.png", "joints.png"}
+    with np.load(tmp_path / "trajectory.npz") as npz:
+        assert npz["q"].shape == (run.times.size, 39)  # the free flyer's 7, its 32 joints
+        assert len(npz["joint_names"]) == npz["joint_q_columns"].size == 32
 
 
 def test_bad_settings_are_named() -> None:

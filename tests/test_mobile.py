@@ -110,9 +110,11 @@ def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -
     assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "mobile"
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert summary["base_displacement_m"] == pytest.approx(run.displacement)
-    assert {f.name for f in files} == {"summary.json", "distances.png", "base.png"}
-    for f in files[1:]:
-        assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    pngs = {"distances.png", "part_path.png", "joints.png", "base.png"}
+    assert {f.name for f in files} == {"summary.json", "trajectory.npz", *pngs}
+    for f in files:
+        if f.suffix == ".png":
+            assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_the_command_says_a_failed_run_failed(tmp_path: Path) -> None:

@@ -110,13 +110,13 @@ def test_plot_of_a_folder_without_the_files_exits_2_naming_them(
     assert not list(tmp_path.glob("*.png"))
 
 
-def test_plot_of_a_whole_body_run_s_folder_exits_2(
+def test_plot_of_files_that_are_not_a_run_s_exits_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """Files that are not an arm run's are refused, saying which runs it redraws."""
+    """Files of the right names that are not a run's are refused, naming what they lack."""
     (tmp_path / "summary.json").write_text(json.dumps({"robot": "talos"}))
     np.savez(tmp_path / "trajectory.npz", times=np.zeros(3))
     assert main(["plot", str(tmp_path)]) == EXIT_ERROR
     err = capsys.readouterr().err
-    assert "holds no arm run's files (trajectory.npz lacks q, qdot" in err
-    assert "taskqp run shelf|redundancy" in err
+    assert "holds no run's files (trajectory.npz lacks q, qdot" in err
+    assert "summary.json lacks 'subtasks'" in err and "taskqp demo and taskqp run" in err

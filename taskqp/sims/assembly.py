@@ -35,6 +35,7 @@ from ..tasks import FramePose, PlaneToPlane, Posture
 from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
 from .corner import MATES, Corner, part_target
 from .record import StepLog
+from .report import PlotData, draw, save_trajectory
 from .scenario import SUBTASKS, Releases
 from .structure import closest_pairs
 
@@ -133,6 +134,16 @@ class AssemblyConfig:
     def standoff(self) -> float:
         """Approach distance added to every target [m]: the calibration translation + 3 cm."""
         return self.calib_trans + 0.03
+
+
+def named_joints(robot: Robot) -> tuple[tuple[str, int, int], ...]:
+    """``(name, index in q, index in q̇)`` of each joint of one coordinate (not a base's)."""
+    model = robot.model
+    return tuple(
+        (model.names[j], model.joints[j].idx_q, model.joints[j].idx_v)
+        for j in range(1, model.njoints)
+        if model.joints[j].nq == model.joints[j].nv == 1
+    )
 
 
 def plane_subtasks(
@@ -341,6 +352,8 @@ class AssemblyResult:
             :data:`CLEARANCE_PERIOD` of the loop [m] (:meth:`Assembly.clearance`; empty:
             not computed).
         closest: Per category, the two geometries closest over the run.
+        joints: ``(name, index in q, index in q̇)`` of each one-coordinate joint
+            (:func:`named_joints`): what ``joints.png`` draws.
     """
 
     scenario: str
@@ -351,6 +364,7 @@ class AssemblyResult:
     sensing: SensingRecord | None = None
     clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     closest: dict[str, tuple[str, str]] = field(default_factory=dict)
+    joints: tuple[tuple[str, int, int], ...] = ()
 
     @property
     def times(self) -> NDArray[np.float64]:
@@ -419,6 +433,10 @@ class AssemblyResult:
             "scheme": self.config.scheme,
             "solver": self.log.solver,
             "config": asdict(self.config),
+            "subtasks": {
+                name: {"target_m": self.targets[name], "activation_s": start}
+                for name, start in zip(SUBTASKS, self.config.activation, strict=True)
+            },
             "final_errors_m": self.final_errors(),
             **self.figures(),
             "approach_steps": self.approach_steps,
@@ -471,60 +489,52 @@ class AssemblyResult:
             )
         return "\n".join(lines)
 
+    def plot_data(self) -> PlotData:
+        """What the arm's plots draw (:mod:`taskqp.sims.report`), from this run."""
+        names = tuple(name for name, _iq, _iv in self.joints)
+        q_columns = [iq for _name, iq, _iv in self.joints]
+        v_columns = [iv for _name, _iq, iv in self.joints]
+        record = self.sensing
+        return PlotData(
+            times=self.times,
+            q=self.log.q[:, q_columns],
+            qdot=self.log.qdot[:, v_columns],
+            part_path=self.log.part_path,
+            distances=dict(self.distances),
+            measured={} if record is None else dict(record.measured),
+            lost={} if record is None else dict(record.lost),
+            targets=dict(self.targets),
+            activation=dict(zip(SUBTASKS, self.config.activation, strict=True)),
+            scheme=self.config.scheme,
+            joint_names=names,
+        )
+
     def write(self, out: Path, plots: bool = True) -> list[Path]:
-        """``summary.json`` and, with ``plots``, ``distances.png`` and the scenario's own."""
+        """``summary.json``, ``trajectory.npz`` and, with ``plots``, the PNG plots.
+
+        The arm runs' plots (``distances.png``, ``part_path.png``, ``joints.png``:
+        :func:`~taskqp.sims.report.draw`, which ``taskqp plot`` redraws from the first two
+        files), then the scenario's own.
+        """
         out.mkdir(parents=True, exist_ok=True)
         files = [out / "summary.json"]
         files[0].write_text(json.dumps(self.summary(), indent=2) + "\n")
+        data = self.plot_data()
+        columns = (
+            np.array([iq for _n, iq, _v in self.joints], dtype=np.intp),
+            np.array([iv for _n, _q, iv in self.joints], dtype=np.intp),
+        )
+        files.append(
+            save_trajectory(out / "trajectory.npz", data, self.log.q, self.log.qdot, columns)
+        )
         if plots:
             import matplotlib
 
             matplotlib.use("Agg")
-            files.append(self._plot_distances(out / "distances.png"))
+            files += draw(data, out)
             files += self.plots(out)
         return files
 
     def plots(self, out: Path) -> list[Path]:
         """The scenario's own plots (none here)."""
         return []
-
-    def _plot_distances(self, path: Path) -> Path:
-        import matplotlib.pyplot as plt
-
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        for name, d in self.distances.items():
-            error = np.abs(d - self.targets[name]).max(axis=1)
-            label = f"{name} (target {self.targets[name] * 100:.0f} cm)"
-            (line,) = ax.semilogy(self.times, np.maximum(error, 1e-7) * 1e3, label=label)
-            if self.sensing is not None:  # what the controller believed, dashed
-                believed = np.abs(self.sensing.measured[name] - self.targets[name]).max(axis=1)
-                ax.semilogy(
-                    self.times,
-                    np.maximum(believed, 1e-7) * 1e3,
-                    color=line.get_color(),
-                    ls="--",
-                    lw=0.9,
-                    label=f"{name}, measured",
-                )
-        for name, start in zip(SUBTASKS, self.config.activation, strict=True):
-            ax.axvline(start, color="0.7", lw=0.8, ls="--")
-            ax.annotate(
-                f"{name} released",
-                (start, 1.0),
-                xycoords=("data", "axes fraction"),
-                rotation=90,
-                va="top",
-                ha="right",
-                fontsize=8,
-                color="0.4",
-            )
-        ax.set_xlabel("time [s]")
-        ax.set_ylabel("|distance − target|, worst point [mm]")
-        planes = "true solid, measured dashed" if self.sensing is not None else "true planes"
-        ax.set_title(f"{self.robot} places the part: each sub-task's error ({planes})")
-        ax.legend(loc="lower left", fontsize=8)
-        ax.grid(True, which="both", alpha=0.3)
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return path

@@ -43,7 +43,7 @@ from ..tasks import (
     SupportPolygon,
     VelocityLimits,
 )
-from .assembly import AssemblyConfig, AssemblyResult, assemble, with_part
+from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
 from .camera import Camera
 from .corner import Corner, calibration_error
 
@@ -204,6 +204,7 @@ def run_humanoid(
         sensing,
         clearance,
         closest,
+        named_joints(robot),
         com_margin=com_margin,
         feet_drift=feet_drift,
     )

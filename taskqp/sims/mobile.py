@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from ..robot import Robot
 from ..task import Task
 from ..tasks import Gaze, JointLimits, JointVelocity, Posture, VelocityLimits
-from .assembly import AssemblyConfig, AssemblyResult, assemble, with_part
+from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
 from .camera import Camera
 from .corner import Corner, calibration_error
 
@@ -199,6 +199,7 @@ def run_mobile(
         sensing,
         clearance,
         closest,
+        named_joints(robot),
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
     )

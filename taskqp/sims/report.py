@@ -336,23 +336,39 @@ def write(
     path = out / "summary.json"
     path.write_text(json.dumps(summary(result, verdict, config), indent=2, allow_nan=False) + "\n")
     written.append(path)
-    path = out / "trajectory.npz"
-    arrays: dict[str, np.ndarray] = {
-        "times": result.times,
-        "q": result.q,
-        "qdot": result.qdot,
-        "part_path": result.part_path,
-        "joint_names": np.array(data.joint_names, dtype=str),
-        **{f"distance_{k}": v for k, v in result.distances.items()},
-    }
-    if isinstance(result, SensingResult):
-        arrays |= {f"measured_{k}": v for k, v in result.measured.items()}
-        arrays |= {f"lost_{k}": v for k, v in result.lost.items()}
-    np.savez_compressed(path, allow_pickle=False, **arrays)
-    written.append(path)
+    written.append(save_trajectory(out / "trajectory.npz", data, result.q, result.qdot))
     if plots:
         written += draw(data, out)
     return written
+
+
+def save_trajectory(
+    path: Path,
+    data: PlotData,
+    q: NDArray[np.float64],
+    qdot: NDArray[np.float64],
+    columns: tuple[NDArray[np.intp], NDArray[np.intp]] | None = None,
+) -> Path:
+    """``trajectory.npz``: the run's configurations and what its plots draw; its path.
+
+    ``q`` ``(N, nq)`` and ``qdot`` ``(N, nv)`` whole; ``columns``, where the plotted joints
+    are not all of them (a floating base), are the named joints' columns in ``q`` and in
+    ``qdot``, which :func:`read_run` takes them from.
+    """
+    arrays: dict[str, np.ndarray] = {
+        "times": data.times,
+        "q": q,
+        "qdot": qdot,
+        "part_path": data.part_path,
+        "joint_names": np.array(data.joint_names, dtype=str),
+        **{f"distance_{k}": v for k, v in data.distances.items()},
+        **{f"measured_{k}": v for k, v in data.measured.items()},
+        **{f"lost_{k}": v for k, v in data.lost.items()},
+    }
+    if columns is not None:
+        arrays["joint_q_columns"], arrays["joint_v_columns"] = columns
+    np.savez_compressed(path, allow_pickle=False, **arrays)
+    return path
 
 
 @dataclass(frozen=True)
@@ -361,8 +377,8 @@ class PlotData:
 
     Attributes:
         times: ``(N,)`` times [s].
-        q: ``(N, nv)`` configurations [rad].
-        qdot: ``(N, nv)`` commanded joint velocities [rad/s].
+        q: ``(N, k)`` the named joints' coordinates [rad] (on an arm, the configurations).
+        qdot: ``(N, k)`` their commanded velocities [rad/s].
         part_path: ``(N, 3)`` position of the part [m].
         distances: Per sub-task, ``(N, k)`` true distances [m].
         measured: Per sub-task, ``(N, k)`` measured distances [m] (empty: known planes).
@@ -370,7 +386,7 @@ class PlotData:
         targets: Per sub-task, its target distance [m].
         activation: Per sub-task, its activation time [s].
         scheme: The scheme's name.
-        joint_names: The arm's joints, in the order of ``q``.
+        joint_names: The joints of ``q``'s columns, in order.
         joint_motion: The 4th sub-task's figures as in ``summary.json`` (``joint``,
             ``speed_rad_s``, ``start_s``, ``ended_by``; None: no 4th sub-task).
     """
@@ -428,8 +444,7 @@ def read_run(folder: Path) -> PlotData:
     """The plots' data of a finished run, from the files :func:`write` left in ``folder``.
 
     Raises:
-        InvalidInput: A file is missing (named), or the folder holds another kind of run
-            (a whole-body run's: ``taskqp run humanoid|mobile``).
+        InvalidInput: A file is missing (named), or the files are not a run's.
     """
     missing = [name for name in RUN_FILES if not (folder / name).is_file()]
     if missing:
@@ -447,11 +462,14 @@ def read_run(folder: Path) -> PlotData:
     lacking = [k for k in needed if k not in arrays]
     if not isinstance(info.get("subtasks"), dict) or lacking:
         raise InvalidInput(
-            f"plot: {str(folder)!r} holds no arm run's files (trajectory.npz lacks "
+            f"plot: {str(folder)!r} holds no run's files (trajectory.npz lacks "
             f"{', '.join(lacking) or 'nothing'}; summary.json "
             f"{'has' if isinstance(info.get('subtasks'), dict) else 'lacks'} 'subtasks'): "
-            "taskqp plot redraws the runs of taskqp demo and taskqp run shelf|redundancy"
+            "taskqp plot redraws the runs of taskqp demo and taskqp run"
         )
+    q, qdot = arrays["q"], arrays["qdot"]
+    if "joint_q_columns" in arrays:  # a floating base: its named joints' columns
+        q, qdot = q[:, arrays["joint_q_columns"]], qdot[:, arrays["joint_v_columns"]]
     if "joint_names" in arrays:
         names = tuple(str(n) for n in arrays["joint_names"])
     else:  # written before the names were
@@ -461,8 +479,8 @@ def read_run(folder: Path) -> PlotData:
     tasks = info["subtasks"]
     return PlotData(
         times=arrays["times"],
-        q=arrays["q"],
-        qdot=arrays["qdot"],
+        q=q,
+        qdot=qdot,
         part_path=arrays["part_path"],
         distances={k: arrays[f"distance_{k}"] for k in SUBTASKS},
         measured={k: arrays[f"measured_{k}"] for k in SUBTASKS if f"measured_{k}" in arrays},
@@ -604,13 +622,27 @@ def _part_path(data: PlotData, path: Path, plt: Any) -> Path:
 
 
 def _joints(data: PlotData, path: Path, plt: Any) -> Path:
-    fig, ax = plt.subplots(figsize=(9, 4), layout="constrained")
+    """Each joint's angle over time.
+
+    A robot of many joints (a humanoid's 32) gets a taller figure and its legend in columns
+    of 16 names; past 10 joints the colours repeat with another line style.
+    """
+    n = len(data.joint_names)
+    columns = max(1, math.ceil(n / 16))
+    height = max(4.0, 0.25 * math.ceil(n / columns) + 1.0)
+    fig, ax = plt.subplots(figsize=(9 + 2.2 * (columns - 1), height), layout="constrained")
     for j, name in enumerate(data.joint_names):
-        ax.plot(data.times, np.degrees(data.q[:, j]), label=name)
+        ax.plot(
+            data.times,
+            np.degrees(data.q[:, j]),
+            label=name,
+            color=f"C{j % 10}",
+            ls=("-", "--", ":", "-.")[j // 10 % 4],
+        )
     ax.set_xlabel("time [s]")
     ax.set_ylabel("joint angle [deg]")
     ax.set_title("Joint trajectories")
-    _outside(ax)
+    _outside(ax, ncol=columns)
     ax.grid(alpha=0.3)
     return _save(fig, path, plt)
 
