@@ -241,17 +241,18 @@ def visual_model(robot: Robot, package_dirs: Sequence[str | Path] = ()) -> pin.G
 
     Args:
         robot: The robot.
-        package_dirs: Folders that resolve the URDF's ``package://`` meshes (by default its
-            own folder and example-robot-data's ``share/``).
+        package_dirs: Folders that resolve the URDF's ``package://`` meshes (by default those
+            the loader uses, :func:`~taskqp.robots.build.default_package_dirs`, and
+            example-robot-data's ``share/``).
 
     Raises:
         InvalidModelFile: The URDF names a mesh that cannot be found.
     """
     source = Path(robot.source) if robot.source else None
     if source is not None and source.suffix.lower() == ".urdf" and source.is_file():
-        from .robots.build import example_robot_data_dir
+        from .robots.build import default_package_dirs, example_robot_data_dir
 
-        dirs = [str(p) for p in package_dirs] or [str(source.parent)]
+        dirs = [str(p) for p in package_dirs] or default_package_dirs(source)
         if not package_dirs:
             try:
                 dirs.append(str(example_robot_data_dir()))

@@ -178,7 +178,9 @@ def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path)
     """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "humanoid"
+    assert summary["passed"] is False and summary["scenario"] == "humanoid"
+    assert [f for f in summary["failures"] if not f.startswith("collision (")] == []
+    assert summary["closest_pairs"]["links_structure"][1] == "structure_shelf"
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
     pngs = {"distances.png", "part_path.png", "joints.png", "balance.png"}

@@ -107,7 +107,9 @@ def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -
     """``summary.json`` carries the base's figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is (summary["failures"] == []) and summary["scenario"] == "mobile"
+    assert summary["passed"] is False and summary["scenario"] == "mobile"
+    assert [f for f in summary["failures"] if not f.startswith("collision (")] == []
+    assert summary["closest_pairs"]["links_structure"] == ["hand_safety_box_0", "structure_shelf"]
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert summary["base_displacement_m"] == pytest.approx(run.displacement)
     pngs = {"distances.png", "part_path.png", "joints.png", "base.png"}

@@ -119,6 +119,31 @@ def test_the_animation_has_one_frame_per_configuration(lwr4: tq.Robot, page: str
     assert len(clouds) == 3
 
 
+def test_a_urdf_of_a_package_of_its_own_loads_and_shows_its_meshes(tmp_path: Path) -> None:
+    """A URDF in a package's tree: the loader and the replay find its meshes alike.
+
+    Talos's URDF, its ``package://`` paths renamed to a package ``mybot`` whose meshes are
+    a link to Talos's: neither ``load`` nor ``visual_model`` is given ``package_dirs``.
+    """
+    from taskqp.robots.build import example_robot_data_dir
+
+    talos = example_robot_data_dir() / "example-robot-data/robots/talos_data"
+    package = tmp_path / "workspace" / "mybot"
+    (package / "robots").mkdir(parents=True)
+    (package / "meshes").symlink_to(talos / "meshes")
+    text = (talos / "robots/talos_reduced.urdf").read_text()
+    urdf = package / "robots/mybot.urdf"
+    urdf.write_text(
+        text.replace("package://example-robot-data/robots/talos_data/", "package://mybot/")
+    )
+    robot = tq.robots.load(urdf, floating_base=True)
+    shown = replay.visual_model(robot)
+    assert shown.ngeoms > 40
+    meshes = [g.meshPath for g in shown.geometryObjects if g.meshPath.lower().endswith(".stl")]
+    assert len(meshes) > 40 and all(Path(m).is_file() for m in meshes)
+    assert all(m.startswith(str(package)) for m in meshes)  # found in mybot's tree
+
+
 def test_the_robot_s_meshes_are_its_visual_model(lwr4: tq.Robot, panda: tq.Robot) -> None:
     """One object per geometry of the visual model, whatever the robot.
 

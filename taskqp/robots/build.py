@@ -89,6 +89,17 @@ def example_robot_data_dir() -> Path:
     )
 
 
+def default_package_dirs(urdf: Path) -> list[str]:
+    """The folders that resolve a URDF's ``package://`` paths by default: its own and above.
+
+    A ``package://`` path names a package folder the URDF usually lies in
+    (example-robot-data's ``robots/talos_data/robots/…``): the URDF's folder and each folder
+    above it, nearest first.
+    """
+    folder = Path(urdf).resolve().parent
+    return [str(p) for p in (folder, *folder.parents)]
+
+
 FLOATING_BASES = (False, True, "free", "planar")
 """Values of ``floating_base``: fixed, a free flyer (``True`` or ``"free"``), a planar joint."""
 
@@ -178,10 +189,7 @@ def from_urdf(
             f"reference={reference!r} with srdf={srdf!r} and home "
             f"{'given' if home is not None else 'None'}"
         )
-    # by default the URDF's folder and those above it: a package:// path names a package
-    # folder the URDF usually lies in (example-robot-data's robots/talos_data/robots/...)
-    folders = package_dirs or [path.resolve().parent, *path.resolve().parent.parents]
-    dirs = [str(p) for p in folders]
+    dirs = [str(p) for p in package_dirs] or default_package_dirs(path)
     try:
         model, collision, _visual = pin.buildModelsFromUrdf(str(path), dirs, root)
     except ValueError as exc:  # pinocchio's error for every parsing and mesh problem
@@ -206,8 +214,9 @@ def from_urdf(
                 # the hull of the mesh's vertices (qhull, triangulated): coal's GJK finds a
                 # support point by climbing the polytope's vertex graph, exact on a convex
                 # one only. The mesh's own triangles as a "convex" (buildConvexRepresentation)
-                # hold a non-convex mesh's local maxima: on G1 its distances came out up to
-                # 16 cm long, and changed from call to call with the climb's starting vertex.
+                # hold a non-convex mesh's local maxima: on G1 a hull vertex lay up to 24 cm
+                # past the plane a distance claimed separates the pair, and the distances
+                # changed from call to call with the climb's starting vertex.
                 geom.buildConvexHull(False, "Qt")
                 obj.geometry = geom.convex
     collision.addAllCollisionPairs()

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from .._joints import is_revolute
 from .._validation import as_times, check_integer, check_positive
 from ..collision.scene import adjacent
 from ..exceptions import InvalidInput
@@ -137,12 +138,16 @@ class AssemblyConfig:
 
 
 def named_joints(robot: Robot) -> tuple[tuple[str, int, int], ...]:
-    """``(name, index in q, index in q̇)`` of each joint of one coordinate (not a base's)."""
+    """``(name, index in q, index in q̇)`` of each one-angle revolute joint.
+
+    What ``joints.png`` draws, in degrees: not a base's coordinates, nor a prismatic joint
+    (TIAGo's torso lift), whose coordinate is a length.
+    """
     model = robot.model
     return tuple(
         (model.names[j], model.joints[j].idx_q, model.joints[j].idx_v)
         for j in range(1, model.njoints)
-        if model.joints[j].nq == model.joints[j].nv == 1
+        if is_revolute(model.joints[j])
     )
 
 
@@ -261,7 +266,9 @@ class Assembly:
         category (``"self"``, ``"links_structure"``, ``"part_structure"``), the smallest
         signed distance at each sampled step [m], and the pair closest over the run.
         """
-        stride = max(1, round(period / float(self.log.times[1] - self.log.times[0])))
+        times = self.log.times
+        step = float(times[1] - times[0]) if times.size > 1 else period
+        stride = max(1, round(period / step))
         return closest_pairs(robot, self.log.q[::stride], corner)
 
     def replay(
@@ -352,7 +359,7 @@ class AssemblyResult:
             :data:`CLEARANCE_PERIOD` of the loop [m] (:meth:`Assembly.clearance`; empty:
             not computed).
         closest: Per category, the two geometries closest over the run.
-        joints: ``(name, index in q, index in q̇)`` of each one-coordinate joint
+        joints: ``(name, index in q, index in q̇)`` of each revolute joint
             (:func:`named_joints`): what ``joints.png`` draws.
     """
 

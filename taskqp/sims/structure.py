@@ -104,8 +104,8 @@ def structure_avoidance(robot: Robot) -> CollisionAvoidance:
 def self_avoidance(robot: Robot) -> CollisionAvoidance:
     """The scenarios' collision task of the robot against itself, ``SELF_SAFETY_DISTANCE`` clear.
 
-    Named ``"self"``. The pairs of adjacent links and those touching at home are not in the
-    robot's list.
+    Named ``"self"``. The pairs of adjacent links and those closer than
+    :data:`~taskqp.collision.SAFETY_DISTANCE` at home are not in the robot's list.
     """
     return CollisionAvoidance(
         robot,
