@@ -5,7 +5,9 @@ Talos holds the paper's part (a 12 × 6 × 4 cm box) in its right gripper and br
 structure, in strict priority:
 
 0. both feet held (6-D contacts), the joint and velocity limits, the centre of mass inside
-   the feet's polygon (1 cm in), and the right arm and gripper clear of the body;
+   the feet's polygon (1 cm in), the right arm and gripper 1 cm clear of the body, and
+   every other pair of the robot's own geometries, the held part's box among them, 1 mm
+   apart;
 1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance): the paper's
    plane-to-plane sub-tasks, released at 0, 2 and 4 s as in its Fig. 4;
 4. the head's camera looking at the corner (gaze);
@@ -46,6 +48,7 @@ from ..tasks import (
 from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
 from .camera import Camera
 from .corner import Corner, calibration_error
+from .structure import SELF_SAFETY_DISTANCE
 
 FEET = ("left_sole_link", "right_sole_link")
 FOOTPRINT = np.array(
@@ -61,7 +64,9 @@ NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.50, -0
 the part (y = −0.38 m), wall 2 in front of it (x = 0.50 m), normals toward the robot."""
 ARM = ("arm_right", "gripper_right", "wrist_right")
 BODY = ("base_link", "torso", "leg", "head")
-"""The geometries of the right arm, and those of the body it must stay clear of."""
+"""The geometries of the right arm, and those of the body it must stay clear of by 1 cm;
+every other pair of the robot's own geometries (the part's box among them) is kept 1 mm
+apart (:data:`~taskqp.sims.structure.SELF_SAFETY_DISTANCE`)."""
 
 HumanoidConfig = AssemblyConfig
 """The humanoid run's settings (:class:`~taskqp.sims.assembly.AssemblyConfig`)."""
@@ -82,17 +87,27 @@ def make_humanoid_corner(translation: float, rotation_deg: float, seed: int) -> 
 
 
 def level_zero(robot: Robot) -> list[Task]:
-    """The feet held where they are, the limits, the centre of mass inside, the arm clear."""
+    """The feet held where they are, the limits, the centre of mass inside, self-collision.
+
+    The right arm, its gripper and wrist keep 1 cm from the body (``"arm"``); every other
+    pair of the robot's own geometries keeps 1 mm (``"self"``).
+    """
     contacts = [Contact.here(robot, sole) for sole in FEET]
     polygon = SupportPolygon.of_contacts(robot, FEET, FOOTPRINT)
+    own = set(robot.collision.geometry_names)
+    mine = [(p.name1, p.name2) for p in robot.collision.pairs if {p.name1, p.name2} <= own]
     pairs = [
-        (p.name1, p.name2)
-        for p in robot.collision.pairs
-        if (p.name1.startswith(ARM) and p.name2.startswith(BODY))
-        or (p.name2.startswith(ARM) and p.name1.startswith(BODY))
+        (a, b)
+        for a, b in mine
+        if (a.startswith(ARM) and b.startswith(BODY)) or (b.startswith(ARM) and a.startswith(BODY))
     ]
     arm = CollisionAvoidance(robot, pairs=pairs, influence=0.05, safety_distance=0.01, name="arm")
-    return [*contacts, JointLimits(robot), VelocityLimits(robot), polygon, arm]
+    chosen = set(pairs)
+    others = [pair for pair in mine if pair not in chosen]
+    body = CollisionAvoidance(
+        robot, pairs=others, influence=0.02, safety_distance=SELF_SAFETY_DISTANCE, name="self"
+    )
+    return [*contacts, JointLimits(robot), VelocityLimits(robot), polygon, arm, body]
 
 
 @dataclass
