@@ -496,11 +496,16 @@ class AssemblyResult:
             )
         return "\n".join(lines)
 
+    def _joint_columns(self) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """The named joints' columns in ``q`` and in ``q̇``."""
+        return (
+            np.array([iq for _name, iq, _iv in self.joints], dtype=np.intp),
+            np.array([iv for _name, _iq, iv in self.joints], dtype=np.intp),
+        )
+
     def plot_data(self) -> PlotData:
         """What the arm's plots draw (:mod:`taskqp.sims.report`), from this run."""
-        names = tuple(name for name, _iq, _iv in self.joints)
-        q_columns = [iq for _name, iq, _iv in self.joints]
-        v_columns = [iv for _name, _iq, iv in self.joints]
+        q_columns, v_columns = self._joint_columns()
         record = self.sensing
         return PlotData(
             times=self.times,
@@ -513,7 +518,7 @@ class AssemblyResult:
             targets=dict(self.targets),
             activation=dict(zip(SUBTASKS, self.config.activation, strict=True)),
             scheme=self.config.scheme,
-            joint_names=names,
+            joint_names=tuple(name for name, _iq, _iv in self.joints),
         )
 
     def write(self, out: Path, plots: bool = True) -> list[Path]:
@@ -527,12 +532,10 @@ class AssemblyResult:
         files = [out / "summary.json"]
         files[0].write_text(json.dumps(self.summary(), indent=2) + "\n")
         data = self.plot_data()
-        columns = (
-            np.array([iq for _n, iq, _v in self.joints], dtype=np.intp),
-            np.array([iv for _n, _q, iv in self.joints], dtype=np.intp),
-        )
         files.append(
-            save_trajectory(out / "trajectory.npz", data, self.log.q, self.log.qdot, columns)
+            save_trajectory(
+                out / "trajectory.npz", data, self.log.q, self.log.qdot, self._joint_columns()
+            )
         )
         if plots:
             import matplotlib

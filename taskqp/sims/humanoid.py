@@ -48,7 +48,7 @@ from ..tasks import (
 from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
 from .camera import Camera
 from .corner import Corner, calibration_error
-from .structure import SELF_SAFETY_DISTANCE
+from .structure import self_avoidance
 
 FEET = ("left_sole_link", "right_sole_link")
 FOOTPRINT = np.array(
@@ -103,10 +103,7 @@ def level_zero(robot: Robot) -> list[Task]:
     ]
     arm = CollisionAvoidance(robot, pairs=pairs, influence=0.05, safety_distance=0.01, name="arm")
     chosen = set(pairs)
-    others = [pair for pair in mine if pair not in chosen]
-    body = CollisionAvoidance(
-        robot, pairs=others, influence=0.02, safety_distance=SELF_SAFETY_DISTANCE, name="self"
-    )
+    body = self_avoidance(robot, [pair for pair in mine if pair not in chosen])
     return [*contacts, JointLimits(robot), VelocityLimits(robot), polygon, arm, body]
 
 

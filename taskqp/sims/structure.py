@@ -13,6 +13,7 @@ a run the true clearance of each pair category is computed from its trajectory
 from __future__ import annotations
 
 import functools
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -101,15 +102,19 @@ def structure_avoidance(robot: Robot) -> CollisionAvoidance:
     )
 
 
-def self_avoidance(robot: Robot) -> CollisionAvoidance:
+def self_avoidance(
+    robot: Robot, pairs: str | Sequence[tuple[str, str]] = "self"
+) -> CollisionAvoidance:
     """The scenarios' collision task of the robot against itself, ``SELF_SAFETY_DISTANCE`` clear.
 
     Named ``"self"``. The pairs of adjacent links and those closer than
-    :data:`~taskqp.collision.SAFETY_DISTANCE` at home are not in the robot's list.
+    :data:`~taskqp.collision.SAFETY_DISTANCE` at home are not in the robot's list;
+    ``pairs`` may name a subset of the others (those another task keeps further apart
+    left out).
     """
     return CollisionAvoidance(
         robot,
-        pairs="self",
+        pairs=pairs,
         influence=0.02,
         safety_distance=SELF_SAFETY_DISTANCE,
         gain=0.3,
