@@ -123,7 +123,7 @@ def elbow_clearance(r: SensingResult, start: int | None) -> tuple[float, float |
     self-motion swings the upper arm and the elbow (links 1–4) about the shoulder–wrist
     axis, and only their distances change.
     """
-    truth = with_structure(robots.load("lwr4"), r.corner.true)
+    truth = with_structure(robots.load("lwr4"), r.corner.true, r.corner.structure)
     elbow = {f"link{k}_capsule0" for k in range(1, 5)}
 
     def at(i: int) -> float:

@@ -59,7 +59,7 @@ def placed(seed: int) -> tuple[Robot, dict[str, PlaneToPlane], Corner]:
 def range_ends(seed: int, step: float = 0.01, steps: int = 500) -> None:
     """Part 3 for one seed: one table row."""
     robot, subtasks, corner = placed(seed)
-    truth = with_structure(robots.load("lwr4"), corner.true)
+    truth = with_structure(robots.load("lwr4"), corner.true, corner.structure)
     self_pairs = set(pair_categories(truth)["self"])
 
     def clearance(q: np.ndarray) -> tuple[float, float, float]:
@@ -106,7 +106,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=6)
     args = parser.parse_args()
     robot, subtasks, corner = placed(0)
-    truth = with_structure(robot, corner.true)
+    truth = with_structure(robot, corner.true, corner.structure)
     self_pairs = set(pair_categories(truth)["self"])
 
     def distances(q: np.ndarray) -> tuple[dict[str, float], float]:

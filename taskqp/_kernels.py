@@ -448,8 +448,8 @@ def projector_saturated_step(
             under = crossing & (result_value < lower)
             fraction = np.where(
                 over,
-                (upper + tol - value) / change,
-                np.where(under, (lower - tol - value) / change, np.inf),
+                (np.maximum(upper, value) - value) / change,
+                np.where(under, (np.minimum(lower, value) - value) / change, np.inf),
             )
             scale = min(1.0, fraction.min())
             if best_scale < 0.0 or scale > best_scale:

@@ -667,29 +667,26 @@ class Replay:
         return target
 
 
-def structure(corner: Corner, thickness: float) -> list[Box]:
+def structure(corner: Corner) -> list[Box]:
     """The shelf and the two walls where they truly are, and where the controller believed."""
-    from .sims.world import structure_boxes
-
     boxes = []
     for which, frame, color, opacity in (
         ("true", corner.true, COLORS["structure"], 1.0),
         ("believed", corner.believed, COLORS["believed"], 0.25),
     ):
-        for name, (centre, half) in structure_boxes(thickness).items():
+        for name, (centre, half) in corner.structure.boxes().items():
             placement = frame * pin.SE3(np.eye(3), centre)
             size = (float(2 * half[0]), float(2 * half[1]), float(2 * half[2]))
             boxes.append(Box(f"{which}_{name}", size, placement, color, opacity))
     return boxes
 
 
-def _faces(corner: Corner, thickness: float) -> dict[str, tuple[pin.SE3, tuple[float, float]]]:
+def _faces(corner: Corner) -> dict[str, tuple[pin.SE3, tuple[float, float]]]:
     """Each believed plane's face of the structure: its centre and axes (z the normal), size."""
     from .sims.corner import CORNER_NORMALS
-    from .sims.world import structure_boxes
 
     out = {}
-    for name, (centre, half) in structure_boxes(thickness).items():
+    for name, (centre, half) in corner.structure.boxes().items():
         normal = CORNER_NORMALS[name]
         axis = int(np.argmax(np.abs(normal)))
         x, y = (k for k in range(3) if k != axis)
@@ -726,11 +723,10 @@ def arm_replay(result: KinematicResult, robot: Robot, config: ReplayConfig | Non
     measured plane it lies on.
     """
     from .sims.sensing import SensingResult
-    from .sims.structure import THICKNESS
 
     cfg = config or ReplayConfig()
     picked = sample(result.times, cfg.fps)
-    objects: list[SceneObject] = [*structure(result.corner, THICKNESS)]
+    objects: list[SceneObject] = [*structure(result.corner)]
     objects.append(Polyline("part_path", result.part_path[picked], COLORS["path"]))
     if isinstance(result, SensingResult):
         objects += measured_objects(
@@ -754,10 +750,8 @@ def measured_objects(
     each cloud from its capture time on, each point coloured by the plane held then that it
     lies on (within 1 cm), grey otherwise.
     """
-    from .sims.structure import THICKNESS
-
     objects: list[SceneObject] = []
-    faces = _faces(corner, THICKNESS)
+    faces = _faces(corner)
     for name, held in planes.items():
         starts = np.array([t for t, _ in held])
         steps = np.searchsorted(times, starts - 1e-12)
@@ -800,7 +794,6 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
         InvalidInput: A scenario this module does not know.
     """
     from .sims import humanoid, mobile
-    from .sims.structure import THICKNESS
 
     makers = {
         "humanoid": (humanoid.humanoid_robot, humanoid.make_humanoid_corner),
@@ -817,7 +810,7 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
     picked = sample(result.times, cfg.fps)
     path = result.log.part_path[picked]
     objects: list[SceneObject] = [
-        *structure(corner, THICKNESS),
+        *structure(corner),
         Polyline("part_path", path, COLORS["path"]),
     ]
     if result.sensing is not None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import coal
 import numpy as np
 import pinocchio as pin
 from _reference import Level
@@ -98,15 +99,41 @@ def as_stack(levels: list[Level]) -> tq.Stack:
     return tq.Stack([[RowsTask(lv.A, lv.lower, lv.upper, f"L{k}")] for k, lv in enumerate(levels)])
 
 
-def placement_failures(result) -> list[str]:
-    """A whole-body run's failures but its collisions with the true structure or itself.
+def reach_past_the_part(robot: tq.Robot, prefix: str) -> dict[str, float]:
+    """How far the hulls of the geometries named ``prefix…`` reach past the part's faces [m].
 
-    The humanoid's and the mobile manipulator's hands reach past the held part's faces
-    (Talos's fingertips 3.2 cm past its shelf face, TIAGo's safety box and fingers 8 cm
-    and more): their verdict fails on it (``test_humanoid.py``, ``test_mobile.py`` check
-    that it does); every other check must hold.
+    At the robot's configuration, per face that meets a plane (``"+z"`` the shelf, ``"+x"``
+    wall 1, ``"-y"`` wall 2): the largest coordinate of a vertex (of a hull, or a box's
+    corner) along the face's normal, in the part's frame, less the part's half size (< 0:
+    short of the face).
     """
-    return [f for f in result.failures() if not f.startswith("collision (")]
+    part = robot.part
+    assert part is not None
+    placement = robot.frame_placement(part.frame)
+    geometry = robot.collision.model
+    data = pin.GeometryData(geometry)
+    pin.updateGeometryPlacements(robot.model, robot.data, geometry, data)
+    axes = {"+z": (2, 1.0), "+x": (0, 1.0), "-y": (1, -1.0)}
+    out = dict.fromkeys(axes, -np.inf)
+    for k, obj in enumerate(geometry.geometryObjects):
+        if not obj.name.startswith(prefix):
+            continue
+        shape = obj.geometry
+        in_part = placement.actInv(data.oMg[k])
+        if isinstance(shape, coal.Sphere):  # its extreme points along the part's axes
+            axes_both = np.vstack([np.eye(3), -np.eye(3)])
+            points = in_part.translation + shape.radius * axes_both
+        else:
+            if isinstance(shape, coal.Box):  # its eight corners
+                signs = np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T
+                vertices = signs * shape.halfSide
+            else:  # a hull's vertices
+                vertices = np.asarray(shape.points())
+            points = vertices @ in_part.rotation.T + in_part.translation
+        for face, (axis, sign) in axes.items():
+            reach = float((sign * points[:, axis]).max()) - part.half[axis]
+            out[face] = max(out[face], reach)
+    return out
 
 
 def assert_camera_run_placed_the_part(result) -> None:
@@ -114,9 +141,9 @@ def assert_camera_run_placed_the_part(result) -> None:
 
     181 depth frames, no plane lost at the end, each sub-task within 1 mm of its target
     (true distances), and what the controller believed at the end within 0.5 mm of them;
-    no failure but the collisions (:func:`placement_failures`).
+    no failure of its verdict, the true clearances included.
     """
-    assert placement_failures(result) == []
+    assert result.failures() == []
     assert result.sensing is not None and result.sensing.frames == 181
     assert result.sensing.lost_at_end() == []
     for name, error in result.final_errors().items():

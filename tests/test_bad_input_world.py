@@ -13,8 +13,8 @@ import pytest
 
 import taskqp as tq
 from taskqp.sims import KinematicConfig, SensingConfig
-from taskqp.sims.corner import make_corner
-from taskqp.sims.world import Occluder, World, structure_boxes, world_mjcf
+from taskqp.sims.corner import Structure, make_corner
+from taskqp.sims.world import Occluder, World, world_mjcf
 
 NAN = float("nan")
 
@@ -70,13 +70,13 @@ WORLD_CASES: dict[str, tuple[Callable[[World], object], type[Exception], str]] =
         tq.InvalidType,
         "corner: expected a taskqp.sims.Corner, got SE3",
     ),
-    "World thickness 0": (
-        lambda w: World(_desc(), w.corner, thickness=0.0),
+    "Structure thickness 0": (
+        lambda w: Structure(thickness=0.0),
         tq.InvalidParameter,
         r"thickness: expected a finite number > 0 \[m\], got 0.0",
     ),
-    "structure_boxes depth NaN": (
-        lambda w: structure_boxes(depth=NAN),
+    "Structure depth NaN": (
+        lambda w: Structure(depth=NAN),
         tq.InvalidParameter,
         "depth: expected a finite number > 0",
     ),

@@ -265,12 +265,11 @@ def test_move_obstacle_refuses_a_bad_placement(walled: tq.Robot) -> None:
 
 def _cornered() -> tq.Robot:
     """A fresh LWR4+ holding its part, with the scenario's shelf and two walls near the tool."""
-    from taskqp.sims.corner import make_corner
-    from taskqp.sims.world import structure_boxes
+    from taskqp.sims.corner import Structure, make_corner
 
     robot = tq.robots.load("lwr4")
     corner = make_corner(0.1, 10.0, 1).believed
-    for name, (centre, half) in structure_boxes(0.03).items():
+    for name, (centre, half) in Structure().boxes().items():
         robot.collision.add_box(name, 2 * half, pin.SE3(corner.rotation, corner.act(centre)))
     return robot
 

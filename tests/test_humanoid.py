@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _helpers import assert_camera_run_placed_the_part, placement_failures
+from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
 
 import taskqp as tq
 from taskqp.cli import main
@@ -127,27 +127,37 @@ def test_talos_holds_the_part_in_its_right_hand() -> None:
     assert np.abs(J[:, 6:]).max() > 0 and J.shape == (6, 38)
 
 
+def test_the_gripper_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() -> None:
+    """Held 14 cm out of the palm, the part's faces lead: the fingers end 8 mm short.
+
+    Toward wall 2 the gripper passes the part's face, by less than the 7 cm the part
+    keeps from it. (Held 10 cm out, the fingertips reached 3.2 cm past the shelf face and
+    entered the shelf.)
+    """
+    reach = reach_past_the_part(humanoid_robot(), "gripper_right")
+    assert -0.010 < reach["+z"] < -0.005 and reach["+x"] < -0.005
+    assert 0.0 < reach["-y"] < 0.07 - 0.01
+
+
 def test_every_sub_task_ends_within_a_millimetre(run: HumanoidResult) -> None:
-    """1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in: no other failure."""
-    assert placement_failures(run) == []
+    """1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in: the run passes."""
+    assert run.failures() == []
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
 
 
-def test_the_verdict_finds_the_fingertips_in_the_shelf(run: HumanoidResult) -> None:
-    """The gripper's fingertips reach 3.2 cm past the part's shelf face: they enter the shelf.
+def test_the_robot_keeps_clear_of_the_true_structure_and_of_itself(run: HumanoidResult) -> None:
+    """Level 0 keeps the robot 3 mm from the shelf and walls, its own geometries 1 mm apart.
 
-    The true clearance, every 20 ms against the true structure, finds them 2 cm into it,
-    and the run fails on it; the part itself keeps its 1 cm.
+    The planes are known here, and the structure's boxes stand where they truly are: the
+    true clearance, every 20 ms, keeps the collision tasks' safety distances (less a
+    control step's drift); the part keeps its 1 cm from the shelf.
     """
     smallest = run.smallest_clearance()
-    assert smallest["links_structure"] < -0.02
-    assert run.closest["links_structure"][0].startswith("gripper_right_fingertip")
-    assert run.closest["links_structure"][1] == "structure_shelf"
+    assert smallest["links_structure"] > 0.0029
+    assert smallest["self"] > 0.0009
     assert 0.009 < smallest["part_structure"] < 0.011
-    collisions = [f for f in run.failures() if f.startswith("collision (links–structure)")]
-    assert len(collisions) == 1 and "structure_shelf" in collisions[0]
-    assert run.summary()["passed"] is False
+    assert run.summary()["passed"] is True
 
 
 def test_the_feet_do_not_move_and_the_centre_of_mass_stays_inside(run: HumanoidResult) -> None:
@@ -178,9 +188,9 @@ def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path)
     """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is False and summary["scenario"] == "humanoid"
-    assert [f for f in summary["failures"] if not f.startswith("collision (")] == []
-    assert summary["closest_pairs"]["links_structure"][1] == "structure_shelf"
+    assert summary["passed"] is True and summary["scenario"] == "humanoid"
+    assert summary["failures"] == []
+    assert summary["closest_pairs"]["links_structure"][1].startswith("structure_")
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
     pngs = {"distances.png", "part_path.png", "joints.png", "balance.png"}
@@ -208,11 +218,7 @@ def test_bad_settings_are_named() -> None:
 def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """A run too short to place the part exits 1 with its failures; a sensor option exits 2.
-
-    (The fixtures' runs, 6 s, fail on their collisions only: the command's exit 1 is the
-    same verdict.)
-    """
+    """A run too short to place the part exits 1 with its failures; a sensor option exits 2."""
     out = tmp_path / "humanoid"
     args = ["run", "humanoid", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]
     assert main(args) == 1

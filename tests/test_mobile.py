@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _helpers import assert_camera_run_placed_the_part, placement_failures
+from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
 
 import taskqp as tq
 from taskqp.cli import main
@@ -54,7 +54,7 @@ def test_tiago_holds_the_part_on_a_planar_base_with_its_fingers_locked() -> None
 
 def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileResult) -> None:
     """Every sub-task ends within 1 mm, with the base 0.5 m or more from where it stood."""
-    assert placement_failures(run) == []
+    assert run.failures() == []
     assert run.displacement > 0.5
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
@@ -85,31 +85,42 @@ def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) 
     space of the levels above (``test_projector.py``).
     """
     assert projector_run.sideways < 1e-9
-    assert placement_failures(projector_run) == []
+    assert projector_run.failures() == []
 
 
-def test_the_verdict_finds_the_hand_in_the_shelf(run: MobileResult) -> None:
-    """TIAGo's hand encloses the part (10 cm out of its tool frame): it enters the shelf.
+def test_the_hand_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() -> None:
+    """Held 25 cm out of the tool frame, the part's faces lead the hand's.
 
-    Its safety box and its fingers reach 8 cm and more past the part's shelf face; the
-    true clearance finds the box 8 cm into the shelf and the run fails on it, while the
-    part itself keeps its 1 cm.
+    The hand ends 2.2 cm short of the shelf face and 6.5 cm short of wall 1's; toward
+    wall 2 the little finger passes the part's face, by less than the 7 cm the part keeps
+    from it. (Held 10 cm out, inside the hand, the hand's safety box entered the shelf by
+    8 cm.)
+    """
+    reach = reach_past_the_part(mobile_robot(), "hand_")
+    assert reach["+z"] < -0.02 and reach["+x"] < -0.06
+    assert 0.0 < reach["-y"] < 0.07 - 0.01
+
+
+def test_the_robot_keeps_clear_of_the_true_structure_and_of_itself(run: MobileResult) -> None:
+    """Level 0 keeps the robot 3 mm from the structure where it truly is (known planes).
+
+    The self pairs keep their 1 mm (those under 5 mm at home are not in the list); the
+    part keeps its 1 cm from the shelf.
     """
     smallest = run.smallest_clearance()
-    assert smallest["links_structure"] < -0.07
-    assert run.closest["links_structure"] == ("hand_safety_box_0", "structure_shelf")
+    assert smallest["links_structure"] > 0.0029
+    assert smallest["self"] > 0.0009
     assert 0.009 < smallest["part_structure"] < 0.011
-    assert any(f.startswith("collision (links–structure)") for f in run.failures())
-    assert run.summary()["passed"] is False
+    assert run.summary()["passed"] is True
 
 
 def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -> None:
     """``summary.json`` carries the base's figures and the verdict; the plots are PNGs."""
     files = run.write(tmp_path)
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is False and summary["scenario"] == "mobile"
-    assert [f for f in summary["failures"] if not f.startswith("collision (")] == []
-    assert summary["closest_pairs"]["links_structure"] == ["hand_safety_box_0", "structure_shelf"]
+    assert summary["passed"] is True and summary["scenario"] == "mobile"
+    assert summary["failures"] == []
+    assert summary["closest_pairs"]["links_structure"][1].startswith("structure_")
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert summary["base_displacement_m"] == pytest.approx(run.displacement)
     pngs = {"distances.png", "part_path.png", "joints.png", "base.png"}

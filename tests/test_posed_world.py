@@ -84,11 +84,11 @@ def test_obstacles_of_the_robot_are_not_posed_as_the_robot() -> None:
     level does) would otherwise stand, as the robot, where the planes are believed, and hide
     the true ones behind returns the self filter drops.
     """
-    from taskqp.sims.structure import THICKNESS, add_structure
+    from taskqp.sims.structure import add_structure
 
     robot = humanoid.humanoid_robot()
     corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
-    add_structure(robot, corner.believed, THICKNESS)
+    add_structure(robot, corner.believed, corner.structure)
     assert robot.collision.obstacles  # the believed shelf and walls
     world = PosedWorld(robot, corner, humanoid.CAMERA, PART)
     bodies = {world.model.body(b).name for b in range(world.model.nbody)}

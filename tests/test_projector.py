@@ -11,6 +11,7 @@ import taskqp as tq
 from taskqp import _kernels
 from taskqp.schemes import SchemeConfig
 from taskqp.schemes.projector import (
+    BoundRows,
     DampedInverse,
     Saturation,
     SplitRows,
@@ -292,6 +293,33 @@ def test_the_compiled_step_is_the_numpy_lines(lwr4: tq.Robot, harsh: bool) -> No
         else:
             scale = max(1.0, np.abs(plain).max())
             np.testing.assert_allclose(compiled, plain, rtol=0, atol=1e-12 * scale, err_msg=seed)
+
+
+def test_a_step_that_crosses_a_bound_stops_at_the_bound_itself() -> None:
+    """``BoundRows.crossings``: the fraction of a step at which each row reaches its bound.
+
+    The row then stands on its bound to rounding (not ``feasibility_tol`` past it, where
+    rounding put it past the tolerance and the level was reported unmet); a row the
+    tolerance lets stand just past its bound stops where it stands (fraction 0).
+    """
+    rng = np.random.default_rng(3)
+    m = 200
+    lower = rng.normal(size=m)
+    upper = lower + rng.uniform(0.1, 2.0, size=m)
+    stacked = Rows(np.eye(m, NV), lower, upper, np.ones(m))
+    bounds = BoundRows(split_rows(stacked, np.array([m], dtype=np.intp)), [0])
+    before = rng.uniform(lower, upper)
+    down = rng.random(m) < 0.5
+    after = np.where(down, lower - rng.uniform(0.01, 3.0, m), upper + rng.uniform(0.01, 3.0, m))
+    fraction = bounds.crossings(before, after, np.ones(m, dtype=bool))
+    assert np.all((fraction > 0) & (fraction < 1))
+    reached = before + fraction * (after - before)
+    bound = np.where(down, lower, upper)
+    np.testing.assert_allclose(reached, bound, rtol=0, atol=4 * np.finfo(float).eps * 4)
+    # just past a bound, within the tolerance: the step stops there
+    tol = SchemeConfig().feasibility_tol
+    past = np.where(down, lower - 0.5 * tol, upper + 0.5 * tol)
+    assert np.all(bounds.crossings(past, after, np.ones(m, dtype=bool)) == 0.0)
 
 
 @pytest.mark.parametrize("past", [first_past, compiled_first_past])

@@ -79,7 +79,8 @@ def test_turns_the_elbow_away_from_wall_2(kinematic) -> None:
     from taskqp.sims.structure import with_structure
 
     jm = kinematic.joint_motion
-    truth = with_structure(tq.robots.load("lwr4"), kinematic.corner.true)
+    corner = kinematic.corner
+    truth = with_structure(tq.robots.load("lwr4"), corner.true, corner.structure)
 
     def elbow_to_wall2(q: np.ndarray) -> float:
         truth.update(q)

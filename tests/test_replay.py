@@ -53,7 +53,7 @@ def _scene(robot: tq.Robot) -> replay.Replay:
     local = np.c_[grid.reshape(-1, 2), np.zeros(400)]  # on the true shelf's top
     cloud = (local @ corner.true.rotation.T + corner.true.translation).astype(np.float32)
     objects: list[replay.SceneObject] = [
-        *replay.structure(corner, 0.03),
+        *replay.structure(corner),
         replay.Polyline("path", np.c_[np.linspace(0.3, 0.5, 5), np.zeros((5, 2))], 0x000000),
         replay.PlaneTrack(
             "shelf_measured", times[:3], (shelf, None, shelf), face, (0.3, 0.3), 0xD62728

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import taskqp as tq
-from taskqp.sims.corner import make_corner
+from taskqp.sims.corner import Structure, make_corner
 from taskqp.sims.scenario import approach
 from taskqp.sims.sensing import SensingConfig, run_sensing
 from taskqp.sims.structure import (
@@ -27,7 +27,7 @@ def runs() -> dict[int, tq.sims.sensing.SensingResult]:
 
 def test_pair_categories_split_every_pair_once() -> None:
     """Each pair of the robot with the structure is in one category; the part's 3 are its own."""
-    robot = with_structure(tq.robots.load("lwr4"), make_corner(0.1, 10.0, 0).true)
+    robot = with_structure(tq.robots.load("lwr4"), make_corner(0.1, 10.0, 0).true, Structure())
     categories = pair_categories(robot)
     every = sorted(k for pairs in categories.values() for k in pairs)
     assert every == list(range(len(robot.collision.pair_names)))
@@ -92,7 +92,7 @@ def test_seed_1_target_leaves_no_posture_3_mm_clear_of_the_robot_itself() -> Non
         robot.update(robot.integrate(tq.solve(robot, limits).qdot, 4e-3))
     for task in subtasks.values():
         assert np.max(np.abs(task.distance(robot) - task.target)) < 1e-6
-    truth = with_structure(robot, corner.true)
+    truth = with_structure(robot, corner.true, corner.structure)
     self_pairs = set(pair_categories(truth)["self"])
 
     def self_clearance(q: np.ndarray) -> float:

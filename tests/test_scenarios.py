@@ -8,7 +8,6 @@ import pytest
 
 import taskqp as tq
 from taskqp.sims import SensingConfig, run_sensing
-from taskqp.sims.world import structure_boxes
 
 FAST = {"dt": 5e-3, "resolution": (40, 30), "duration": 6.0}
 # Kinect noise at the default 80×60 image: at 40×30 the shelf estimate is biased by ~2.5 mm
@@ -18,7 +17,7 @@ NOISY = {**FAST, "resolution": (80, 60)}
 def closest_to_true_structure(result: tq.sims.SensingResult, every: int = 10) -> float:
     """Smallest distance [m] from any robot geometry (part included) to the true structure."""
     robot = tq.robots.load("lwr4")
-    for name, (centre, half) in structure_boxes().items():
+    for name, (centre, half) in result.corner.structure.boxes().items():
         robot.collision.add_box(name, 2 * half, result.corner.true * pin.SE3(np.eye(3), centre))
     closest = np.inf
     for q in result.q[::every]:

@@ -57,8 +57,9 @@ row held:
 2. holds at its bound a row past it both at ``q̇`` and at ``q̇'`` (a joint or distance
    pushed back out, or a level's bound that the levels above already exceed), the one
    farthest past, of the highest level, and goes back to 1;
-3. otherwise finds ``s``, the fraction of the step at which the first row leaves its
-   bounds (1 if none does): SNS's task scaling factor. The step of largest ``s`` so far is
+3. otherwise finds ``s``, the fraction of the step at which the first row reaches the
+   bound it would pass (1 if none does; 0 for a row already past it, within the
+   tolerance): SNS's task scaling factor. The step of largest ``s`` so far is
    kept. If ``s < 1``, the row reached first, SNS's most critical one, is *saturated*: held
    at that bound, and back to 1;
 4. keeps ``q̇ + s (q̇' − q̇)`` and ``P'`` of the step kept.
@@ -326,18 +327,20 @@ class BoundRows:
         """The bound of row ``k`` that ``value`` is past (its lower one if below it)."""
         return float(self.lower[k] if value[k] < self.lower[k] else self.upper[k])
 
-    def crossings(self, before: _F64, after: _F64, crossing: NDArray[np.bool_], tol: float) -> _F64:
-        """Per row, the fraction of a step where it leaves its bounds (± ``tol``).
+    def crossings(self, before: _F64, after: _F64, crossing: NDArray[np.bool_]) -> _F64:
+        """Per row, the fraction of a step at which it reaches the bound it goes past.
 
-        ``crossing``: the rows within them before the step and past them after it; ``inf``
-        for the others.
+        ``crossing``: the rows within their bounds (to the tolerance) before the step and
+        past them after it; ``inf`` for the others. A row the tolerance lets stand just past
+        its bound stops where it stands (fraction 0). The step stops at the bound itself,
+        not at the tolerance's edge, which rounding would cross.
         """
         change = after - before
         over = crossing & (after > self.upper)
         under = crossing & (after < self.lower)
         fraction = np.full(self.size, np.inf)
-        fraction[over] = (self.upper + tol - before)[over] / change[over]
-        fraction[under] = (self.lower - tol - before)[under] / change[under]
+        fraction[over] = (np.maximum(self.upper, before) - before)[over] / change[over]
+        fraction[under] = (np.minimum(self.lower, before) - before)[under] / change[under]
         return fraction
 
     def saturation(self, rows: Sequence[int], scale: float) -> Saturation:
@@ -399,7 +402,7 @@ def saturated_step(
         if still_past.any():  # held at its bound first: no shorter step meets it
             k = bounds.farthest_past(excess, still_past)
         else:
-            fraction = bounds.crossings(value, result[2], in_force & ~past_before & past_after, tol)
+            fraction = bounds.crossings(value, result[2], in_force & ~past_before & past_after)
             scale = min(1.0, float(fraction.min()))
             if best is None or scale > best[0]:
                 best = scale, result, list(held)

@@ -38,7 +38,7 @@ from .corner import MATES, Corner, part_target
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
 from .scenario import SUBTASKS, Releases
-from .structure import closest_pairs
+from .structure import add_structure, closest_pairs, move_structure, structure_avoidance
 
 CLEARANCE_PERIOD = 0.02
 """How often a whole-body run's true clearance is computed after it [s] (50 Hz)."""
@@ -304,24 +304,37 @@ def assemble(
 ) -> Assembly:
     """The run: the approach under ``level_zero``, then the sub-tasks and ``below``.
 
-    Level 0 is built anew after the approach (contacts held where it left them), then come
-    the three sub-tasks, one level each, then the levels ``below``. With
-    :attr:`AssemblyConfig.sensor`, the sub-tasks start on the believed planes and the
+    Level 0 is built anew after the approach (contacts held where it left them), with the
+    structure's collision task (:func:`~taskqp.sims.structure.structure_avoidance`: the
+    robot and the part 3 mm clear of the shelf and walls); then come the three sub-tasks,
+    one level each, then the levels ``below``. The approach is planned on the believed
+    corner, its structure's boxes the obstacles of its level 0, whatever the planes.
+    With :attr:`AssemblyConfig.sensor`, the sub-tasks start on the believed planes and the
     ``camera`` measures them (its gaze, one of the levels ``below``, also turns the camera
-    to the corner during the approach); otherwise they hold the true planes.
+    to the corner during the approach); once the camera sees the three planes the boxes
+    move to the measured corner and the collision task is switched on, as in the arm's
+    sensor loop. Otherwise the sub-tasks hold the true planes, and the boxes stand at the
+    true corner from the loop's start.
 
     Raises:
         InvalidInput: ``config.sensor`` is set and the run gives no ``camera``.
     """
     if config.sensor is not None and camera is None:
         raise InvalidInput("sensor: expected a run with a camera (this robot's run has none)")
-    look = [camera.gaze] if config.sensor is not None and camera is not None else []
-    approach_steps = approach(robot, corner, level_zero(robot), config, look)
-    first = level_zero(robot)
+    measured = config.sensor is not None
+    look = [camera.gaze] if measured and camera is not None else []
+    add_structure(robot, corner.believed, corner.structure)
+    first = [*level_zero(robot), structure_avoidance(robot)]
+    approach_steps = approach(robot, corner, first, config, look)
+    avoidance = structure_avoidance(robot)
+    first = [*level_zero(robot), avoidance]
     part = robot.part if robot.part is not None else PART
-    planes = "believed" if config.sensor is not None else "true"
-    subtasks = plane_subtasks(corner, config, part, planes)
+    subtasks = plane_subtasks(corner, config, part, "believed" if measured else "true")
     stack = Stack([first, *([t] for t in subtasks.values()), *(list(lv) for lv in below)])
+    if measured:
+        stack.disable(avoidance)  # until the camera has measured where the structure is
+    else:
+        move_structure(robot, corner.true, corner.structure)  # known: where it truly is
     releases = Releases(
         stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
     )
@@ -338,6 +351,7 @@ def assemble(
             stack,
             (config.calib_trans, config.calib_rot),
             config.seed,
+            avoidance,
         )
     log = closed_loop(robot, stack, subtasks, releases, config, progress, sensing)
     truth = plane_subtasks(corner, config, part, "true")

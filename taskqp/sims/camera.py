@@ -25,13 +25,12 @@ from ..robots.description import PartGeometry
 from ..sensors import DepthSensor, Intrinsics, Noise
 from ..sensors.depth import check_resolution
 from ..stack import Stack
-from ..tasks import Gaze, PlaneToPlane
+from ..tasks import CollisionAvoidance, Gaze, PlaneToPlane
 from .corner import Corner
 from .feedback import PlaneFeedback, replay_beliefs, structure_tracker
 from .perception import Perception
 from .posed_world import ROBOT_GROUP, SENSOR_GEOMGROUP, PosedWorld
 from .scenario import Releases
-from .structure import THICKNESS
 
 
 @dataclass
@@ -56,9 +55,9 @@ class SensorSettings:
         search_points: The plane search's share of a frame (None: every point).
         smoothing: Weight of a new frame in each plane's estimate (1: no smoothing).
         max_gap: How far a face's footprint may stop short of the face it meets [m]
-            (:func:`~taskqp.sims.feedback.structure_tracker`): Talos's right arm and the
-            part hide the lower edge of wall 1 from its head, by up to 16 cm at 10 cm /
-            10° (seed 2).
+            (:func:`~taskqp.sims.feedback.structure_tracker`): the held part and the arm
+            hide the lower edge of a wall from the head, by up to 28.5 cm (TIAGo's wall 2
+            at 10 cm / 10°, seed 7, when the approach ends).
         cloud_points: Keep at most this many points of each depth frame, evenly spread,
             in :attr:`SensingRecord.clouds` (for a replay, :mod:`taskqp.replay`; 0: none).
 
@@ -78,7 +77,7 @@ class SensorSettings:
     min_inliers: int = 40
     search_points: int | None = 4800
     smoothing: float = 0.3
-    max_gap: float = 0.25
+    max_gap: float = 0.30
     cloud_points: int = 0
 
     def __post_init__(self) -> None:
@@ -147,6 +146,9 @@ class SensorLoop:
         calibration: ``(translation [m], rotation [deg])`` of the calibration error the
             tracker's window allows for.
         seed: Seeds the sensor's noise and the extraction.
+        avoidance: The run's collision task against the structure's boxes (None: none).
+            Once the three planes are seen, the boxes move to the measured corner and the
+            task is switched on (:class:`~taskqp.sims.feedback.PlaneFeedback`).
     """
 
     def __init__(
@@ -161,8 +163,9 @@ class SensorLoop:
         stack: Stack,
         calibration: tuple[float, float],
         seed: int,
+        avoidance: CollisionAvoidance | None = None,
     ):
-        self.world = PosedWorld(robot, corner, camera.frame, part, THICKNESS)
+        self.world = PosedWorld(robot, corner, camera.frame, part)
         width, height = settings.resolution
         sensor = DepthSensor(
             self.world.model,
@@ -192,9 +195,8 @@ class SensorLoop:
             settings.smoothing,
             settings.max_gap,
         )
-        # no collision task against the structure here: the feedback moves no boxes
         self.feedback = PlaneFeedback(
-            tracker, subtasks, releases, camera.gaze, robot, stack, None, THICKNESS
+            tracker, subtasks, releases, camera.gaze, robot, stack, avoidance, corner.structure
         )
         self.subtasks = subtasks
         self.period = 1.0 / settings.rate

@@ -3,12 +3,14 @@
 The controller believes the corner is at its nominal pose; the true corner differs by a
 calibration error (translation up to 10 cm, rotation up to ±10° in the paper, §4). Targets
 are defined in the believed frame; only a sensor, or here the kinematic loop, sees the truth.
+The planes are faces of three boxes (:class:`Structure`), of one size wherever the corner
+stands.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -35,11 +37,53 @@ MATES = {"shelf": ("+z", 3, 0.01), "wall1": ("+x", 2, 0.02), "wall2": ("-y", 1, 
 
 
 @dataclass(frozen=True)
+class Structure:
+    """The sizes of the shelf and the two walls whose faces are the corner's planes [m].
+
+    In the corner frame the free region is ``x < 0, y < 0, z > 0``: the shelf's top is the
+    plane ``z = 0``, wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``. The shelf
+    reaches ``depth`` from wall 1 and ``width`` from wall 2; the walls rise ``height`` above
+    it; each is ``thickness`` thick. The defaults are the arms' scenarios' structure.
+
+    Raises:
+        InvalidParameter: A size is not a finite number > 0.
+    """
+
+    thickness: float = 0.03
+    depth: float = 0.35
+    width: float = 0.5
+    height: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in ("thickness", "depth", "width", "height"):
+            object.__setattr__(self, name, check_positive(name, getattr(self, name), unit="m"))
+
+    def boxes(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+        """Centre and half sizes of the shelf and the two walls, in the corner frame [m]."""
+        t, D, W, H = self.thickness, self.depth, self.width, self.height
+        return {
+            "shelf": (
+                np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
+                np.array([(D + t) / 2, (W + t) / 2, t / 2]),
+            ),
+            "wall1": (
+                np.array([t / 2, -(W - t) / 2, (H - t) / 2]),
+                np.array([t / 2, (W + t) / 2, (H + t) / 2]),
+            ),
+            "wall2": (
+                np.array([-D / 2, t / 2, (H - t) / 2]),
+                np.array([D / 2, t / 2, (H + t) / 2]),
+            ),
+        }
+
+
+@dataclass(frozen=True)
 class Corner:
-    """The corner's believed and true placements and its three planes."""
+    """The corner's believed and true placements, its three planes and its boxes' sizes."""
 
     believed: pin.SE3
     true: pin.SE3
+    structure: Structure = field(default_factory=Structure)
 
     def planes(self, which: str = "true") -> dict[str, Plane]:
         """The three planes (world frame) of the believed or the true corner."""

@@ -20,7 +20,7 @@ from ..geometry.plane import Plane
 from ..robot import Robot
 from ..stack import Stack
 from ..tasks import CollisionAvoidance, Gaze, PlaneToPlane
-from .corner import Corner, corner_from_planes
+from .corner import Corner, Structure, corner_from_planes
 from .perception import Percept
 from .scenario import SUBTASKS, Releases
 from .structure import move_structure
@@ -71,7 +71,7 @@ class PlaneFeedback:
         robot: The robot whose collision scene holds the structure's boxes.
         stack: The stack, in which ``avoidance`` is switched on at that moment.
         avoidance: The collision task against the structure, or None for none.
-        thickness: The structure's thickness [m].
+        structure: The sizes of the structure's boxes, moved to the measured corner.
 
     Attributes:
         held: Per sub-task, ``(step, plane)``: the plane it holds from that step on; the
@@ -94,7 +94,7 @@ class PlaneFeedback:
         robot: Robot,
         stack: Stack,
         avoidance: CollisionAvoidance | None,
-        thickness: float,
+        structure: Structure,
     ):
         self.tracker = tracker
         self.subtasks = subtasks
@@ -103,7 +103,7 @@ class PlaneFeedback:
         self.robot = robot
         self.stack = stack
         self.avoidance = avoidance
-        self.thickness = thickness
+        self.structure = structure
         self.held: dict[str, list[tuple[int, Plane]]] = {
             name: [(0, task.plane)] for name, task in subtasks.items()
         }
@@ -132,7 +132,7 @@ class PlaneFeedback:
             seen = corner_from_planes(*(tracked[n].plane for n in SUBTASKS))
             self.gaze.set_target(seen.translation)
             if self.avoidance is not None:
-                move_structure(self.robot, seen, self.thickness)
+                move_structure(self.robot, seen, self.structure)
                 self.stack.enable(self.avoidance)
 
     def lost(self, steps: int) -> dict[str, NDArray[np.bool_]]:

@@ -5,9 +5,10 @@ Talos holds the paper's part (a 12 × 6 × 4 cm box) in its right gripper and br
 structure, in strict priority:
 
 0. both feet held (6-D contacts), the joint and velocity limits, the centre of mass inside
-   the feet's polygon (1 cm in), the right arm and gripper 1 cm clear of the body, and
-   every other pair of the robot's own geometries, the held part's box among them, 1 mm
-   apart;
+   the feet's polygon (1 cm in), the right arm and gripper 1 cm clear of the body, every
+   other pair of the robot's own geometries, the held part's box among them, 1 mm apart,
+   and the robot and the part 3 mm clear of the shelf and walls
+   (:func:`~taskqp.sims.assembly.assemble` adds that task);
 1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance): the paper's
    plane-to-plane sub-tasks, released at 0, 2 and 4 s as in its Fig. 4;
 4. the head's camera looking at the corner (gaze);
@@ -47,7 +48,7 @@ from ..tasks import (
 )
 from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
 from .camera import Camera
-from .corner import Corner, calibration_error
+from .corner import Corner, Structure, calibration_error
 from .structure import self_avoidance
 
 FEET = ("left_sole_link", "right_sole_link")
@@ -57,11 +58,19 @@ FOOTPRINT = np.array(
 """A sole's corners in its frame [m]: Talos's foot is about 20 × 12 cm around the ankle."""
 HAND = "gripper_right_base_link"
 CAMERA = "rgbd_optical_frame"
-PART_IN_HAND = pin.SE3(pin.utils.rotate("x", math.pi), np.array([0.0, 0.0, -0.10]))
-"""The part frame in the gripper's: 10 cm out of the palm, its z axis along the palm's normal."""
-NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.50, -0.38, 0.82]))
+PART_IN_HAND = pin.SE3(pin.utils.rotate("x", math.pi), np.array([0.0, 0.0, -0.14]))
+"""The part frame in the gripper's: 14 cm out of the palm, its z axis along the palm's
+normal. The fingertips then end 8 mm short of the part's shelf face and the gripper 9 mm
+short of its wall-1 face; toward wall 2 the gripper's motor passes the part's face by
+5.5 cm, inside the 7 cm the part keeps from that wall."""
+NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.50, -0.50, 0.82]))
 """The believed corner: the shelf top at z = 0.82 m (table height), wall 1 to the right of
-the part (y = −0.38 m), wall 2 in front of it (x = 0.50 m), normals toward the robot."""
+the part (y = −0.50 m, outside the right hand's place at half sitting, y = −0.43 m), wall 2
+in front of it (x = 0.50 m), normals toward the robot."""
+STRUCTURE = Structure(width=0.30)
+"""The shelf and walls in front of Talos: the shelf 30 cm from wall 2 toward the robot, so
+that its near edge stands 20 cm in front of the hips (x = 0.20 m) and wall 1 ends there,
+in front of the right shoulder; the arms' 50 cm would reach the hips."""
 ARM = ("arm_right", "gripper_right", "wrist_right")
 BODY = ("base_link", "torso", "leg", "head")
 """The geometries of the right arm, and those of the body it must stay clear of by 1 cm;
@@ -82,7 +91,9 @@ def humanoid_robot() -> Robot:
 def make_humanoid_corner(translation: float, rotation_deg: float, seed: int) -> Corner:
     """The believed corner in front of Talos, and the true one off by a calibration error."""
     return Corner(
-        NOMINAL_CORNER, NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed)
+        NOMINAL_CORNER,
+        NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed),
+        STRUCTURE,
     )
 
 

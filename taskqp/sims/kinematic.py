@@ -24,7 +24,6 @@ from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
 from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
 from .structure import (
-    THICKNESS,
     add_structure,
     check_approach,
     self_avoidance,
@@ -69,7 +68,7 @@ def paper_stack(
     # level 0: the limits; the robot, its tool and the part 3 mm clear of the true structure
     # (known here, as the planes are) and 1 mm clear of themselves, as in the sensor loop
     if not any(name.startswith("structure_") for name in robot.collision.obstacles):
-        add_structure(robot, corner.true, THICKNESS)
+        add_structure(robot, corner.true, corner.structure)
     levels: list[list] = [
         [
             JointLimits(robot),

@@ -4,8 +4,10 @@ TIAGo holds the paper's part in its gripper and brings it to 1, 2 and 7 cm of a 
 two walls about 1.8 m in front of it, beyond its arm's reach: its base and its arm move in
 one stack, in strict priority:
 
-0. the joint and velocity limits (the base at most 0.5 m/s and 1 rad/s), and no sideways
-   motion of the base (a differential drive: the planar joint's lateral speed is 0);
+0. the joint and velocity limits (the base at most 0.5 m/s and 1 rad/s), no sideways
+   motion of the base (a differential drive: the planar joint's lateral speed is 0), and
+   the robot and the part 3 mm clear of the shelf and walls
+   (:func:`~taskqp.sims.assembly.assemble` adds that task);
 1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance), released at
    0, 2 and 4 s as in the paper's Fig. 4;
 4. with the camera, its gaze at the corner;
@@ -41,8 +43,11 @@ from .corner import Corner, calibration_error
 HAND = "arm_tool_link"
 CAMERA = "xtion_depth_optical_frame"
 """The head's depth camera (an Xtion's optical frame: z along its axis, x right, y down)."""
-PART_IN_HAND = pin.SE3(np.eye(3), np.array([0.10, 0.0, 0.0]))
-"""The part frame in the tool's: 10 cm along the tool's x axis."""
+PART_IN_HAND = pin.SE3(pin.utils.rotate("x", math.pi / 2), np.array([0.25, -0.04, 0.0]))
+"""The part frame in the tool's: 25 cm along the tool's x axis and 4 cm along −y, its y
+axis along the tool's z. The hand then ends 2.2 cm short of the part's shelf face and
+6.5 cm short of its wall-1 face; toward wall 2 the little finger passes the part's face by
+5.4 cm, inside the 7 cm the part keeps from that wall."""
 NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([1.80, -0.30, 0.70]))
 """The believed corner: the shelf top at z = 0.70 m, wall 1 to the right of the part
 (y = −0.30 m), wall 2 in front of it (x = 1.80 m, beyond the arm's reach from the start)."""

@@ -32,7 +32,7 @@ from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
 from .corner import Corner
-from .world import STRUCTURE_GROUP, structure_boxes
+from .world import STRUCTURE_GROUP
 
 MUJOCO_MESH_FILES = (".stl", ".obj", ".msh")
 """The mesh files MuJoCo reads: a geometry from one is the file's mesh, as on disk."""
@@ -55,11 +55,11 @@ class PosedWorld:
 
     Args:
         robot: The robot (its model and collision geometries are read, not changed).
-        corner: Believed and true corner (the world holds the true one).
+        corner: Believed and true corner (the world holds the true one, of its structure's
+            sizes).
         camera: The frame of the depth sensor (z along the optical axis, x right, y down:
             a ROS optical frame).
         part: The part the robot holds, a box at its frame (None: none).
-        thickness: Thickness of the shelf and walls [m].
 
     Attributes:
         model: The compiled MuJoCo model (the site ``"sensor"`` at ``camera``).
@@ -69,7 +69,6 @@ class PosedWorld:
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot` or ``corner`` not a
             :class:`~taskqp.sims.Corner`.
         InvalidFrame: The robot has no frame ``camera`` or the part's frame.
-        InvalidParameter: ``thickness`` is not a finite number > 0.
         InvalidInput: A collision geometry is of a kind this world cannot show (the error
             names it and the kinds it can), or MuJoCo cannot read its mesh file.
     """
@@ -80,7 +79,6 @@ class PosedWorld:
         corner: Corner,
         camera: str,
         part: PartGeometry | None = None,
-        thickness: float = 0.03,
     ):
         check_type("robot", robot, Robot, "a taskqp.Robot")
         check_type("corner", corner, Corner, "a taskqp.sims.Corner")
@@ -117,7 +115,7 @@ class PosedWorld:
             group=STRUCTURE_GROUP,
         )
         T = corner.true
-        for name, (centre, half) in structure_boxes(check_positive("thickness", thickness)).items():
+        for name, (centre, half) in corner.structure.boxes().items():
             world.add_geom(
                 name=name,
                 type=mujoco.mjtGeom.mjGEOM_BOX,

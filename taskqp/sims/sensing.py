@@ -67,7 +67,6 @@ from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
 from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
 from .structure import (
-    THICKNESS,
     add_structure,
     check_approach,
     self_avoidance,
@@ -244,7 +243,7 @@ def sensing_stack(robot: Robot, corner: Corner, cfg: SensingConfig) -> SensingSt
     avoidance: CollisionAvoidance | None = None
     top: list = [JointLimits(robot), VelocityLimits(robot)]
     if cfg.collision:
-        add_structure(robot, corner.believed, THICKNESS)
+        add_structure(robot, corner.believed, corner.structure)
         avoidance = structure_avoidance(robot)
         top.append(avoidance)
     top.append(self_avoidance(robot))  # the robot's own geometry: true, on from the start
@@ -282,7 +281,7 @@ def run_sensing(
     robot = cfg.load_robot()
     description, part = assembly_arm(robot)
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
-    world = World(description, corner, THICKNESS, cfg.occluders)
+    world = World(description, corner, cfg.occluders)
     approach(robot, corner, cfg.approach_standoff)
     check_approach(robot, corner)  # refuses to start in contact
     width, height = cfg.resolution
@@ -304,7 +303,7 @@ def run_sensing(
         corner, cfg.calib_trans, cfg.calib_rot, cfg.min_inliers, cfg.plane_smoothing
     )
     feedback = PlaneFeedback(
-        tracker, subtasks, releases, built.gaze, robot, stack, built.avoidance, THICKNESS
+        tracker, subtasks, releases, built.gaze, robot, stack, built.avoidance, corner.structure
     )
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     steps = log.times.size

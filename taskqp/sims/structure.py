@@ -23,14 +23,10 @@ from ..exceptions import TaskQPError
 from ..robot import Robot
 from ..robots.build import assembly_arm
 from ..tasks import CollisionAvoidance
-from .corner import Corner
-from .world import structure_boxes
+from .corner import Corner, Structure
 
 CLEARANCE_RANGE = 0.1
 """Clearances are resolved up to this distance [m]; a larger one is recorded as this value."""
-
-THICKNESS = 0.03
-"""Thickness of the scenarios' shelf and walls [m]."""
 
 STRUCTURE_SAFETY_DISTANCE = 0.003
 """Safety distance of the robot, its tool and the held part from the structure [m].
@@ -52,38 +48,38 @@ short of wall 2.
 
 
 def _structure_placements(
-    corner_frame: pin.SE3, thickness: float
+    corner_frame: pin.SE3, structure: Structure
 ) -> list[tuple[str, pin.SE3, NDArray[np.float64]]]:
     """``(geometry name, placement in the world, half sizes)`` of each structure box."""
     R, p = corner_frame.rotation, corner_frame.translation
     return [
         (f"structure_{name}", pin.SE3(R, p + R.dot(centre)), half)
-        for name, (centre, half) in _boxes(thickness).items()
+        for name, (centre, half) in _boxes(structure).items()
     ]
 
 
 @functools.cache
-def _boxes(thickness: float) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-    """:func:`structure_boxes` of a thickness, computed once (read-only)."""
-    boxes = structure_boxes(thickness)
+def _boxes(structure: Structure) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """:meth:`Structure.boxes <taskqp.sims.corner.Structure.boxes>`, computed once (read-only)."""
+    boxes = structure.boxes()
     for centre, half in boxes.values():
         centre.setflags(write=False)
         half.setflags(write=False)
     return boxes
 
 
-def add_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> list[str]:
+def add_structure(robot: Robot, corner_frame: pin.SE3, structure: Structure) -> list[str]:
     """Add the shelf and wall boxes at ``corner_frame`` as the robot's obstacles; their names."""
     names = []
-    for name, placement, half in _structure_placements(corner_frame, thickness):
+    for name, placement, half in _structure_placements(corner_frame, structure):
         robot.collision.add_box(name, 2 * half, placement)
         names.append(name)
     return names
 
 
-def move_structure(robot: Robot, corner_frame: pin.SE3, thickness: float) -> None:
+def move_structure(robot: Robot, corner_frame: pin.SE3, structure: Structure) -> None:
     """Move the structure boxes :func:`add_structure` added to ``corner_frame``."""
-    for name, placement, _half in _structure_placements(corner_frame, thickness):
+    for name, placement, _half in _structure_placements(corner_frame, structure):
         robot.collision.move_obstacle(name, placement)
 
 
@@ -144,8 +140,8 @@ def pair_categories(robot: Robot) -> dict[str, list[int]]:
     return out
 
 
-def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICKNESS) -> Robot:
-    """A second robot of the same model and geometry, with the structure at ``corner_frame``.
+def with_structure(robot: Robot, corner_frame: pin.SE3, structure: Structure) -> Robot:
+    """A second robot of the same model and geometry, with ``structure`` at ``corner_frame``.
 
     It has the robot's own geometries and self pairs (the pairs filtered out of the robot's
     list stay out) and none of its obstacles; the structure boxes are paired with every
@@ -170,7 +166,7 @@ def with_structure(robot: Robot, corner_frame: pin.SE3, thickness: float = THICK
         description=robot.description,
         part=robot.part,
     )
-    add_structure(twin, corner_frame, thickness)
+    add_structure(twin, corner_frame, structure)
     return twin
 
 
@@ -191,7 +187,7 @@ def closest_pairs(
 
     A category none of whose pairs came within :data:`CLEARANCE_RANGE` names no pair.
     """
-    truth = with_structure(robot, corner.true)
+    truth = with_structure(robot, corner.true, corner.structure)
     categories = pair_categories(truth)
     of_pair = {k: name for name, pairs in categories.items() for k in pairs}
     out = {name: np.full(len(q), CLEARANCE_RANGE) for name in categories}
@@ -233,7 +229,7 @@ def check_approach(robot: Robot, corner: Corner, clearance: float = 0.0) -> None
     Raises:
         ApproachInCollision: A pair is closer (the closest such pair is named).
     """
-    truth = with_structure(robot, corner.true)
+    truth = with_structure(robot, corner.true, corner.structure)
     truth.update(robot.q)
     closest = min(truth.collision.distances(), key=lambda d: d.distance)
     if closest.distance < clearance:

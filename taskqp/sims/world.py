@@ -2,9 +2,9 @@
 
 The arm's body tree comes from the same :class:`~taskqp.robots.ArmDescription` as the
 Pinocchio model (no second hand-written copy). The structure is the *true* corner: a shelf
-and two walls, boxes of a given thickness, static, in geom group 0 where the depth sensor
-sees them. The robot's geoms are in group 1 (the sensor does not see them), occluders in
-group 2.
+and two walls, the boxes of the corner's :class:`~taskqp.sims.corner.Structure`, static,
+in geom group 0 where the depth sensor sees them. The robot's geoms are in group 1 (the
+sensor does not see them), occluders in group 2.
 
 Joints are driven kinematically: each control step writes ``q`` and runs
 ``mj_kinematics``, as a joint-position interface at the 1 kHz FRI rate would; the
@@ -82,47 +82,9 @@ def _vec(v: ArrayLike) -> str:
     return " ".join(f"{float(x):.12g}" for x in np.asarray(v, dtype=float))
 
 
-def structure_boxes(
-    thickness: float = 0.03, depth: float = 0.35, width: float = 0.5, height: float = 0.5
-) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-    """Centre and half sizes of the shelf and the two walls, in the corner frame [m].
-
-    The free region is ``x < 0, y < 0, z > 0``: the shelf's top is the plane ``z = 0``,
-    wall 1 the plane ``x = 0``, wall 2 the plane ``y = 0``. The shelf reaches ``depth``
-    from wall 1 (toward the robot) and ``width`` from wall 2; the walls rise ``height``.
-
-    Raises:
-        InvalidParameter: A size is not a finite number > 0.
-    """
-    t, D, W, H = (
-        check_positive(name, value, unit="m")
-        for name, value in (
-            ("thickness", thickness),
-            ("depth", depth),
-            ("width", width),
-            ("height", height),
-        )
-    )
-    return {
-        "shelf": (
-            np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
-            np.array([(D + t) / 2, (W + t) / 2, t / 2]),
-        ),
-        "wall1": (
-            np.array([t / 2, -(W - t) / 2, (H - t) / 2]),
-            np.array([t / 2, (W + t) / 2, (H + t) / 2]),
-        ),
-        "wall2": (
-            np.array([-D / 2, t / 2, (H - t) / 2]),
-            np.array([D / 2, t / 2, (H + t) / 2]),
-        ),
-    }
-
-
 def world_mjcf(
     desc: ArmDescription,
     corner: Corner,
-    thickness: float = 0.03,
     occluders: Sequence[Occluder] = (),
 ) -> str:
     """MJCF text of the robot, the true corner structure, a floor and optional occluders.
@@ -130,7 +92,6 @@ def world_mjcf(
     Raises:
         InvalidType: ``desc`` is not an ArmDescription, ``corner`` not a Corner, or
             ``occluders`` not a collection of :class:`Occluder`.
-        InvalidParameter: ``thickness`` is not a finite number > 0.
     """
     check_type("desc", desc, ArmDescription, "a taskqp.robots.ArmDescription")
     check_type("corner", corner, Corner, "a taskqp.sims.Corner")
@@ -146,7 +107,7 @@ def world_mjcf(
         f'group="{STRUCTURE_GROUP}"/>',
         to_mjcf_body(desc),
     ]
-    for name, (centre, half) in structure_boxes(thickness).items():
+    for name, (centre, half) in corner.structure.boxes().items():
         lines.append(
             f'<geom name="{name}" type="box" pos="{_vec(T.act(centre))}" '
             f'quat="{_quat(T.rotation)}" size="{_vec(half)}" rgba="0.75 0.6 0.45 1" '
@@ -167,8 +128,8 @@ class World:
 
     Args:
         desc: The robot's parameter table.
-        corner: Believed and true corner (the world holds the true one).
-        thickness: Thickness of the shelf and walls [m].
+        corner: Believed and true corner (the world holds the true one, of its structure's
+            sizes).
         occluders: Boxes the sensor sees but the robot does not.
     """
 
@@ -176,10 +137,9 @@ class World:
         self,
         desc: ArmDescription,
         corner: Corner,
-        thickness: float = 0.03,
         occluders: Sequence[Occluder] = (),
     ):
-        self.xml = world_mjcf(desc, corner, thickness, occluders)
+        self.xml = world_mjcf(desc, corner, occluders)
         self.model = mujoco.MjModel.from_xml_string(self.xml)
         self.data = mujoco.MjData(self.model)
         self.corner = corner
