@@ -8,6 +8,16 @@ REVOLUTE = {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteU
 PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
 LINEAR = REVOLUTE | PRISMATIC
 """The joints whose configuration is a real number: integrating adds ``q̇ dt`` to it."""
+ROTATIONS = REVOLUTE | {
+    "JointModelRUBX",
+    "JointModelRUBY",
+    "JointModelRUBZ",
+    "JointModelRevoluteUnboundedUnaligned",
+}
+"""The joints that turn about one axis, bounded or not (unbounded: ``nq = 2``, ``nv = 1``)."""
+BASE_RATES = {"JointModelFreeFlyer": ((0, 1, 2), (3, 4, 5)), "JointModelPlanar": ((0, 1), (2,))}
+"""A base joint's translation and rotation rates, as offsets in its velocity (its own frame's
+``v`` then ``ω``)."""
 
 
 def is_one_of(joint: pin.JointModel, kinds: set[str]) -> bool:

@@ -224,27 +224,81 @@ _ODD_JOINTS = """<robot name="odd">
 """
 
 
-def test_joints_without_a_motion_bound_fall_back_to_a_fresh_broad_phase(tmp_path) -> None:
-    """A continuous joint on a tilted axis (nq = 2) and a prismatic one: exact distances.
+_FLOATING_LINK = """<robot name="loose">
+  <link name="base"/>
+  <link name="l1"><collision><geometry><box size="0.05 0.05 0.4"/></geometry></collision></link>
+  <link name="l2"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="floating"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.4"/></joint>
+</robot>
+"""
 
-    The cached skin's bound holds for revolute joints only; here every call runs a fresh
-    broad phase, and the distances with max_distance still equal brute force.
+
+def _walk_near_a_wall(robot: tq.Robot, hand: str, seed: int, steps: int = 40) -> tuple[int, int]:
+    """Small random steps with a wall 4 cm from ``hand``: the culled distances, brute force.
+
+    Returns the pairs found within reach over the walk and the broad phases it ran.
     """
-    path = tmp_path / "odd.urdf"
-    path.write_text(_ODD_JOINTS)
-    robot = tq.robots.load(path)
-    robot.collision.add_box(
-        "wall", [0.05, 1.0, 1.0], pin.SE3(np.eye(3), np.array([0.45, 0.0, 0.4]))
-    )
-    seen = 0
-    for _ in range(20):
-        q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+    rng = np.random.default_rng(seed)
+    robot.update(robot.home)
+    at = robot.frame_placement(hand).translation + np.array([0.04, 0.0, 0.0])
+    robot.collision.add_box("wall", [0.02, 0.6, 0.6], pin.SE3(np.eye(3), at))
+    scene = robot.collision
+    phases = []
+    broad = scene._broad_phase
+    scene._broad_phase = lambda *args: phases.append(1) or broad(*args)  # type: ignore[method-assign]
+    found = 0
+    for _ in range(steps):
+        step = 5e-4 * rng.normal(size=robot.nv)  # a control step's motion per joint
+        q = robot.integrate(step, 1.0)
         robot.update(np.clip(q, robot.model.lowerPositionLimit, robot.model.upperPositionLimit))
-        culled = {d.pair: d.distance for d in robot.collision.distances(max_distance=0.2)}
-        brute = {d.pair: d.distance for d in robot.collision.distances() if d.distance < 0.2}
+        culled = {d.pair: d.distance for d in scene.distances(max_distance=0.05)}
+        brute = {d.pair: d.distance for d in scene.distances() if d.distance < 0.05}
         assert culled.keys() == brute.keys()
-        seen += len(brute)
-    assert robot.collision._reach is None and seen > 0
+        for k, value in brute.items():
+            assert culled[k] == pytest.approx(value, abs=1e-6)
+        found += len(brute)
+    return found, len(phases)
+
+
+@pytest.mark.parametrize(
+    ("name", "hand"),
+    [("odd", "l3"), ("talos", "gripper_right_base_link"), ("tiago", "arm_tool_link")],
+)
+def test_on_every_joint_kind_the_cached_broad_phase_keeps_the_exact_distances(
+    name: str, hand: str, tmp_path
+) -> None:
+    """Continuous and prismatic joints, a free flyer, a planar base: the cache holds.
+
+    Their motion is bounded on ``difference(q₀, q₁)`` (a base's translation rates at 1, its
+    rotation rates at the lever of its farthest point, a prismatic joint's stroke added to
+    the levers above it), so the broad phase stands over small steps (a few rebuilds in 40
+    steps), and the culled distances equal brute force at every step.
+    """
+    if name == "odd":
+        path = tmp_path / "odd.urdf"
+        path.write_text(_ODD_JOINTS)
+        robot = tq.robots.load(path)
+    else:
+        robot = tq.robots.load(name)
+    assert robot.collision._reach is not None
+    found, phases = _walk_near_a_wall(robot, hand, seed=4)
+    assert found > 0 and phases < 20
+
+
+def test_a_joint_without_a_motion_bound_falls_back_to_a_fresh_broad_phase(tmp_path) -> None:
+    """A free joint below the root (its translation unbounded): a broad phase at every call.
+
+    The distances with max_distance still equal brute force.
+    """
+    path = tmp_path / "loose.urdf"
+    path.write_text(_FLOATING_LINK)
+    robot = tq.robots.load(path)
+    assert robot.collision._reach is None
+    found, phases = _walk_near_a_wall(robot, "l2", seed=5, steps=10)
+    assert found > 0 and phases == 10
 
 
 def test_move_obstacle_refuses_a_bad_placement(walled: tq.Robot) -> None:

@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from .._joints import is_revolute
+from .._joints import BASE_RATES, PRISMATIC, ROTATIONS, is_one_of
 from .._validation import as_se3, as_vector, check_name, check_number, check_type
 from ..exceptions import InvalidInput, InvalidParameter
 from ..geometry.plane import Plane
@@ -239,16 +239,40 @@ class CollisionScene:
         self._travel = 0.0  # bound on how far any obstacle point has moved, summed [m]
 
     def _joint_reach(self) -> NDArray[np.float64] | None:
-        """Per velocity index, a bound ``ρ_i`` on the distance of any robot point to joint i.
+        """Per velocity index, a bound ``ρ_i`` on how fast any robot point moves per unit of q̇_i.
 
-        A point's displacement over a joint motion ``Δq`` is then at most ``Σ ρ_i |Δq_i|``
-        along the whole straight path (revolute joints: speed ``|q̇_i| ‖p − o_i‖``). The
-        bound sums the joint offsets down the chain, the geometry's placement and its
-        bounding sphere. None if a joint is not revolute (no such bound is kept).
+        A point's displacement between two configurations is then at most ``Σ ρ_i |Δ_i|``,
+        ``Δ = difference(q₀, q₁)``: along ``integrate(q₀, t Δ)`` every joint moves at a
+        constant rate (a free flyer or a planar base at a constant twist in its own frame),
+        and a point's speed is at most ``Σ ρ_i |Δ_i|``. For a rotation (a revolute joint,
+        bounded or not, and the angular rates of a base) ``ρ_i`` is the point's largest
+        distance to the joint's axis, bounded by the joint offsets down the chain, the
+        geometry's placement and its bounding sphere; for a translation (a prismatic joint,
+        a base's linear rates) it is 1. A prismatic joint lengthens the offsets above it by
+        its largest ``|q|`` within its limits. None (no such bound is kept) for a joint of
+        another kind, a base joint below the root, a prismatic joint without finite limits,
+        or an unbounded shape on the robot.
         """
         model = self._robot.model
-        if any(not is_revolute(model.joints[j]) for j in range(1, model.njoints)):
-            return None
+        motions = []  # per joint: (its translation rates, its rotation rates), as v indices
+        stroke = np.zeros(model.njoints)  # how far each prismatic joint moves its child out
+        for j in range(1, model.njoints):
+            joint = model.joints[j]
+            kind = BASE_RATES.get(joint.shortname()) if joint.nv > 1 else None
+            if kind is not None and model.parents[j] == 0:
+                linear, angular = kind
+            elif joint.nv == 1 and joint.shortname() in ROTATIONS:
+                linear, angular = (), (0,)
+            elif is_one_of(joint, PRISMATIC):
+                linear, angular = (0,), ()
+                low = model.lowerPositionLimit[joint.idx_q]
+                high = model.upperPositionLimit[joint.idx_q]
+                if not (math.isfinite(low) and math.isfinite(high)):
+                    return None
+                stroke[j] = max(abs(low), abs(high))
+            else:
+                return None
+            motions.append(([joint.idx_v + k for k in linear], [joint.idx_v + k for k in angular]))
         reach = np.zeros(model.nv)
         for obj, (centre, radius) in zip(self.model.geometryObjects, self._bounds, strict=True):
             j = int(obj.parentJoint)
@@ -258,10 +282,13 @@ class CollisionScene:
                 return None
             extent = float(np.linalg.norm(obj.placement.translation) + np.linalg.norm(centre))
             extent += radius
-            while j != 0:  # up the chain: joint j moves the geometry at most this far out
-                index = model.joints[j].idx_v
-                reach[index] = max(reach[index], extent)
-                extent += float(np.linalg.norm(model.jointPlacements[j].translation))
+            while j != 0:  # up the chain: joint j moves the geometry at most this fast
+                moves, turns = motions[j - 1]
+                for index in moves:
+                    reach[index] = max(reach[index], 1.0)
+                for index in turns:
+                    reach[index] = max(reach[index], extent)
+                extent += float(np.linalg.norm(model.jointPlacements[j].translation)) + stroke[j]
                 j = model.parents[j]
         return reach
 
@@ -398,12 +425,13 @@ class CollisionScene:
 
         With ``max_distance``, the broad phase keeps the pairs within ``max_distance +
         SKIN`` and reuses that list while the robot's motion since it was made (bounded by
-        ``Σ ρ_i |Δq_i|`` per geometry, see :meth:`_joint_reach`) cannot have closed the
-        skin; a kept pair is computed again only once the motion bounds of the calls since
-        its last computation, summed, could have brought it from that distance to within
-        ``max_distance``. Obstacles moved with :meth:`move_obstacle` add how far any of
-        their points went to the bounds. The
-        result is the same as a fresh computation of every pair, at a fraction of the cost.
+        ``Σ ρ_i |Δ_i|`` per geometry, ``Δ`` the joint motion, see :meth:`_joint_reach`)
+        cannot have closed the skin; a kept pair is computed again only once the motion
+        bounds of the calls since its last computation, summed, could have brought it from
+        that distance to within ``max_distance``. Obstacles moved with :meth:`move_obstacle`
+        add how far any of their points went to the bounds. The result is the same as a
+        fresh computation of every pair, at a fraction of the cost; on a robot whose joints
+        give no bound (:meth:`_joint_reach`), the broad phase runs at every call.
         """
         if pairs is None:
             indices: Sequence[int] = range(len(self._pairs))
@@ -480,7 +508,7 @@ class CollisionScene:
         travel = self._travel
         # written so that a NaN anywhere rebuilds (and recomputes) rather than skips
         if cached is None or not (
-            2.0 * float(np.dot(np.abs(q - cached.q), reach)) + (travel - cached.travel)
+            2.0 * float(np.dot(np.abs(self._motion(cached.q, q)), reach)) + (travel - cached.travel)
             < cached.skin
         ):
             pairs = self._broad_phase(np.asarray(indices, dtype=int), max_distance + SKIN)
@@ -490,7 +518,7 @@ class CollisionScene:
         elif cached.pairs:
             # both geometries of a pair may move (twice the largest robot point
             # displacement), and the obstacles may have been moved since
-            step = 2.0 * float(np.dot(np.abs(q - cached.last_q), reach))
+            step = 2.0 * float(np.dot(np.abs(self._motion(cached.last_q, q)), reach))
             cached.slack -= step + (travel - cached.last_travel)
         cached.last_q, cached.last_travel = q, travel
         if not cached.pairs:
@@ -509,6 +537,13 @@ class CollisionScene:
             if distance < max_distance:
                 out.append((k, distance, result))
         return out
+
+    def _motion(self, start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The joint motion the reach bounds apply to: ``difference(start, end)``.
+
+        On revolute joints, ``end − start``.
+        """
+        return pin.difference(self._robot.model, start, end)
 
     def _broad_phase(self, indices: NDArray[np.intp], max_distance: float) -> list[int]:
         """The pairs that may be within ``max_distance`` [m]: a lower bound on each distance.
