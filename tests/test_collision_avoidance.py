@@ -236,7 +236,9 @@ _FLOATING_LINK = """<robot name="loose">
 """
 
 
-def _walk_near_a_wall(robot: tq.Robot, hand: str, seed: int, steps: int = 40) -> tuple[int, int]:
+def _walk_near_a_wall(
+    robot: tq.Robot, hand: str, seed: int, monkeypatch: pytest.MonkeyPatch, steps: int = 40
+) -> tuple[int, int]:
     """Small random steps with a wall 4 cm from ``hand``: the culled distances, brute force.
 
     Returns the pairs found within reach over the walk and the broad phases it ran.
@@ -248,7 +250,7 @@ def _walk_near_a_wall(robot: tq.Robot, hand: str, seed: int, steps: int = 40) ->
     scene = robot.collision
     phases = []
     broad = scene._broad_phase
-    scene._broad_phase = lambda *args: phases.append(1) or broad(*args)  # type: ignore[method-assign]
+    monkeypatch.setattr(scene, "_broad_phase", lambda *args: phases.append(1) or broad(*args))
     found = 0
     for _ in range(steps):
         step = 5e-4 * rng.normal(size=robot.nv)  # a control step's motion per joint
@@ -263,32 +265,112 @@ def _walk_near_a_wall(robot: tq.Robot, hand: str, seed: int, steps: int = 40) ->
     return found, len(phases)
 
 
+def _load(name: str, tmp_path) -> tq.Robot:
+    """A shipped robot, or the odd one (continuous, revolute, prismatic joints)."""
+    if name != "odd":
+        return tq.robots.load(name)
+    path = tmp_path / "odd.urdf"
+    path.write_text(_ODD_JOINTS)
+    return tq.robots.load(path)
+
+
+def _sphere_points(robot: tq.Robot, q: np.ndarray) -> np.ndarray:
+    """Each robot geometry's bounding-sphere centre and six points of the sphere, at ``q``.
+
+    ``(geometries, 7, 3)`` in the world: the six along the geometry frame's axes.
+    """
+    scene = robot.collision
+    model = robot.model
+    data = model.createData()
+    geometry_data = pin.GeometryData(scene.model)
+    pin.forwardKinematics(model, data, q)
+    pin.updateGeometryPlacements(model, data, scene.model, geometry_data)
+    offsets = np.vstack([np.zeros(3), np.eye(3), -np.eye(3)])
+    out = []
+    for g, obj in enumerate(scene.model.geometryObjects):
+        if obj.parentJoint == 0:
+            continue
+        obj.geometry.computeLocalAABB()
+        centre, radius = np.array(obj.geometry.aabb_center), float(obj.geometry.aabb_radius)
+        local = centre + radius * offsets
+        placement = geometry_data.oMg[g]
+        out.append(local @ placement.rotation.T + placement.translation)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", ["odd", "talos", "tiago"])
+def test_the_motion_bound_holds_between_any_two_configurations(name: str, tmp_path) -> None:
+    """No point of a geometry's bounding sphere moves further than ``Σ ρ_i |Δ_i|``.
+
+    ``Δ = difference(q₀, q₁)`` between configurations drawn far apart within the limits
+    (a base anywhere within 1 m and turned anyhow, every prismatic joint over its stroke):
+    the bound on which the cached broad phase's skin stands
+    (:meth:`~taskqp.collision.scene.CollisionScene._joint_reach`).
+    """
+    robot = _load(name, tmp_path)
+    reach = robot.collision._reach
+    assert reach is not None
+    rng = np.random.default_rng(9)
+    tightest = 0.0
+    for _ in range(50):
+        q0, q1 = robot.random_configuration(rng), robot.random_configuration(rng)
+        bound = float(np.abs(pin.difference(robot.model, q0, q1)) @ reach)
+        moved = np.linalg.norm(_sphere_points(robot, q1) - _sphere_points(robot, q0), axis=2)
+        assert moved.max() <= bound
+        tightest = max(tightest, float(moved.max()) / bound)
+    assert tightest > 0.1  # a bound that is not vacuous
+
+
 @pytest.mark.parametrize(
     ("name", "hand"),
     [("odd", "l3"), ("talos", "gripper_right_base_link"), ("tiago", "arm_tool_link")],
 )
 def test_on_every_joint_kind_the_cached_broad_phase_keeps_the_exact_distances(
-    name: str, hand: str, tmp_path
+    name: str, hand: str, tmp_path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Continuous and prismatic joints, a free flyer, a planar base: the cache holds.
+    """Continuous and prismatic joints, a free flyer, a planar base: the cache stands.
 
-    Their motion is bounded on ``difference(q₀, q₁)`` (a base's translation rates at 1, its
-    rotation rates at the lever of its farthest point, a prismatic joint's stroke added to
-    the levers above it), so the broad phase stands over small steps (a few rebuilds in 40
-    steps), and the culled distances equal brute force at every step.
+    Over a control step's motion the broad phase is rebuilt at fewer than half of 40
+    steps, and the culled distances equal brute force at every step.
     """
-    if name == "odd":
-        path = tmp_path / "odd.urdf"
-        path.write_text(_ODD_JOINTS)
-        robot = tq.robots.load(path)
-    else:
-        robot = tq.robots.load(name)
-    assert robot.collision._reach is not None
-    found, phases = _walk_near_a_wall(robot, hand, seed=4)
+    robot = _load(name, tmp_path)
+    found, phases = _walk_near_a_wall(robot, hand, 4, monkeypatch)
     assert found > 0 and phases < 20
 
 
-def test_a_joint_without_a_motion_bound_falls_back_to_a_fresh_broad_phase(tmp_path) -> None:
+def test_past_a_prismatic_limit_the_distances_are_computed_afresh(
+    tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A prismatic joint beyond its stroke lengthens the levers above it past their bound.
+
+    The odd robot's slide at 3 m (its limit is 0.3 m), the joint above it turning: a
+    wall 3 cm ahead of the sphere's path is found at every step, as brute force finds it.
+    """
+    robot = _load("odd", tmp_path)
+    q0 = np.array([1.0, 0.0, 0.0, 3.0])  # (cos, sin) of j1, j2, the slide j3
+    robot.update(q0)
+    start = robot.frame_placement("l3").translation
+    end_q = q0.copy()
+    end_q[2] = 0.06
+    robot.update(end_q)
+    end = robot.frame_placement("l3").translation
+    ahead = (end - start) / np.linalg.norm(end - start)
+    facing = pin.Quaternion.FromTwoVectors(np.array([1.0, 0.0, 0.0]), ahead).matrix()
+    wall = pin.SE3(facing, end + ahead * (0.05 + 0.01 + 0.03))
+    robot.collision.add_box("wall", [0.02, 0.6, 0.6], wall)
+    for t in np.linspace(0.0, 1.0, 7):
+        q = q0.copy()
+        q[2] = 0.06 * t
+        robot.update(q)
+        culled = {d.pair for d in robot.collision.distances(max_distance=0.05)}
+        brute = {d.pair for d in robot.collision.distances() if d.distance < 0.05}
+        assert culled == brute
+    assert brute  # the wall came within reach
+
+
+def test_a_joint_without_a_motion_bound_falls_back_to_a_fresh_broad_phase(
+    tmp_path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """A free joint below the root (its translation unbounded): a broad phase at every call.
 
     The distances with max_distance still equal brute force.
@@ -297,7 +379,7 @@ def test_a_joint_without_a_motion_bound_falls_back_to_a_fresh_broad_phase(tmp_pa
     path.write_text(_FLOATING_LINK)
     robot = tq.robots.load(path)
     assert robot.collision._reach is None
-    found, phases = _walk_near_a_wall(robot, "l2", seed=5, steps=10)
+    found, phases = _walk_near_a_wall(robot, "l2", 5, monkeypatch, steps=10)
     assert found > 0 and phases == 10
 
 

@@ -27,8 +27,8 @@ from taskqp.task import Rows
 NV = 7
 DEFAULTS = DampedInverse.of(SchemeConfig())
 UNDAMPED = SchemeConfig(rank_tol=0.0, singular_damping=0.0)
-# how far past a bound still counts as met: the saturated steps hold a row to
-# feasibility_tol, and the rounding of the steps after it adds up to 0.7e-9 over these stacks
+# how far past a bound still counts as met: a row saturated at its bound is held there, and
+# the rounding of the steps after it adds up to 0.7e-9 over these stacks
 TOL = 3 * SchemeConfig().feasibility_tol
 
 
@@ -315,7 +315,7 @@ def test_a_step_that_crosses_a_bound_stops_at_the_bound_itself() -> None:
     assert np.all((fraction > 0) & (fraction < 1))
     reached = before + fraction * (after - before)
     bound = np.where(down, lower, upper)
-    np.testing.assert_allclose(reached, bound, rtol=0, atol=4 * np.finfo(float).eps * 4)
+    np.testing.assert_allclose(reached, bound, rtol=0, atol=16 * np.finfo(float).eps)
     # just past a bound, within the tolerance: the step stops there
     tol = SchemeConfig().feasibility_tol
     past = np.where(down, lower - 0.5 * tol, upper + 0.5 * tol)

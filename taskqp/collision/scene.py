@@ -234,6 +234,7 @@ class CollisionScene:
         self._is_box = np.array([h is not None for h in self._box_half], dtype=bool)
         self._halves = np.array([h if h is not None else np.zeros(3) for h in self._box_half])
         self._pair_geoms = np.array(pair_geoms, dtype=int).reshape(-1, 2)
+        self._strokes = self._prismatic_strokes()
         self._reach = self._joint_reach()
         self._candidates: dict[tuple[tuple[int, ...], float], Candidates] = {}
         self._travel = 0.0  # bound on how far any obstacle point has moved, summed [m]
@@ -245,17 +246,18 @@ class CollisionScene:
         ``Δ = difference(q₀, q₁)``: along ``integrate(q₀, t Δ)`` every joint moves at a
         constant rate (a free flyer or a planar base at a constant twist in its own frame),
         and a point's speed is at most ``Σ ρ_i |Δ_i|``. For a rotation (a revolute joint,
-        bounded or not, and the angular rates of a base) ``ρ_i`` is the point's largest
-        distance to the joint's axis, bounded by the joint offsets down the chain, the
+        bounded or not, and the angular rates of a base) ``ρ_i`` bounds the point's distance
+        to the joint's origin: the joint offsets down the chain, the
         geometry's placement and its bounding sphere; for a translation (a prismatic joint,
         a base's linear rates) it is 1. A prismatic joint lengthens the offsets above it by
-        its largest ``|q|`` within its limits. None (no such bound is kept) for a joint of
-        another kind, a base joint below the root, a prismatic joint without finite limits,
-        or an unbounded shape on the robot.
+        its largest ``|q|`` within its limits (:meth:`_prismatic_strokes`), so the bound
+        holds while every prismatic joint is within them (:meth:`near_pairs` trusts no bound
+        at a call where one is not). None (no such bound is kept) for a joint of another
+        kind, a base joint below the root, a prismatic joint without finite limits, or an
+        unbounded shape on the robot.
         """
         model = self._robot.model
         motions = []  # per joint: (its translation rates, its rotation rates), as v indices
-        stroke = np.zeros(model.njoints)  # how far each prismatic joint moves its child out
         for j in range(1, model.njoints):
             joint = model.joints[j]
             kind = BASE_RATES.get(joint.shortname()) if joint.nv > 1 else None
@@ -265,14 +267,14 @@ class CollisionScene:
                 linear, angular = (), (0,)
             elif is_one_of(joint, PRISMATIC):
                 linear, angular = (0,), ()
-                low = model.lowerPositionLimit[joint.idx_q]
-                high = model.upperPositionLimit[joint.idx_q]
-                if not (math.isfinite(low) and math.isfinite(high)):
-                    return None
-                stroke[j] = max(abs(low), abs(high))
             else:
                 return None
             motions.append(([joint.idx_v + k for k in linear], [joint.idx_v + k for k in angular]))
+        if self._strokes is None:
+            return None
+        stroke = np.zeros(model.njoints)  # how far each prismatic joint moves its child out
+        for j, (_index, length) in self._strokes.items():
+            stroke[j] = length
         reach = np.zeros(model.nv)
         for obj, (centre, radius) in zip(self.model.geometryObjects, self._bounds, strict=True):
             j = int(obj.parentJoint)
@@ -487,6 +489,8 @@ class CollisionScene:
         self._update_geometry()
         out: list[tuple[int, float, coal.DistanceResult]] = []
         reach = self._reach
+        if reach is not None and not self._within_strokes(self._robot.q):
+            reach = None  # a prismatic joint past its limits: the bound does not hold here
         if reach is None:  # no motion bound: a fresh broad phase each time
             max_distance = check_number("max_distance", max_distance, unit="m")
             self._check_pairs(indices)
@@ -538,10 +542,32 @@ class CollisionScene:
                 out.append((k, distance, result))
         return out
 
+    def _prismatic_strokes(self) -> dict[int, tuple[int, float]] | None:
+        """Per prismatic joint, its index in ``q`` and its largest ``|q|`` within its limits.
+
+        None if one has an infinite limit (no lever above it is bounded).
+        """
+        model = self._robot.model
+        out = {}
+        for j in range(1, model.njoints):
+            joint = model.joints[j]
+            if is_one_of(joint, PRISMATIC):
+                low = model.lowerPositionLimit[joint.idx_q]
+                high = model.upperPositionLimit[joint.idx_q]
+                if not (math.isfinite(low) and math.isfinite(high)):
+                    return None
+                out[j] = (joint.idx_q, max(abs(low), abs(high)))
+        return out
+
+    def _within_strokes(self, q: NDArray[np.float64]) -> bool:
+        """Every prismatic joint within the stroke :meth:`_joint_reach` bounds its levers by."""
+        strokes = self._strokes or {}
+        return all(abs(q[index]) <= length for index, length in strokes.values())
+
     def _motion(self, start: NDArray[np.float64], end: NDArray[np.float64]) -> NDArray[np.float64]:
         """The joint motion the reach bounds apply to: ``difference(start, end)``.
 
-        On revolute joints, ``end − start``.
+        On revolute and prismatic joints, ``end − start``.
         """
         return pin.difference(self._robot.model, start, end)
 

@@ -38,7 +38,13 @@ from .corner import MATES, Corner, part_target
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
 from .scenario import SUBTASKS, Releases
-from .structure import add_structure, closest_pairs, move_structure, structure_avoidance
+from .structure import (
+    add_structure,
+    check_approach,
+    closest_pairs,
+    move_structure,
+    structure_avoidance,
+)
 
 CLEARANCE_PERIOD = 0.02
 """How often a whole-body run's true clearance is computed after it [s] (50 Hz)."""
@@ -318,6 +324,8 @@ def assemble(
 
     Raises:
         InvalidInput: ``config.sensor`` is set and the run gives no ``camera``.
+        ApproachInCollision: The approach pose puts the robot in contact with itself or
+            with the true structure (:func:`~taskqp.sims.structure.check_approach`).
     """
     if config.sensor is not None and camera is None:
         raise InvalidInput("sensor: expected a run with a camera (this robot's run has none)")
@@ -326,6 +334,7 @@ def assemble(
     add_structure(robot, corner.believed, corner.structure)
     first = [*level_zero(robot), structure_avoidance(robot)]
     approach_steps = approach(robot, corner, first, config, look)
+    check_approach(robot, corner)  # refuses to start in contact, as the arms' runs do
     avoidance = structure_avoidance(robot)
     first = [*level_zero(robot), avoidance]
     part = robot.part if robot.part is not None else PART

@@ -9,6 +9,7 @@ stands.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -59,22 +60,35 @@ class Structure:
             object.__setattr__(self, name, check_positive(name, getattr(self, name), unit="m"))
 
     def boxes(self) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-        """Centre and half sizes of the shelf and the two walls, in the corner frame [m]."""
-        t, D, W, H = self.thickness, self.depth, self.width, self.height
-        return {
-            "shelf": (
-                np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
-                np.array([(D + t) / 2, (W + t) / 2, t / 2]),
-            ),
-            "wall1": (
-                np.array([t / 2, -(W - t) / 2, (H - t) / 2]),
-                np.array([t / 2, (W + t) / 2, (H + t) / 2]),
-            ),
-            "wall2": (
-                np.array([-D / 2, t / 2, (H - t) / 2]),
-                np.array([D / 2, t / 2, (H + t) / 2]),
-            ),
-        }
+        """Centre and half sizes of the shelf and the two walls, in the corner frame [m].
+
+        Computed once per size (read-only arrays).
+        """
+        return _boxes(self)
+
+
+@functools.cache
+def _boxes(structure: Structure) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
+    """:meth:`Structure.boxes`."""
+    t, D, W, H = structure.thickness, structure.depth, structure.width, structure.height
+    boxes = {
+        "shelf": (
+            np.array([-(D - t) / 2, -(W - t) / 2, -t / 2]),
+            np.array([(D + t) / 2, (W + t) / 2, t / 2]),
+        ),
+        "wall1": (
+            np.array([t / 2, -(W - t) / 2, (H - t) / 2]),
+            np.array([t / 2, (W + t) / 2, (H + t) / 2]),
+        ),
+        "wall2": (
+            np.array([-D / 2, t / 2, (H - t) / 2]),
+            np.array([D / 2, t / 2, (H + t) / 2]),
+        ),
+    }
+    for centre, half in boxes.values():
+        centre.setflags(write=False)
+        half.setflags(write=False)
+    return boxes
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,6 @@ a run the true clearance of each pair category is computed from its trajectory
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -54,18 +53,8 @@ def _structure_placements(
     R, p = corner_frame.rotation, corner_frame.translation
     return [
         (f"structure_{name}", pin.SE3(R, p + R.dot(centre)), half)
-        for name, (centre, half) in _boxes(structure).items()
+        for name, (centre, half) in structure.boxes().items()
     ]
-
-
-@functools.cache
-def _boxes(structure: Structure) -> dict[str, tuple[NDArray[np.float64], NDArray[np.float64]]]:
-    """:meth:`Structure.boxes <taskqp.sims.corner.Structure.boxes>`, computed once (read-only)."""
-    boxes = structure.boxes()
-    for centre, half in boxes.values():
-        centre.setflags(write=False)
-        half.setflags(write=False)
-    return boxes
 
 
 def add_structure(robot: Robot, corner_frame: pin.SE3, structure: Structure) -> list[str]:
