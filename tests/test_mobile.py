@@ -6,12 +6,15 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
 
 import taskqp as tq
 from taskqp.cli import main
-from taskqp.sims.camera import SensorSettings
+from taskqp.sims.assembly import assemble
+from taskqp.sims.camera import Camera, SensorLoop, SensorSettings
+from taskqp.sims.corner import corner_from_planes
 from taskqp.sims.mobile import (
     BASE_LIMITS,
     CAMERA,
@@ -19,9 +22,12 @@ from taskqp.sims.mobile import (
     LATERAL,
     MobileConfig,
     MobileResult,
+    level_zero,
+    make_mobile_corner,
     mobile_robot,
     run_mobile,
 )
+from taskqp.sims.scenario import SUBTASKS
 
 
 @pytest.fixture(scope="module")
@@ -173,3 +179,57 @@ def test_with_its_head_camera_the_command_runs_it_and_kinematic_knows_the_planes
     assert summary["planes"] == "sensor" and summary["config"]["sensor"]["resolution"] == [80, 60]
     assert main([*base, "--kinematic", "--out", str(out)]) == 1
     assert json.loads((out / "summary.json").read_text())["planes"] == "known"
+
+
+def _shelf_at(robot: tq.Robot) -> pin.SE3:
+    """Where the robot's collision scene holds the structure's shelf box."""
+    geometry = robot.collision.model
+    return pin.SE3(geometry.geometryObjects[geometry.getGeometryId("structure_shelf")].placement)
+
+
+def _shelf_of(corner_frame: pin.SE3, structure) -> pin.SE3:
+    """Where the shelf box of ``structure`` stands for a corner at ``corner_frame``."""
+    centre, _half = structure.boxes()["shelf"]
+    return corner_frame * pin.SE3(np.eye(3), centre)
+
+
+def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measured_corner(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """Level 0's structure task is off until the camera has seen the three planes.
+
+    Then the boxes stand at the measured corner (within 1 cm of the true one, 10 cm from the
+    believed one) and the task is on; on known planes the boxes stand at the true corner.
+    """
+    corner = make_mobile_corner(0.10, 10.0, 0)
+    robot = mobile_robot()
+    gaze = tq.tasks.Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
+    posture = tq.tasks.Posture(robot, robot.home, gain=0.5, name="posture")
+    before_frames: list[bool] = []
+    at = SensorLoop.at
+
+    def first_frame(loop: SensorLoop, step: int, t: float, q: np.ndarray) -> None:
+        if loop.frames == 0:
+            before_frames.append(loop.feedback.stack.is_enabled(loop.feedback.avoidance))
+        at(loop, step, t, q)
+
+    monkeypatch.setattr(SensorLoop, "at", first_frame)
+    config = MobileConfig(sensor=SensorSettings(resolution=(80, 60)), duration=0.1)
+    camera = Camera(CAMERA, gaze)
+    run = assemble(robot, corner, level_zero, [[gaze], [posture]], config, None, camera)
+    avoidance = run.first[-1]
+    assert isinstance(avoidance, tq.tasks.CollisionAvoidance)
+    assert run.sensing is not None and run.sensing.feedback.avoidance is avoidance
+    assert before_frames == [False]
+    assert run.sensing.feedback.stack.is_enabled(avoidance)
+    held = {name: run.sensing.feedback.held[name][-1][1] for name in SUBTASKS}
+    measured = corner_from_planes(*(held[name] for name in SUBTASKS))
+    shelf = _shelf_at(robot)
+    assert shelf.isApprox(_shelf_of(measured, corner.structure), 1e-9)
+    true = _shelf_of(corner.true, corner.structure).translation
+    believed = _shelf_of(corner.believed, corner.structure).translation
+    assert np.linalg.norm(shelf.translation - true) < 0.01
+    assert np.linalg.norm(shelf.translation - believed) > 0.05
+    known = mobile_robot()
+    assemble(known, corner, level_zero, [[posture]], MobileConfig(duration=0.01))
+    assert _shelf_at(known).isApprox(_shelf_of(corner.true, corner.structure), 1e-12)
