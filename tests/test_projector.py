@@ -322,6 +322,31 @@ def test_a_step_that_crosses_a_bound_stops_at_the_bound_itself() -> None:
     assert np.all(bounds.crossings(past, after, np.ones(m, dtype=bool)) == 0.0)
 
 
+def test_a_row_inside_the_tolerance_band_is_held_there_by_both_steps(lwr4: tq.Robot) -> None:
+    """A bound 0.5e-9 above ``q̇ = 0`` (within the tolerance) that a level below pushes past.
+
+    The row is not past its bound at the start (the tolerance lets it stand), and the level
+    below would take it 0.5 past: the step reaches it at once (fraction 0), the row is held
+    at its bound and the push is met with the other joint. The numpy and the compiled
+    steps agree, and level 0 is met.
+    """
+    config = SchemeConfig()
+    tol = config.feasibility_tol
+    lower = np.array([0.5 * tol, -np.inf])
+    upper = np.array([np.inf, 1.0])
+    bound = RowsTask(np.eye(2, NV), lower, upper, "bound")
+    push = equality(np.array([[1.0, 1.0] + [0.0] * (NV - 2)]), np.array([-1.0]), "push")
+    stack = tq.Stack([[bound], [push]])
+    levels = stack.build(lwr4)
+    compiled, _ = solve_projector(levels, NV, config)
+    plain, _ = solve_projector(levels, NV, config, solve_rows)
+    np.testing.assert_allclose(compiled, plain, rtol=0, atol=1e-15)
+    assert plain[0] == pytest.approx(lower[0], abs=1e-15) and plain[1] <= upper[1] + tol
+    assert plain[:2].sum() == pytest.approx(-1.0, abs=1e-12)
+    result = tq.solve(lwr4, stack, scheme="projector")
+    assert 0 not in result.infeasible_levels
+
+
 @pytest.mark.parametrize("past", [first_past, compiled_first_past])
 def test_the_first_level_past_a_bound_counts_only_the_rows_in_force(past) -> None:
     """``first_past``: a row past its bound at a level above its own does not count there."""
