@@ -260,7 +260,7 @@ class CollisionScene:
         motions = []  # per joint: (its translation rates, its rotation rates), as v indices
         for j in range(1, model.njoints):
             joint = model.joints[j]
-            kind = BASE_RATES.get(joint.shortname()) if joint.nv > 1 else None
+            kind = BASE_RATES.get(joint.shortname())
             if kind is not None and model.parents[j] == 0:
                 linear, angular = kind
             elif joint.nv == 1 and joint.shortname() in ROTATIONS:
@@ -270,11 +270,9 @@ class CollisionScene:
             else:
                 return None
             motions.append(([joint.idx_v + k for k in linear], [joint.idx_v + k for k in angular]))
-        if self._strokes is None:
+        strokes = self._strokes
+        if strokes is None:
             return None
-        stroke = np.zeros(model.njoints)  # how far each prismatic joint moves its child out
-        for j, (_index, length) in self._strokes.items():
-            stroke[j] = length
         reach = np.zeros(model.nv)
         for obj, (centre, radius) in zip(self.model.geometryObjects, self._bounds, strict=True):
             j = int(obj.parentJoint)
@@ -290,7 +288,8 @@ class CollisionScene:
                     reach[index] = max(reach[index], 1.0)
                 for index in turns:
                     reach[index] = max(reach[index], extent)
-                extent += float(np.linalg.norm(model.jointPlacements[j].translation)) + stroke[j]
+                extent += float(np.linalg.norm(model.jointPlacements[j].translation))
+                extent += strokes[j][1] if j in strokes else 0.0  # a prismatic joint's stroke
                 j = model.parents[j]
         return reach
 
@@ -488,8 +487,9 @@ class CollisionScene:
         """
         self._update_geometry()
         out: list[tuple[int, float, coal.DistanceResult]] = []
+        q = self._robot.q  # a copy: safe to keep
         reach = self._reach
-        if reach is not None and not self._within_strokes(self._robot.q):
+        if reach is not None and not self._within_strokes(q):
             reach = None  # a prismatic joint past its limits: the bound does not hold here
         if reach is None:  # no motion bound: a fresh broad phase each time
             max_distance = check_number("max_distance", max_distance, unit="m")
@@ -508,7 +508,6 @@ class CollisionScene:
             max_distance = check_number("max_distance", max_distance, unit="m")
             self._check_pairs(indices)
             key = (tuple(indices), max_distance)
-        q = self._robot.q  # a copy: safe to keep
         travel = self._travel
         # written so that a NaN anywhere rebuilds (and recomputes) rather than skips
         if cached is None or not (

@@ -332,10 +332,9 @@ def assemble(
     measured = config.sensor is not None
     look = [camera.gaze] if measured and camera is not None else []
     add_structure(robot, corner.believed, corner.structure)
-    first = [*level_zero(robot), structure_avoidance(robot)]
-    approach_steps = approach(robot, corner, first, config, look)
-    check_approach(robot, corner)  # refuses to start in contact, as the arms' runs do
     avoidance = structure_avoidance(robot)
+    approach_steps = approach(robot, corner, [*level_zero(robot), avoidance], config, look)
+    check_approach(robot, corner)  # refuses to start in contact, as the arms' runs do
     first = [*level_zero(robot), avoidance]
     part = robot.part if robot.part is not None else PART
     subtasks = plane_subtasks(corner, config, part, "believed" if measured else "true")
