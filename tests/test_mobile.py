@@ -13,8 +13,9 @@ from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
 import taskqp as tq
 from taskqp.cli import main
 from taskqp.sims.assembly import assemble
-from taskqp.sims.camera import Camera, SensorLoop, SensorSettings
+from taskqp.sims.camera import Camera, SensorSettings
 from taskqp.sims.corner import corner_from_planes
+from taskqp.sims.loop import Frames
 from taskqp.sims.mobile import (
     BASE_LIMITS,
     CAMERA,
@@ -206,14 +207,14 @@ def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measur
     gaze = tq.tasks.Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
     posture = tq.tasks.Posture(robot, robot.home, gain=0.5, name="posture")
     before_frames: list[bool] = []
-    at = SensorLoop.at
+    take = Frames.__call__
 
-    def first_frame(loop: SensorLoop, step: int, t: float, q: np.ndarray) -> None:
-        if loop.frames == 0:
-            before_frames.append(loop.feedback.stack.is_enabled(loop.feedback.avoidance))
-        at(loop, step, t, q)
+    def first_frame(frames: Frames, step: int, t: float, robot: tq.Robot) -> None:
+        if frames.frames == 0:
+            before_frames.append(frames.feedback.stack.is_enabled(frames.feedback.avoidance))
+        take(frames, step, t, robot)
 
-    monkeypatch.setattr(SensorLoop, "at", first_frame)
+    monkeypatch.setattr(Frames, "__call__", first_frame)
     config = MobileConfig(sensor=SensorSettings(resolution=(80, 60)), duration=0.1)
     camera = Camera(CAMERA, gaze)
     run = assemble(robot, corner, level_zero, [[gaze], [posture]], config, None, camera)

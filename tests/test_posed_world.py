@@ -13,8 +13,9 @@ import taskqp as tq
 from taskqp.geometry import ExtractionConfig, extract_planes
 from taskqp.sensors import DepthSensor, Intrinsics
 from taskqp.sims import humanoid
-from taskqp.sims.assembly import PART, AssemblyConfig, approach
+from taskqp.sims.assembly import PART, AssemblyConfig
 from taskqp.sims.posed_world import ROBOT_GROUP, SENSOR_GEOMGROUP, PosedWorld
+from taskqp.sims.scenario import approach
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +25,13 @@ def looking() -> tuple[tq.Robot, tq.sims.Corner, PosedWorld]:
     corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
     gaze = tq.tasks.Gaze(humanoid.CAMERA, corner.believed.translation, gain=1.0)
     config = AssemblyConfig()
-    assert approach(robot, corner, humanoid.level_zero(robot), config, [gaze]) is not None
+    below = [[gaze], [tq.tasks.Posture(robot, robot.home)]]
+    steps = round(config.approach_time / config.dt)
+    first = humanoid.level_zero(robot)
+    ended = approach(
+        robot, corner, config.standoff, first, below, dt=config.dt, steps=steps, tol=1e-4
+    )
+    assert ended is not None
     return robot, corner, PosedWorld(robot, corner, humanoid.CAMERA, PART)
 
 

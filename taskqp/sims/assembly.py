@@ -2,17 +2,17 @@
 
 A robot holds the paper's part (:func:`with_part`); the structure is a corner of three
 planes whose true pose is off the believed one by a calibration error; the part is brought
-to the believed target off by a standoff (:func:`approach`), then the three plane-to-plane
-sub-tasks (:func:`plane_subtasks`) are released in turn (:func:`closed_loop`), against the
-true planes or, with a camera (:attr:`AssemblyConfig.sensor`, :mod:`taskqp.sims.camera`),
-against the planes it measures. The runs record the trajectory, and the true distances are
-computed from it afterwards (:meth:`Assembly.replay`), outside the timed loop.
+to the believed target off by a standoff (:func:`~taskqp.sims.scenario.approach`), then the
+three plane-to-plane sub-tasks (:func:`plane_subtasks`) are released in turn
+(:func:`assemble`, in :func:`~taskqp.sims.loop.control_loop`), against the true planes or,
+with a camera (:attr:`AssemblyConfig.sensor`, :mod:`taskqp.sims.camera`), against the
+planes it measures. The runs record the trajectory, and the true distances are computed
+from it afterwards (:meth:`Assembly.replay`), outside the timed loop.
 """
 
 from __future__ import annotations
 
 import json
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -29,15 +29,15 @@ from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.description import PartGeometry
 from ..robots.tool import PART as _TOOL_PART
-from ..schemes import prepare, solve
 from ..stack import Stack
 from ..task import Task
-from ..tasks import FramePose, PlaneToPlane, Posture
+from ..tasks import PlaneToPlane, Posture
 from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
-from .corner import MATES, Corner, part_target
+from .corner import MATES, Corner
+from .loop import Event, control_loop
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
-from .scenario import SUBTASKS, Releases
+from .scenario import SUBTASKS, Releases, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -176,71 +176,6 @@ def plane_subtasks(
     }
 
 
-def approach(
-    robot: Robot,
-    corner: Corner,
-    first: Sequence[Task],
-    config: AssemblyConfig,
-    look: Sequence[Task] = (),
-) -> int | None:
-    """Bring the part to the believed target off by the standoff, under level ``first``.
-
-    ``look``, if given, is a level between the pose and the posture (the camera's gaze at
-    the corner, so that the sensor sees it when the sub-tasks start).
-
-    Returns the control steps it took, or None if the part was not within 1e-4 of the
-    target pose (``log6``'s norm) after ``approach_time``.
-    """
-    part = robot.part if robot.part is not None else PART
-    target = part_target(corner.believed, np.asarray(part.half), config.standoff)
-    pose = FramePose(part.frame, target, gain=5.0)
-    levels: list[list[Task]] = [list(first), [pose]]
-    if look:
-        levels.append(list(look))
-    levels.append([Posture(robot, robot.home)])
-    stack = Stack(levels)
-    steps = round(config.approach_time / config.dt)
-    for i in range(steps):
-        result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
-        robot.update(robot.integrate(result.qdot, config.dt))
-        if float(np.linalg.norm(pose.error(robot))) < 1e-4:
-            return i + 1
-    return None
-
-
-def closed_loop(
-    robot: Robot,
-    stack: Stack,
-    subtasks: dict[str, PlaneToPlane],
-    releases: Releases,
-    config: AssemblyConfig,
-    progress: Callable[[float, float], None] | None = None,
-    sensing: SensorLoop | None = None,
-) -> StepLog:
-    """Run the stack, the sub-tasks released at their times (held at gain 0 before).
-
-    With ``sensing``, a depth frame is taken every sensor period and its planes reach the
-    sub-tasks at capture. The log's distances are filled afterwards, from the trajectory
-    (:meth:`Assembly.replay`).
-    """
-    steps = round(config.duration / config.dt) + 1
-    log = StepLog(steps, config.dt, robot, subtasks)
-    prepare(config.scheme)  # the scheme's kernels now: no control step compiles one
-    next_report = 0.0
-    for i, t in enumerate(log.times.tolist()):
-        if sensing is not None:
-            sensing.at(i, t, robot.q)
-        releases.at(t)
-        start = time.perf_counter()
-        result = solve(robot, stack, scheme=config.scheme, solver=config.solver)
-        log.record(i, robot, result, time.perf_counter() - start)
-        robot.update(robot.integrate(result.qdot, config.dt))
-        if progress is not None and t >= next_report:
-            progress(t, config.duration)
-            next_report += 0.1
-    return log
-
-
 @dataclass
 class Assembly:
     """What :func:`assemble` ran.
@@ -330,10 +265,21 @@ def assemble(
     if config.sensor is not None and camera is None:
         raise InvalidInput("sensor: expected a run with a camera (this robot's run has none)")
     measured = config.sensor is not None
-    look = [camera.gaze] if measured and camera is not None else []
+    look = [[camera.gaze]] if measured and camera is not None else []
     add_structure(robot, corner.believed, corner.structure)
     avoidance = structure_avoidance(robot)
-    approach_steps = approach(robot, corner, [*level_zero(robot), avoidance], config, look)
+    approach_steps = approach(
+        robot,
+        corner,
+        config.standoff,
+        [*level_zero(robot), avoidance],
+        [*look, [Posture(robot, robot.home)]],
+        scheme=config.scheme,
+        solver=config.solver,
+        dt=config.dt,
+        steps=round(config.approach_time / config.dt),
+        tol=1e-4,
+    )
     check_approach(robot, corner)  # refuses to start in contact, as the arms' runs do
     first = [*level_zero(robot), avoidance]
     part = robot.part if robot.part is not None else PART
@@ -361,7 +307,9 @@ def assemble(
             config.seed,
             avoidance,
         )
-    log = closed_loop(robot, stack, subtasks, releases, config, progress, sensing)
+    log = StepLog(round(config.duration / config.dt) + 1, config.dt, robot, subtasks)
+    events: list[Event] = [releases] if sensing is None else [sensing.frames, releases]
+    control_loop(robot, stack, log, config.scheme, config.solver, events, progress)
     truth = plane_subtasks(corner, config, part, "true")
     return Assembly(first, log, subtasks, truth, approach_steps, part.frame, sensing)
 

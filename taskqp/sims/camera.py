@@ -28,6 +28,7 @@ from ..stack import Stack
 from ..tasks import CollisionAvoidance, Gaze, PlaneToPlane
 from .corner import Corner
 from .feedback import PlaneFeedback, replay_beliefs, structure_tracker
+from .loop import Frames
 from .perception import Perception
 from .posed_world import ROBOT_GROUP, SENSOR_GEOMGROUP, PosedWorld
 from .scenario import Releases
@@ -199,24 +200,15 @@ class SensorLoop:
             tracker, subtasks, releases, camera.gaze, robot, stack, avoidance, corner.structure
         )
         self.subtasks = subtasks
-        self.period = 1.0 / settings.rate
-        self.next_frame = 0.0
-        self.frames = 0
-
-    def at(self, step: int, t: float, q: NDArray[np.float64]) -> None:
-        """At control step ``step``, time ``t`` [s]: capture and apply a frame if one is due."""
-        if t < self.next_frame - 1e-12:
-            return
-        self.feedback.apply(self.perception(q, t), step)
-        self.frames += 1
-        self.next_frame += self.period
+        self.frames = Frames(self.perception, self.feedback, settings.rate)
+        """The loop's event: a frame every period, its planes fed back at capture."""
 
     def record(self, times: NDArray[np.float64]) -> SensingRecord:
         """What the loop's frames gave, over its ``times`` (the believed distances to fill)."""
         steps = times.size
         measured = {n: np.zeros((steps, t.points.shape[0])) for n, t in self.subtasks.items()}
         return SensingRecord(
-            self.frames,
+            self.frames.frames,
             self.feedback.lost(steps),
             measured,
             self.feedback.planes(times),

@@ -15,7 +15,7 @@ structure, in strict priority:
 5. the posture (half sitting).
 
 The part is first brought to the pose the controller believes right, off by a standoff
-(:func:`~taskqp.sims.assembly.approach`). With :attr:`AssemblyConfig.sensor
+(:func:`~taskqp.sims.scenario.approach`). With :attr:`AssemblyConfig.sensor
 <taskqp.sims.assembly.AssemblyConfig.sensor>` the head's RGB-D camera (``rgbd_optical_frame``)
 measures the planes (:mod:`taskqp.sims.camera`): Talos is posed in a MuJoCo world of the
 true structure, its body hiding what lies behind it, and the gaze keeps the corner in view

@@ -9,17 +9,16 @@ against the true planes, in strict priority under joint and velocity limits (pap
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..exceptions import InvalidInput
 from ..robot import Robot
 from ..robots.build import assembly_arm
-from ..schemes import SchemeConfig, prepare, solve
 from ..stack import Stack
 from ..tasks import Damping, JointLimits, JointVelocity, PlaneToPlane, VelocityLimits
 from .corner import MATES, Corner, make_corner
+from .loop import Event, control_loop
 from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
 from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
@@ -96,7 +95,8 @@ def run_kinematic(
     Args:
         config: Settings.
         robot: The arm :attr:`ScenarioConfig.robot` names, with its tool (loaded if None).
-        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
+        progress: Called as ``progress(t, duration)`` every 0.1 s of simulated time
+            (:data:`~taskqp.sims.loop.PROGRESS_PERIOD`).
 
     Raises:
         InvalidInput: ``robot`` is not the arm the config names, or holds no tool.
@@ -115,27 +115,15 @@ def run_kinematic(
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
     activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
+    events: list[Event] = [releases]
     fourth = None
     if motion is not None:
-        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol)
+        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol, releases)
+        events.append(fourth)
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
-    settings = SchemeConfig()
-    part_frame = assembly_arm(robot)[1].frame
-    prepare(cfg.scheme)  # the scheme's kernels now: no control step compiles one
-    next_report = 0.0
-    for i, t in enumerate(log.times):
-        releases.at(float(t))
-        if fourth is not None:
-            fourth.update(robot, subtasks, releases.all_acting, float(t))
-        start = time.perf_counter()
-        result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver, config=settings)
-        log.record(i, robot, result, time.perf_counter() - start)
-        robot.update(robot.integrate(result.qdot, cfg.dt))
-        if progress is not None and t >= next_report:
-            progress(float(t), cfg.duration)
-            next_report += 0.5
+    control_loop(robot, stack, log, cfg.scheme, cfg.solver, events, progress)
     joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
-    log.replay(robot, part_frame, subtasks)
+    log.replay(robot, assembly_arm(robot)[1].frame, subtasks)
     clearance = true_clearance(robot, log.q, corner)
     return KinematicResult(
         **log.result_fields(corner, cfg.scheme, activation),

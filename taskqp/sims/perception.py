@@ -173,6 +173,9 @@ class ParallelPerception:
             :meth:`Perception.rehearse`; the constructor returns once it is done.
         timeout: The longest wait for the rehearsal [s].
 
+    Attributes:
+        waiting: Wall time spent waiting for frames in :meth:`exchange` so far [s].
+
     Raises:
         InvalidInput: The platform cannot fork (the parallel pipeline needs Linux or
             another POSIX system with ``fork``).
@@ -198,6 +201,7 @@ class ParallelPerception:
         self._process.start()
         child.close()
         self._pending = 0
+        self.waiting = 0.0
         if rehearse is not None:  # ready once rehearsed (or failed: the traceback)
             try:
                 ready = self._receive(timeout, "was not ready")
@@ -237,6 +241,22 @@ class ParallelPerception:
         if isinstance(message, str):
             raise TaskQPError(f"perception worker failed:\n{message}")
         return message
+
+    def exchange(self, q: NDArray[np.float64], t: float) -> Percept | None:
+        """Ask for the frame at ``q`` and ``t``; the one asked for before, if any.
+
+        The frame is asked for first, so that the worker takes it while the previous one
+        is applied here: each frame reaches the controller one request late. The wait for
+        it is added to :attr:`waiting` [s].
+        """
+        previous = self._pending > 0
+        self.submit(q, t)
+        if not previous:
+            return None
+        start = time.perf_counter()
+        percept = self.collect()
+        self.waiting += time.perf_counter() - start
+        return percept
 
     def _receive(self, timeout: float, late: str = "gave no frame") -> Any:
         if not self._conn.poll(timeout):

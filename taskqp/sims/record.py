@@ -97,6 +97,7 @@ class StepLog:
     def __init__(
         self, steps: int, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
     ) -> None:
+        self.dt = dt
         self.times = np.arange(steps, dtype=float) * dt
         self.q = np.zeros((steps, robot.nq))  # nq ≠ nv on a floating base
         self.qdot = np.zeros((steps, robot.nv))

@@ -31,6 +31,7 @@ from ..robot import Robot
 from ..schemes import solve
 from ..stack import Stack
 from ..tasks import Damping, JointVelocity, PlaneToPlane
+from .scenario import Releases
 
 STOPPED = 0.05
 """A joint moving at less than this fraction of the speed it is asked for is stopped."""
@@ -89,33 +90,41 @@ def motion_level(
 class FourthSubTask:
     """The 4th sub-task's level in a scenario loop: out of the stack until the part is held.
 
+    An event of the loop (:data:`taskqp.sims.loop.Event`), after the releases.
+
     Args:
         stack: The stack that holds the level (:func:`motion_level`), disabled here.
         level: The level's joint speed and damping.
         joint: The joint's name.
         hold_tol: It starts once every sub-task acts and every distance is within this
             of its target [m] (:func:`holds`).
+        releases: The three sub-tasks' releases: whether they all act.
 
     Attributes:
         start: When it started [s] (None: not yet).
     """
 
     def __init__(
-        self, stack: Stack, level: tuple[JointVelocity, Damping], joint: str, hold_tol: float
+        self,
+        stack: Stack,
+        level: tuple[JointVelocity, Damping],
+        joint: str,
+        hold_tol: float,
+        releases: Releases,
     ):
         self.stack = stack
         self.level = level
         self.joint = joint
         self.hold_tol = hold_tol
+        self.releases = releases
         self.start: float | None = None
         for task in level:
             stack.disable(task)
 
-    def update(
-        self, robot: Robot, subtasks: dict[str, PlaneToPlane], acting: bool, t: float
-    ) -> None:
-        """Start at ``t`` [s] if the sub-tasks all act (``acting``) and hold the part."""
-        if self.start is None and acting and holds(robot, subtasks, self.hold_tol):
+    def __call__(self, step: int, t: float, robot: Robot) -> None:
+        """Start at ``t`` [s] if the sub-tasks all act and hold the part."""
+        acting = self.releases.all_acting
+        if self.start is None and acting and holds(robot, self.releases.subtasks, self.hold_tol):
             for task in self.level:
                 self.stack.enable(task)
             self.start = t

@@ -9,6 +9,7 @@ build on them.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +21,7 @@ from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
 from ..schemes import solve
 from ..stack import Stack
+from ..task import Task
 from ..tasks import FramePose, JointLimits, PlaneToPlane, VelocityLimits
 from .corner import Corner, part_target
 
@@ -119,22 +121,45 @@ class ScenarioConfig:
 
 
 def approach(
-    robot: Robot, corner: Corner, standoff: float, steps: int = 400, dt: float = 0.02
-) -> None:
+    robot: Robot,
+    corner: Corner,
+    standoff: float,
+    first: Sequence[Task] | None = None,
+    below: Sequence[Sequence[Task]] = (),
+    *,
+    scheme: str = "hqp",
+    solver: str | None = None,
+    dt: float = 0.02,
+    steps: int = 400,
+    tol: float | None = None,
+) -> int | None:
     """Bring the part to its approach pose, defined in the believed corner (model-based).
 
     The approach pose is the believed target backed off by ``standoff`` [m] from each plane,
     so that a calibration error of up to that size does not put the part in the structure.
+    The stack: level ``first`` (None: the joint and velocity limits, the arms' level), the
+    part's pose, then the levels ``below`` (a whole-body run's gaze and posture), solved by
+    ``scheme`` and integrated over ``dt`` [s] for at most ``steps`` steps.
+
+    Returns:
+        Without ``tol``, ``steps`` (the arms' approach runs them all: 8 s at 50 Hz by
+        default). With it, the steps taken until the part is within ``tol`` of its pose
+        (``log6``'s norm), or None if it never was.
 
     The scenario runs check the pose reached before they start
     (:func:`taskqp.sims.structure.check_approach`).
     """
-    part = assembly_arm(robot)[1]
+    part = robot.part if robot.part is not None else assembly_arm(robot)[1]
     target = part_target(corner.believed, np.asarray(part.half), standoff)
     pose = FramePose(part.frame, target, gain=5.0)
-    stack = Stack([[JointLimits(robot), VelocityLimits(robot)], [pose]])
-    for _ in range(steps):
-        robot.update(robot.integrate(solve(robot, stack).qdot, dt))
+    level = [JointLimits(robot), VelocityLimits(robot)] if first is None else list(first)
+    stack = Stack([level, [pose], *(list(tasks) for tasks in below)])
+    for i in range(steps):
+        result = solve(robot, stack, scheme=scheme, solver=solver)
+        robot.update(robot.integrate(result.qdot, dt))
+        if tol is not None and float(np.linalg.norm(pose.error(robot))) < tol:
+            return i + 1
+    return steps if tol is None else None
 
 
 class Releases:
@@ -187,6 +212,10 @@ class Releases:
             if not self.held:
                 self.stack.enable(self.subtasks[name])
             self._set_gain(name)
+
+    def __call__(self, step: int, t: float, robot: Robot) -> None:
+        """As an event of the loop (:data:`taskqp.sims.loop.Event`): :meth:`at` ``t``."""
+        self.at(t)
 
     def hold(self, name: str, lost: bool) -> None:
         """Whether sub-task ``name``'s plane is lost: then it holds (gain 0)."""

@@ -30,7 +30,8 @@ the extraction run in the loop (``pipeline="sequential"``) or in a worker proces
 The pieces: the scenario (:mod:`~taskqp.sims.scenario`), the structure as obstacles and its
 clearances (:mod:`~taskqp.sims.structure`), the MuJoCo world (:mod:`~taskqp.sims.world`),
 the perception (:mod:`~taskqp.sims.perception`), the planes fed back to the controller
-(:mod:`~taskqp.sims.feedback`), the record (:mod:`~taskqp.sims.record`); the loop is here.
+(:mod:`~taskqp.sims.feedback`), the record (:mod:`~taskqp.sims.record`), the loop
+(:mod:`~taskqp.sims.loop`); the stack and the wiring are here.
 """
 
 from __future__ import annotations
@@ -48,7 +49,6 @@ from ..geometry.extraction import check_search_points
 from ..geometry.plane import Plane
 from ..robot import Robot
 from ..robots.build import assembly_arm
-from ..schemes import prepare, solve
 from ..sensors import DepthSensor, Intrinsics, Noise
 from ..sensors.depth import check_resolution
 from ..stack import Stack
@@ -62,6 +62,7 @@ from ..tasks import (
 )
 from .corner import MATES, Corner, make_corner
 from .feedback import PlaneFeedback, structure_tracker
+from .loop import Event, Frames, control_loop
 from .perception import PIPELINES, ParallelPerception, Perception
 from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
@@ -275,7 +276,8 @@ def run_sensing(
 
     Args:
         config: Settings.
-        progress: Called as ``progress(t, duration)`` every 0.5 s of simulated time.
+        progress: Called as ``progress(t, duration)`` every 0.1 s of simulated time
+            (:data:`~taskqp.sims.loop.PROGRESS_PERIOD`).
     """
     cfg = config or SensingConfig()
     robot = cfg.load_robot()
@@ -298,7 +300,7 @@ def run_sensing(
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     fourth = None
     if built.motion is not None:
-        fourth = FourthSubTask(stack, built.motion, cfg.motion_joint(robot), cfg.hold_tol)
+        fourth = FourthSubTask(stack, built.motion, cfg.motion_joint(robot), cfg.hold_tol, releases)
     tracker = structure_tracker(
         corner, cfg.calib_trans, cfg.calib_rot, cfg.min_inliers, cfg.plane_smoothing
     )
@@ -307,7 +309,6 @@ def run_sensing(
     )
     log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
     steps = log.times.size
-    split = {"control": 0.0}
     startup = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
     perception = Perception(
@@ -326,50 +327,29 @@ def run_sensing(
     worker = None
     if cfg.pipeline == "parallel":
         worker = ParallelPerception(perception, rehearse=robot.q)
-        split["waiting"] = 0.0
     else:
         perception.rehearse(robot.q)
+    # a frame's planes reach the sub-tasks at capture, or, from the worker, one period late
+    frames = Frames(perception if worker is None else worker.exchange, feedback, cfg.sensor_rate)
+    events: list[Event] = [frames, releases]
+    if fourth is not None:  # it starts once the three hold the part, as measured
+        events.append(fourth)
     loop_start = time.perf_counter()
     startup_time = loop_start - startup
-    period = 1.0 / cfg.sensor_rate
-    next_frame = 0.0
-    frames = 0
-    next_report = 0.0
-    prepare(cfg.scheme)  # the scheme's kernels now: no control step compiles one
     try:
-        for i, t in enumerate(log.times.tolist()):
-            if t >= next_frame - 1e-12:
-                if worker is None:
-                    feedback.apply(perception(robot.q, float(t)), i)
-                else:  # the previous frame arrives as this one is taken
-                    # asked for first: the worker starts on it while the previous frame
-                    # is read and applied here (the same request, the same planes)
-                    worker.submit(robot.q, float(t))
-                    if frames:
-                        t0 = time.perf_counter()
-                        percept = worker.collect()
-                        split["waiting"] += time.perf_counter() - t0
-                        feedback.apply(percept, i)
-                frames += 1
-                next_frame += period
-            releases.at(t)
-            if fourth is not None:  # it starts once the three hold the part, as measured
-                fourth.update(robot, subtasks, releases.all_acting, t)
-            start = time.perf_counter()
-            result = solve(robot, stack, scheme=cfg.scheme, solver=cfg.solver)
-            elapsed = time.perf_counter() - start
-            split["control"] += elapsed
-            log.record(i, robot, result, elapsed)
-            robot.update(robot.integrate(result.qdot, cfg.dt))
-            if progress is not None and t >= next_report:
-                progress(float(t), cfg.duration)
-                next_report += 0.5
+        control_loop(robot, stack, log, cfg.scheme, cfg.solver, events, progress)
         wall = time.perf_counter() - loop_start  # the worker's stop is not the loop's
     finally:
         if worker is not None:
             worker.close()
     joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
-    split = {"sensing": feedback.sensing, "extraction": feedback.extraction, **split}
+    split = {
+        "sensing": feedback.sensing,
+        "extraction": feedback.extraction,
+        "control": float(log.step_times.sum()),
+    }
+    if worker is not None:
+        split["waiting"] = worker.waiting
     # the rest of the loop: recording, the measured distances, the integration
     inside = ("control", "waiting") if worker is not None else ("sensing", "extraction", "control")
     split["logging"] = wall - sum(split[k] for k in inside)
@@ -385,7 +365,7 @@ def run_sensing(
         **log.result_fields(corner, cfg.scheme, activation),
         measured=measured,
         lost=feedback.lost(steps),
-        frames=frames,
+        frames=frames.frames,
         time_split=split,
         wall_time=wall,
         startup_time=startup_time,
