@@ -60,15 +60,12 @@ def main() -> None:
     args = parser.parse_args()
     print("robot   pairs   cached [µs]   fresh each step [µs]   fresh / cached")
     config = AssemblyConfig(duration=args.duration)
-    scenarios = (
-        (humanoid.run_humanoid, humanoid.humanoid_robot, humanoid.make_humanoid_corner),
-        (mobile.run_mobile, mobile.mobile_robot, mobile.make_mobile_corner),
-    )
-    for run, make_robot, make_corner in scenarios:
+    scenarios = ((humanoid.run_humanoid, humanoid.TALOS), (mobile.run_mobile, mobile.TIAGO))
+    for run, setup in scenarios:
         result = run(config)
-        corner = make_corner(config.calib_trans, config.calib_rot, config.seed)
-        cached = with_structure(make_robot(), corner.true, corner.structure)
-        fresh = with_structure(make_robot(), corner.true, corner.structure)
+        corner = setup.make_corner(config.calib_trans, config.calib_rot, config.seed)
+        cached = with_structure(setup.load(), corner.true, corner.structure)
+        fresh = with_structure(setup.load(), corner.true, corner.structure)
         fresh.collision._reach = None  # the fallback of robots whose joints give no bound
         (a, b), (pairs_a, pairs_b) = timed_calls((cached, fresh), result.log.q)
         assert pairs_a == pairs_b, "the cache changed the pairs found"

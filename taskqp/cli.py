@@ -100,7 +100,7 @@ def run_config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     if duration is None:  # the redundancy run goes on until the 4th sub-task has stopped
         duration = 10.0 if args.scenario == "redundancy" else 6.0
     shared = {  # the fields of ScenarioConfig, common to both loops
-        "robot": args.robot,
+        "robot": args.robot or "lwr4",
         "scheme": args.scheme,
         "solver": args.solver,
         "duration": duration,
@@ -211,13 +211,13 @@ def _run(args: argparse.Namespace) -> int:
     if args.scenario in _WHOLE_BODY:
         return _whole_body(args)
     source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
-    return _execute(args, f"taskqp run {args.scenario}: {args.robot}, {args.scheme}, {source}")
+    robot = args.robot or "lwr4"
+    return _execute(args, f"taskqp run {args.scenario}: {robot}, {args.scheme}, {source}")
 
 
 _ARM_RESOLUTION = (80, 60)  # the arm's depth image where --resolution is not given
 
 _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-body runs take none
-    "robot": "lwr4",
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
@@ -230,10 +230,14 @@ _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-b
 }
 
 
-_WHOLE_BODY = {
-    "humanoid": "Talos, feet held, places a part",
-    "mobile": "TIAGo drives and places a part",
+_WHOLE_BODY = {  # what each whole-body run does, for its title
+    "humanoid": "feet held, places a part",
+    "mobile": "drives and places a part",
 }
+
+WHOLE_BODY_ROBOTS = {"humanoid": ("talos", "g1"), "mobile": ("tiago",)}
+"""The robots of each whole-body run, its default first (:data:`taskqp.sims.humanoid.HUMANOIDS`,
+:data:`taskqp.sims.mobile.MOBILES`), named here for ``--help`` without importing them."""
 
 
 _CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head camera's
@@ -242,14 +246,16 @@ _CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head cam
 def _whole_body(args: argparse.Namespace) -> int:
     """``taskqp run humanoid|mobile``: a whole-body robot places the part.
 
-    Talos and TIAGo measure the planes with their head's camera (known planes with
-    ``--kinematic``).
+    The robot (``--robot``: Talos or G1, TIAGo) measures the planes with its head's camera
+    (known planes with ``--kinematic``).
     """
     from .sims import report
-    from .sims.assembly import AssemblyConfig
+    from .sims.assembly import AssemblyConfig, pick
     from .sims.camera import SensorSettings
-    from .sims.humanoid import run_humanoid
-    from .sims.mobile import run_mobile
+    from .sims.humanoid import HUMANOIDS, run_humanoid
+    from .sims.mobile import MOBILES, run_mobile
+
+    setup = pick(HUMANOIDS if args.scenario == "humanoid" else MOBILES, args.robot, args.scenario)
 
     camera = not args.kinematic
     refused = [
@@ -285,13 +291,15 @@ def _whole_body(args: argparse.Namespace) -> int:
         calib_rot=args.calib_rot,
         seed=args.seed,
         sensor=sensor,
+        robot=setup.name,
     )
     out = _out(args)
     if out is not None:
         report.check_writable(out)
     planes = f"head camera, {args.noise} noise" if camera else "known planes"
     print(
-        f"taskqp run {args.scenario}: {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 cm of a shelf "
+        f"taskqp run {args.scenario}: {setup.label}, {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 "
+        "cm of a shelf "
         f"and two walls ({args.scheme}, {planes}, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
     )
@@ -361,16 +369,30 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
         return super()._get_help_string(action)
 
 
-def _add_run_options(p: argparse.ArgumentParser, out: str | None, duration: str) -> None:
+def _add_run_options(
+    p: argparse.ArgumentParser, out: str | None, duration: str, whole_body: bool = False
+) -> None:
     from .robots import TOOL_ARMS
 
-    p.add_argument(
-        "--robot",
-        default="lwr4",
-        choices=TOOL_ARMS,
-        help="the arm that carries the paper's tool (gripper, part, depth sensor) to the "
-        "corner; the structure stands at the same place for each",
-    )
+    if whole_body:
+        humanoids, mobiles = (", ".join(WHOLE_BODY_ROBOTS[k]) for k in ("humanoid", "mobile"))
+        p.add_argument(
+            "--robot",
+            default=None,
+            choices=[*TOOL_ARMS, *(r for names in WHOLE_BODY_ROBOTS.values() for r in names)],
+            help="shelf and redundancy: the arm that carries the paper's tool (gripper, part, "
+            f"depth sensor) to the corner ({', '.join(TOOL_ARMS)}), the structure at the same "
+            f"place for each; humanoid: {humanoids}; mobile: {mobiles}, the structure placed "
+            "for each (default: lwr4, talos, tiago)",
+        )
+    else:
+        p.add_argument(
+            "--robot",
+            default="lwr4",
+            choices=TOOL_ARMS,
+            help="the arm that carries the paper's tool (gripper, part, depth sensor) to the "
+            "corner; the structure stands at the same place for each",
+        )
     p.add_argument(
         "--scheme",
         default="hqp",
@@ -504,13 +526,13 @@ def parser() -> argparse.ArgumentParser:
     demo.set_defaults(func=_demo, scenario="shelf")
     run = sub.add_parser(
         "run",
-        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos) or mobile "
-        "(TIAGo), their head camera measuring the planes",
+        help="run a scenario: shelf (Fig. 4), redundancy (Fig. 5), humanoid (Talos, G1) or "
+        "mobile (TIAGo), their head camera measuring the planes",
         epilog=_EXIT_CODES,
         formatter_class=HelpFormatter,
     )
     run.add_argument("scenario", choices=["shelf", "redundancy", "humanoid", "mobile"])
-    _add_run_options(run, None, "10 for redundancy, 6 for the others")
+    _add_run_options(run, None, "10 for redundancy, 6 for the others", whole_body=True)
     run.add_argument(
         "--html",
         action="store_true",

@@ -64,7 +64,7 @@ from .geometry import Plane
 from .robot import Robot
 
 if TYPE_CHECKING:
-    from .sims.assembly import AssemblyResult
+    from .sims.assembly import AssemblyResult, AssemblyRobot
     from .sims.corner import Corner
     from .sims.record import KinematicResult
 
@@ -794,18 +794,19 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
         InvalidInput: A scenario this module does not know.
     """
     from .sims import humanoid, mobile
+    from .sims.assembly import pick
 
-    makers = {
-        "humanoid": (humanoid.humanoid_robot, humanoid.make_humanoid_corner),
-        "mobile": (mobile.mobile_robot, mobile.make_mobile_corner),
+    robots: dict[str, Mapping[str, AssemblyRobot]] = {
+        "humanoid": humanoid.HUMANOIDS,
+        "mobile": mobile.MOBILES,
     }
-    if result.scenario not in makers:
+    if result.scenario not in robots:
         raise InvalidInput(
-            f"scenario: expected one of {', '.join(makers)}, got {result.scenario!r}"
+            f"scenario: expected one of {', '.join(robots)}, got {result.scenario!r}"
         )
-    make_robot, make_corner = makers[result.scenario]
+    setup = pick(robots[result.scenario], result.robot, result.scenario)
     c = result.config
-    corner = make_corner(c.calib_trans, c.calib_rot, c.seed)
+    corner = setup.make_corner(c.calib_trans, c.calib_rot, c.seed)
     cfg = _facing(config or ReplayConfig(), corner)
     picked = sample(result.times, cfg.fps)
     path = result.log.part_path[picked]
@@ -816,7 +817,7 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
     if result.sensing is not None:
         seen = result.sensing
         objects += measured_objects(corner, result.times, seen.planes, seen.lost, seen.clouds)
-    return Replay(make_robot(), result.times[picked], result.log.q[picked], objects, cfg)
+    return Replay(setup.load(), result.times[picked], result.log.q[picked], objects, cfg)
 
 
 FACING = (0.15, -1.0, 0.8)

@@ -1,4 +1,4 @@
-"""The humanoid assembly: Talos places the part with its feet still and its balance kept."""
+"""The humanoid assembly: Talos and G1 place the part with their feet still and balance kept."""
 
 from __future__ import annotations
 
@@ -14,11 +14,11 @@ from taskqp.cli import main
 from taskqp.sims.assembly import PART
 from taskqp.sims.camera import SensorSettings
 from taskqp.sims.humanoid import (
-    FEET,
+    G1,
+    HUMANOIDS,
+    TALOS,
     HumanoidConfig,
     HumanoidResult,
-    humanoid_robot,
-    make_humanoid_corner,
     run_humanoid,
 )
 
@@ -49,7 +49,7 @@ def test_with_its_head_camera_talos_places_the_part_within_a_millimetre(
     """
     assert_camera_run_placed_the_part(seen)
     assert seen.sensing is not None
-    corner = make_humanoid_corner(seen.config.calib_trans, seen.config.calib_rot, 0)
+    corner = TALOS.make_corner(seen.config.calib_trans, seen.config.calib_rot, 0)
     for name, believed_plane in corner.planes("believed").items():
         start = seen.sensing.planes[name][0]
         assert start == (0.0, believed_plane)  # held from the start, until the first frame
@@ -100,7 +100,7 @@ def test_with_its_head_camera_the_replay_shows_the_planes_and_the_clouds(
 
 def test_with_its_head_camera_the_feet_and_the_balance_hold(seen: HumanoidResult) -> None:
     """Level 0 holds while the camera's planes move the sub-tasks: soles still, CoM inside."""
-    for sole in FEET:
+    for sole in TALOS.feet:
         assert seen.feet_drift[sole].max() < 1e-4, sole
     assert seen.com_margin.min() > 0.009
 
@@ -119,7 +119,7 @@ def test_the_camera_settings_are_checked() -> None:
 
 def test_talos_holds_the_part_in_its_right_hand() -> None:
     """The part frame rides on the right gripper; the robot floats (nq = nv + 1)."""
-    robot = humanoid_robot()
+    robot = TALOS.load()
     assert (robot.nq, robot.nv) == (39, 38) and robot.part is PART
     J = robot.frame_jacobian(PART.frame)
     hand = robot.model.frames[robot.frame_id("gripper_right_base_link")].parentJoint
@@ -134,7 +134,7 @@ def test_the_gripper_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() ->
     keeps from it. (Held 10 cm out, the fingertips reached 3.2 cm past the shelf face and
     entered the shelf.)
     """
-    reach = reach_past_the_part(humanoid_robot(), "gripper_right")
+    reach = reach_past_the_part(TALOS.load(), "gripper_right")
     assert -0.010 < reach["+z"] < -0.005 and reach["+x"] < -0.005
     assert 0.0 < reach["-y"] < 0.07 - 0.01
 
@@ -166,7 +166,7 @@ def test_the_feet_do_not_move_and_the_centre_of_mass_stays_inside(run: HumanoidR
     The polygon task keeps 1 cm (its safety distance); its damper lets the margin reach it,
     not cross it, up to the step's discretization.
     """
-    for sole in FEET:
+    for sole in TALOS.feet:
         assert run.feet_drift[sole].max() < 1e-4, sole
     assert run.com_margin.min() > 0.009
 
@@ -230,3 +230,87 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
     known = ["run", "mobile", "--quiet", "--kinematic", "--noise", "none"]
     assert main(known) == 2  # known planes: no camera to take the option
     assert "--noise" in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module", params=["known", "camera"])
+def g1(request: pytest.FixtureRequest) -> HumanoidResult:
+    """G1's runs, hqp, seed 0: on known planes, and on its head camera's."""
+    sensor = SensorSettings() if request.param == "camera" else None
+    return run_humanoid(HumanoidConfig(robot="g1", sensor=sensor))
+
+
+def test_g1_stands_on_its_soles_holding_the_part_in_its_right_hand() -> None:
+    """The stance puts the soles' corners on z = 0, within the joint limits; nq = nv + 1.
+
+    The part rides on the right wrist; the camera's optical frame looks along the D435's x
+    axis (tilted down); the hand's cover box is checked against the structure, its mesh's
+    bounds inside it, and ends short of the part's shelf, wall-1 and wall-2 faces.
+    """
+    robot = G1.load()
+    assert (robot.nq, robot.nv) == (36, 35) and robot.part is PART
+    assert robot.q is not None and np.array_equal(robot.q, robot.home)
+    lowest = [robot.frame_placement(sole).act(c)[2] for sole in G1.feet for c in G1.footprint]
+    np.testing.assert_allclose(lowest, 0.0, atol=1e-9)  # level feet, both on the floor
+    model = robot.model
+    inside = (robot.home[7:] > model.lowerPositionLimit[7:]) & (
+        robot.home[7:] < model.upperPositionLimit[7:]
+    )
+    assert inside.all()
+    wrist = model.frames[robot.frame_id("right_wrist_yaw_link")].parentJoint
+    assert model.frames[robot.frame_id(PART.frame)].parentJoint == wrist
+    optical = robot.frame_placement("d435_optical_frame").rotation
+    link = robot.frame_placement("d435_link").rotation
+    np.testing.assert_allclose(optical[:, 2], link[:, 0], atol=1e-12)  # z along the axis
+    np.testing.assert_allclose(optical[:, 1], -link[:, 2], atol=1e-12)  # y down
+    assert optical[2, 2] < -0.6  # it looks down, 47.6 deg
+    reach = reach_past_the_part(robot, "right_rubber_hand_cover")
+    assert -0.010 < reach["+z"] < -0.005  # 7 mm above the shelf face
+    assert reach["+x"] < -0.03 and -0.03 < reach["-y"] < -0.01
+    names = robot.collision.geometry_names
+    assert "right_rubber_hand_cover" in names
+    cover = robot.collision.model.geometryObjects[names.index("right_rubber_hand_cover")]
+    assert cover.parentJoint == wrist
+
+
+def test_g1_places_the_part_within_a_millimetre(g1: HumanoidResult) -> None:
+    """On known planes and on its camera's: the verdict passes, true clearance included.
+
+    The feet still (< 0.1 mm), the centre of mass 1 cm inside, the robot 3 mm from the
+    structure and 1 mm from itself; the hand's cover box among the links.
+    """
+    assert g1.failures() == [] and g1.robot == "g1"
+    for name, error in g1.final_errors().items():
+        assert error < 1e-3, name
+    for sole in G1.feet:
+        assert g1.feet_drift[sole].max() < 1e-4, sole
+    assert g1.com_margin.min() > 0.009
+    smallest = g1.smallest_clearance()
+    assert smallest["links_structure"] > 0.0025 and smallest["self"] > 0.0009
+    assert g1.config.robot == "g1" and g1.summary()["robot"] == "g1"
+    if g1.sensing is not None:
+        assert_camera_run_placed_the_part(g1)
+
+
+def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--robot g1`` runs G1 (its name in the title); a robot the run has not is refused.
+
+    The command's names are the scenario's (:data:`HUMANOIDS`), Talos by default.
+    """
+    from taskqp.cli import WHOLE_BODY_ROBOTS
+    from taskqp.sims.mobile import MOBILES
+
+    assert WHOLE_BODY_ROBOTS == {"humanoid": tuple(HUMANOIDS), "mobile": tuple(MOBILES)}
+    assert next(iter(HUMANOIDS.values())) is TALOS
+    args = ["run", "humanoid", "--robot", "g1", "--kinematic", "--quiet", "--duration", "0.05"]
+    assert main(args) == 1  # too short to place the part: a failed run
+    assert capsys.readouterr().out.startswith("taskqp run humanoid: G1, feet held")
+    assert main(["run", "humanoid", "--robot", "panda", "--quiet"]) == 2
+    assert "expected one of 'talos', 'g1' for the humanoid run, got 'panda'" in (
+        capsys.readouterr().err
+    )
+    assert main(["run", "shelf", "--robot", "g1", "--kinematic", "--quiet"]) == 2
+    assert "lwr4, iiwa14, panda" in capsys.readouterr().err
+    with pytest.raises(tq.InvalidInput, match="expected 'tiago' for the mobile run"):
+        from taskqp.sims.mobile import run_mobile
+
+        run_mobile(HumanoidConfig(robot="talos"))

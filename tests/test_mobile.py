@@ -17,15 +17,9 @@ from taskqp.sims.camera import Camera, SensorSettings
 from taskqp.sims.corner import corner_from_planes
 from taskqp.sims.loop import Frames
 from taskqp.sims.mobile import (
-    BASE_LIMITS,
-    CAMERA,
-    HAND,
-    LATERAL,
+    TIAGO,
     MobileConfig,
     MobileResult,
-    level_zero,
-    make_mobile_corner,
-    mobile_robot,
     run_mobile,
 )
 from taskqp.sims.scenario import SUBTASKS
@@ -51,11 +45,11 @@ def projector_run() -> MobileResult:
 
 def test_tiago_holds_the_part_on_a_planar_base_with_its_fingers_locked() -> None:
     """A planar base (its angle as (cos, sin)), the part on the tool, no finger joint."""
-    robot = mobile_robot()
+    robot = TIAGO.load()
     assert robot.model.joints[1].shortname() == "JointModelPlanar"
     assert not [n for n in robot.joint_names if n.startswith("hand_")]
     assert robot.part is not None and robot.part.frame in robot.frame_names
-    parent = robot.model.frames[robot.frame_id(HAND)].parentJoint
+    parent = robot.model.frames[robot.frame_id(TIAGO.hand)].parentJoint
     assert robot.model.frames[robot.frame_id(robot.part.frame)].parentJoint == parent
 
 
@@ -70,9 +64,9 @@ def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileRe
 def test_the_base_never_slides_and_keeps_its_speed_limits(run: MobileResult) -> None:
     """Level 0 holds at every step: no sideways speed, forward and turning speeds in limits."""
     qdot = run.log.qdot
-    assert np.abs(qdot[:, LATERAL]).max() < 1e-9
-    assert np.abs(qdot[:, 0]).max() <= BASE_LIMITS[0] * (1 + 1e-9)
-    assert np.abs(qdot[:, 2]).max() <= BASE_LIMITS[2] * (1 + 1e-9)
+    assert np.abs(qdot[:, TIAGO.lateral]).max() < 1e-9
+    assert np.abs(qdot[:, 0]).max() <= TIAGO.base_limits[0] * (1 + 1e-9)
+    assert np.abs(qdot[:, 2]).max() <= TIAGO.base_limits[2] * (1 + 1e-9)
     assert 0 not in run.log.infeasible
 
 
@@ -80,8 +74,8 @@ def test_the_projector_places_the_part_too(projector_run: MobileResult) -> None:
     """Under the projector every sub-task ends within 1 mm and the speeds keep their limits."""
     run = projector_run
     assert max(run.final_errors().values()) < 1e-3 and run.displacement > 0.5
-    assert np.abs(run.log.qdot[:, 0]).max() <= BASE_LIMITS[0] * (1 + 1e-9)
-    assert np.abs(run.log.qdot[:, 2]).max() <= BASE_LIMITS[2] * (1 + 1e-6)
+    assert np.abs(run.log.qdot[:, 0]).max() <= TIAGO.base_limits[0] * (1 + 1e-9)
+    assert np.abs(run.log.qdot[:, 2]).max() <= TIAGO.base_limits[2] * (1 + 1e-6)
 
 
 def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) -> None:
@@ -103,7 +97,7 @@ def test_the_hand_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() -> No
     from it. (Held 10 cm out, inside the hand, the hand's safety box entered the shelf by
     8 cm.)
     """
-    reach = reach_past_the_part(mobile_robot(), "hand_")
+    reach = reach_past_the_part(TIAGO.load(), "hand_")
     assert reach["+z"] < -0.02 and reach["+x"] < -0.06
     assert 0.0 < reach["-y"] < 0.07 - 0.01
 
@@ -164,7 +158,7 @@ def test_with_its_head_camera_tiago_places_the_part_within_a_millimetre(
     assert_camera_run_placed_the_part(seen)
     assert seen.sensing is not None
     assert seen.sideways < 1e-12
-    assert CAMERA in {frame.name for frame in mobile_robot().model.frames}
+    assert TIAGO.camera in {frame.name for frame in TIAGO.load().model.frames}
     summary = seen.summary()
     assert summary["planes"] == "sensor" and summary["frames"] == 181
 
@@ -202,9 +196,9 @@ def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measur
     Then the boxes stand at the measured corner (within 1 cm of the true one, 10 cm from the
     believed one) and the task is on; on known planes the boxes stand at the true corner.
     """
-    corner = make_mobile_corner(0.10, 10.0, 0)
-    robot = mobile_robot()
-    gaze = tq.tasks.Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
+    corner = TIAGO.make_corner(0.10, 10.0, 0)
+    robot = TIAGO.load()
+    gaze = tq.tasks.Gaze(TIAGO.camera, corner.believed.translation, gain=1.0, name="gaze")
     posture = tq.tasks.Posture(robot, robot.home, gain=0.5, name="posture")
     before_frames: list[bool] = []
     take = Frames.__call__
@@ -216,8 +210,8 @@ def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measur
 
     monkeypatch.setattr(Frames, "__call__", first_frame)
     config = MobileConfig(sensor=SensorSettings(resolution=(80, 60)), duration=0.1)
-    camera = Camera(CAMERA, gaze)
-    run = assemble(robot, corner, level_zero, [[gaze], [posture]], config, None, camera)
+    camera = Camera(TIAGO.camera, gaze)
+    run = assemble(robot, corner, TIAGO.level_zero, [[gaze], [posture]], config, None, camera)
     avoidance = run.first[-1]
     assert isinstance(avoidance, tq.tasks.CollisionAvoidance)
     assert run.sensing is not None and run.sensing.feedback.avoidance is avoidance
@@ -231,6 +225,6 @@ def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measur
     believed = _shelf_of(corner.believed, corner.structure).translation
     assert np.linalg.norm(shelf.translation - true) < 0.01
     assert np.linalg.norm(shelf.translation - believed) > 0.05
-    known = mobile_robot()
-    assemble(known, corner, level_zero, [[posture]], MobileConfig(duration=0.01))
+    known = TIAGO.load()
+    assemble(known, corner, TIAGO.level_zero, [[posture]], MobileConfig(duration=0.01))
     assert _shelf_at(known).isApprox(_shelf_of(corner.true, corner.structure), 1e-12)

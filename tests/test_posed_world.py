@@ -21,18 +21,18 @@ from taskqp.sims.scenario import approach
 @pytest.fixture(scope="module")
 def looking() -> tuple[tq.Robot, tq.sims.Corner, PosedWorld]:
     """Talos after the approach, its head's camera on the corner (10 cm / 10°, seed 0)."""
-    robot = humanoid.humanoid_robot()
-    corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
-    gaze = tq.tasks.Gaze(humanoid.CAMERA, corner.believed.translation, gain=1.0)
+    robot = humanoid.TALOS.load()
+    corner = humanoid.TALOS.make_corner(0.10, 10.0, 0)
+    gaze = tq.tasks.Gaze(humanoid.TALOS.camera, corner.believed.translation, gain=1.0)
     config = AssemblyConfig()
     below = [[gaze], [tq.tasks.Posture(robot, robot.home)]]
     steps = round(config.approach_time / config.dt)
-    first = humanoid.level_zero(robot)
+    first = humanoid.TALOS.level_zero(robot)
     ended = approach(
         robot, corner, config.standoff, first, below, dt=config.dt, steps=steps, tol=1e-4
     )
     assert ended is not None
-    return robot, corner, PosedWorld(robot, corner, humanoid.CAMERA, PART)
+    return robot, corner, PosedWorld(robot, corner, humanoid.TALOS.camera, PART)
 
 
 def _sensor(world: PosedWorld, filtered: bool) -> DepthSensor:
@@ -53,7 +53,7 @@ def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
     The sensor site is the camera frame; the part's box is at the part's frame.
     """
     robot, corner, _ = looking
-    world = PosedWorld(robot, corner, humanoid.CAMERA, PART)
+    world = PosedWorld(robot, corner, humanoid.TALOS.camera, PART)
     q = robot.random_configuration(np.random.default_rng(3), margin=0.05)
     looked = robot.q
     world.set_q(q)
@@ -65,7 +65,7 @@ def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
     for k, obj in enumerate(geometry.geometryObjects):
         body = mujoco.mj_name2id(world.model, mujoco.mjtObj.mjOBJ_BODY, obj.name)
         if body < 0:  # the camera's own link, and the part's box (drawn as the part's body)
-            head = robot.model.frames[robot.frame_id(humanoid.CAMERA)].parentJoint
+            head = robot.model.frames[robot.frame_id(humanoid.TALOS.camera)].parentJoint
             assert obj.parentJoint == head or obj.name == f"{PART.frame}_box0"
             continue
         np.testing.assert_allclose(world.data.xpos[body], data.oMg[k].translation, atol=1e-12)
@@ -74,7 +74,7 @@ def test_each_geometry_and_the_camera_are_where_pinocchio_puts_them(
         posed += 1
     assert posed >= 45
     site = world.model.site("sensor").id
-    camera = robot.frame_placement(humanoid.CAMERA)
+    camera = robot.frame_placement(humanoid.TALOS.camera)
     np.testing.assert_allclose(world.data.site_xpos[site], camera.translation, atol=1e-12)
     np.testing.assert_allclose(world.data.site_xmat[site].reshape(3, 3), camera.rotation, atol=1e-9)
     part = world.model.body(PART.frame).id
@@ -93,11 +93,11 @@ def test_obstacles_of_the_robot_are_not_posed_as_the_robot() -> None:
     """
     from taskqp.sims.structure import add_structure
 
-    robot = humanoid.humanoid_robot()
-    corner = humanoid.make_humanoid_corner(0.10, 10.0, 0)
+    robot = humanoid.TALOS.load()
+    corner = humanoid.TALOS.make_corner(0.10, 10.0, 0)
     add_structure(robot, corner.believed, corner.structure)
     assert robot.collision.obstacles  # the believed shelf and walls
-    world = PosedWorld(robot, corner, humanoid.CAMERA, PART)
+    world = PosedWorld(robot, corner, humanoid.TALOS.camera, PART)
     bodies = {world.model.body(b).name for b in range(world.model.nbody)}
     assert not bodies & set(robot.collision.obstacles)
     robot.collision.add_box("late", [0.1, 0.1, 0.1], pin.SE3.Identity())

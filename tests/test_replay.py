@@ -236,9 +236,9 @@ def _true(result: Any) -> list[tq.Plane]:
 
 def test_a_whole_body_run_s_replay_has_the_robot_and_its_part() -> None:
     """A whole-body result replays with its robot, made again, and the part in its hand."""
-    from taskqp.sims.mobile import mobile_robot
+    from taskqp.sims.mobile import TIAGO
 
-    robot = mobile_robot()
+    robot = TIAGO.load()
     log = StepLog(4, 0.1, robot, {})
     log.q[:] = robot.home
     result = AssemblyResult("mobile", robot.name, AssemblyConfig(duration=0.3), log, None)

@@ -13,9 +13,10 @@ from it afterwards (:meth:`Assembly.replay`), outside the timed loop.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TypeVar
 
 import coal
 import numpy as np
@@ -23,7 +24,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._joints import is_revolute
-from .._validation import as_times, check_integer, check_positive
+from .._validation import as_times, check_integer, check_name, check_positive
 from ..collision.scene import adjacent
 from ..exceptions import InvalidInput
 from ..robot import Robot
@@ -33,7 +34,7 @@ from ..stack import Stack
 from ..task import Task
 from ..tasks import PlaneToPlane, Posture
 from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
-from .corner import MATES, Corner
+from .corner import MATES, Corner, Structure, calibration_error
 from .loop import Event, control_loop
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
@@ -46,6 +47,8 @@ from .structure import (
     structure_avoidance,
 )
 
+AssemblyRobotT = TypeVar("AssemblyRobotT", bound="AssemblyRobot")
+
 CLEARANCE_PERIOD = 0.02
 """How often a whole-body run's true clearance is computed after it [s] (50 Hz)."""
 
@@ -53,17 +56,35 @@ PART = _TOOL_PART
 """The paper's part, as the arms hold it (:data:`taskqp.robots.tool.PART`): a 12 × 6 × 4 cm box."""
 
 
-def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry = PART) -> Robot:
+def with_part(
+    robot: Robot,
+    parent: str,
+    placement: pin.SE3,
+    part: PartGeometry = PART,
+    frames: Sequence[tuple[str, str, pin.SE3]] = (),
+    covers: Sequence[tuple[str, pin.SE3, NDArray[np.float64]]] = (),
+    home: NDArray[np.float64] | None = None,
+) -> Robot:
     """A new robot: ``robot``'s model and geometry (copies), holding ``part`` in ``parent``.
 
     The part's frame is fixed at ``placement`` in ``parent``, and its box is a collision
     geometry there (``<frame>_box0``, as the arms' part is), paired with every geometry of
     the robot not on the hand's own link or its neighbours, so that the part's clearance
-    from the robot and the structure is computed as the links' is. The robot's pairs are
+    from the robot and the structure is computed as the links' is. ``frames`` are more
+    frames to add, each ``(name, parent frame, placement)`` (a camera's optical frame the
+    model lacks); ``covers`` more boxes, each ``(frame, placement, half sizes)``, named
+    ``<frame>_cover`` and paired as the part's (a link the model gives no collision
+    geometry). ``home``: the new robot's home (None: ``robot``'s). The robot's pairs are
     kept as loaded (``self_collision=False`` adds no others); the MJCF text, the
     description and the record of excluded pairs are not carried over.
     """
     model = pin.Model(robot.model)
+    for name, above, at in frames:
+        base = model.getFrameId(above)
+        mount = model.frames[base]
+        model.addFrame(
+            pin.Frame(name, mount.parentJoint, base, mount.placement * at, pin.FrameType.OP_FRAME)
+        )
     fid = model.getFrameId(parent)
     frame = model.frames[fid]
     at = frame.placement * placement
@@ -71,23 +92,114 @@ def with_part(robot: Robot, parent: str, placement: pin.SE3, part: PartGeometry 
         pin.Frame(part.frame, frame.parentJoint, fid, at, pin.FrameType.OP_FRAME)
     )
     geometry = robot.collision.model.copy()
-    box = coal.Box(*(2.0 * np.asarray(part.half, dtype=float)))
-    held = geometry.addGeometryObject(
-        pin.GeometryObject(f"{part.frame}_box0", frame.parentJoint, part_frame, at, box)
-    )
-    for other in range(held):
-        if not adjacent(model, geometry.geometryObjects[other].parentJoint, frame.parentJoint):
-            geometry.addCollisionPair(pin.CollisionPair(other, held))
+    boxes = [(f"{part.frame}_box0", part_frame, at, np.asarray(part.half, dtype=float))]
+    for name, inside, half in covers:
+        mount = model.frames[model.getFrameId(name)]
+        boxes.append((f"{name}_cover", model.getFrameId(name), mount.placement * inside, half))
+    for name, frame_id, where, half in boxes:
+        joint = model.frames[frame_id].parentJoint
+        box = coal.Box(*(2.0 * np.asarray(half, dtype=float)))
+        added = geometry.addGeometryObject(pin.GeometryObject(name, joint, frame_id, where, box))
+        for other in range(added):
+            if not adjacent(model, geometry.geometryObjects[other].parentJoint, joint):
+                geometry.addCollisionPair(pin.CollisionPair(other, added))
     return Robot(
         model,
         geometry,
         name=robot.name,
-        home=robot.home,
+        home=robot.home if home is None else home,
         self_collision=False,
         source=robot.source,
         references=robot.references,
         part=part,
     )
+
+
+@dataclass(frozen=True, eq=False)
+class AssemblyRobot:
+    """A robot set up for the paper's assembly: the part in its hand, its camera, the corner.
+
+    What a whole-body scenario needs of the robot it runs on; the scenario adds its own
+    (:class:`~taskqp.sims.humanoid.Humanoid`: the feet; :class:`~taskqp.sims.mobile.
+    MobileBase`: the base's limits).
+
+    Attributes:
+        name: The robot's catalogue name (:func:`taskqp.robots.load`).
+        hand: The frame that holds the part.
+        part_in_hand: The part frame's placement in ``hand``.
+        camera: The head camera's optical frame (z along its axis, x right, y down).
+        corner: The believed corner: where the structure stands before the robot's home.
+        structure: The sizes of the shelf and walls.
+        camera_mount: ``(parent frame, placement)`` of the camera frame where the model has
+            none (it is added there); None: the model's own.
+        locked: Prefixes of the joints locked at 0 rad (TIAGo's fingers).
+        title: The robot's name in a run's title (None: :attr:`name`).
+        hand_cover: ``(centre, half sizes)`` in ``hand`` of a box over the hand where the
+            model gives it no collision geometry (G1's rubber hand): its clearance is then
+            kept and checked as the links' is. None: the model's own.
+    """
+
+    name: str
+    hand: str
+    part_in_hand: pin.SE3
+    camera: str
+    corner: pin.SE3
+    structure: Structure = field(default_factory=Structure)
+    camera_mount: tuple[str, pin.SE3] | None = None
+    locked: tuple[str, ...] = ()
+    hand_cover: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+    title: str | None = None
+
+    @property
+    def label(self) -> str:
+        """The robot's name in a run's title."""
+        return self.name if self.title is None else self.title
+
+    def load(self) -> Robot:
+        """The robot, its joints in :attr:`locked` locked, holding the part (:func:`with_part`)."""
+        from .. import robots
+
+        robot = robots.load(self.name)
+        if self.locked:
+            fixed = {n: 0.0 for n in robot.joint_names if n.startswith(self.locked)}
+            robot = robots.load(self.name, locked_joints=fixed)
+        frames = () if self.camera_mount is None else ((self.camera, *self.camera_mount),)
+        covers: tuple[tuple[str, pin.SE3, NDArray[np.float64]], ...] = ()
+        if self.hand_cover is not None:
+            centre, half = self.hand_cover
+            covers = ((self.hand, pin.SE3(np.eye(3), np.asarray(centre)), np.asarray(half)),)
+        return with_part(
+            robot,
+            self.hand,
+            self.part_in_hand,
+            frames=frames,
+            covers=covers,
+            home=self.home(robot),
+        )
+
+    def home(self, robot: Robot) -> NDArray[np.float64]:
+        """The configuration the run starts from: the robot's home."""
+        return robot.home
+
+    def make_corner(self, translation: float, rotation_deg: float, seed: int) -> Corner:
+        """The believed corner, and the true one off by a calibration error."""
+        true = self.corner * calibration_error(translation, rotation_deg, seed)
+        return Corner(self.corner, true, self.structure)
+
+
+def pick(robots: Mapping[str, AssemblyRobotT], name: str | None, scenario: str) -> AssemblyRobotT:
+    """The robot of ``robots`` named ``name`` (None: the first), or a named error.
+
+    Raises:
+        InvalidInput: ``name`` is none of them (the error lists them).
+    """
+    if name is None:
+        return next(iter(robots.values()))
+    if name not in robots:
+        names = ", ".join(repr(known) for known in robots)
+        expected = f"one of {names}" if len(robots) > 1 else names
+        raise InvalidInput(f"robot: expected {expected} for the {scenario} run, got {name!r}")
+    return robots[name]
 
 
 @dataclass
@@ -108,6 +220,7 @@ class AssemblyConfig:
         approach_time: The longest the approach may take [s].
         sensor: The robot's depth camera measures the planes (None: they are known, the
             true ones).
+        robot: The robot, by name, among the scenario's (None: its first).
     """
 
     scheme: str = "hqp"
@@ -122,8 +235,11 @@ class AssemblyConfig:
     seed: int = 0
     approach_time: float = 10.0
     sensor: SensorSettings | None = None
+    robot: str | None = None
 
     def __post_init__(self) -> None:
+        if self.robot is not None:
+            check_name("robot", self.robot)
         if self.scheme not in ("hqp", "projector"):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         for name in ("duration", "dt", "gain", "max_rate", "approach_time"):

@@ -1,7 +1,7 @@
-"""The paper's assembly done by a humanoid: Talos, in double support, places a held part.
+"""The paper's assembly done by a humanoid: Talos or G1, in double support, places a part.
 
-Talos holds the paper's part (a 12 × 6 × 4 cm box) in its right gripper and brings it to 1,
-2 and 7 cm of a shelf and two walls in front of it, despite a calibration error of the
+The humanoid holds the paper's part (a 12 × 6 × 4 cm box) in its right hand and brings it to
+1, 2 and 7 cm of a shelf and two walls in front of it, despite a calibration error of the
 structure, in strict priority:
 
 0. both feet held (6-D contacts), the joint and velocity limits, the centre of mass inside
@@ -9,19 +9,23 @@ structure, in strict priority:
    other pair of the robot's own geometries, the held part's box among them, 1 mm apart,
    and the robot and the part 3 mm clear of the shelf and walls
    (:func:`~taskqp.sims.assembly.assemble` adds that task);
-1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance): the paper's
-   plane-to-plane sub-tasks, released at 0, 2 and 4 s as in its Fig. 4;
+1. the shelf (3 distances);
+2. wall 1 (2 distances);
+3. wall 2 (1 distance): the paper's plane-to-plane sub-tasks, released at 0, 2 and 4 s as
+   in its Fig. 4;
 4. the head's camera looking at the corner (gaze);
-5. the posture (half sitting).
+5. the posture (its home: Talos's half sitting, G1's stance).
 
 The part is first brought to the pose the controller believes right, off by a standoff
 (:func:`~taskqp.sims.scenario.approach`). With :attr:`AssemblyConfig.sensor
-<taskqp.sims.assembly.AssemblyConfig.sensor>` the head's RGB-D camera (``rgbd_optical_frame``)
-measures the planes (:mod:`taskqp.sims.camera`): Talos is posed in a MuJoCo world of the
-true structure, its body hiding what lies behind it, and the gaze keeps the corner in view
-from the approach on; otherwise the planes are known, the true ones. The run reports what a
+<taskqp.sims.assembly.AssemblyConfig.sensor>` the head's depth camera measures the planes
+(:mod:`taskqp.sims.camera`): the robot is posed in a MuJoCo world of the true structure,
+its body hiding what lies behind it, and the gaze keeps the corner in view from the
+approach on; otherwise the planes are known, the true ones. The run reports what a
 humanoid adds to the arm's: how far each sole drifted and how far inside its polygon the
-centre of mass stayed.
+centre of mass stayed. The robot is chosen by name (:attr:`AssemblyConfig.robot
+<taskqp.sims.assembly.AssemblyConfig.robot>`, :data:`HUMANOIDS`): :data:`TALOS` or
+:data:`G1`.
 """
 
 from __future__ import annotations
@@ -46,76 +50,177 @@ from ..tasks import (
     SupportPolygon,
     VelocityLimits,
 )
-from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
+from .assembly import (
+    AssemblyConfig,
+    AssemblyResult,
+    AssemblyRobot,
+    assemble,
+    named_joints,
+    pick,
+)
 from .camera import Camera
-from .corner import Corner, Structure, calibration_error
+from .corner import Structure
 from .structure import self_avoidance
 
-FEET = ("left_sole_link", "right_sole_link")
-FOOTPRINT = np.array(
-    [[-0.10, -0.06, 0.0], [0.10, -0.06, 0.0], [0.10, 0.06, 0.0], [-0.10, 0.06, 0.0]]
+
+@dataclass(frozen=True, eq=False)
+class Humanoid(AssemblyRobot):
+    """A humanoid set up for the assembly: the robot's, and its feet and its self-collision.
+
+    Attributes:
+        feet: The soles' frames, held in contact.
+        footprint: ``(k, 3)`` a sole's corners in its frame [m]: the support polygon's.
+        arm: Name prefixes of the holding arm's geometries, kept 1 cm from the ``body``'s;
+            every other pair of the robot's own geometries is kept 1 mm apart.
+        body: Name prefixes of the body's geometries.
+    """
+
+    feet: tuple[str, str] = ("left_sole_link", "right_sole_link")
+    footprint: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 3)))
+    arm: tuple[str, ...] = ()
+    body: tuple[str, ...] = ()
+    stance: tuple[tuple[str, float], ...] = ()
+
+    def home(self, robot: Robot) -> NDArray[np.float64]:
+        """The robot's home, the joints of :attr:`stance` at their angles, the soles on z = 0.
+
+        Without a stance, the robot's home as it is (Talos's half sitting).
+        """
+        if not self.stance:
+            return robot.home
+        q = robot.home.copy()
+        for name, angle in self.stance:
+            q[robot.model.joints[robot.model.getJointId(name)].idx_q] = angle
+        robot.update(q)
+        lowest = min(
+            float(robot.frame_placement(sole).act(corner)[2])
+            for sole in self.feet
+            for corner in self.footprint
+        )
+        q[2] -= lowest  # the free flyer's height
+        robot.update(q)
+        return q
+
+    def level_zero(self, robot: Robot) -> list[Task]:
+        """The feet held where they are, the limits, the centre of mass inside, self-collision.
+
+        The arm keeps 1 cm from the body (``"arm"``); every other pair of the robot's own
+        geometries keeps 1 mm (``"self"``).
+        """
+        contacts = [Contact.here(robot, sole) for sole in self.feet]
+        polygon = SupportPolygon.of_contacts(robot, self.feet, self.footprint)
+        own = set(robot.collision.geometry_names)
+        mine = [(p.name1, p.name2) for p in robot.collision.pairs if {p.name1, p.name2} <= own]
+        arm, body = self.arm, self.body
+        pairs = [
+            (a, b)
+            for a, b in mine
+            if (a.startswith(arm) and b.startswith(body))
+            or (b.startswith(arm) and a.startswith(body))
+        ]
+        near = CollisionAvoidance(
+            robot, pairs=pairs, influence=0.05, safety_distance=0.01, name="arm"
+        )
+        chosen = set(pairs)
+        rest = self_avoidance(robot, [pair for pair in mine if pair not in chosen])
+        return [*contacts, JointLimits(robot), VelocityLimits(robot), polygon, near, rest]
+
+
+TALOS = Humanoid(
+    "talos",
+    title="Talos",
+    hand="gripper_right_base_link",
+    part_in_hand=pin.SE3(pin.utils.rotate("x", math.pi), np.array([0.0, 0.0, -0.14])),
+    camera="rgbd_optical_frame",
+    corner=pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.50, -0.50, 0.82])),
+    structure=Structure(width=0.30),
+    footprint=np.array(
+        [[-0.10, -0.06, 0.0], [0.10, -0.06, 0.0], [0.10, 0.06, 0.0], [-0.10, 0.06, 0.0]]
+    ),
+    arm=("arm_right", "gripper_right", "wrist_right"),
+    body=("base_link", "torso", "leg", "head"),
 )
-"""A sole's corners in its frame [m]: Talos's foot is about 20 × 12 cm around the ankle."""
-HAND = "gripper_right_base_link"
-CAMERA = "rgbd_optical_frame"
-PART_IN_HAND = pin.SE3(pin.utils.rotate("x", math.pi), np.array([0.0, 0.0, -0.14]))
-"""The part frame in the gripper's: 14 cm out of the palm, its z axis along the palm's
-normal. The fingertips then end 8 mm short of the part's shelf face and the gripper 9 mm
-short of its wall-1 face; toward wall 2 the gripper's motor passes the part's face by
-5.5 cm, inside the 7 cm the part keeps from that wall."""
-NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.50, -0.50, 0.82]))
-"""The believed corner: the shelf top at z = 0.82 m (table height), wall 1 to the right of
-the part (y = −0.50 m, outside the right hand's place at half sitting, y = −0.43 m), wall 2
-in front of it (x = 0.50 m), normals toward the robot."""
-STRUCTURE = Structure(width=0.30)
-"""The shelf and walls in front of Talos: the shelf 30 cm from wall 2 toward the robot, so
-that its near edge stands 20 cm in front of the hips (x = 0.20 m) and wall 1 ends there,
-in front of the right shoulder; the arms' 50 cm would reach the hips."""
-ARM = ("arm_right", "gripper_right", "wrist_right")
-BODY = ("base_link", "torso", "leg", "head")
-"""The geometries of the right arm, and those of the body it must stay clear of by 1 cm;
-every other pair of the robot's own geometries (the part's box among them) is kept 1 mm
-apart (:data:`~taskqp.sims.structure.SELF_SAFETY_DISTANCE`)."""
+"""Talos (free flyer, ``nv = 38``, at half sitting, its SRDF's), the part in its right gripper.
+
+- The part frame in the gripper's: 14 cm out of the palm, its z axis along the palm's
+  normal. The fingertips then end 8 mm short of the part's shelf face and the gripper 9 mm
+  short of its wall-1 face; toward wall 2 the gripper's motor passes the part's face by
+  5.5 cm, inside the 7 cm the part keeps from that wall.
+- The head's RGB-D camera, ``rgbd_optical_frame``.
+- The believed corner: the shelf top at z = 0.82 m (table height), wall 1 to the right of
+  the part (y = −0.50 m, outside the right hand's place at half sitting, y = −0.43 m),
+  wall 2 in front of it (x = 0.50 m), normals toward the robot; the shelf 30 cm from wall
+  2 toward the robot, so that its near edge stands 20 cm in front of the hips
+  (x = 0.20 m) and wall 1 ends there, in front of the right shoulder (the arms' 50 cm
+  would reach the hips).
+- A sole's corners: Talos's foot is about 20 × 12 cm around the ankle.
+- The right arm, its gripper and wrist keep 1 cm from the base, torso, legs and head.
+"""
+
+G1 = Humanoid(
+    "g1",
+    title="G1",
+    hand="right_rubber_hand",
+    part_in_hand=pin.SE3(
+        np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]),
+        np.array([0.12, 0.0, -0.03]),
+    ),
+    camera="d435_optical_frame",
+    camera_mount=(
+        "d435_link",
+        pin.SE3(np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]]), np.zeros(3)),
+    ),
+    corner=pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([0.45, -0.30, 0.80])),
+    structure=Structure(width=0.25),
+    feet=("left_ankle_roll_link", "right_ankle_roll_link"),
+    footprint=np.array(
+        [
+            [-0.05, -0.025, -0.035],
+            [0.12, -0.03, -0.035],
+            [0.12, 0.03, -0.035],
+            [-0.05, 0.025, -0.035],
+        ]
+    ),
+    arm=("right_shoulder", "right_elbow", "right_wrist"),
+    body=("pelvis", "torso", "head", "logo", "left_hip", "right_hip", "left_knee", "right_knee"),
+    stance=(
+        ("left_hip_pitch_joint", -0.2),
+        ("left_knee_joint", 0.4),
+        ("left_ankle_pitch_joint", -0.2),
+        ("right_hip_pitch_joint", -0.2),
+        ("right_knee_joint", 0.4),
+        ("right_ankle_pitch_joint", -0.2),
+        ("left_shoulder_roll_joint", 0.25),
+        ("left_elbow_joint", 1.2),
+    ),
+    hand_cover=(np.array([0.066, 0.0145, 0.01]), np.array([0.066, 0.0335, 0.053])),
+)
+"""Unitree G1 (29 joints, free flyer, ``nv = 35``), the part in its right hand.
+
+- Standing: the knees bent 0.4 rad (hips and ankles −0.2 rad), the soles on the floor
+  (the pelvis at 0.78 m); the left arm lowered beside the body (its elbow at 1.2 rad, the
+  shoulder rolled 0.25 rad out). The model gives no standing posture (its neutral one has
+  straight legs and the pelvis at the origin).
+- The part frame in the hand's (``right_rubber_hand``: x along the forearm, z up): 12 cm
+  along x, 3 cm down, its −y face ahead and its +z face down. The hand's mesh reaches
+  13.2 cm along x, 1.8 cm short of the part's wall-2 face, 4 cm short of its wall-1 face
+  and 7 mm above its shelf face. The model gives the hand no collision geometry: a box over
+  its mesh's bounds (13.2 × 6.7 × 10.6 cm) stands for it (:attr:`AssemblyRobot.hand_cover`).
+- The head's RealSense D435, ``d435_link`` (x forward, tilted 47.6° down): its optical
+  frame, ``d435_optical_frame``, is added there (z along the axis, x right, y down).
+- The believed corner: the shelf top at z = 0.80 m, wall 2 0.45 m in front of the pelvis,
+  wall 1 0.30 m to its right; the shelf 25 cm from wall 2 toward the robot, its near edge
+  20 cm in front of the pelvis.
+- A sole's corners: the four spheres the model puts under each foot (from 5 cm behind the
+  ankle to 12 cm in front of it, 5–6 cm wide), 3.5 cm below the ankle's roll frame.
+- The right arm keeps 1 cm from the pelvis, torso, head and legs.
+"""
+
+HUMANOIDS: dict[str, Humanoid] = {"talos": TALOS, "g1": G1}
+"""The humanoids the scenario runs on, by name (:attr:`AssemblyConfig.robot`)."""
 
 HumanoidConfig = AssemblyConfig
 """The humanoid run's settings (:class:`~taskqp.sims.assembly.AssemblyConfig`)."""
-
-
-def humanoid_robot() -> Robot:
-    """Talos (free flyer, ``nv = 38``) with the part's frame in its right gripper."""
-    from .. import robots
-
-    return with_part(robots.load("talos"), HAND, PART_IN_HAND)
-
-
-def make_humanoid_corner(translation: float, rotation_deg: float, seed: int) -> Corner:
-    """The believed corner in front of Talos, and the true one off by a calibration error."""
-    return Corner(
-        NOMINAL_CORNER,
-        NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed),
-        STRUCTURE,
-    )
-
-
-def level_zero(robot: Robot) -> list[Task]:
-    """The feet held where they are, the limits, the centre of mass inside, self-collision.
-
-    The right arm, its gripper and wrist keep 1 cm from the body (``"arm"``); every other
-    pair of the robot's own geometries keeps 1 mm (``"self"``).
-    """
-    contacts = [Contact.here(robot, sole) for sole in FEET]
-    polygon = SupportPolygon.of_contacts(robot, FEET, FOOTPRINT)
-    own = set(robot.collision.geometry_names)
-    mine = [(p.name1, p.name2) for p in robot.collision.pairs if {p.name1, p.name2} <= own]
-    pairs = [
-        (a, b)
-        for a, b in mine
-        if (a.startswith(ARM) and b.startswith(BODY)) or (b.startswith(ARM) and a.startswith(BODY))
-    ]
-    arm = CollisionAvoidance(robot, pairs=pairs, influence=0.05, safety_distance=0.01, name="arm")
-    chosen = set(pairs)
-    body = self_avoidance(robot, [pair for pair in mine if pair not in chosen])
-    return [*contacts, JointLimits(robot), VelocityLimits(robot), polygon, arm, body]
 
 
 @dataclass
@@ -195,23 +300,23 @@ def run_humanoid(
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
     """
     cfg = config or AssemblyConfig()
-    robot = humanoid_robot()
-    corner = make_humanoid_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
-    gaze = Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
+    setup = pick(HUMANOIDS, cfg.robot, "humanoid")
+    robot = setup.load()
+    corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    gaze = Gaze(setup.camera, corner.believed.translation, gain=1.0, name="gaze")
     posture = Posture(robot, robot.home, gain=0.5, name="posture")
-    run = assemble(
-        robot, corner, level_zero, [[gaze], [posture]], cfg, progress, Camera(CAMERA, gaze)
-    )
+    camera = Camera(setup.camera, gaze)
+    run = assemble(robot, corner, setup.level_zero, [[gaze], [posture]], cfg, progress, camera)
     log = run.log
     polygon = next(t for t in run.first if isinstance(t, SupportPolygon))
     steps = log.q.shape[0]
     com_margin = np.zeros(steps)
-    feet_drift = {sole: np.zeros(steps) for sole in FEET}
+    feet_drift = {sole: np.zeros(steps) for sole in setup.feet}
     starts: dict[str, NDArray[np.float64]] = {}
 
     def balance(i: int, at: Robot) -> None:
         com_margin[i] = float(polygon.distances(at).min())
-        for sole in FEET:
+        for sole in setup.feet:
             position = at.frame_placement(sole).translation
             start = starts.setdefault(sole, position)  # at q[0], where the approach ended
             feet_drift[sole][i] = float(np.linalg.norm(position - start))

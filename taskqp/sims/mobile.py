@@ -8,8 +8,9 @@ one stack, in strict priority:
    motion of the base (a differential drive: the planar joint's lateral speed is 0), and
    the robot and the part 3 mm clear of the shelf and walls
    (:func:`~taskqp.sims.assembly.assemble` adds that task);
-1. the shelf (3 distances), 2. wall 1 (2 distances), 3. wall 2 (1 distance), released at
-   0, 2 and 4 s as in the paper's Fig. 4;
+1. the shelf (3 distances);
+2. wall 1 (2 distances);
+3. wall 2 (1 distance): the sub-tasks, released at 0, 2 and 4 s as in the paper's Fig. 4;
 4. with the camera, its gaze at the corner;
 5. the posture (home).
 
@@ -36,55 +37,68 @@ from numpy.typing import NDArray
 from ..robot import Robot
 from ..task import Task
 from ..tasks import Gaze, JointLimits, JointVelocity, Posture, VelocityLimits
-from .assembly import AssemblyConfig, AssemblyResult, assemble, named_joints, with_part
+from .assembly import (
+    AssemblyConfig,
+    AssemblyResult,
+    AssemblyRobot,
+    assemble,
+    named_joints,
+    pick,
+)
 from .camera import Camera
-from .corner import Corner, calibration_error
 
-HAND = "arm_tool_link"
-CAMERA = "xtion_depth_optical_frame"
-"""The head's depth camera (an Xtion's optical frame: z along its axis, x right, y down)."""
-PART_IN_HAND = pin.SE3(pin.utils.rotate("x", math.pi / 2), np.array([0.25, -0.04, 0.0]))
-"""The part frame in the tool's: 25 cm along the tool's x axis and 4 cm along −y, its y
-axis along the tool's z. The hand then ends 2.2 cm short of the part's shelf face and
-6.5 cm short of its wall-1 face; toward wall 2 the little finger passes the part's face by
-5.4 cm, inside the 7 cm the part keeps from that wall."""
-NOMINAL_CORNER = pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([1.80, -0.30, 0.70]))
-"""The believed corner: the shelf top at z = 0.70 m, wall 1 to the right of the part
-(y = −0.30 m), wall 2 in front of it (x = 1.80 m, beyond the arm's reach from the start)."""
-BASE_LIMITS = (0.5, 0.5, 1.0)
-"""The base's speed limits ``(v_x, v_y, ω)`` [m/s, m/s, rad/s] (the model gives none)."""
-LATERAL = 1
-"""The planar joint's lateral speed ``v_y`` (in the base's frame): its index in ``q̇``."""
+
+@dataclass(frozen=True, eq=False)
+class MobileBase(AssemblyRobot):
+    """A mobile manipulator set up for the assembly: the robot's, and its base's limits.
+
+    Attributes:
+        base_limits: The base's speed limits ``(v_x, v_y, ω)`` [m/s, m/s, rad/s].
+        lateral: The index in ``q̇`` of the base's sideways speed, held at 0 (a
+            differential drive's).
+    """
+
+    base_limits: tuple[float, float, float] = (0.5, 0.5, 1.0)
+    lateral: int = 1
+
+    def level_zero(self, robot: Robot) -> list[Task]:
+        """The joint and velocity limits (the base's included) and no sideways base motion."""
+        limits = robot.velocity_limits
+        limits[:3] = self.base_limits
+        return [
+            JointLimits(robot),
+            VelocityLimits(robot, limits=limits),
+            JointVelocity(robot, self.lateral, 0.0, name="no sideways"),
+        ]
+
+
+TIAGO = MobileBase(
+    "tiago",
+    title="TIAGo",
+    hand="arm_tool_link",
+    part_in_hand=pin.SE3(pin.utils.rotate("x", math.pi / 2), np.array([0.25, -0.04, 0.0])),
+    camera="xtion_depth_optical_frame",
+    corner=pin.SE3(pin.utils.rotate("z", -math.pi / 2), np.array([1.80, -0.30, 0.70])),
+    locked=("hand_",),
+)
+"""TIAGo (planar base, its fingers locked at 0 rad), the part in its gripper.
+
+- The part frame in the tool's: 25 cm along the tool's x axis and 4 cm along −y, its y
+  axis along the tool's z. The hand then ends 2.2 cm short of the part's shelf face and
+  6.5 cm short of its wall-1 face; toward wall 2 the little finger passes the part's face
+  by 5.4 cm, inside the 7 cm the part keeps from that wall.
+- The head's depth camera (an Xtion's optical frame).
+- The believed corner: the shelf top at z = 0.70 m, wall 1 to the right of the part
+  (y = −0.30 m), wall 2 in front of it (x = 1.80 m, beyond the arm's reach from the start).
+- The base at most 0.5 m/s and 1 rad/s (the model gives no limits); ``q̇[1]``, the planar
+  joint's lateral speed in the base's frame, held at 0.
+"""
+
+MOBILES: dict[str, MobileBase] = {"tiago": TIAGO}
+"""The mobile manipulators the scenario runs on, by name (:attr:`AssemblyConfig.robot`)."""
 
 MobileConfig = AssemblyConfig
 """The mobile run's settings (:class:`~taskqp.sims.assembly.AssemblyConfig`)."""
-
-
-def mobile_robot() -> Robot:
-    """TIAGo (planar base, its fingers locked) with the part's frame in its gripper."""
-    from .. import robots
-
-    full = robots.load("tiago")
-    fingers = {name: 0.0 for name in full.joint_names if name.startswith("hand_")}
-    return with_part(robots.load("tiago", locked_joints=fingers), HAND, PART_IN_HAND)
-
-
-def make_mobile_corner(translation: float, rotation_deg: float, seed: int) -> Corner:
-    """The believed corner in front of TIAGo, and the true one off by a calibration error."""
-    return Corner(
-        NOMINAL_CORNER, NOMINAL_CORNER * calibration_error(translation, rotation_deg, seed)
-    )
-
-
-def level_zero(robot: Robot) -> list[Task]:
-    """The joint and velocity limits (the base's included) and no sideways base motion."""
-    limits = robot.velocity_limits
-    limits[:3] = BASE_LIMITS
-    return [
-        JointLimits(robot),
-        VelocityLimits(robot, limits=limits),
-        JointVelocity(robot, LATERAL, 0.0, name="no sideways"),
-    ]
 
 
 @dataclass
@@ -94,10 +108,13 @@ class MobileResult(AssemblyResult):
     Attributes:
         base_path: ``(N, 2)`` the base's position on the ground [m], after the approach.
         base_start: ``(2,)`` where the base stood before the approach [m].
+        lateral: The index in ``q̇`` of the base's sideways speed
+            (:attr:`MobileBase.lateral`).
     """
 
     base_path: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 2)))
     base_start: NDArray[np.float64] = field(default_factory=lambda: np.zeros(2))
+    lateral: int = 1
 
     @property
     def displacement(self) -> float:
@@ -117,7 +134,7 @@ class MobileResult(AssemblyResult):
     @property
     def sideways(self) -> float:
         """The base's largest sideways speed ``|v_y|`` [m/s] (a differential drive's is 0)."""
-        return float(np.abs(self.log.qdot[:, LATERAL]).max())
+        return float(np.abs(self.log.qdot[:, self.lateral]).max())
 
     def failures(self, tol: float = 1e-3) -> list[str]:
         """The assembly's, and: the base never slides sideways (``|v_y| < 1e-6`` m/s)."""
@@ -159,7 +176,7 @@ class MobileResult(AssemblyResult):
         left.legend(fontsize=8)
         left.grid(True, alpha=0.3)
         right.plot(self.times, self.log.qdot[:, 0], label="forward v_x")
-        right.plot(self.times, self.log.qdot[:, LATERAL], label="sideways v_y")
+        right.plot(self.times, self.log.qdot[:, self.lateral], label="sideways v_y")
         right.plot(self.times, self.log.qdot[:, 2], label="turn ω [rad/s]")
         right.set_xlabel("time [s]")
         right.set_ylabel("base speed [m/s]")
@@ -182,16 +199,18 @@ def run_mobile(
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
     """
     cfg = config or AssemblyConfig()
-    robot = mobile_robot()
-    corner = make_mobile_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
+    setup = pick(MOBILES, cfg.robot, "mobile")
+    robot = setup.load()
+    corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     base_start = robot.q[:2]
     posture = Posture(robot, robot.home, gain=0.5, name="posture")
     if cfg.sensor is None:  # known planes: nothing to look at
-        run = assemble(robot, corner, level_zero, [[posture]], cfg, progress)
+        run = assemble(robot, corner, setup.level_zero, [[posture]], cfg, progress)
     else:
-        gaze = Gaze(CAMERA, corner.believed.translation, gain=1.0, name="gaze")
-        camera = Camera(CAMERA, gaze)
-        run = assemble(robot, corner, level_zero, [[gaze], [posture]], cfg, progress, camera)
+        gaze = Gaze(setup.camera, corner.believed.translation, gain=1.0, name="gaze")
+        camera = Camera(setup.camera, gaze)
+        below: list[list[Task]] = [[gaze], [posture]]
+        run = assemble(robot, corner, setup.level_zero, below, cfg, progress, camera)
     log = run.log
     sensing = run.replay(robot)
     clearance, closest = run.clearance(robot, corner)
@@ -207,4 +226,5 @@ def run_mobile(
         named_joints(robot),
         base_path=log.q[:, :2].copy(),
         base_start=base_start,
+        lateral=setup.lateral,
     )
