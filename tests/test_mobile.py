@@ -89,6 +89,26 @@ def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) 
     assert projector_run.failures() == []
 
 
+def test_both_schemes_start_their_loop_from_the_same_approach(
+    run: MobileResult, projector_run: MobileResult
+) -> None:
+    """The approach is the HQP's whatever the scheme: both loops start at the same ``q``."""
+    np.testing.assert_array_equal(projector_run.log.q[0], run.log.q[0])
+    assert projector_run.approach_steps == run.approach_steps
+
+
+def test_under_the_projector_the_camera_keeps_the_planes_and_the_run_passes() -> None:
+    """From the HQP's approach pose the projector's loop keeps wall 2 in view, and passes.
+
+    (With the approach under the projector too, it ended 1.84 m from the start, where
+    the camera lost wall 2 from 2.4 s on, and the run failed.)
+    """
+    seen_projector = run_mobile(MobileConfig(scheme="projector", sensor=SensorSettings()))
+    assert_camera_run_placed_the_part(seen_projector)
+    assert seen_projector.sensing is not None
+    assert all(not lost.any() for lost in seen_projector.sensing.lost.values())
+
+
 def test_the_hand_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() -> None:
     """Held 25 cm out of the tool frame, the part's faces lead the hand's.
 

@@ -364,8 +364,11 @@ def assemble(
     Level 0 is built anew after the approach (contacts held where it left them), with the
     structure's collision task (:func:`~taskqp.sims.structure.structure_avoidance`: the
     robot and the part 3 mm clear of the shelf and walls); then come the three sub-tasks,
-    one level each, then the levels ``below``. The approach is planned on the believed
-    corner, its structure's boxes the obstacles of its level 0, whatever the planes.
+    one level each, then the levels ``below``. The approach is solved by the HQP whatever
+    ``config.scheme``, as the arms' is, so that the schemes compared start their loop from
+    the same pose (under the projector, TIAGo's approach took 4.7 s where the HQP's took
+    2.7 s, and ended where its camera lost wall 2). It is planned on the believed corner,
+    its structure's boxes the obstacles of its level 0, whatever the planes.
     With :attr:`AssemblyConfig.sensor`, the sub-tasks start on the believed planes and the
     ``camera`` measures them (its gaze, one of the levels ``below``, also turns the camera
     to the corner during the approach); once the camera sees the three planes the boxes
@@ -390,8 +393,7 @@ def assemble(
         config.standoff,
         [*level_zero(robot), avoidance],
         [*look, [Posture(robot, robot.home)]],
-        scheme=config.scheme,
-        solver=config.solver,
+        solver=config.solver if config.scheme == "hqp" else None,
         dt=config.dt,
         steps=round(config.approach_time / config.dt),
         tol=1e-4,
