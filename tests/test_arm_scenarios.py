@@ -228,10 +228,16 @@ def test_cli_runs_the_chosen_arm(tmp_path: Path, capsys: pytest.CaptureFixture[s
 
 
 def test_cli_refuses_an_arm_it_does_not_know(capsys: pytest.CaptureFixture[str]) -> None:
-    """``--robot`` takes the arms of TOOL_ARMS only; the whole-body runs take none."""
+    """``--robot`` names a robot of the run's: the arms of TOOL_ARMS for the arm's runs.
+
+    A name no run knows is refused by the parser; a whole-body robot given to the arm's run,
+    or an arm to a whole-body run, exits 2 with the names the run takes.
+    """
     with pytest.raises(SystemExit) as info:
-        main(["run", "shelf", "--robot", "talos"])
+        main(["run", "shelf", "--robot", "ur5"])
     assert info.value.code == 2
     assert "lwr4" in capsys.readouterr().err
+    assert main(["run", "shelf", "--robot", "talos", "--quiet"]) == 2
+    assert "expected one of lwr4, iiwa14, panda" in capsys.readouterr().err
     assert main(["run", "humanoid", "--robot", "panda", "--quiet"]) == 2
-    assert "--robot 'panda'" in capsys.readouterr().err
+    assert "expected one of 'talos', 'g1' for the humanoid run" in capsys.readouterr().err

@@ -29,7 +29,7 @@ def looking() -> tuple[tq.Robot, tq.sims.Corner, PosedWorld]:
     steps = round(config.approach_time / config.dt)
     first = humanoid.TALOS.level_zero(robot)
     ended = approach(
-        robot, corner, config.standoff, first, below, dt=config.dt, steps=steps, tol=1e-4
+        robot, corner, config.approach_standoff, first, below, dt=config.dt, steps=steps, tol=1e-4
     )
     assert ended is not None
     return robot, corner, PosedWorld(robot, corner, humanoid.TALOS.camera, PART)

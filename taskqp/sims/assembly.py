@@ -24,7 +24,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._joints import is_revolute
-from .._validation import as_times, check_integer, check_name, check_positive
+from .._validation import check_positive
 from ..collision.scene import adjacent
 from ..exceptions import InvalidInput
 from ..robot import Robot
@@ -38,7 +38,7 @@ from .corner import MATES, Corner, Structure, calibration_error
 from .loop import Event, control_loop
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
-from .scenario import SUBTASKS, Releases, approach
+from .scenario import SUBTASKS, Releases, RunConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -203,60 +203,33 @@ def pick(robots: Mapping[str, AssemblyRobotT], name: str | None, scenario: str) 
 
 
 @dataclass
-class AssemblyConfig:
+class AssemblyConfig(RunConfig):
     """Settings of a whole-body assembly run.
+
+    The run's own (:class:`~taskqp.sims.scenario.RunConfig`: :attr:`robot` among the
+    scenario's robots), and:
 
     Attributes:
         scheme: ``"hqp"`` or ``"projector"``.
-        solver: QP back-end (the scheme's default if None).
-        duration: Simulated time after the approach [s].
-        dt: Control period [s].
-        gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
-        max_rate: Cap on each distance's rate [m/s].
-        activation: Release time of each sub-task [s] (the paper's 0, 2, 4 s).
-        calib_trans: Calibration error of the structure, translation [m].
-        calib_rot: Calibration error, rotation [deg].
-        seed: Draws the directions of the calibration error.
+        max_rate: Cap on each distance's rate [m/s] (15 cm/s; None: no cap).
         approach_time: The longest the approach may take [s].
         sensor: The robot's depth camera measures the planes (None: they are known, the
             true ones).
-        robot: The robot, by name, among the scenario's (None: its first).
     """
 
-    scheme: str = "hqp"
-    solver: str | None = None
-    duration: float = 6.0
-    dt: float = 1e-3
-    gain: float = 5.0
-    max_rate: float = 0.15
-    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
-    calib_trans: float = 0.10
-    calib_rot: float = 10.0
-    seed: int = 0
+    max_rate: float | None = 0.15
     approach_time: float = 10.0
     sensor: SensorSettings | None = None
-    robot: str | None = None
 
     def __post_init__(self) -> None:
-        if self.robot is not None:
-            check_name("robot", self.robot)
+        super().__post_init__()
         if self.scheme not in ("hqp", "projector"):
             raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
-        for name in ("duration", "dt", "gain", "max_rate", "approach_time"):
-            check_positive(name, getattr(self, name))
-        check_positive("calib_trans", self.calib_trans, allow_zero=True, unit="m")
-        check_positive("calib_rot", self.calib_rot, allow_zero=True, unit="deg")
-        self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
-        check_integer("seed", self.seed, 0)
+        check_positive("approach_time", self.approach_time)
         if self.sensor is not None and not isinstance(self.sensor, SensorSettings):
             raise InvalidInput(
                 f"sensor: expected None or a SensorSettings, got {type(self.sensor).__name__}"
             )
-
-    @property
-    def standoff(self) -> float:
-        """Approach distance added to every target [m]: the calibration translation + 3 cm."""
-        return self.calib_trans + 0.03
 
 
 def named_joints(robot: Robot) -> tuple[tuple[str, int, int], ...]:
@@ -390,7 +363,7 @@ def assemble(
     approach_steps = approach(
         robot,
         corner,
-        config.standoff,
+        config.approach_standoff,
         [*level_zero(robot), avoidance],
         [*look, [Posture(robot, robot.home)]],
         solver=config.solver if config.scheme == "hqp" else None,

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import as_times, check_integer, check_name, check_number, check_positive
-from ..exceptions import InvalidInput, ToolNotSupported
+from ..exceptions import InvalidInput, ToolNotSupported, UnknownScheme
 from ..robot import Robot
 from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
-from ..schemes import solve
+from ..schemes import SCHEMES, solve
 from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, JointLimits, PlaneToPlane, VelocityLimits
@@ -30,15 +30,13 @@ ACTIVATION_MODES = ("held", "enabled")
 
 
 @dataclass
-class ScenarioConfig:
-    """Settings shared by the paper's scenarios, with or without the sensor.
+class RunConfig:
+    """Settings every run of the paper's assembly shares, on an arm or a whole-body robot.
 
     Attributes:
-        robot: The arm that carries the paper's tool, one of :data:`taskqp.robots.TOOL_ARMS`
-            (``"lwr4"``, ``"iiwa14"``, ``"panda"``; loaded with ``tool=True``). It starts
-            at its home, and the structure stands where the scenario puts it
-            (:data:`taskqp.sims.corner.NOMINAL_CORNER`) whatever the arm.
-        scheme: The scheme (``"hqp"``, ``"projector"``; ``"weighted"`` without sensor).
+        robot: The robot, by name, among the scenario's (None: the scenario's first).
+        scheme: The scheme (``"hqp"``, ``"projector"``, ``"weighted"``; a run may take
+            fewer).
         solver: QP back-end (the scheme's default if None).
         duration: Simulated time after the approach [s].
         dt: Control period [s].
@@ -50,6 +48,61 @@ class ScenarioConfig:
         calib_trans: Calibration error, translation [m].
         calib_rot: Calibration error, rotation [deg].
         seed: Draws the directions of the calibration error.
+        standoff: Approach pose distance added to every target [m] (None: the
+            calibration translation plus 3 cm).
+
+    Raises:
+        InvalidParameter: A number out of its range (the error names it and the range).
+        InvalidInput: A name that is no string, or activation times that are not three.
+        UnknownScheme: ``scheme`` is none of :data:`taskqp.schemes.SCHEMES`.
+    """
+
+    robot: str | None = None
+    scheme: str = "hqp"
+    solver: str | None = None
+    duration: float = 6.0
+    dt: float = 1e-3
+    gain: float = 5.0
+    max_rate: float | None = 0.3
+    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
+    calib_trans: float = 0.10
+    calib_rot: float = 10.0
+    seed: int = 0
+    standoff: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.robot is not None:
+            check_name("robot", self.robot)
+        if self.scheme not in SCHEMES:
+            raise UnknownScheme(self.scheme, SCHEMES)
+        for name in ("duration", "dt", "gain"):
+            check_positive(name, getattr(self, name))
+        if self.max_rate is not None:
+            check_positive("max_rate", self.max_rate, unit="m/s")
+        self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
+        check_positive("calib_trans", self.calib_trans, allow_zero=True, unit="m")
+        check_positive("calib_rot", self.calib_rot, allow_zero=True, unit="deg")
+        check_integer("seed", self.seed, 0)
+        if self.standoff is not None:
+            check_positive("standoff", self.standoff, allow_zero=True)
+
+    @property
+    def approach_standoff(self) -> float:
+        """Approach distance added to every target [m] (calibration translation + 3 cm)."""
+        return self.calib_trans + 0.03 if self.standoff is None else self.standoff
+
+
+@dataclass
+class ScenarioConfig(RunConfig):
+    """Settings shared by the paper's scenarios on an arm, with or without the sensor.
+
+    The run's own (:class:`RunConfig`), and:
+
+    Attributes:
+        robot: The arm that carries the paper's tool, one of :data:`taskqp.robots.TOOL_ARMS`
+            (``"lwr4"``, ``"iiwa14"``, ``"panda"``; loaded with ``tool=True``). It starts
+            at its home, and the structure stands where the scenario puts it
+            (:data:`taskqp.sims.corner.NOMINAL_CORNER`) whatever the arm.
         activation_mode: How a sub-task waits for its activation time: ``"held"`` (the
             paper's reading, §4: "activated by releasing the distance error"; in the stack
             from the start with its distance held, ``ė* = 0``, until its release) or
@@ -61,30 +114,17 @@ class ScenarioConfig:
         joint_damping: Damping ``μ`` of its level (:class:`~taskqp.tasks.Damping`).
         hold_tol: The 4th sub-task starts once the three are released and every distance
             (as the controller measures it) is within this of its target [m].
-        standoff: Approach pose distance added to every target [m] (None: the
-            calibration translation plus 3 cm).
     """
 
     robot: str = "lwr4"
-    scheme: str = "hqp"
-    solver: str | None = None
-    duration: float = 6.0
-    dt: float = 1e-3
-    gain: float = 5.0
-    max_rate: float | None = 0.3
-    activation: tuple[float, float, float] = (0.0, 2.0, 4.0)
-    calib_trans: float = 0.10
-    calib_rot: float = 10.0
-    seed: int = 0
     activation_mode: str = "held"
     joint: str | None = None
     joint_speed: float = -0.3
     joint_damping: float = 0.1
     hold_tol: float = 5e-4
-    standoff: float | None = None
 
     def __post_init__(self) -> None:
-        check_name("robot", self.robot)
+        super().__post_init__()
         if self.robot not in TOOL_ARMS:
             raise ToolNotSupported(self.robot, TOOL_ARMS)
         if self.joint is not None:
@@ -97,17 +137,6 @@ class ScenarioConfig:
         check_number("joint_speed", self.joint_speed, unit="rad/s")
         check_positive("joint_damping", self.joint_damping)
         check_positive("hold_tol", self.hold_tol, unit="m")
-        if self.standoff is not None:
-            check_positive("standoff", self.standoff, allow_zero=True)
-        check_positive("duration", self.duration)
-        check_positive("dt", self.dt)
-        self.activation = as_times("activation", self.activation, 3)  # type: ignore[assignment]
-        check_integer("seed", self.seed, 0)
-
-    @property
-    def approach_standoff(self) -> float:
-        """Approach distance added to every target [m] (calibration translation + 3 cm)."""
-        return self.calib_trans + 0.03 if self.standoff is None else self.standoff
 
     def motion_joint(self, robot: Robot) -> str:
         """The 4th sub-task's joint on ``robot``: :attr:`joint`, or the robot's first."""
