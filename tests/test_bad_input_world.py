@@ -185,6 +185,21 @@ CONFIG_CASES: dict[str, tuple[Callable[[], object], type[Exception], str]] = {
         tq.InvalidParameter,
         "resolution: expected",
     ),
+    "sims.run scenario unknown": (
+        lambda: tq.sims.run("walk"),
+        tq.InvalidInput,
+        "scenario: expected one of shelf, redundancy, humanoid, mobile, got 'walk'",
+    ),
+    "sims.run a setting the run has not": (
+        lambda: tq.sims.run("humanoid", noise="none"),
+        tq.InvalidInput,
+        "settings: expected fields of AssemblyConfig for the humanoid run, got noise",
+    ),
+    "sims.run a whole-body setting on an arm": (
+        lambda: tq.sims.run("shelf", sensor=None),
+        tq.InvalidInput,
+        "settings: expected fields of SensingConfig for the shelf run, got sensor",
+    ),
 }
 
 

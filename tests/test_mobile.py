@@ -109,6 +109,16 @@ def test_under_the_projector_the_camera_keeps_the_planes_and_the_run_passes() ->
     assert all(not lost.any() for lost in seen_projector.sensing.lost.values())
 
 
+def test_sims_run_runs_the_mobile_scenario_on_its_camera() -> None:
+    """``tq.sims.run("mobile")`` is the command's run: TIAGo, its head camera by default."""
+    result = tq.sims.run("mobile", duration=0.05)
+    assert isinstance(result, MobileResult) and result.robot == "tiago"
+    assert result.config.sensor == SensorSettings() and result.sensing is not None
+    assert result.sensing.frames == 2  # at 0 and 33 ms
+    known = tq.sims.run("mobile", sensor=None, duration=0.01, scheme="projector")
+    assert known.sensing is None and known.config.scheme == "projector"
+
+
 def test_the_hand_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() -> None:
     """Held 25 cm out of the tool frame, the part's faces lead the hand's.
 

@@ -1,36 +1,82 @@
 """Closed-loop scenarios of the paper's experiments.
 
-- :func:`run`: the depth sensor in the loop, in MuJoCo (``"shelf"``, ``"redundancy"``);
-- :func:`run_kinematic`: the same stack against known planes, no sensor.
+- :func:`run`: the depth sensor in the loop, in MuJoCo: an arm's (``"shelf"``,
+  ``"redundancy"``) or a whole-body robot's head camera (``"humanoid"``, ``"mobile"``);
+- :func:`run_kinematic`: the arm's stack against known planes, no sensor.
 """
 
 from __future__ import annotations
 
+from dataclasses import fields
 from typing import Any
 
+from ..exceptions import InvalidInput
 from .corner import Corner, make_corner
 from .kinematic import KinematicConfig, run_kinematic
 from .record import KinematicResult
 from .sensing import SCENARIOS, SensingConfig, SensingResult, run_sensing
 
+WHOLE_BODY = ("humanoid", "mobile")
+"""The whole-body scenarios (:mod:`taskqp.sims.humanoid`, :mod:`taskqp.sims.mobile`)."""
 
-def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> SensingResult:
+
+def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> Any:
     """Run a scenario with the sensor in the loop.
 
     Args:
-        scenario: ``"shelf"`` or ``"redundancy"``.
+        scenario: ``"shelf"`` or ``"redundancy"`` (an arm and its tool's depth sensor), or
+            ``"humanoid"`` or ``"mobile"`` (a whole-body robot and its head's camera).
         progress: Optional ``progress(t, duration)`` callback.
-        **settings: Fields of :class:`SensingConfig` (``scheme``, ``noise``,
-            ``calib_trans``, ``calib_rot``, ``seed``, ``duration``…).
+        **settings: Fields of :class:`SensingConfig` for an arm (``robot``, ``scheme``,
+            ``noise``, ``calib_trans``, ``calib_rot``, ``seed``, ``duration``…), of
+            :class:`~taskqp.sims.assembly.AssemblyConfig` for a whole-body robot
+            (``robot``, ``scheme``, ``seed``…; ``sensor``, the camera's
+            :class:`~taskqp.sims.camera.SensorSettings`, its defaults if not given, None
+            for known planes).
 
     Returns:
-        The trajectory: times, q, measured and true distances, lost planes, timings.
+        An arm's :class:`SensingResult` (the times, q, measured and true distances, lost
+        planes, timings), or the whole-body run's result
+        (:class:`~taskqp.sims.humanoid.HumanoidResult`,
+        :class:`~taskqp.sims.mobile.MobileResult`).
+
+    Raises:
+        InvalidInput: ``scenario`` is none of the four (the error lists them), or a
+            setting is not one of the run's.
     """
-    return run_sensing(SensingConfig(scenario=scenario, **settings), progress=progress)
+    if scenario in WHOLE_BODY:
+        from .assembly import AssemblyConfig
+        from .camera import SensorSettings
+        from .humanoid import run_humanoid
+        from .mobile import run_mobile
+
+        settings.setdefault("sensor", SensorSettings())
+        whole_body = AssemblyConfig(**_fields(AssemblyConfig, settings, scenario))
+        runner = run_humanoid if scenario == "humanoid" else run_mobile
+        return runner(whole_body, progress=progress)
+    if scenario not in SCENARIOS:
+        raise InvalidInput(
+            f"scenario: expected one of {', '.join((*SCENARIOS, *WHOLE_BODY))}, got {scenario!r}"
+        )
+    config = SensingConfig(**_fields(SensingConfig, {"scenario": scenario, **settings}, scenario))
+    return run_sensing(config, progress=progress)
+
+
+def _fields(kind: type, settings: dict[str, Any], scenario: str) -> dict[str, Any]:
+    """``settings``, checked to be fields of the dataclass ``kind`` (a named error if not)."""
+    known = {f.name for f in fields(kind)}
+    unknown = sorted(set(settings) - known)
+    if unknown:
+        raise InvalidInput(
+            f"settings: expected fields of {kind.__name__} for the {scenario} run, got "
+            f"{', '.join(unknown)}"
+        )
+    return settings
 
 
 __all__ = [
     "SCENARIOS",
+    "WHOLE_BODY",
     "Corner",
     "KinematicConfig",
     "KinematicResult",
