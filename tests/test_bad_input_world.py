@@ -13,6 +13,7 @@ import pytest
 
 import taskqp as tq
 from taskqp.sims import KinematicConfig, SensingConfig
+from taskqp.sims.assembly import AssemblyConfig
 from taskqp.sims.corner import Structure, make_corner
 from taskqp.sims.world import Occluder, World, world_mjcf
 
@@ -184,6 +185,23 @@ CONFIG_CASES: dict[str, tuple[Callable[[], object], type[Exception], str]] = {
         lambda: tq.sims.run(resolution=(80.5, 60)),
         tq.InvalidParameter,
         "resolution: expected",
+    ),
+    "known-plane run scheme unknown": (
+        lambda: KinematicConfig(scheme="hpq"),
+        tq.InvalidInput,
+        "scheme: expected one of 'hqp', 'projector', 'weighted', got 'hpq'",
+    ),
+    "whole-body run scheme weighted": (
+        lambda: AssemblyConfig(scheme="weighted"),
+        tq.InvalidInput,
+        "scheme: expected one of 'hqp', 'projector', got 'weighted'",
+    ),
+    "whole-body run gain 0": (lambda: AssemblyConfig(gain=0.0), tq.InvalidParameter, "gain"),
+    "arm run gain -1": (lambda: KinematicConfig(gain=-1.0), tq.InvalidParameter, "gain"),
+    "arm run robot None": (
+        lambda: KinematicConfig(robot=None),  # type: ignore[arg-type]
+        tq.InvalidInput,
+        "robot: expected a non-empty name",
     ),
     "sims.run scenario unknown": (
         lambda: tq.sims.run("walk"),

@@ -29,6 +29,9 @@ def run(request: pytest.FixtureRequest) -> HumanoidResult:
     return run_humanoid(HumanoidConfig(scheme=request.param))
 
 
+_STL_TRIANGLE = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
+"""A binary STL's triangle record."""
+
 CLOUD_POINTS = 300
 """The points the camera run keeps of each frame, for its replay."""
 
@@ -270,6 +273,24 @@ def test_g1_stands_on_its_soles_holding_the_part_in_its_right_hand() -> None:
     assert "right_rubber_hand_cover" in names
     cover = robot.collision.model.geometryObjects[names.index("right_rubber_hand_cover")]
     assert cover.parentJoint == wrist
+    # the box holds every vertex of the hand's mesh (binary STL), in the hand's frame
+    mesh = Path(robot.source).parents[1] / "meshes" / "right_rubber_hand.STL"
+    data = mesh.read_bytes()
+    count = int(np.frombuffer(data[80:84], np.uint32)[0])
+    triangles = np.frombuffer(data[84 : 84 + 50 * count], dtype=_STL_TRIANGLE)
+    vertices = triangles["vertices"].reshape(-1, 3).astype(float)
+    hand = model.frames[robot.frame_id("right_rubber_hand")].placement
+    in_box = (hand.inverse() * cover.placement).inverse()  # hand frame -> box frame
+    local = vertices @ in_box.rotation.T + in_box.translation
+    assert np.all(np.abs(local) <= cover.geometry.halfSide + 1e-6)
+    # and level 0 keeps it 1 cm from the torso, as the arm
+    arm = next(t for t in G1.level_zero(robot) if t.name == "arm")
+    assert isinstance(arm, tq.tasks.CollisionAvoidance)
+    chosen = {
+        tuple(sorted((robot.collision.pairs[k].name1, robot.collision.pairs[k].name2)))
+        for k in arm.pairs
+    }
+    assert ("right_rubber_hand_cover", "torso_link_0") in chosen
 
 
 def test_g1_places_the_part_within_a_millimetre(g1: HumanoidResult) -> None:
@@ -286,7 +307,7 @@ def test_g1_places_the_part_within_a_millimetre(g1: HumanoidResult) -> None:
     assert g1.com_margin.min() > 0.009
     smallest = g1.smallest_clearance()
     assert smallest["links_structure"] > 0.0025 and smallest["self"] > 0.0009
-    assert g1.config.robot == "g1" and g1.summary()["robot"] == "g1"
+    assert g1.summary()["robot"] == "g1"
     if g1.sensing is not None:
         assert_camera_run_placed_the_part(g1)
 
@@ -297,13 +318,15 @@ def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[
     The command's names are the scenario's (:data:`HUMANOIDS`), Talos by default.
     """
     from taskqp.cli import WHOLE_BODY_ROBOTS
-    from taskqp.sims.mobile import MOBILES
+    from taskqp.sims.mobile import MOBILES, run_mobile
 
     assert WHOLE_BODY_ROBOTS == {"humanoid": tuple(HUMANOIDS), "mobile": tuple(MOBILES)}
     assert next(iter(HUMANOIDS.values())) is TALOS
     args = ["run", "humanoid", "--robot", "g1", "--kinematic", "--quiet", "--duration", "0.05"]
-    assert main(args) == 1  # too short to place the part: a failed run
-    assert capsys.readouterr().out.startswith("taskqp run humanoid: G1, feet held")
+    assert main(args) == 1  # too short to place the part: a failed run, the approach done
+    out = capsys.readouterr().out
+    assert out.startswith("taskqp run humanoid: G1, feet held")
+    assert "wall2: ends" in out and "approach:" not in out
     assert main(["run", "humanoid", "--robot", "panda", "--quiet"]) == 2
     assert "expected one of 'talos', 'g1' for the humanoid run, got 'panda'" in (
         capsys.readouterr().err
@@ -311,6 +334,4 @@ def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[
     assert main(["run", "shelf", "--robot", "g1", "--kinematic", "--quiet"]) == 2
     assert "lwr4, iiwa14, panda" in capsys.readouterr().err
     with pytest.raises(tq.InvalidInput, match="expected 'tiago' for the mobile run"):
-        from taskqp.sims.mobile import run_mobile
-
         run_mobile(HumanoidConfig(robot="talos"))

@@ -7,7 +7,7 @@ import pytest
 
 import taskqp as tq
 from taskqp.sims.loop import PROGRESS_PERIOD, Frames, control_loop
-from taskqp.sims.perception import Percept
+from taskqp.sims.perception import ParallelPerception, Percept
 from taskqp.sims.record import StepLog
 
 
@@ -70,10 +70,9 @@ def test_progress_is_reported_every_period_of_simulated_time(lwr4: tq.Robot) -> 
     calls: list[tuple[float, float]] = []
     control_loop(lwr4, stack, log, "hqp", progress=lambda t, d: calls.append((t, d)))
     assert len(calls) == round(0.5 / PROGRESS_PERIOD) + 1
-    # each at the first step at or past its time (one step late where the sum rounds up)
+    # each at the step of its time: 0, 0.1, 0.2… s (at 1 ms steps, each a step's time)
     reported = np.array([t for t, _ in calls])
-    due = np.arange(len(calls)) * PROGRESS_PERIOD
-    assert np.all(reported >= due - 1e-12) and np.all(reported <= due + 1e-3 + 1e-12)
+    np.testing.assert_allclose(reported, np.arange(len(calls)) * PROGRESS_PERIOD, atol=1e-12)
     assert all(d == pytest.approx(0.5) for _, d in calls)
 
 
@@ -121,3 +120,24 @@ def test_frames_come_every_sensor_period_and_a_late_one_at_the_next(lwr4: tq.Rob
     assert frames.frames == 31 and len(sink.applied) == 30
     assert [step for _, step in sink.applied] == expected[1:]
     np.testing.assert_allclose([t for t, _ in sink.applied], times[expected[:-1]])
+
+
+class _Stamp:
+    """A perception that gives, for the frame at ``(q, t)``, a percept stamped ``t + q[0]``."""
+
+    def __call__(self, q: np.ndarray, t: float) -> Percept:
+        return _percept(t + float(q[0]))
+
+
+def test_a_worker_exchange_gives_the_frame_asked_for_one_request_before() -> None:
+    """``exchange``: None at the first request, then each time the previous request's frame.
+
+    The frames arrive in order, each the one asked for at the request before (its ``q``
+    and ``t``); the waits for them add up in ``waiting``.
+    """
+    with ParallelPerception(_Stamp()) as worker:  # type: ignore[arg-type]
+        got = [worker.exchange(np.array([10.0 * k]), 0.5 * k) for k in range(4)]
+        assert got[0] is None
+        stamps = [percept.time for percept in got[1:] if percept is not None]
+        assert stamps == [0.0, 10.5, 21.0]  # requests 0, 1, 2: t + q[0]
+        assert worker.waiting > 0.0

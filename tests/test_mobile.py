@@ -172,7 +172,7 @@ def test_the_command_says_a_failed_run_failed(tmp_path: Path) -> None:
     assert exit_info.value.code == 2
     with pytest.raises(tq.InvalidParameter, match="calib_rot"):
         MobileConfig(calib_rot=-1.0)
-    with pytest.raises(tq.InvalidInput, match="scheme: expected 'hqp' or 'projector'"):
+    with pytest.raises(tq.InvalidInput, match="scheme: expected one of 'hqp', 'projector', got"):
         MobileConfig(scheme="weighted")
 
 

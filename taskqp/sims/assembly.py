@@ -16,7 +16,7 @@ import json
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import TypeVar
+from typing import ClassVar, TypeVar
 
 import coal
 import numpy as np
@@ -133,10 +133,10 @@ class AssemblyRobot:
         camera_mount: ``(parent frame, placement)`` of the camera frame where the model has
             none (it is added there); None: the model's own.
         locked: Prefixes of the joints locked at 0 rad (TIAGo's fingers).
-        title: The robot's name in a run's title (None: :attr:`name`).
         hand_cover: ``(centre, half sizes)`` in ``hand`` of a box over the hand where the
             model gives it no collision geometry (G1's rubber hand): its clearance is then
             kept and checked as the links' is. None: the model's own.
+        title: The robot's name in a run's title (None: :attr:`name`).
     """
 
     name: str
@@ -202,7 +202,7 @@ def pick(robots: Mapping[str, AssemblyRobotT], name: str | None, scenario: str) 
     return robots[name]
 
 
-@dataclass
+@dataclass(kw_only=True)
 class AssemblyConfig(RunConfig):
     """Settings of a whole-body assembly run.
 
@@ -217,14 +217,14 @@ class AssemblyConfig(RunConfig):
             true ones).
     """
 
+    schemes: ClassVar[tuple[str, ...]] = ("hqp", "projector")
+
     max_rate: float | None = 0.15
     approach_time: float = 10.0
     sensor: SensorSettings | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.scheme not in ("hqp", "projector"):
-            raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("approach_time", self.approach_time)
         if self.sensor is not None and not isinstance(self.sensor, SensorSettings):
             raise InvalidInput(
@@ -398,7 +398,7 @@ def assemble(
             config.seed,
             avoidance,
         )
-    log = StepLog(round(config.duration / config.dt) + 1, config.dt, robot, subtasks)
+    log = StepLog.over(config.duration, config.dt, robot, subtasks)
     events: list[Event] = [releases] if sensing is None else [sensing.frames, releases]
     control_loop(robot, stack, log, config.scheme, config.solver, events, progress)
     truth = plane_subtasks(corner, config, part, "true")

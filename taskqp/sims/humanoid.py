@@ -73,6 +73,9 @@ class Humanoid(AssemblyRobot):
         arm: Name prefixes of the holding arm's geometries, kept 1 cm from the ``body``'s;
             every other pair of the robot's own geometries is kept 1 mm apart.
         body: Name prefixes of the body's geometries.
+        stance: ``(joint, angle [rad])`` pairs that make the standing configuration from
+            the robot's home, the soles' lowest corner then put on z = 0 (:meth:`home`);
+            empty: the robot's home as it is.
     """
 
     feet: tuple[str, str] = ("left_sole_link", "right_sole_link")
@@ -84,21 +87,23 @@ class Humanoid(AssemblyRobot):
     def home(self, robot: Robot) -> NDArray[np.float64]:
         """The robot's home, the joints of :attr:`stance` at their angles, the soles on z = 0.
 
-        Without a stance, the robot's home as it is (Talos's half sitting).
+        Without a stance, the robot's home as it is (Talos's half sitting). ``robot`` is
+        left as it was.
         """
         if not self.stance:
             return robot.home
+        model = robot.model
         q = robot.home.copy()
         for name, angle in self.stance:
-            q[robot.model.joints[robot.model.getJointId(name)].idx_q] = angle
-        robot.update(q)
+            q[model.joints[model.getJointId(name)].idx_q] = angle
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, q)
         lowest = min(
-            float(robot.frame_placement(sole).act(corner)[2])
+            float(data.oMf[model.getFrameId(sole)].act(corner)[2])
             for sole in self.feet
             for corner in self.footprint
         )
-        q[2] -= lowest  # the free flyer's height
-        robot.update(q)
+        q[2] -= lowest  # the free flyer's height: the lowest corner on the floor
         return q
 
     def level_zero(self, robot: Robot) -> list[Task]:
@@ -181,7 +186,7 @@ G1 = Humanoid(
             [-0.05, 0.025, -0.035],
         ]
     ),
-    arm=("right_shoulder", "right_elbow", "right_wrist"),
+    arm=("right_shoulder", "right_elbow", "right_wrist", "right_rubber_hand"),
     body=("pelvis", "torso", "head", "logo", "left_hip", "right_hip", "left_knee", "right_knee"),
     stance=(
         ("left_hip_pitch_joint", -0.2),
@@ -193,7 +198,7 @@ G1 = Humanoid(
         ("left_shoulder_roll_joint", 0.25),
         ("left_elbow_joint", 1.2),
     ),
-    hand_cover=(np.array([0.066, 0.0145, 0.01]), np.array([0.066, 0.0335, 0.053])),
+    hand_cover=(np.array([0.066, 0.0146, 0.0102]), np.array([0.066, 0.0334, 0.0534])),
 )
 """Unitree G1 (29 joints, free flyer, ``nv = 35``), the part in its right hand.
 
@@ -205,7 +210,7 @@ G1 = Humanoid(
   along x, 3 cm down, its −y face ahead and its +z face down. The hand's mesh reaches
   13.2 cm along x, 1.8 cm short of the part's wall-2 face, 4 cm short of its wall-1 face
   and 7 mm above its shelf face. The model gives the hand no collision geometry: a box over
-  its mesh's bounds (13.2 × 6.7 × 10.6 cm) stands for it (:attr:`AssemblyRobot.hand_cover`).
+  its mesh's bounds (13.2 × 6.7 × 10.7 cm) stands for it (:attr:`AssemblyRobot.hand_cover`).
 - The head's RealSense D435, ``d435_link`` (x forward, tilted 47.6° down): its optical
   frame, ``d435_optical_frame``, is added there (z along the axis, x right, y down).
 - The believed corner: the shelf top at z = 0.80 m, wall 2 0.45 m in front of the pelvis,
@@ -213,7 +218,9 @@ G1 = Humanoid(
   20 cm in front of the pelvis.
 - A sole's corners: the four spheres the model puts under each foot (from 5 cm behind the
   ankle to 12 cm in front of it, 5–6 cm wide), 3.5 cm below the ankle's roll frame.
-- The right arm keeps 1 cm from the pelvis, torso, head and legs.
+- The right arm and hand keep 1 cm from the pelvis, torso, head and legs.
+- The part overlaps the hand's mesh where the hand closes on it (the rubber hand has no
+  joints: the part is fixed in it, as every held part here is).
 """
 
 HUMANOIDS: dict[str, Humanoid] = {"talos": TALOS, "g1": G1}

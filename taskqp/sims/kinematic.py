@@ -31,7 +31,7 @@ from .structure import (
 )
 
 
-@dataclass
+@dataclass(kw_only=True)
 class KinematicConfig(ScenarioConfig):
     """Settings of the kinematic run (known planes, no sensor).
 
@@ -120,7 +120,7 @@ def run_kinematic(
     if motion is not None:
         fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol, releases)
         events.append(fourth)
-    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
+    log = StepLog.over(cfg.duration, cfg.dt, robot, subtasks)
     control_loop(robot, stack, log, cfg.scheme, cfg.solver, events, progress)
     joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
     log.replay(robot, assembly_arm(robot)[1].frame, subtasks)

@@ -48,11 +48,11 @@ def control_loop(
         solver: The QP back-end (the scheme's default if None).
         events: Called in order before each step's solve.
         progress: Called as ``progress(t, duration)`` every :data:`PROGRESS_PERIOD` of
-            simulated time.
+            simulated time (at the first step at or past each multiple of it), ``duration``
+            the log's (:attr:`StepLog.duration`).
     """
     prepare(scheme)
-    duration = float(log.times[-1])
-    next_report = 0.0
+    reports = 0
     for i, t in enumerate(log.times.tolist()):
         for event in events:
             event(i, t, robot)
@@ -60,9 +60,9 @@ def control_loop(
         result = solve(robot, stack, scheme=scheme, solver=solver)
         log.record(i, robot, result, time.perf_counter() - start)
         robot.update(robot.integrate(result.qdot, log.dt))
-        if progress is not None and t >= next_report:
-            progress(t, duration)
-            next_report += PROGRESS_PERIOD
+        if progress is not None and t >= reports * PROGRESS_PERIOD - 1e-12:
+            progress(t, log.duration)
+            reports += 1
 
 
 class Frames:

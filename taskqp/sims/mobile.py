@@ -5,8 +5,9 @@ two walls about 1.8 m in front of it, beyond its arm's reach: its base and its a
 one stack, in strict priority:
 
 0. the joint and velocity limits (the base at most 0.5 m/s and 1 rad/s), no sideways
-   motion of the base (a differential drive: the planar joint's lateral speed is 0), and
-   the robot and the part 3 mm clear of the shelf and walls
+   motion of the base (a differential drive: the planar joint's lateral speed is 0), the
+   robot's own geometries 1 mm apart, and the robot and the part 3 mm clear of the shelf
+   and walls
    (:func:`~taskqp.sims.assembly.assemble` adds that task);
 1. the shelf (3 distances);
 2. wall 1 (2 distances);
@@ -46,6 +47,7 @@ from .assembly import (
     pick,
 )
 from .camera import Camera
+from .structure import self_avoidance
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,13 +64,18 @@ class MobileBase(AssemblyRobot):
     lateral: int = 1
 
     def level_zero(self, robot: Robot) -> list[Task]:
-        """The joint and velocity limits (the base's included) and no sideways base motion."""
+        """The joint and velocity limits, no sideways base motion, self-collision.
+
+        The base's speeds are within :attr:`base_limits`; the robot's own geometries (the
+        part's box among them) keep 1 mm apart.
+        """
         limits = robot.velocity_limits
         limits[:3] = self.base_limits
         return [
             JointLimits(robot),
             VelocityLimits(robot, limits=limits),
             JointVelocity(robot, self.lateral, 0.0, name="no sideways"),
+            self_avoidance(robot),
         ]
 
 

@@ -98,6 +98,8 @@ class StepLog:
         self, steps: int, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
     ) -> None:
         self.dt = dt
+        self.duration = (steps - 1) * dt
+        """The run's duration [s]: its last step's time, its first at 0."""
         self.times = np.arange(steps, dtype=float) * dt
         self.q = np.zeros((steps, robot.nq))  # nq ≠ nv on a floating base
         self.qdot = np.zeros((steps, robot.nv))
@@ -106,6 +108,13 @@ class StepLog:
         self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
         self.infeasible: set[int] = set()
         self.solver = ""
+
+    @classmethod
+    def over(
+        cls, duration: float, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
+    ) -> StepLog:
+        """The log of a run of ``duration`` [s] at period ``dt`` [s], its first step at 0."""
+        return cls(round(duration / dt) + 1, dt, robot, subtasks)
 
     def record(self, i: int, robot: Robot, result: SolveResult, elapsed: float) -> None:
         """Log step ``i``: state, command, timing, and the levels not met."""

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from .._validation import as_times, check_integer, check_name, check_number, check_positive
-from ..exceptions import InvalidInput, ToolNotSupported, UnknownScheme
+from ..exceptions import InvalidInput, ToolNotSupported
 from ..robot import Robot
 from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
@@ -29,14 +30,14 @@ SUBTASKS = ("shelf", "wall1", "wall2")
 ACTIVATION_MODES = ("held", "enabled")
 
 
-@dataclass
+@dataclass(kw_only=True)
 class RunConfig:
     """Settings every run of the paper's assembly shares, on an arm or a whole-body robot.
 
     Attributes:
         robot: The robot, by name, among the scenario's (None: the scenario's first).
-        scheme: The scheme (``"hqp"``, ``"projector"``, ``"weighted"``; a run may take
-            fewer).
+        scheme: The scheme, one of :attr:`schemes` (the run's: ``"hqp"`` and
+            ``"projector"``, and ``"weighted"`` on known planes).
         solver: QP back-end (the scheme's default if None).
         duration: Simulated time after the approach [s].
         dt: Control period [s].
@@ -53,9 +54,12 @@ class RunConfig:
 
     Raises:
         InvalidParameter: A number out of its range (the error names it and the range).
-        InvalidInput: A name that is no string, or activation times that are not three.
-        UnknownScheme: ``scheme`` is none of :data:`taskqp.schemes.SCHEMES`.
+        InvalidInput: A name that is no string, activation times that are not three, or a
+            scheme the run does not take (the error lists those it does).
     """
+
+    schemes: ClassVar[tuple[str, ...]] = SCHEMES
+    """The schemes the run takes."""
 
     robot: str | None = None
     scheme: str = "hqp"
@@ -73,8 +77,9 @@ class RunConfig:
     def __post_init__(self) -> None:
         if self.robot is not None:
             check_name("robot", self.robot)
-        if self.scheme not in SCHEMES:
-            raise UnknownScheme(self.scheme, SCHEMES)
+        if self.scheme not in self.schemes:
+            expected = ", ".join(repr(name) for name in self.schemes)
+            raise InvalidInput(f"scheme: expected one of {expected}, got {self.scheme!r}")
         for name in ("duration", "dt", "gain"):
             check_positive(name, getattr(self, name))
         if self.max_rate is not None:
@@ -92,7 +97,7 @@ class RunConfig:
         return self.calib_trans + 0.03 if self.standoff is None else self.standoff
 
 
-@dataclass
+@dataclass(kw_only=True)
 class ScenarioConfig(RunConfig):
     """Settings shared by the paper's scenarios on an arm, with or without the sensor.
 
@@ -124,6 +129,7 @@ class ScenarioConfig(RunConfig):
     hold_tol: float = 5e-4
 
     def __post_init__(self) -> None:
+        check_name("robot", self.robot)
         super().__post_init__()
         if self.robot not in TOOL_ARMS:
             raise ToolNotSupported(self.robot, TOOL_ARMS)

@@ -39,6 +39,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -79,7 +80,7 @@ from .world import Occluder, World, check_occluders
 SCENARIOS = ("shelf", "redundancy")
 
 
-@dataclass
+@dataclass(kw_only=True)
 class SensingConfig(ScenarioConfig):
     """Settings of a sensor-in-the-loop run (the shared ones: :class:`ScenarioConfig`).
 
@@ -117,6 +118,8 @@ class SensingConfig(ScenarioConfig):
     saturates the inequality rows, see :mod:`taskqp.schemes.projector`).
     """
 
+    schemes: ClassVar[tuple[str, ...]] = ("hqp", "projector")
+
     scenario: str = "shelf"
     noise: str = "kinect"
     dropout: float = 0.0
@@ -144,8 +147,6 @@ class SensingConfig(ScenarioConfig):
             raise InvalidInput(
                 f"scenario: expected one of {', '.join(SCENARIOS)}, got {self.scenario!r}"
             )
-        if self.scheme not in ("hqp", "projector"):
-            raise InvalidInput(f"scheme: expected 'hqp' or 'projector', got {self.scheme!r}")
         check_positive("sensor_rate", self.sensor_rate)
         check_search_points(self.search_points)
         check_integer("cloud_points", self.cloud_points, 0)
@@ -307,7 +308,7 @@ def run_sensing(
     feedback = PlaneFeedback(
         tracker, subtasks, releases, built.gaze, robot, stack, built.avoidance, corner.structure
     )
-    log = StepLog(round(cfg.duration / cfg.dt) + 1, cfg.dt, robot, subtasks)
+    log = StepLog.over(cfg.duration, cfg.dt, robot, subtasks)
     steps = log.times.size
     startup = time.perf_counter()
     rng = np.random.default_rng(cfg.seed + 1)  # the extraction's
