@@ -100,7 +100,7 @@ def run_config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     if duration is None:  # the redundancy run goes on until the 4th sub-task has stopped
         duration = 10.0 if args.scenario == "redundancy" else 6.0
     shared = {  # the fields of ScenarioConfig, common to both loops
-        "robot": args.robot,
+        "robot": _arm(args),
         "scheme": args.scheme,
         "solver": args.solver,
         "duration": duration,
@@ -211,8 +211,12 @@ def _run(args: argparse.Namespace) -> int:
     if args.scenario in _WHOLE_BODY:
         return _whole_body(args)
     source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
-    args.robot = args.robot or "lwr4"  # the arm's runs' default (--robot is the run's)
-    return _execute(args, f"taskqp run {args.scenario}: {args.robot}, {args.scheme}, {source}")
+    return _execute(args, f"taskqp run {args.scenario}: {_arm(args)}, {args.scheme}, {source}")
+
+
+def _arm(args: argparse.Namespace) -> str:
+    """The arm of an arm's run: ``--robot``, or the LWR4+ where it is not given."""
+    return args.robot or "lwr4"
 
 
 _ARM_RESOLUTION = (80, 60)  # the arm's depth image where --resolution is not given

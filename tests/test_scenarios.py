@@ -83,7 +83,9 @@ def test_bad_settings_are_named() -> None:
     """Unknown scenarios, schemes or noise models raise InvalidInput."""
     with pytest.raises(tq.InvalidInput, match="shelf, redundancy"):
         SensingConfig(scenario="peg")
-    with pytest.raises(tq.InvalidInput, match="'hqp' or 'projector'"):
+    with pytest.raises(
+        tq.InvalidInput, match="scheme: expected one of 'hqp', 'projector', got 'weighted'"
+    ):
         SensingConfig(scheme="weighted")
     with pytest.raises(tq.InvalidInput, match="none, kinect"):
         run_sensing(SensingConfig(noise="perfect", duration=0.01))
