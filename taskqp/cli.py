@@ -239,10 +239,6 @@ _WHOLE_BODY = {  # what each whole-body run does, for its title
     "mobile": "drives and places a part",
 }
 
-WHOLE_BODY_ROBOTS = {"humanoid": ("talos", "g1"), "mobile": ("tiago",)}
-"""The robots of each whole-body run, its default first (:data:`taskqp.sims.humanoid.HUMANOIDS`,
-:data:`taskqp.sims.mobile.MOBILES`), named here for ``--help`` without importing them."""
-
 
 _CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head camera's
 
@@ -302,7 +298,7 @@ def _whole_body(args: argparse.Namespace) -> int:
         report.check_writable(out)
     planes = f"head camera, {args.noise} noise" if camera else "known planes"
     print(
-        f"taskqp run {args.scenario}: {setup.label}, {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 "
+        f"taskqp run {args.scenario}: {setup.title}, {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 "
         "cm of a shelf "
         f"and two walls ({args.scheme}, {planes}, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
@@ -379,11 +375,14 @@ def _add_run_options(
     from .robots import TOOL_ARMS
 
     if whole_body:
-        humanoids, mobiles = (", ".join(WHOLE_BODY_ROBOTS[k]) for k in ("humanoid", "mobile"))
+        from .sims.humanoid import HUMANOIDS
+        from .sims.mobile import MOBILES
+
+        humanoids, mobiles = ", ".join(HUMANOIDS), ", ".join(MOBILES)
         p.add_argument(
             "--robot",
             default=None,
-            choices=[*TOOL_ARMS, *(r for names in WHOLE_BODY_ROBOTS.values() for r in names)],
+            choices=[*TOOL_ARMS, *HUMANOIDS, *MOBILES],
             help="shelf and redundancy: the arm that carries the paper's tool (gripper, part, "
             f"depth sensor) to the corner ({', '.join(TOOL_ARMS)}), the structure at the same "
             f"place for each; humanoid: {humanoids}; mobile: {mobiles}, the structure placed "

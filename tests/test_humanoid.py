@@ -317,10 +317,13 @@ def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[
 
     The command's names are the scenario's (:data:`HUMANOIDS`), Talos by default.
     """
-    from taskqp.cli import WHOLE_BODY_ROBOTS
+    from taskqp.cli import parser
+    from taskqp.robots import TOOL_ARMS
     from taskqp.sims.mobile import MOBILES, run_mobile
 
-    assert WHOLE_BODY_ROBOTS == {"humanoid": tuple(HUMANOIDS), "mobile": tuple(MOBILES)}
+    run = next(a for a in parser()._actions if a.dest == "command").choices["run"]  # type: ignore[attr-defined]
+    robot = next(a for a in run._actions if a.dest == "robot")
+    assert robot.choices == [*TOOL_ARMS, *HUMANOIDS, *MOBILES]
     assert next(iter(HUMANOIDS.values())) is TALOS
     args = ["run", "humanoid", "--robot", "g1", "--kinematic", "--quiet", "--duration", "0.05"]
     assert main(args) == 1  # too short to place the part: a failed run, the approach done

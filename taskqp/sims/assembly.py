@@ -125,6 +125,7 @@ class AssemblyRobot:
 
     Attributes:
         name: The robot's catalogue name (:func:`taskqp.robots.load`).
+        title: The robot's name in a run's title (``"Talos"``).
         hand: The frame that holds the part.
         part_in_hand: The part frame's placement in ``hand``.
         camera: The head camera's optical frame (z along its axis, x right, y down).
@@ -136,10 +137,10 @@ class AssemblyRobot:
         hand_cover: ``(centre, half sizes)`` in ``hand`` of a box over the hand where the
             model gives it no collision geometry (G1's rubber hand): its clearance is then
             kept and checked as the links' is. None: the model's own.
-        title: The robot's name in a run's title (None: :attr:`name`).
     """
 
     name: str
+    title: str
     hand: str
     part_in_hand: pin.SE3
     camera: str
@@ -148,12 +149,6 @@ class AssemblyRobot:
     camera_mount: tuple[str, pin.SE3] | None = None
     locked: tuple[str, ...] = ()
     hand_cover: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
-    title: str | None = None
-
-    @property
-    def label(self) -> str:
-        """The robot's name in a run's title."""
-        return self.name if self.title is None else self.title
 
     def load(self) -> Robot:
         """The robot, its joints in :attr:`locked` locked, holding the part (:func:`with_part`)."""
@@ -380,9 +375,7 @@ def assemble(
         stack.disable(avoidance)  # until the camera has measured where the structure is
     else:
         move_structure(robot, corner.true, corner.structure)  # known: where it truly is
-    releases = Releases(
-        stack, subtasks, dict(zip(SUBTASKS, config.activation, strict=True)), "held", config.gain
-    )
+    releases = Releases(stack, subtasks, config.activation_times, "held", config.gain)
     sensing = None
     if config.sensor is not None and camera is not None:
         sensing = SensorLoop(
@@ -503,7 +496,7 @@ class AssemblyResult:
             "config": asdict(self.config),
             "subtasks": {
                 name: {"target_m": self.targets[name], "activation_s": start}
-                for name, start in zip(SUBTASKS, self.config.activation, strict=True)
+                for name, start in self.config.activation_times.items()
             },
             "final_errors_m": self.final_errors(),
             **self.figures(),
@@ -577,7 +570,7 @@ class AssemblyResult:
             measured={} if record is None else dict(record.measured),
             lost={} if record is None else dict(record.lost),
             targets=dict(self.targets),
-            activation=dict(zip(SUBTASKS, self.config.activation, strict=True)),
+            activation=self.config.activation_times,
             scheme=self.config.scheme,
             joint_names=tuple(name for name, _iq, _iv in self.joints),
         )

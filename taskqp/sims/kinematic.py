@@ -113,7 +113,7 @@ def run_kinematic(
     approach(robot, corner, cfg.approach_standoff)
     check_approach(robot, corner)  # refuses to start in contact
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
-    activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
+    activation = cfg.activation_times
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     events: list[Event] = [releases]
     fourth = None

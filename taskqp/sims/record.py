@@ -98,8 +98,6 @@ class StepLog:
         self, steps: int, dt: float, robot: Robot, subtasks: dict[str, PlaneToPlane]
     ) -> None:
         self.dt = dt
-        self.duration = (steps - 1) * dt
-        """The run's duration [s]: its last step's time, its first at 0."""
         self.times = np.arange(steps, dtype=float) * dt
         self.q = np.zeros((steps, robot.nq))  # nq ≠ nv on a floating base
         self.qdot = np.zeros((steps, robot.nv))
@@ -108,6 +106,11 @@ class StepLog:
         self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
         self.infeasible: set[int] = set()
         self.solver = ""
+
+    @property
+    def duration(self) -> float:
+        """The run's duration [s]: its last step's time, its first at 0."""
+        return float(self.times[-1])
 
     @classmethod
     def over(

@@ -92,6 +92,11 @@ class RunConfig:
             check_positive("standoff", self.standoff, allow_zero=True)
 
     @property
+    def activation_times(self) -> dict[str, float]:
+        """Per sub-task (:data:`SUBTASKS`), its activation time [s]."""
+        return dict(zip(SUBTASKS, self.activation, strict=True))
+
+    @property
     def approach_standoff(self) -> float:
         """Approach distance added to every target [m] (calibration translation + 3 cm)."""
         return self.calib_trans + 0.03 if self.standoff is None else self.standoff
@@ -162,7 +167,6 @@ def approach(
     first: Sequence[Task] | None = None,
     below: Sequence[Sequence[Task]] = (),
     *,
-    scheme: str = "hqp",
     solver: str | None = None,
     dt: float = 0.02,
     steps: int = 400,
@@ -174,7 +178,8 @@ def approach(
     so that a calibration error of up to that size does not put the part in the structure.
     The stack: level ``first`` (None: the joint and velocity limits, the arms' level), the
     part's pose, then the levels ``below`` (a whole-body run's gaze and posture), solved by
-    ``scheme`` and integrated over ``dt`` [s] for at most ``steps`` steps.
+    the HQP (on ``solver``, its default if None) and integrated over ``dt`` [s] for at most
+    ``steps`` steps, whatever the scheme of the run that follows.
 
     Returns:
         Without ``tol``, ``steps`` (the arms' approach runs them all: 8 s at 50 Hz by
@@ -190,7 +195,7 @@ def approach(
     level = [JointLimits(robot), VelocityLimits(robot)] if first is None else list(first)
     stack = Stack([level, [pose], *(list(tasks) for tasks in below)])
     for i in range(steps):
-        result = solve(robot, stack, scheme=scheme, solver=solver)
+        result = solve(robot, stack, solver=solver)
         robot.update(robot.integrate(result.qdot, dt))
         if tol is not None and float(np.linalg.norm(pose.error(robot))) < tol:
             return i + 1

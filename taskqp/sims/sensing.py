@@ -297,7 +297,7 @@ def run_sensing(
     )
     built = sensing_stack(robot, corner, cfg)
     stack, subtasks = built.stack, built.subtasks
-    activation = dict(zip(SUBTASKS, cfg.activation, strict=True))
+    activation = cfg.activation_times
     releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
     fourth = None
     if built.motion is not None:
