@@ -29,12 +29,7 @@ def main(duration: float, scheme: str, html: str | None) -> int:
     )
     result = tq.sims.run_sensing(config)
     print(report.table(result))
-    outcome = verdict.evaluate(
-        result,
-        tq.robots.load("lwr4"),
-        verdict.check_calibration(config),
-        clearance=result.clearance or None,
-    )
+    outcome = verdict.evaluate(result, tq.robots.load("lwr4"), verdict.check_calibration(config))
     print(outcome.text())
     if html:
         path = replay.arm_replay(result, tq.robots.load("lwr4")).write(html)

@@ -150,9 +150,7 @@ def _execute(args: argparse.Namespace, title: str) -> int:
         else:
             result = run_kinematic(config, progress=progress)
     print(report.table(result))
-    outcome = verdict.evaluate(
-        result, config.load_robot(), calibration, clearance=result.clearance or None
-    )
+    outcome = verdict.evaluate(result, config.load_robot(), calibration)
     print(outcome.text())
     if out is not None:
         files = report.write(result, out, plots=not args.no_plots, verdict=outcome, config=config)
@@ -249,7 +247,7 @@ def _whole_body(args: argparse.Namespace) -> int:
     The robot (``--robot``: Talos or G1, TIAGo) measures the planes with its head's camera
     (known planes with ``--kinematic``).
     """
-    from .sims import report
+    from .sims import report, verdict
     from .sims.assembly import AssemblyConfig, pick
     from .sims.camera import SensorSettings
     from .sims.humanoid import HUMANOIDS, run_humanoid
@@ -304,17 +302,18 @@ def _whole_body(args: argparse.Namespace) -> int:
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)"
     )
     run = run_humanoid if args.scenario == "humanoid" else run_mobile
+    robot = setup.load()  # the run's, kept for its verdict
     with _progress(args) as progress:
-        result: AssemblyResult = run(config, progress=progress)
+        result: AssemblyResult = run(config, progress=progress, robot=robot)
     print(result.table())
-    failures = result.failures()
-    print("verdict: passed" if not failures else "verdict: FAILED\n  " + "\n  ".join(failures))
+    outcome = verdict.evaluate(result, robot)
+    print(outcome.text())
     if out is not None:
-        files = result.write(out, plots=not args.no_plots)
+        files = result.write(out, plots=not args.no_plots, verdict=outcome)
         if args.html:
             files.append(_write_replay(result, out, args))
         print(f"wrote {', '.join(str(f) for f in files)}")
-    return EXIT_PASSED if not failures else EXIT_FAILED
+    return EXIT_PASSED if outcome.passed else EXIT_FAILED
 
 
 def at_least(minimum: int, expected: str) -> Callable[[str], int]:

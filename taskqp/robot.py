@@ -31,6 +31,16 @@ _REFERENCES = {
 Reference = Union[str, "pin.ReferenceFrame"]
 
 
+class LimitedJoint(NamedTuple):
+    """A joint with position limits (:attr:`Robot.limited_joints`)."""
+
+    name: str
+    index_q: int
+    """Its coordinate's index in ``q``."""
+    index_v: int
+    """Its velocity's index in ``q̇``."""
+
+
 class FrameState(NamedTuple):
     """A frame's kinematics at the robot's current configuration (read-only arrays).
 
@@ -324,6 +334,42 @@ class Robot:
     def joint_names(self) -> list[str]:
         """Names of the joints (excluding the universe), in velocity order."""
         return list(self._joint_names)
+
+    @property
+    def limited_joints(self) -> tuple[LimitedJoint, ...]:
+        """The joints with position limits, in velocity order.
+
+        A one-coordinate joint (revolute or prismatic, ``nq = nv = 1``) whose lower and
+        upper limits are both finite. A free flyer, a planar base and an unbounded revolute
+        joint ((cos, sin) in ``q``) have none.
+        """
+        lower, upper = self.model.lowerPositionLimit, self.model.upperPositionLimit
+        return tuple(
+            LimitedJoint(self.model.names[j], joint.idx_q, joint.idx_v)
+            for j, joint in enumerate(self.model.joints)
+            if j > 0
+            and joint.nq == 1
+            and joint.nv == 1
+            and math.isfinite(lower[joint.idx_q])
+            and math.isfinite(upper[joint.idx_q])
+        )
+
+    @property
+    def velocity_names(self) -> list[str]:
+        """The name of each coordinate of ``q̇``, in order.
+
+        Its joint's name, with ``[i]`` on a joint of several (a free flyer's six, a planar
+        base's three).
+        """
+        names = []
+        for j in range(1, self.model.njoints):
+            nv = self.model.nvs[j]
+            names += (
+                [self.model.names[j]]
+                if nv == 1
+                else [f"{self.model.names[j]}[{i}]" for i in range(nv)]
+            )
+        return names
 
     def frame_id(self, name: str) -> int:
         """Index of a frame. Raises :class:`InvalidFrame` with the valid names."""

@@ -299,9 +299,7 @@ def run_trial(config: SweepConfig, trial: Trial) -> dict[str, str]:
             result = run_sensing(run)
         else:
             result = run_kinematic(run)
-        outcome = verdict.evaluate(
-            result, run.load_robot(), calibration, clearance=result.clearance or None
-        )
+        outcome = verdict.evaluate(result, run.load_robot(), calibration)
     except Exception as exc:
         row["wall_s"] = repr(time.perf_counter() - start)
         row |= {

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import coal
 import numpy as np
 import pinocchio as pin
@@ -136,14 +138,39 @@ def reach_past_the_part(robot: tq.Robot, prefix: str) -> dict[str, float]:
     return out
 
 
+@functools.cache
+def whole_body_robot(scenario: str, name: str) -> tq.Robot:
+    """The robot of a whole-body run, as its profile loads it, loaded once.
+
+    For verdicts only (they read its limits): no run uses it.
+    """
+    from taskqp.sims.humanoid import HUMANOIDS
+    from taskqp.sims.mobile import MOBILES
+
+    return (HUMANOIDS if scenario == "humanoid" else MOBILES)[name].load()
+
+
+def verdict_of(result) -> tq.sims.verdict.Verdict:
+    """The verdict of a whole-body run (:func:`taskqp.sims.verdict.evaluate`)."""
+    from taskqp.sims.verdict import evaluate
+
+    return evaluate(result, whole_body_robot(result.scenario, result.robot))
+
+
+def assert_passes(result) -> None:
+    """A whole-body run's verdict passes; its lines are the message if not."""
+    outcome = verdict_of(result)
+    assert outcome.passed, outcome.text()
+
+
 def assert_camera_run_placed_the_part(result) -> None:
     """A whole-body run on its head camera's planes placed the part, measured and believed.
 
     181 depth frames, no plane lost at the end, each sub-task within 1 mm of its target
     (true distances), and what the controller believed at the end within 0.5 mm of them;
-    no failure of its verdict, the true clearances included.
+    its verdict passes, the true clearances included.
     """
-    assert result.failures() == []
+    assert_passes(result)
     assert result.sensing is not None and result.sensing.frames == 181
     assert result.sensing.lost_at_end() == []
     for name, error in result.final_errors().items():

@@ -168,6 +168,9 @@ def test_infeasible_levels_agree_with_the_reports(lwr4: tq.Robot, scheme: str, s
     result = tq.solve(lwr4, stack, scheme=scheme)
     bad = ("infeasible", "solver_failed", "skipped")
     assert fast == [lv.index for lv in result.levels if lv.status in bad]
+    # the violations read without the reports are the reports' worst rows
+    violations = tq.solve(lwr4, stack, scheme=scheme).violations
+    assert violations == pytest.approx({lv.index: lv.worst for lv in result.levels if lv.rows})
 
 
 def test_a_nan_row_is_never_met(lwr4: tq.Robot) -> None:

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
-from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
+from _helpers import (
+    assert_camera_run_placed_the_part,
+    assert_passes,
+    reach_past_the_part,
+    verdict_of,
+)
 
 import taskqp as tq
 from taskqp.cli import main
@@ -21,6 +27,7 @@ from taskqp.sims.humanoid import (
     HumanoidResult,
     run_humanoid,
 )
+from taskqp.sims.structure import add_structure
 
 
 @pytest.fixture(scope="module", params=["hqp", "projector"])
@@ -144,7 +151,7 @@ def test_the_gripper_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() ->
 
 def test_every_sub_task_ends_within_a_millimetre(run: HumanoidResult) -> None:
     """1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in: the run passes."""
-    assert run.failures() == []
+    assert_passes(run)
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
 
@@ -160,7 +167,7 @@ def test_the_robot_keeps_clear_of_the_true_structure_and_of_itself(run: Humanoid
     assert smallest["links_structure"] > 0.0029
     assert smallest["self"] > 0.0009
     assert 0.009 < smallest["part_structure"] < 0.011
-    assert run.summary()["passed"] is True
+    assert verdict_of(run).passed
 
 
 def test_the_feet_do_not_move_and_the_centre_of_mass_stays_inside(run: HumanoidResult) -> None:
@@ -189,10 +196,11 @@ def test_the_sub_tasks_act_in_their_order(run: HumanoidResult) -> None:
 
 def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path) -> None:
     """``summary.json`` carries the figures and the verdict; the plots are PNGs."""
-    files = run.write(tmp_path)
+    files = run.write(tmp_path, verdict=verdict_of(run))
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is True and summary["scenario"] == "humanoid"
-    assert summary["failures"] == []
+    assert summary["verdict"]["passed"] is True and summary["scenario"] == "humanoid"
+    assert summary["verdict"]["failed"] == []
+    assert set(summary["verdict"]["checks"]) >= {"hard_level", "feet_held", "balance"}
     assert summary["closest_pairs"]["links_structure"][1].startswith("structure_")
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
@@ -226,7 +234,8 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
     args = ["run", "humanoid", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]
     assert main(args) == 1
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["passed"] is False and any("shelf" in f for f in summary["failures"])
+    assert summary["verdict"]["passed"] is False and summary["verdict"]["failed"] == ["converged"]
+    assert "shelf" in summary["verdict"]["checks"]["converged"]["detail"]
     assert "verdict: FAILED" in capsys.readouterr().out
     assert main(["run", "humanoid", "--quiet", "--pipeline", "parallel"]) == 2
     assert "--pipeline" in capsys.readouterr().err
@@ -299,7 +308,8 @@ def test_g1_places_the_part_within_a_millimetre(g1: HumanoidResult) -> None:
     The feet still (< 0.1 mm), the centre of mass 1 cm inside, the robot 3 mm from the
     structure and 1 mm from itself; the hand's cover box among the links.
     """
-    assert g1.failures() == [] and g1.robot == "g1"
+    assert_passes(g1)
+    assert g1.robot == "g1"
     for name, error in g1.final_errors().items():
         assert error < 1e-3, name
     for sole in G1.feet:
@@ -329,7 +339,7 @@ def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[
     assert main(args) == 1  # too short to place the part: a failed run, the approach done
     out = capsys.readouterr().out
     assert out.startswith("taskqp run humanoid: G1, feet held")
-    assert "wall2: ends" in out and "approach:" not in out
+    assert "verdict: FAILED (converged)\n" in out and "off target: shelf" in out
     assert main(["run", "humanoid", "--robot", "panda", "--quiet"]) == 2
     assert "expected one of 'talos', 'g1' for the humanoid run, got 'panda'" in (
         capsys.readouterr().err
@@ -338,3 +348,34 @@ def test_the_humanoid_run_takes_its_robot_by_name(capsys: pytest.CaptureFixture[
     assert "lwr4, iiwa14, panda" in capsys.readouterr().err
     with pytest.raises(tq.InvalidInput, match="expected 'tiago' for the mobile run"):
         run_mobile(HumanoidConfig(robot="talos"))
+
+
+def test_the_verdict_fails_a_moved_sole_and_a_centre_of_mass_outside(run: HumanoidResult) -> None:
+    """A sole 2 mm off its start fails ``feet_held``, a CoM outside fails ``balance``.
+
+    The humanoid's own checks; the assembly's checks still pass.
+    """
+    assert {c.name: c.passed for c in verdict_of(run).checks}["feet_held"] is True
+    drift = dict(run.feet_drift)
+    sole = TALOS.feet[0]
+    drift[sole] = drift[sole].copy()
+    drift[sole][-1] = 2e-3
+    margin = run.com_margin.copy()
+    margin[5] = -4e-3
+    moved = verdict_of(replace(run, feet_drift=drift, com_margin=margin))
+    assert moved.failed == ["feet_held", "balance"]
+    checks = {c.name: c for c in moved.checks}
+    assert checks["feet_held"].detail == f"{sole} drifted 2.00 mm (bound 1 mm)"
+    assert checks["balance"].detail == "centre of mass 4.0 mm outside the feet's polygon"
+
+
+def test_a_run_takes_a_fresh_robot_of_its_profile_only() -> None:
+    """Another robot, or one whose collision scene a run has filled, is refused, named."""
+    expected = r"expected 'talos' as AssemblyRobot.load gives it, got robot 'lwr4'"
+    with pytest.raises(tq.InvalidInput, match=expected):
+        run_humanoid(HumanoidConfig(), robot=tq.robots.load("lwr4"))
+    used = TALOS.load()
+    corner = TALOS.make_corner(0.10, 10.0, 0)
+    add_structure(used, corner.believed, corner.structure)
+    with pytest.raises(tq.InvalidInput, match="a robot a run has used"):
+        run_humanoid(HumanoidConfig(), robot=used)

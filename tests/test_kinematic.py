@@ -52,3 +52,28 @@ def test_calibration_error_is_exact() -> None:
         assert trans == pytest.approx(0.07) and rot == pytest.approx(4.0)
     with pytest.raises(tq.InvalidParameter):
         make_corner(-0.1, 1.0)
+
+
+def test_the_arms_approach_counts_its_steps_to_its_pose_and_runs_them_all() -> None:
+    """Without ``stop`` the approach runs all its steps, and counts those to its pose.
+
+    The arms' approach runs its 8 s and reports the first step within APPROACH_TOL: the
+    step at which one with ``stop`` ends; counting does not change its motion.
+    """
+    from taskqp.sims.scenario import APPROACH_TOL, approach
+
+    corner = make_corner(0.10, 10.0, 0)
+    config = KinematicConfig()
+    robot = config.load_robot()
+    full = approach(robot, corner, config.approach_standoff, tol=APPROACH_TOL, stop=False)
+    end_full = robot.q
+    robot.update(robot.home)
+    stopped = approach(robot, corner, config.approach_standoff, tol=APPROACH_TOL)
+    at_stop = robot.q
+    assert full is not None and full == stopped < 400
+    robot.update(robot.home)
+    assert approach(robot, corner, config.approach_standoff) == 400  # no tol: the steps run
+    np.testing.assert_array_equal(robot.q, end_full)  # counting does not change the motion
+    assert not np.array_equal(at_stop, end_full)
+    result = run_kinematic(KinematicConfig(duration=0.1))
+    assert result.approach_steps == full

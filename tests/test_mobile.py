@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import copy
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from _helpers import assert_camera_run_placed_the_part, reach_past_the_part
+from _helpers import (
+    assert_camera_run_placed_the_part,
+    assert_passes,
+    reach_past_the_part,
+    verdict_of,
+)
 
 import taskqp as tq
 from taskqp.cli import main
@@ -55,7 +62,7 @@ def test_tiago_holds_the_part_on_a_planar_base_with_its_fingers_locked() -> None
 
 def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileResult) -> None:
     """Every sub-task ends within 1 mm, with the base 0.5 m or more from where it stood."""
-    assert run.failures() == []
+    assert_passes(run)
     assert run.displacement > 0.5
     for name, error in run.final_errors().items():
         assert error < 1e-3, name
@@ -68,6 +75,18 @@ def test_the_base_never_slides_and_keeps_its_speed_limits(run: MobileResult) -> 
     assert np.abs(qdot[:, 0]).max() <= TIAGO.base_limits[0] * (1 + 1e-9)
     assert np.abs(qdot[:, 2]).max() <= TIAGO.base_limits[2] * (1 + 1e-9)
     assert 0 not in run.log.infeasible
+
+
+def test_the_verdict_fails_a_base_that_slid_sideways(run: MobileResult) -> None:
+    """A sideways speed of 1 mm/s at one step fails the mobile run's ``no_sideways`` alone."""
+    assert {c.name: c.passed for c in verdict_of(run).checks}["no_sideways"] is True
+    log = copy.copy(run.log)
+    log.qdot = run.log.qdot.copy()
+    log.qdot[7, TIAGO.lateral] = 1e-3
+    slid = verdict_of(replace(run, log=log))
+    assert slid.failed == ["no_sideways"]
+    detail = {c.name: c.detail for c in slid.checks}["no_sideways"]
+    assert detail == "the base slid sideways at 0.001 m/s (bound 1e-06 m/s)"
 
 
 def test_the_projector_places_the_part_too(projector_run: MobileResult) -> None:
@@ -86,7 +105,7 @@ def test_under_the_projector_the_base_never_slides(projector_run: MobileResult) 
     space of the levels above (``test_projector.py``).
     """
     assert projector_run.sideways < 1e-9
-    assert projector_run.failures() == []
+    assert_passes(projector_run)
 
 
 def test_both_schemes_start_their_loop_from_the_same_approach(
@@ -142,15 +161,16 @@ def test_the_robot_keeps_clear_of_the_true_structure_and_of_itself(run: MobileRe
     assert smallest["links_structure"] > 0.0029
     assert smallest["self"] > 0.0009
     assert 0.009 < smallest["part_structure"] < 0.011
-    assert run.summary()["passed"] is True
+    assert verdict_of(run).passed
 
 
 def test_a_run_writes_its_summary_and_plots(run: MobileResult, tmp_path: Path) -> None:
     """``summary.json`` carries the base's figures and the verdict; the plots are PNGs."""
-    files = run.write(tmp_path)
+    files = run.write(tmp_path, verdict=verdict_of(run))
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["passed"] is True and summary["scenario"] == "mobile"
-    assert summary["failures"] == []
+    assert summary["verdict"]["passed"] is True and summary["scenario"] == "mobile"
+    assert summary["verdict"]["failed"] == []
+    assert summary["verdict"]["checks"]["no_sideways"]["passed"] is True
     assert summary["closest_pairs"]["links_structure"][1].startswith("structure_")
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert summary["base_displacement_m"] == pytest.approx(run.displacement)
@@ -166,7 +186,7 @@ def test_the_command_says_a_failed_run_failed(tmp_path: Path) -> None:
     out = tmp_path / "mobile"
     args = ["run", "mobile", "--quiet", "--no-plots", "--duration", "0.3", "--out", str(out)]
     assert main(args) == 1
-    assert json.loads((out / "summary.json").read_text())["passed"] is False
+    assert json.loads((out / "summary.json").read_text())["verdict"]["passed"] is False
     with pytest.raises(SystemExit) as exit_info:
         main(["run", "mobile", "--seed", "-1"])
     assert exit_info.value.code == 2

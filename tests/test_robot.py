@@ -492,3 +492,35 @@ def test_joint_velocity_index(name: str, request: pytest.FixtureRequest) -> None
             robot.joint_velocity_index(wrong)  # type: ignore[arg-type]
         assert isinstance(info.value, tq.TaskQPError)
         assert info.value.valid == robot.joint_names
+
+
+def test_limited_joints_are_the_one_coordinate_joints_with_finite_limits() -> None:
+    """On TIAGo the torso's prismatic joint and the revolute ones, not the planar base.
+
+    Each at its own index in q and in q̇; on an arm every joint, at equal indices.
+    """
+    tiago = tq.robots.load("tiago")
+    joints = tiago.limited_joints
+    names = [joint.name for joint in joints]
+    assert "root_joint" not in names and names[0] == "torso_lift_joint"
+    model = tiago.model
+    for joint in joints:
+        j = model.getJointId(joint.name)
+        assert (joint.index_q, joint.index_v) == (model.idx_qs[j], model.idx_vs[j])
+        assert np.isfinite(tiago.lower[joint.index_q]) and np.isfinite(tiago.upper[joint.index_q])
+    unlimited = {model.names[j] for j in range(1, model.njoints)} - set(names)
+    for name in unlimited:  # every joint left out has several coordinates or no limits
+        j = model.getJointId(name)
+        lo = tiago.lower[model.idx_qs[j] : model.idx_qs[j] + model.nqs[j]]
+        assert model.nqs[j] != 1 or model.nvs[j] != 1 or not np.isfinite(lo).all()
+    lwr4 = tq.robots.load("lwr4")
+    assert [(j.index_q, j.index_v) for j in lwr4.limited_joints] == [(i, i) for i in range(7)]
+
+
+def test_velocity_names_name_each_coordinate_of_qdot() -> None:
+    """A free flyer's six coordinates as root_joint[i], then one name per joint."""
+    talos = tq.robots.load("talos")
+    names = talos.velocity_names
+    assert len(names) == talos.nv
+    assert names[:7] == [*(f"root_joint[{i}]" for i in range(6)), talos.joint_names[1]]
+    assert tq.robots.load("lwr4").velocity_names == tq.robots.load("lwr4").joint_names

@@ -23,9 +23,11 @@ from taskqp.sims.verdict import (
     OFFSET_MARGIN,
     Check,
     Tolerances,
+    check_approach_reached,
     check_calibration,
     check_collision,
     check_convergence,
+    check_hard_level,
     check_joint_limits,
     check_planes,
     check_velocity_limits,
@@ -57,16 +59,18 @@ def _result(robot: Robot, end: float = 5.0) -> KinematicResult:
         corner=make_corner(),
         scheme="hqp",
         solver="daqp_native",
+        approach_steps=70,
+        hard_violation=np.full(STEPS, -0.1),  # every level 0 row inside its bounds
     )
 
 
 def _sensing_result(robot: Robot) -> SensingResult:
     base = _result(robot)
     fields = {k: getattr(base, k) for k in base.__dataclass_fields__}
+    fields["lost"] = {n: np.zeros(STEPS, dtype=bool) for n in SUBTASKS}
     return SensingResult(
         **fields,
         measured={n: d.copy() for n, d in base.distances.items()},
-        lost={n: np.zeros(STEPS, dtype=bool) for n in SUBTASKS},
         frames=3,
         wall_time=1.0,
     )
@@ -78,8 +82,10 @@ def test_a_run_that_met_everything_passes(robot: Robot) -> None:
     assert verdict.passed and verdict.failed == []
     states = {c.name: c.passed for c in verdict.checks}
     assert states == {
+        "approach": True,
         "converged": True,
         "planes_held": None,
+        "hard_level": True,
         "joint_limits": True,
         "velocity_limits": True,
         "collision": None,
@@ -132,11 +138,11 @@ def test_planes_held_fails_on_a_plane_lost_at_the_end(robot: Robot) -> None:
     """A plane lost at the last step fails ``planes_held``; one lost and found again does not."""
     result = _sensing_result(robot)
     result.lost["wall1"][3:6] = True
-    assert check_planes(result).passed is True
+    assert check_planes(result.lost).passed is True
     result.lost["wall1"][-1] = True
-    check = check_planes(result)
+    check = check_planes(result.lost)
     assert check.passed is False and check.detail == "lost at the end: wall1"
-    assert check_planes(_result(robot)).passed is None  # known planes: not run
+    assert check_planes(_result(robot).lost).passed is None  # known planes: not run
 
 
 @pytest.mark.parametrize(("excess", "passed"), [(0.0, True), (0.5e-6, True), (1e-3, False)])
@@ -184,7 +190,7 @@ def test_collision_fails_on_a_negative_clearance() -> None:
     check = check_collision(clear)
     assert check.passed is False and check.value == pytest.approx(-0.0005)
     assert check.detail.startswith("part-structure clearance -0.50 mm")
-    assert check_collision(None).passed is None
+    assert check_collision({}).passed is None
     assert check_collision(clear, tol=-0.001).passed is True
 
 
@@ -201,7 +207,62 @@ def test_verdict_fails_with_any_failed_check_and_is_strict_json(robot: Robot) ->
     data = json.loads(text)
     assert data["passed"] is False and data["checks"]["collision"]["passed"] is None
     clearance = {"self": np.array([-0.01])}
-    assert evaluate(_result(robot), robot, clearance=clearance).failed == ["collision"]
+    assert evaluate(replace(_result(robot), clearance=clearance), robot).failed == ["collision"]
+
+
+def test_the_approach_fails_when_it_never_reached_its_pose(robot: Robot) -> None:
+    """An approach that never brought the part within APPROACH_TOL fails ``approach``."""
+    assert check_approach_reached(70).passed is True
+    check = check_approach_reached(None)
+    assert check.passed is False and "never within 0.0001" in check.detail
+    verdict = evaluate(replace(_result(robot), approach_steps=None), robot)
+    assert verdict.failed == ["approach"]
+
+
+@pytest.mark.parametrize(
+    ("worst", "passed"), [(-0.2, True), (0.0, True), (1.4e-9, True), (1e-6, True), (2e-6, False)]
+)
+def test_the_hard_level_fails_past_its_tolerance(worst: float, passed: bool) -> None:
+    """A level 0 row past its bounds by more than 1e-6 of its scale fails ``hard_level``.
+
+    Rounding (DAQP meets a row to about 1e-9 where a lower level pushes on it) passes.
+    """
+    violation = np.full(STEPS, -0.5)
+    violation[6] = worst
+    check = check_hard_level(violation, Tolerances().hard_level)
+    assert check.passed is passed and check.value == pytest.approx(max(worst, -0.5))
+    if not passed:
+        assert check.detail.startswith("level 0 broken at 1 steps, first at step 6")
+
+
+def test_the_hard_level_fails_on_a_nan_row_and_is_not_run_without_data() -> None:
+    """A NaN violation (a NaN row) fails; no record, or no row at any step, is ``not run``."""
+    violation = np.full(STEPS, -0.5)
+    violation[3] = np.nan
+    assert check_hard_level(violation).passed is False
+    assert check_hard_level(np.zeros(0)).passed is None
+    assert check_hard_level(np.full(STEPS, -np.inf)).passed is None
+
+
+def test_the_limits_checks_read_a_floating_base_by_joint() -> None:
+    """On Talos the free flyer is not checked; a joint past its limit is named.
+
+    Its position past its upper limit, its velocity past its limit: each by its name.
+    """
+    talos = robots.load("talos")
+    q = np.tile(talos.home, (3, 1))
+    q[:, :3] = [1e3, -1e3, 5.0]  # the free flyer's position: no limits
+    assert check_joint_limits(q, talos).passed is True
+    joint = talos.limited_joints[4]
+    q[1, joint.index_q] = talos.upper[joint.index_q] + 1e-3
+    check = check_joint_limits(q, talos)
+    assert check.passed is False and check.detail.startswith(f"{joint.name} 0.001 rad past")
+    qdot = np.zeros((3, talos.nv))
+    qdot[:, :6] = 50.0  # the free flyer's velocity: no limits
+    assert check_velocity_limits(qdot, talos).passed is True
+    qdot[2, joint.index_v] = 2.0 * talos.velocity_limits[joint.index_v]
+    check = check_velocity_limits(qdot, talos)
+    assert check.detail == f"{joint.name} at 2 times its limit at step 2"
 
 
 # ---------------------------------------------------------------- the calibration bound

@@ -121,7 +121,17 @@ class SolveResult:
     a control loop that only reads ``qdot`` does not pay for them.
     """
 
-    __slots__ = ("_levels", "_outcome", "_rows", "_tol", "qdot", "scheme", "solver", "timings")
+    __slots__ = (
+        "_levels",
+        "_outcome",
+        "_rows",
+        "_tol",
+        "_violations",
+        "qdot",
+        "scheme",
+        "solver",
+        "timings",
+    )
 
     def __init__(
         self,
@@ -141,6 +151,7 @@ class SolveResult:
         self._outcome = outcome
         self._tol = tol
         self._levels: list[LevelReport] | None = None
+        self._violations: dict[int, float] | None = None
 
     @property
     def levels(self) -> list[LevelReport]:
@@ -157,35 +168,47 @@ class SolveResult:
         return self._levels
 
     @property
+    def violations(self) -> dict[int, float]:
+        """Per non-empty level, its rows' largest relative violation at :attr:`qdot`.
+
+        A row's violation is the larger of its two gaps out of its bounds over its scale
+        (:func:`relative_gaps`): ``≤ 0`` when every row is met, NaN when a row is NaN. A
+        level is met when this is at most the scheme's ``feasibility_tol``. Computed once,
+        without building the reports.
+        """
+        if self._violations is None:
+            sizes, indices = [], []
+            for lv in self._rows:  # the non-empty levels
+                if lv.size:
+                    sizes.append(lv.size)
+                    indices.append(lv.index)
+            worst: list[float] = []
+            if sizes:
+                rows = self._outcome.stacked or stack_rows(self._rows)
+                worst = worst_violations(
+                    plain(rows.A),
+                    plain(rows.lower),
+                    plain(rows.upper),
+                    plain(self.qdot),
+                    np.array(sizes, np.intp),
+                ).tolist()
+            self._violations = dict(zip(indices, worst, strict=True))
+        return self._violations
+
+    @property
     def infeasible_levels(self) -> list[int]:
         """Indices of levels not met (least-squares only, failed or skipped).
 
-        Read at every step of a loop, so it judges the worst relative violation of each
-        level directly, without building the reports (the same statuses as :attr:`levels`).
+        Read at every step of a loop, so it judges each level's :attr:`violations`
+        directly, without building the reports (the same statuses as :attr:`levels`).
         """
         if self._levels is not None:
             return [lv.index for lv in self._levels if lv.status in NOT_MET]
         forced = self._outcome.status
-        sizes, indices = [], []
-        for lv in self._rows:  # the non-empty levels
-            if lv.size:
-                sizes.append(lv.size)
-                indices.append(lv.index)
-        if not sizes:
-            return []
-        rows = self._outcome.stacked or stack_rows(self._rows)
-        # a row's violation is the larger of its two gaps over its scale (≤ 0 inside)
-        worst = worst_violations(
-            plain(rows.A),
-            plain(rows.lower),
-            plain(rows.upper),
-            plain(self.qdot),
-            np.array(sizes, np.intp),
-        ).tolist()
         tol = self._tol
         return [
             index
-            for index, gap in zip(indices, worst, strict=True)
+            for index, gap in self.violations.items()
             if index in forced or not gap <= tol  # a NaN row is not met
         ]
 

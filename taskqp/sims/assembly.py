@@ -38,7 +38,7 @@ from .corner import MATES, Corner, Structure, calibration_error
 from .loop import Event, control_loop
 from .record import StepLog
 from .report import PlotData, draw, save_trajectory
-from .scenario import SUBTASKS, Releases, RunConfig, approach
+from .scenario import APPROACH_TOL, SUBTASKS, Releases, RunConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -46,6 +46,7 @@ from .structure import (
     move_structure,
     structure_avoidance,
 )
+from .verdict import Check, Tolerances, Verdict
 
 AssemblyRobotT = TypeVar("AssemblyRobotT", bound="AssemblyRobot")
 
@@ -195,6 +196,33 @@ def pick(robots: Mapping[str, AssemblyRobotT], name: str | None, scenario: str) 
         expected = f"one of {names}" if len(robots) > 1 else names
         raise InvalidInput(f"robot: expected {expected} for the {scenario} run, got {name!r}")
     return robots[name]
+
+
+def given(setup: AssemblyRobot, robot: Robot | None) -> Robot:
+    """The run's robot: ``robot`` at its home, or ``setup``'s, loaded, if None.
+
+    ``robot`` must be one :meth:`AssemblyRobot.load` gave and no run has used: a run adds
+    the structure to its collision scene.
+
+    Raises:
+        InvalidInput: ``robot`` is another robot, holds no part, or a run has used it.
+    """
+    if robot is None:
+        return setup.load()
+    problems = []
+    if robot.name != setup.name:
+        problems.append(f"robot {robot.name!r}")
+    if robot.part is None:
+        problems.append("no part held")
+    if any(name.startswith("structure_") for name in robot.collision.obstacles):
+        problems.append("a robot a run has used (the structure in its collision scene)")
+    if problems:
+        raise InvalidInput(
+            f"robot: expected {setup.name!r} as AssemblyRobot.load gives it, got "
+            + ", ".join(problems)
+        )
+    robot.update(robot.home)
+    return robot
 
 
 @dataclass(kw_only=True)
@@ -364,7 +392,7 @@ def assemble(
         solver=config.solver if config.scheme == "hqp" else None,
         dt=config.dt,
         steps=round(config.approach_time / config.dt),
-        tol=1e-4,
+        tol=APPROACH_TOL,
     )
     check_approach(robot, corner)  # refuses to start in contact, as the arms' runs do
     first = [*level_zero(robot), avoidance]
@@ -433,6 +461,16 @@ class AssemblyResult:
         return self.log.times
 
     @property
+    def q(self) -> NDArray[np.float64]:
+        """``(N, nq)`` the logged configurations."""
+        return self.log.q
+
+    @property
+    def qdot(self) -> NDArray[np.float64]:
+        """``(N, nv)`` the commanded joint velocities."""
+        return self.log.qdot
+
+    @property
     def distances(self) -> dict[str, NDArray[np.float64]]:
         """Per sub-task, ``(N, k)`` signed distances to the true plane [m]."""
         return self.log.distances
@@ -442,41 +480,28 @@ class AssemblyResult:
         """Per sub-task, its target distance [m]."""
         return {n: MATES[n][2] for n in self.distances}
 
+    @property
+    def activation(self) -> dict[str, float]:
+        """Per sub-task, its activation time [s]."""
+        return self.config.activation_times
+
+    @property
+    def hard_violation(self) -> NDArray[np.float64]:
+        """``(N,)`` level 0's largest relative violation at each step (``≤ 0``: met)."""
+        return self.log.hard_violation
+
+    @property
+    def lost(self) -> dict[str, NDArray[np.bool_]]:
+        """Per sub-task, ``(N,)`` whether its plane was lost (empty: known planes)."""
+        return {} if self.sensing is None else dict(self.sensing.lost)
+
     def final_errors(self) -> dict[str, float]:
         """Per sub-task, the largest ``|δ − d*|`` at the end [m]."""
         return {n: float(np.abs(d[-1] - self.targets[n]).max()) for n, d in self.distances.items()}
 
-    def failures(self, tol: float = 1e-3) -> list[str]:
-        """What the run failed, one sentence each (none: it passed).
-
-        Here: the approach reached its pose, each sub-task ends within ``tol`` [m] of its
-        target, and no level 0 row is broken at any step (the hard level).
-        """
-        out = []
-        if self.approach_steps is None:
-            out.append(
-                f"approach: the part not within 1e-4 of its approach pose after "
-                f"{self.config.approach_time:g} s (expected there before the sub-tasks)"
-            )
-        out += [
-            f"{name}: ends {error * 1e3:.2f} mm from its target (expected < {tol * 1e3:g} mm)"
-            for name, error in self.final_errors().items()
-            if not error < tol
-        ]
-        if 0 in self.log.infeasible:
-            out.append("level 0 (the hard level) not met at some step (expected met at every step)")
-        if self.sensing is not None and self.sensing.lost_at_end():
-            lost = ", ".join(self.sensing.lost_at_end())
-            out.append(f"planes: {lost} lost at the end (expected each seen by the last frame)")
-        for category, smallest in self.smallest_clearance().items():
-            if not smallest >= 0.0:
-                first, second = self.closest.get(category, ("?", "?"))
-                where = "" if category == "self" else ", the structure where it truly is"
-                out.append(
-                    f"collision ({category.replace('_', '–')}): {first} and {second} "
-                    f"{-smallest * 1e3:.1f} mm into each other{where} (expected apart)"
-                )
-        return out
+    def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
+        """The scenario's own checks of its verdict (none here; a humanoid's balance)."""
+        return ()
 
     def smallest_clearance(self) -> dict[str, float]:
         """Per pair category, the smallest true clearance over the run [m]."""
@@ -486,8 +511,8 @@ class AssemblyResult:
         """The scenario's own figures for ``summary.json`` (none here)."""
         return {}
 
-    def summary(self) -> dict[str, object]:
-        """The run's figures and verdict, for ``summary.json``."""
+    def summary(self, verdict: Verdict | None = None) -> dict[str, object]:
+        """The run's figures and, if given, its verdict, for ``summary.json``."""
         return {
             "scenario": self.scenario,
             "robot": self.robot,
@@ -507,8 +532,7 @@ class AssemblyResult:
             "clearance_min_m": self.smallest_clearance(),
             "closest_pairs": {name: list(pair) for name, pair in self.closest.items()},
             "infeasible_levels": sorted(self.log.infeasible),
-            "passed": not self.failures(),
-            "failures": self.failures(),
+            **({} if verdict is None else {"verdict": verdict.as_dict()}),
         }
 
     @staticmethod
@@ -575,8 +599,11 @@ class AssemblyResult:
             joint_names=tuple(name for name, _iq, _iv in self.joints),
         )
 
-    def write(self, out: Path, plots: bool = True) -> list[Path]:
+    def write(self, out: Path, plots: bool = True, verdict: Verdict | None = None) -> list[Path]:
         """``summary.json``, ``trajectory.npz`` and, with ``plots``, the PNG plots.
+
+        ``verdict`` (:func:`taskqp.sims.verdict.evaluate`), if given, goes in
+        ``summary.json`` under ``"verdict"``, as an arm run's does.
 
         The arm runs' plots (``distances.png``, ``part_path.png``, ``joints.png``:
         :func:`~taskqp.sims.report.draw`, which ``taskqp plot`` redraws from the first two
@@ -584,7 +611,7 @@ class AssemblyResult:
         """
         out.mkdir(parents=True, exist_ok=True)
         files = [out / "summary.json"]
-        files[0].write_text(json.dumps(self.summary(), indent=2) + "\n")
+        files[0].write_text(json.dumps(self.summary(verdict), indent=2) + "\n")
         data = self.plot_data()
         files.append(
             save_trajectory(

@@ -55,12 +55,14 @@ from .assembly import (
     AssemblyResult,
     AssemblyRobot,
     assemble,
+    given,
     named_joints,
     pick,
 )
 from .camera import Camera
 from .corner import Structure
 from .structure import self_avoidance
+from .verdict import Check, Tolerances
 
 
 @dataclass(frozen=True, eq=False)
@@ -243,20 +245,35 @@ class HumanoidResult(AssemblyResult):
     com_margin: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     feet_drift: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
-    def failures(self, tol: float = 1e-3) -> list[str]:
-        """The assembly's, and: each sole within ``tol`` [m] of its start, the CoM inside."""
-        out = super().failures(tol)
-        for sole, drift in self.feet_drift.items():
-            if not float(drift.max()) < tol:
-                out.append(
-                    f"{sole}: drifted {drift.max() * 1e3:.2f} mm (expected < {tol * 1e3:g} mm)"
-                )
-        if not float(self.com_margin.min()) > 0.0:
-            out.append(
-                f"centre of mass: {-self.com_margin.min() * 1e3:.1f} mm outside its polygon "
-                "(expected inside)"
+    def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
+        """The balance: each sole within ``tolerances.drift`` of its start, the CoM inside.
+
+        ``feet_held``: the largest drift of a sole over the run; ``balance``: the centre of
+        mass's smallest margin inside the feet's polygon (> 0: inside).
+        """
+        drift = {sole: float(d.max()) for sole, d in self.feet_drift.items()}
+        sole = max(drift, key=lambda name: drift[name])
+        bound = tolerances.drift
+        if drift[sole] < bound:
+            feet = Check(
+                "feet_held",
+                True,
+                f"largest drift {drift[sole] * 1e3:.4f} mm ({sole})",
+                drift[sole],
+                bound,
+                "m",
             )
-        return out
+        else:  # NaN too
+            detail = f"{sole} drifted {drift[sole] * 1e3:.2f} mm (bound {bound * 1e3:g} mm)"
+            feet = Check("feet_held", False, detail, drift[sole], bound, "m")
+        margin = float(self.com_margin.min())
+        if margin > 0.0:
+            detail = f"centre of mass at least {margin * 1e3:.1f} mm inside the feet's polygon"
+            balance = Check("balance", True, detail, margin, 0.0, "m")
+        else:
+            detail = f"centre of mass {-margin * 1e3:.1f} mm outside the feet's polygon"
+            balance = Check("balance", False, detail, margin, 0.0, "m")
+        return feet, balance
 
     def figures(self) -> dict[str, object]:
         """The feet's largest drift and the centre of mass's smallest margin [m]."""
@@ -298,17 +315,25 @@ class HumanoidResult(AssemblyResult):
 
 
 def run_humanoid(
-    config: AssemblyConfig | None = None, progress: Callable[[float, float], None] | None = None
+    config: AssemblyConfig | None = None,
+    progress: Callable[[float, float], None] | None = None,
+    robot: Robot | None = None,
 ) -> HumanoidResult:
     """Run the humanoid assembly: approach, then the three sub-tasks released in turn.
 
     Args:
         config: The settings (defaults if None).
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
+        robot: The robot the config names, as its profile loads it and no run has used
+            (:func:`~taskqp.sims.assembly.given`; loaded if None): the caller keeps it for
+            the run's verdict (:func:`taskqp.sims.verdict.evaluate`).
+
+    Raises:
+        InvalidInput: ``robot`` is not such a robot.
     """
     cfg = config or AssemblyConfig()
     setup = pick(HUMANOIDS, cfg.robot, "humanoid")
-    robot = setup.load()
+    robot = given(setup, robot)
     corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     gaze = Gaze(setup.camera, corner.believed.translation, gain=1.0, name="gaze")
     posture = Posture(robot, robot.home, gain=0.5, name="posture")

@@ -21,7 +21,7 @@ from .corner import MATES, Corner, make_corner
 from .loop import Event, control_loop
 from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
-from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
+from .scenario import APPROACH_TOL, SUBTASKS, Releases, ScenarioConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -110,7 +110,7 @@ def run_kinematic(
     assembly_arm(robot)  # it holds the tool
     corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     robot.update(robot.home)
-    approach(robot, corner, cfg.approach_standoff)
+    approach_steps = approach(robot, corner, cfg.approach_standoff, tol=APPROACH_TOL, stop=False)
     check_approach(robot, corner)  # refuses to start in contact
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
     activation = cfg.activation_times
@@ -126,7 +126,7 @@ def run_kinematic(
     log.replay(robot, assembly_arm(robot)[1].frame, subtasks)
     clearance = true_clearance(robot, log.q, corner)
     return KinematicResult(
-        **log.result_fields(corner, cfg.scheme, activation),
+        **log.result_fields(corner, cfg.scheme, activation, approach_steps),
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,

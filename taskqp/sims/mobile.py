@@ -43,11 +43,13 @@ from .assembly import (
     AssemblyResult,
     AssemblyRobot,
     assemble,
+    given,
     named_joints,
     pick,
 )
 from .camera import Camera
 from .structure import self_avoidance
+from .verdict import Check, Tolerances
 
 
 @dataclass(frozen=True, eq=False)
@@ -143,12 +145,14 @@ class MobileResult(AssemblyResult):
         """The base's largest sideways speed ``|v_y|`` [m/s] (a differential drive's is 0)."""
         return float(np.abs(self.log.qdot[:, self.lateral]).max())
 
-    def failures(self, tol: float = 1e-3) -> list[str]:
-        """The assembly's, and: the base never slides sideways (``|v_y| < 1e-6`` m/s)."""
-        out = super().failures(tol)
-        if not self.sideways < 1e-6:
-            out.append(f"base: slid sideways at {self.sideways:.2g} m/s (expected 0)")
-        return out
+    def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
+        """``no_sideways``: the base never slides sideways (``|v_y|`` below 1e-6 m/s)."""
+        bound = 1e-6
+        if self.sideways < bound:
+            detail = f"the base's sideways speed at most {self.sideways:.1e} m/s"
+            return (Check("no_sideways", True, detail, self.sideways, bound, "m/s"),)
+        detail = f"the base slid sideways at {self.sideways:.2g} m/s (bound {bound:g} m/s)"
+        return (Check("no_sideways", False, detail, self.sideways, bound, "m/s"),)
 
     def figures(self) -> dict[str, object]:
         """The base's displacement and travel [m], top speed and largest sideways speed [m/s]."""
@@ -197,17 +201,25 @@ class MobileResult(AssemblyResult):
 
 
 def run_mobile(
-    config: AssemblyConfig | None = None, progress: Callable[[float, float], None] | None = None
+    config: AssemblyConfig | None = None,
+    progress: Callable[[float, float], None] | None = None,
+    robot: Robot | None = None,
 ) -> MobileResult:
     """Run the mobile assembly: approach, then the three sub-tasks released in turn.
 
     Args:
         config: The settings (defaults if None).
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
+        robot: The robot the config names, as its profile loads it and no run has used
+            (:func:`~taskqp.sims.assembly.given`; loaded if None): the caller keeps it for
+            the run's verdict (:func:`taskqp.sims.verdict.evaluate`).
+
+    Raises:
+        InvalidInput: ``robot`` is not such a robot.
     """
     cfg = config or AssemblyConfig()
     setup = pick(MOBILES, cfg.robot, "mobile")
-    robot = setup.load()
+    robot = given(setup, robot)
     corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     base_start = robot.q[:2]
     posture = Posture(robot, robot.home, gain=0.5, name="posture")

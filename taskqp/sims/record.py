@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -18,6 +18,9 @@ from ..tasks import PlaneToPlane
 from .corner import MATES, Corner
 from .redundancy import JointMotion
 from .scenario import SUBTASKS
+
+if TYPE_CHECKING:
+    from .verdict import Check, Tolerances
 
 
 @dataclass
@@ -36,13 +39,20 @@ class KinematicResult:
         corner: The believed and true corner.
         scheme: Scheme used.
         solver: Back-end used.
+        approach_steps: The steps the approach took to bring the part within
+            :data:`~taskqp.sims.scenario.APPROACH_TOL` of its pose (None: it never did).
         infeasible: Levels reported infeasible at some step.
+        hard_violation: ``(N,)`` level 0's largest relative violation at each step
+            (:attr:`taskqp.SolveResult.violations`; ``≤ 0``: every row met).
         clearance: Per pair category (``"self"``, ``"links_structure"``,
             ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
             against the true structure (:func:`taskqp.sims.structure.true_clearance`).
         activation_mode: ``"held"`` or ``"enabled"`` (:class:`ScenarioConfig`).
         joint_motion: What the 4th sub-task did (None: no 4th sub-task).
         robot: The arm's name (:attr:`ScenarioConfig.robot`).
+        lost: Per sub-task, ``(N,)`` whether its plane was lost at that step (the latest
+            frame had no match for it; never before the first frame). Empty on known
+            planes (the kinematic loop), which are never lost.
     """
 
     times: NDArray[np.float64]
@@ -56,11 +66,18 @@ class KinematicResult:
     corner: Corner
     scheme: str
     solver: str
+    approach_steps: int | None
     infeasible: list[int] = field(default_factory=list)
+    hard_violation: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     clearance: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     activation_mode: str = "held"
     joint_motion: JointMotion | None = None
     robot: str = "lwr4"
+    lost: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
+
+    def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
+        """The arm scenarios' own checks of their verdict: none (:mod:`taskqp.sims.verdict`)."""
+        return ()
 
     def moved_after(self, name: str, start: float) -> float:
         """Largest change of a sub-task's distances from time ``start`` [s] to the end [m]."""
@@ -103,6 +120,7 @@ class StepLog:
         self.qdot = np.zeros((steps, robot.nv))
         self.part_path = np.zeros((steps, 3))
         self.step_times = np.zeros(steps)
+        self.hard_violation = np.zeros(steps)  # level 0's, ≤ 0 where every row is met
         self.distances = {n: np.zeros((steps, t.points.shape[0])) for n, t in subtasks.items()}
         self.infeasible: set[int] = set()
         self.solver = ""
@@ -120,10 +138,11 @@ class StepLog:
         return cls(round(duration / dt) + 1, dt, robot, subtasks)
 
     def record(self, i: int, robot: Robot, result: SolveResult, elapsed: float) -> None:
-        """Log step ``i``: state, command, timing, and the levels not met."""
+        """Log step ``i``: state, command, timing, the levels not met, level 0's violation."""
         self.step_times[i] = elapsed
         self.solver = result.solver
         self.infeasible.update(result.infeasible_levels)
+        self.hard_violation[i] = result.violations.get(0, -np.inf)  # -inf: no row
         self.q[i] = robot.q
         self.qdot[i] = result.qdot
 
@@ -151,9 +170,13 @@ class StepLog:
         robot.update(final)
 
     def result_fields(
-        self, corner: Corner, scheme: str, activation: dict[str, float]
+        self,
+        corner: Corner,
+        scheme: str,
+        activation: dict[str, float],
+        approach_steps: int | None,
     ) -> dict[str, Any]:
-        """The fields of :class:`KinematicResult` this log fills."""
+        """The fields of :class:`KinematicResult` this log fills, with the approach's."""
         return {
             "times": self.times,
             "q": self.q,
@@ -166,5 +189,7 @@ class StepLog:
             "corner": corner,
             "scheme": scheme,
             "solver": self.solver,
+            "approach_steps": approach_steps,
             "infeasible": sorted(self.infeasible),
+            "hard_violation": self.hard_violation,
         }

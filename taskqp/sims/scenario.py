@@ -28,6 +28,10 @@ from .corner import Corner, part_target
 
 SUBTASKS = ("shelf", "wall1", "wall2")
 ACTIVATION_MODES = ("held", "enabled")
+APPROACH_TOL = 1e-4
+"""How close the part must come to its approach pose (``log6``'s norm of its error, m and
+rad together): :func:`approach` counts its steps until then, and a run's verdict fails if it
+never does (:func:`taskqp.sims.verdict.check_approach_reached`)."""
 
 
 @dataclass(kw_only=True)
@@ -171,6 +175,7 @@ def approach(
     dt: float = 0.02,
     steps: int = 400,
     tol: float | None = None,
+    stop: bool = True,
 ) -> int | None:
     """Bring the part to its approach pose, defined in the believed corner (model-based).
 
@@ -182,9 +187,10 @@ def approach(
     ``steps`` steps, whatever the scheme of the run that follows.
 
     Returns:
-        Without ``tol``, ``steps`` (the arms' approach runs them all: 8 s at 50 Hz by
-        default). With it, the steps taken until the part is within ``tol`` of its pose
-        (``log6``'s norm), or None if it never was.
+        Without ``tol``, ``steps``. With it, the steps taken until the part is first within
+        ``tol`` of its pose (``log6``'s norm; :data:`APPROACH_TOL` in the scenarios), or
+        None if it never was; with ``stop`` the approach ends there, without it it runs
+        every step (the arms' approach: 8 s at 50 Hz by default).
 
     The scenario runs check the pose reached before they start
     (:func:`taskqp.sims.structure.check_approach`).
@@ -194,12 +200,15 @@ def approach(
     pose = FramePose(part.frame, target, gain=5.0)
     level = [JointLimits(robot), VelocityLimits(robot)] if first is None else list(first)
     stack = Stack([level, [pose], *(list(tasks) for tasks in below)])
+    reached: int | None = None
     for i in range(steps):
         result = solve(robot, stack, solver=solver)
         robot.update(robot.integrate(result.qdot, dt))
-        if tol is not None and float(np.linalg.norm(pose.error(robot))) < tol:
-            return i + 1
-    return steps if tol is None else None
+        if tol is not None and reached is None and float(np.linalg.norm(pose.error(robot))) < tol:
+            reached = i + 1
+            if stop:
+                break
+    return steps if tol is None else reached
 
 
 class Releases:

@@ -67,7 +67,7 @@ from .loop import Event, Frames, control_loop
 from .perception import PIPELINES, ParallelPerception, Perception
 from .record import KinematicResult, StepLog
 from .redundancy import FourthSubTask, motion_level
-from .scenario import SUBTASKS, Releases, ScenarioConfig, approach
+from .scenario import APPROACH_TOL, SUBTASKS, Releases, ScenarioConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -162,8 +162,6 @@ class SensingResult(KinematicResult):
 
     Attributes:
         measured: Per sub-task, ``(N, k)`` distances the controller believed [m].
-        lost: Per sub-task, ``(N,)`` whether its plane was lost at that step (the latest
-            frame had no match for it; never before the first frame).
         frames: Number of depth frames captured.
         time_split: Wall time [s] of sensing (ray casting), extraction, control
             (:func:`taskqp.solve`), logging (the rest of the loop: recording, progress,
@@ -184,7 +182,6 @@ class SensingResult(KinematicResult):
     """
 
     measured: dict[str, NDArray[np.float64]] = field(default_factory=dict)
-    lost: dict[str, NDArray[np.bool_]] = field(default_factory=dict)
     frames: int = 0
     time_split: dict[str, float] = field(default_factory=dict)
     wall_time: float = 0.0
@@ -285,7 +282,7 @@ def run_sensing(
     description, part = assembly_arm(robot)
     corner: Corner = make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     world = World(description, corner, cfg.occluders)
-    approach(robot, corner, cfg.approach_standoff)
+    approach_steps = approach(robot, corner, cfg.approach_standoff, tol=APPROACH_TOL, stop=False)
     check_approach(robot, corner)  # refuses to start in contact
     width, height = cfg.resolution
     sensor = DepthSensor(
@@ -363,7 +360,7 @@ def run_sensing(
     log.replay(robot, part.frame, truth, each=feedback.beliefs(measured))
     clearance = true_clearance(robot, log.q, corner)
     return SensingResult(
-        **log.result_fields(corner, cfg.scheme, activation),
+        **log.result_fields(corner, cfg.scheme, activation, approach_steps),
         measured=measured,
         lost=feedback.lost(steps),
         frames=frames.frames,

@@ -1,16 +1,25 @@
 """The verdict of a scenario run: whether it did what it was asked, or which check failed.
 
-A run passes when every check that applies to it passes:
+One verdict for every run, an arm's (:class:`~taskqp.sims.record.KinematicResult`,
+:class:`~taskqp.sims.sensing.SensingResult`) and a whole-body robot's
+(:class:`~taskqp.sims.assembly.AssemblyResult`): :func:`evaluate` reads what both record
+(:class:`RunRecord`). A run passes when every check that applies to it passes:
 
+- **approach**: the approach brought the part within
+  :data:`~taskqp.sims.scenario.APPROACH_TOL` of its pose;
 - **converged**: every sub-task was started, and each of its final true distances is
   within :attr:`Tolerances.distance` (1 mm) of its target;
-- **planes held**: no plane is lost at the end (sensor loop only);
-- **joint limits**: every logged ``q`` lies within the robot's position limits;
+- **planes held**: no plane is lost at the end (a camera run only);
+- **hard level**: level 0 met at every step, each row within :attr:`Tolerances.hard_level`
+  of its bounds (relative to its scale);
+- **joint limits**: every logged ``q`` lies within the robot's position limits (its
+  :attr:`~taskqp.robot.Robot.limited_joints`);
 - **velocity limits**: every commanded ``|q̇|`` stays within the robot's velocity limits;
-- **collision**: the smallest clearance stays ≥ 0, when clearances are given (the scenario
-  loops do not record them yet: the check is then reported as not run);
-- **calibration**: the calibration error is within what the sensor and its tracker can
-  recover (sensor loop only, :func:`check_calibration`; checked before the run starts).
+- **collision**: the smallest true clearance stays ≥ 0, when the run records clearances;
+- the scenario's own (:meth:`RunRecord.own_checks`): a humanoid's soles held and its centre
+  of mass inside their polygon, a mobile base never sliding sideways;
+- **calibration**: the calibration error is within what the arm's sensor and its tracker
+  can recover (:func:`check_calibration`, passed in by the caller, checked before the run).
 
 A check that does not apply, or has no data, has ``passed = None`` and does not fail the
 run; its line says why it was not run.
@@ -21,7 +30,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -30,9 +39,8 @@ from ..exceptions import InvalidShape
 from ..robot import Robot
 from ..sensors import Intrinsics
 from .corner import NOMINAL_CORNER, make_corner
-from .record import KinematicResult
-from .scenario import approach
-from .sensing import SensingConfig, SensingResult
+from .scenario import APPROACH_TOL, approach
+from .sensing import SensingConfig
 
 # The tracker's matching window in the sensor loop (run_sensing): a fit matches a plane if
 # its normal is within calib_rot + ANGLE_MARGIN [deg] of the estimate and it passes within
@@ -54,17 +62,28 @@ class Tolerances:
             default 80 × 60 image ends within 0.3 mm under Kinect noise (20 seeds), so
             1 mm fails a run that stopped short or tracked a wrong plane, not one that
             met the noise floor.
+        hard_level: Largest violation of a level 0 row over its scale at any step
+            (:attr:`taskqp.SolveResult.violations`). The schemes call a level not met past
+            their ``feasibility_tol``, 1e-9; where a level below pushes against level 0,
+            DAQP's hierarchical solve meets it to about that (1.4e-9 at worst on the
+            Panda's known-plane run), which is rounding: 1e-6 of a row's scale, as for the
+            velocity limits, tolerates it and fails a level 0 given up.
         joint: Largest excursion beyond a joint position limit [rad]; the limit task keeps
             ``q`` inside by construction, so only a solver's rounding is tolerated.
         velocity: Largest relative excess of ``|q̇|`` over its limit (``1e-6``: a hard
             level's rows are met to solver tolerance, far below this).
         clearance: Smallest clearance accepted [m] (0: touching, no penetration).
+        drift: Largest distance a contact frame (a humanoid's sole) may move from where
+            the loop started it [m]; a contact task holds it still, to the solver's
+            tolerance.
     """
 
     distance: float = 1e-3
+    hard_level: float = 1e-6
     joint: float = 1e-6
     velocity: float = 1e-6
     clearance: float = 0.0
+    drift: float = 1e-3
 
 
 @dataclass(frozen=True)
@@ -72,8 +91,9 @@ class Check:
     """One property of a run and whether it held.
 
     Attributes:
-        name: What is checked (``"converged"``, ``"planes_held"``, ``"joint_limits"``,
-            ``"velocity_limits"``, ``"collision"``, ``"calibration"``).
+        name: What is checked (``"approach"``, ``"converged"``, ``"planes_held"``,
+            ``"hard_level"``, ``"joint_limits"``, ``"velocity_limits"``, ``"collision"``,
+            a scenario's own, ``"calibration"``).
         passed: True or False; None when the check does not apply or has no data.
         detail: One line: the figure checked against its bound, or why it was not run.
         value: The figure checked, in ``unit`` (None when not run).
@@ -136,43 +156,120 @@ class Verdict:
         return "\n".join(lines)
 
 
+class RunRecord(Protocol):
+    """What a verdict reads of a run, an arm's and a whole-body robot's alike."""
+
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """``(N,)`` the loop's times [s]."""
+        ...
+
+    @property
+    def q(self) -> NDArray[np.float64]:
+        """``(N, nq)`` the logged configurations."""
+        ...
+
+    @property
+    def qdot(self) -> NDArray[np.float64]:
+        """``(N, nv)`` the commanded joint velocities."""
+        ...
+
+    @property
+    def distances(self) -> Mapping[str, NDArray[np.float64]]:
+        """Per sub-task, ``(N, k)`` true point-to-plane distances [m]."""
+        ...
+
+    @property
+    def targets(self) -> Mapping[str, float]:
+        """Per sub-task, its target distance [m]."""
+        ...
+
+    @property
+    def activation(self) -> Mapping[str, float]:
+        """Per sub-task, its activation time [s]."""
+        ...
+
+    @property
+    def approach_steps(self) -> int | None:
+        """The approach's steps to its pose (None: never reached)."""
+        ...
+
+    @property
+    def hard_violation(self) -> NDArray[np.float64]:
+        """``(N,)`` level 0's largest relative violation at each step."""
+        ...
+
+    @property
+    def lost(self) -> Mapping[str, NDArray[np.bool_]]:
+        """Per sub-task, ``(N,)`` whether its plane was lost (empty: known planes)."""
+        ...
+
+    @property
+    def clearance(self) -> Mapping[str, NDArray[np.float64]]:
+        """Per pair category, the smallest true clearance over time [m] (empty: none)."""
+        ...
+
+    def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
+        """The scenario's own checks (none for the arms)."""
+        ...
+
+
 def evaluate(
-    result: KinematicResult,
+    result: RunRecord,
     robot: Robot,
     calibration: Check | None = None,
-    clearance: Mapping[str, NDArray[np.float64]] | None = None,
     tolerances: Tolerances | None = None,
 ) -> Verdict:
     """The verdict of a run.
 
     Args:
-        result: What the run recorded.
+        result: What the run recorded (an arm's or a whole-body robot's result).
         robot: The robot it ran (its position and velocity limits).
-        calibration: :func:`check_calibration` of the run's settings (sensor loop); None
-            for the kinematic loop, which uses the true planes.
-        clearance: Per pair category (e.g. ``"self"``, ``"links-structure"``), the ``(N,)``
-            smallest true clearance at each step [m]; None: not recorded, the collision
-            check is not run.
+        calibration: :func:`check_calibration` of an arm's sensor-loop settings; None: not
+            checked (known planes have nothing to recover).
         tolerances: What the run must meet (the defaults of :class:`Tolerances`).
     """
     tol = tolerances or Tolerances()
     if calibration is None:
-        calibration = Check("calibration", None, "the kinematic loop uses the true planes")
+        why = (
+            "known planes: no calibration to recover"
+            if not result.lost
+            else "not checked (check_calibration bounds the arm's sensor)"
+        )
+        calibration = Check("calibration", None, why)
     checks = (
+        check_approach_reached(result.approach_steps),
         check_convergence(result, tol.distance),
-        check_planes(result),
+        check_planes(result.lost),
+        check_hard_level(result.hard_violation, tol.hard_level),
         check_joint_limits(result.q, robot, tol.joint),
         check_velocity_limits(result.qdot, robot, tol.velocity),
-        check_collision(clearance, tol.clearance),
+        check_collision(result.clearance, tol.clearance),
+        *result.own_checks(tol),
         calibration,
     )
     return Verdict(checks, tol)
 
 
-def check_convergence(result: KinematicResult, tol: float = 1e-3) -> Check:
+def check_approach_reached(steps: int | None) -> Check:
+    """The approach brought the part within :data:`APPROACH_TOL` of its pose."""
+    if steps is None:
+        detail = (
+            f"the part never within {APPROACH_TOL:g} of its approach pose (expected there "
+            "before the sub-tasks)"
+        )
+        return Check("approach", False, detail)
+    detail = f"the part within {APPROACH_TOL:g} of its approach pose after {steps} steps"
+    return Check("approach", True, detail, float(steps), None, "steps")
+
+
+def check_convergence(result: RunRecord, tol: float = 1e-3) -> Check:
     """Every sub-task started, and each final true distance within ``tol`` [m] of its target."""
     end = float(result.times[-1])
-    errors = {name: float(np.max(np.abs(err))) for name, err in result.final_errors().items()}
+    errors = {
+        name: float(np.max(np.abs(d[-1] - result.targets[name])))
+        for name, d in result.distances.items()
+    }
     not_started = [name for name in errors if result.activation[name] > end]
     started = {name: e for name, e in errors.items() if name not in not_started}
     off = [name for name, e in started.items() if not e <= tol]  # NaN is never <= tol
@@ -194,30 +291,63 @@ def check_convergence(result: KinematicResult, tol: float = 1e-3) -> Check:
     return Check("converged", True, detail, worst, tol, "m")
 
 
-def check_planes(result: KinematicResult) -> Check:
-    """No plane lost at the end of a sensor run (known planes are never lost)."""
-    if not isinstance(result, SensingResult):
-        return Check("planes_held", None, "the kinematic loop uses the true planes")
-    lost = [name for name, flags in result.lost.items() if flags[-1]]
-    if lost:
-        detail = f"lost at the end: {', '.join(lost)}"
-        return Check("planes_held", False, detail, len(lost), 0, "planes")
+def check_planes(lost: Mapping[str, NDArray[np.bool_]]) -> Check:
+    """No plane lost at the end of a camera run (known planes, ``lost`` empty, never are)."""
+    if not lost:
+        return Check("planes_held", None, "the run uses the true planes")
+    gone = [name for name, flags in lost.items() if flags[-1]]
+    if gone:
+        detail = f"lost at the end: {', '.join(gone)}"
+        return Check("planes_held", False, detail, len(gone), 0, "planes")
     return Check("planes_held", True, "every plane seen at the end", 0, 0, "planes")
+
+
+def check_hard_level(violation: NDArray[np.float64], tol: float = 1e-6) -> Check:
+    """Level 0 met at every step: its largest relative violation at most ``tol``.
+
+    Args:
+        violation: ``(N,)`` level 0's largest violation over its rows' scale at each step
+            (``≤ 0``: every row met; −inf: no row; NaN: a NaN row); empty: not recorded.
+        tol: The largest violation accepted.
+    """
+    if violation.size == 0:
+        return Check("hard_level", None, "the run records no violation of its levels")
+    broken = np.flatnonzero(~(violation <= tol))  # a NaN row is broken
+    if broken.size:
+        worst = float(np.max(violation[broken]))  # NaN if a row was NaN
+        detail = (
+            f"level 0 broken at {broken.size} steps, first at step {int(broken[0])}: a row "
+            f"{worst:.3g} of its scale past its bounds (bound {tol:g})"
+        )
+        return Check("hard_level", False, detail, worst, tol, "relative")
+    worst = float(np.max(violation))
+    if worst == -np.inf:
+        return Check("hard_level", None, "level 0 has no rows")
+    detail = (
+        "level 0 met at every step, every row inside its bounds"
+        if worst <= 0.0
+        else f"level 0 met at every step (largest relative violation {worst:.2g})"
+    )
+    return Check("hard_level", True, detail, worst, tol, "relative")
 
 
 def check_joint_limits(q: NDArray[np.float64], robot: Robot, tol: float = 1e-6) -> Check:
     """Every logged configuration within ``[lower − tol, upper + tol]`` [rad].
 
-    Joints without finite limits (a free flyer, a continuous joint) are not checked.
+    The robot's :attr:`~taskqp.robot.Robot.limited_joints` are checked; a free flyer, a
+    planar base and a continuous joint have no limits.
     """
-    lower, upper = robot.lower, robot.upper
-    if q.ndim != 2 or q.shape[1] != lower.size:
-        raise InvalidShape("q", ("N", lower.size), q.shape)
-    bounded = np.flatnonzero(np.isfinite(lower) & np.isfinite(upper))
-    margins = np.minimum(q[:, bounded] - lower[bounded], upper[bounded] - q[:, bounded])
+    if q.ndim != 2 or q.shape[1] != robot.nq:
+        raise InvalidShape("q", ("N", robot.nq), q.shape)
+    joints = robot.limited_joints
+    if not joints:
+        return Check("joint_limits", None, "the robot has no joint with position limits")
+    columns = np.array([joint.index_q for joint in joints], dtype=np.intp)
+    lower, upper = robot.lower[columns], robot.upper[columns]
+    margins = np.minimum(q[:, columns] - lower, upper - q[:, columns])
     step, k = np.unravel_index(int(np.argmin(margins)), margins.shape)
     margin = float(margins[step, k])
-    joint = robot.joint_names[int(bounded[k])]
+    joint = joints[int(k)].name
     if not margin >= -tol:
         detail = f"{joint} {-margin:.4g} rad past its limit at step {step}"
         return Check("joint_limits", False, detail, margin, -tol, "rad")
@@ -226,14 +356,14 @@ def check_joint_limits(q: NDArray[np.float64], robot: Robot, tol: float = 1e-6) 
 
 
 def check_velocity_limits(qdot: NDArray[np.float64], robot: Robot, tol: float = 1e-6) -> Check:
-    """Every commanded ``|q̇|`` within ``(1 + tol)`` times its limit."""
+    """Every commanded ``|q̇|`` within ``(1 + tol)`` times its limit (``inf``: unbounded)."""
     limits = robot.velocity_limits
     if qdot.ndim != 2 or qdot.shape[1] != limits.size:
         raise InvalidShape("qdot", ("N", limits.size), qdot.shape)
     ratios = np.abs(qdot) / limits
     step, k = np.unravel_index(int(np.argmax(ratios)), ratios.shape)
     ratio = float(ratios[step, k])
-    joint = robot.joint_names[int(k)]
+    joint = robot.velocity_names[int(k)]
     bound = 1.0 + tol
     if not ratio <= bound:
         detail = f"{joint} at {ratio:.4g} times its limit at step {step}"
@@ -242,15 +372,15 @@ def check_velocity_limits(qdot: NDArray[np.float64], robot: Robot, tol: float = 
     return Check("velocity_limits", True, detail, ratio, bound, "ratio")
 
 
-def check_collision(clearance: Mapping[str, NDArray[np.float64]] | None, tol: float = 0.0) -> Check:
+def check_collision(clearance: Mapping[str, NDArray[np.float64]], tol: float = 0.0) -> Check:
     """The smallest clearance of every pair category at least ``tol`` [m] over the run.
 
     Args:
-        clearance: Per category, the ``(N,)`` smallest true clearance at each step [m];
-            None: not recorded (the check is reported as not run).
+        clearance: Per category, the smallest true clearance over time [m]; empty: not
+            recorded (the check is reported as not run).
         tol: Smallest clearance accepted [m].
     """
-    if clearance is None or not clearance:
+    if not clearance:
         return Check("collision", None, "the run records no clearance")
     smallest = {name: float(np.min(values)) for name, values in clearance.items()}
     name = min(smallest, key=lambda n: smallest[n])

@@ -27,9 +27,10 @@ class JointLimits(DamperTask):
     Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
     start slightly outside the limits is tolerated.
 
-    The rows are those of the joints with one coordinate and finite limits (revolute and
-    prismatic): ``q`` at the joint's ``idx_q``, ``q̇`` at its ``idx_v``. A free flyer, a
-    planar base and an unbounded revolute joint ((cos, sin) in ``q``) have no limits.
+    The rows are those of :attr:`Robot.limited_joints <taskqp.robot.Robot.limited_joints>`,
+    the joints with one coordinate and finite limits (revolute and prismatic): ``q`` at the
+    joint's ``idx_q``, ``q̇`` at its ``idx_v``. A free flyer, a planar base and an unbounded
+    revolute joint ((cos, sin) in ``q``) have no limits.
 
     Args:
         robot: The robot.
@@ -57,17 +58,10 @@ class JointLimits(DamperTask):
         binding = RobotBinding(robot)  # checks that it is a Robot
         super().__init__(gain, influence, safety_distance, weight, name)
         self._binding = binding
+        bounded = robot.limited_joints
+        self._index = np.array([joint.index_q for joint in bounded], dtype=np.intp)  # in q
+        columns = np.array([joint.index_v for joint in bounded], dtype=np.intp)  # in q̇
         lower, upper = robot.lower, robot.upper
-        bounded = [
-            (joint.idx_q, joint.idx_v)
-            for joint in robot.model.joints[1:]
-            if joint.nq == 1
-            and joint.nv == 1
-            and np.isfinite(lower[joint.idx_q])
-            and np.isfinite(upper[joint.idx_q])
-        ]
-        self._index = np.array([iq for iq, _ in bounded], dtype=np.intp)  # in q
-        columns = np.array([iv for _, iv in bounded], dtype=np.intp)  # in q̇
         self._lo = lower[self._index]
         self._hi = upper[self._index]
         self._A = np.zeros((self._index.size, robot.nv))
