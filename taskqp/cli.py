@@ -223,7 +223,7 @@ _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-b
     "noise": "kinect",
     "dropout": 0.0,
     "outliers": 0.0,
-    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), the heads' 160x120
+    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), a head's its own
     "force": False,
     "activation_mode": "held",
     "together": False,
@@ -247,9 +247,10 @@ def _whole_body(args: argparse.Namespace) -> int:
     The robot (``--robot``: Talos or G1, TIAGo) measures the planes with its head's camera
     (known planes with ``--kinematic``).
     """
+    from dataclasses import replace
+
     from .sims import report, verdict
     from .sims.assembly import AssemblyConfig, pick
-    from .sims.camera import SensorSettings
     from .sims.humanoid import HUMANOIDS, run_humanoid
     from .sims.mobile import MOBILES, run_mobile
 
@@ -274,7 +275,8 @@ def _whole_body(args: argparse.Namespace) -> int:
     sensor = None
     if camera:
         given = {"resolution": args.resolution} if args.resolution is not None else {}
-        sensor = SensorSettings(
+        sensor = replace(  # the robot's camera, the options' noise and image
+            setup.sensor,
             noise=args.noise,
             dropout=args.dropout,
             outliers=args.outliers,
@@ -420,7 +422,7 @@ def _add_run_options(
         type=parse_resolution,
         default=None,
         help="depth image WxH, up to 320x240 (default: 80x60 on the arms, 160x120 for Talos's "
-        "and TIAGo's head cameras)",
+        "and TIAGo's head cameras, 240x135 for G1's D435)",
     )
     p.add_argument("--calib-trans", type=float, default=0.10, help="calibration error [m]")
     p.add_argument("--calib-rot", type=float, default=10.0, help="calibration error [deg]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from _helpers import (
 
 import taskqp as tq
 from taskqp.cli import main
+from taskqp.sensors import Intrinsics
 from taskqp.sims.assembly import PART
 from taskqp.sims.camera import SensorSettings
 from taskqp.sims.humanoid import (
@@ -247,7 +249,7 @@ def test_the_command_says_a_failed_run_failed_and_refuses_sensor_options(
 @pytest.fixture(scope="module", params=["known", "camera"])
 def g1(request: pytest.FixtureRequest) -> HumanoidResult:
     """G1's runs, hqp, seed 0: on known planes, and on its head camera's."""
-    sensor = SensorSettings() if request.param == "camera" else None
+    sensor = G1.sensor if request.param == "camera" else None
     return run_humanoid(HumanoidConfig(robot="g1", sensor=sensor))
 
 
@@ -379,3 +381,24 @@ def test_a_run_takes_a_fresh_robot_of_its_profile_only() -> None:
     add_structure(used, corner.believed, corner.structure)
     with pytest.raises(tq.InvalidInput, match="a robot a run has used"):
         run_humanoid(HumanoidConfig(), robot=used)
+
+
+def test_g1_measures_with_its_d435s_field_of_view(tmp_path: Path) -> None:
+    """G1's camera is its D435's, 87° wide (16:9), where Talos's is 58°; the command takes it.
+
+    The D435's depth view is 87° × 58° ± 3° (Intel RealSense D400 series datasheet): the
+    240 × 135 image is 56° high, and has Talos's 160 × 120 pixels a degree. ``taskqp run``
+    runs G1 with it (``--resolution`` changing its image alone), and ``tq.sims.run`` too.
+    """
+    assert (G1.sensor.fov, G1.sensor.resolution) == (87.0, (240, 135))
+    assert TALOS.sensor == SensorSettings() and TALOS.sensor.fov == 58.0
+    K = Intrinsics.from_fov(*G1.sensor.resolution, G1.sensor.fov)
+    assert 2 * math.degrees(math.atan(0.5 * K.height / K.fy)) == pytest.approx(58.0, abs=3.0)
+    assert G1.sensor.resolution[0] / 87.0 == pytest.approx(160 / 58.0, rel=0.01)
+    out = tmp_path / "g1"
+    base = ["run", "humanoid", "--robot", "g1", "--quiet", "--no-plots", "--duration", "0.05"]
+    main([*base, "--resolution", "160x90", "--out", str(out)])
+    sensor = json.loads((out / "summary.json").read_text())["config"]["sensor"]
+    assert sensor["fov"] == 87.0 and sensor["resolution"] == [160, 90]
+    run = tq.sims.run("humanoid", robot="g1", duration=0.05)
+    assert run.config.sensor == G1.sensor

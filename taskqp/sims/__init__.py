@@ -31,8 +31,8 @@ def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> Any:
             ``noise``, ``calib_trans``, ``calib_rot``, ``seed``, ``duration``…), of
             :class:`~taskqp.sims.assembly.AssemblyConfig` for a whole-body robot
             (``robot``, ``scheme``, ``seed``…; ``sensor``, the camera's
-            :class:`~taskqp.sims.camera.SensorSettings`, its defaults if not given, None
-            for known planes).
+            :class:`~taskqp.sims.camera.SensorSettings`, the robot's own if not given
+            (:attr:`~taskqp.sims.assembly.AssemblyRobot.sensor`), None for known planes).
 
     Returns:
         An arm's :class:`SensingResult` (the times, q, measured and true distances, lost
@@ -45,12 +45,12 @@ def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> Any:
             setting is not one of the run's.
     """
     if scenario in WHOLE_BODY:
-        from .assembly import AssemblyConfig
-        from .camera import SensorSettings
-        from .humanoid import run_humanoid
-        from .mobile import run_mobile
+        from .assembly import AssemblyConfig, pick
+        from .humanoid import HUMANOIDS, run_humanoid
+        from .mobile import MOBILES, run_mobile
 
-        settings.setdefault("sensor", SensorSettings())
+        robots = HUMANOIDS if scenario == "humanoid" else MOBILES
+        settings.setdefault("sensor", pick(robots, settings.get("robot"), scenario).sensor)
         whole_body = AssemblyConfig(**_fields(AssemblyConfig, settings, scenario))
         runner = run_humanoid if scenario == "humanoid" else run_mobile
         return runner(whole_body, progress=progress)

@@ -138,6 +138,9 @@ class AssemblyRobot:
         hand_cover: ``(centre, half sizes)`` in ``hand`` of a box over the hand where the
             model gives it no collision geometry (G1's rubber hand): its clearance is then
             kept and checked as the links' is. None: the model's own.
+        sensor: The head camera's settings where its planes are measured, as ``taskqp run``
+            and :func:`taskqp.sims.run` take them (the defaults of :class:`SensorSettings`,
+            an Xtion-class camera, for Talos and TIAGo; G1's D435 its own).
     """
 
     name: str
@@ -150,6 +153,7 @@ class AssemblyRobot:
     camera_mount: tuple[str, pin.SE3] | None = None
     locked: tuple[str, ...] = ()
     hand_cover: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None
+    sensor: SensorSettings = field(default_factory=SensorSettings)
 
     def load(self) -> Robot:
         """The robot, its joints in :attr:`locked` locked, holding the part (:func:`with_part`)."""

@@ -59,7 +59,7 @@ from .assembly import (
     named_joints,
     pick,
 )
-from .camera import Camera
+from .camera import Camera, SensorSettings
 from .corner import Structure
 from .structure import self_avoidance
 from .verdict import Check, Tolerances
@@ -201,6 +201,7 @@ G1 = Humanoid(
         ("left_elbow_joint", 1.2),
     ),
     hand_cover=(np.array([0.066, 0.0146, 0.0102]), np.array([0.066, 0.0334, 0.0534])),
+    sensor=SensorSettings(fov=87.0, resolution=(240, 135)),
 )
 """Unitree G1 (29 joints, free flyer, ``nv = 35``), the part in its right hand.
 
@@ -214,7 +215,10 @@ G1 = Humanoid(
   and 7 mm above its shelf face. The model gives the hand no collision geometry: a box over
   its mesh's bounds (13.2 × 6.7 × 10.7 cm) stands for it (:attr:`AssemblyRobot.hand_cover`).
 - The head's RealSense D435, ``d435_link`` (x forward, tilted 47.6° down): its optical
-  frame, ``d435_optical_frame``, is added there (z along the axis, x right, y down).
+  frame, ``d435_optical_frame``, is added there (z along the axis, x right, y down). Its
+  depth field of view is 87° × 58° (Intel RealSense D400 series datasheet): the run's
+  image is 240 × 135 over 87° (16:9, 56° high), as many pixels a degree as Talos's
+  160 × 120 over 58° (:attr:`AssemblyRobot.sensor`).
 - The believed corner: the shelf top at z = 0.80 m, wall 2 0.45 m in front of the pelvis,
   wall 1 0.30 m to its right; the shelf 25 cm from wall 2 toward the robot, its near edge
   20 cm in front of the pelvis.
