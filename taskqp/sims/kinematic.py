@@ -20,8 +20,8 @@ from ..tasks import Damping, JointLimits, JointVelocity, PlaneToPlane, VelocityL
 from .corner import MATES, Corner, make_corner
 from .loop import Event, control_loop
 from .record import KinematicResult, StepLog
-from .redundancy import FourthSubTask, motion_level
-from .scenario import APPROACH_TOL, SUBTASKS, Releases, ScenarioConfig, approach
+from .redundancy import motion_level, subtask_events
+from .scenario import APPROACH_TOL, SUBTASKS, ScenarioConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -113,20 +113,15 @@ def run_kinematic(
     approach_steps = approach(robot, corner, cfg.approach_standoff, tol=APPROACH_TOL, stop=False)
     check_approach(robot, corner)  # refuses to start in contact
     stack, subtasks, motion = paper_stack(robot, corner, cfg)
-    activation = cfg.activation_times
-    releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    events: list[Event] = [releases]
-    fourth = None
-    if motion is not None:
-        fourth = FourthSubTask(stack, motion, cfg.motion_joint(robot), cfg.hold_tol, releases)
-        events.append(fourth)
+    releases, fourth = subtask_events(cfg, robot, stack, subtasks, motion)
+    events: list[Event] = [releases] if fourth is None else [releases, fourth]
     log = StepLog.over(cfg.duration, cfg.dt, robot, subtasks)
     control_loop(robot, stack, log, cfg.scheme, cfg.solver, events, progress)
     joint_motion = None if fourth is None else fourth.what_ended(robot, cfg.scheme, cfg.solver)
     log.replay(robot, assembly_arm(robot)[1].frame, subtasks)
     clearance = true_clearance(robot, log.q, corner)
     return KinematicResult(
-        **log.result_fields(corner, cfg.scheme, activation, approach_steps),
+        **log.result_fields(corner, cfg.scheme, cfg.activation_times, approach_steps),
         clearance=clearance,
         activation_mode=cfg.activation_mode,
         joint_motion=joint_motion,

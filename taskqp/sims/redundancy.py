@@ -31,7 +31,7 @@ from ..robot import Robot
 from ..schemes import solve
 from ..stack import Stack
 from ..tasks import Damping, JointVelocity, PlaneToPlane
-from .scenario import Releases
+from .scenario import Releases, ScenarioConfig
 
 STOPPED = 0.05
 """A joint moving at less than this fraction of the speed it is asked for is stopped."""
@@ -132,6 +132,28 @@ class FourthSubTask:
     def what_ended(self, robot: Robot, scheme: str, solver: str | None) -> JointMotion:
         """:func:`what_ended` at the robot's current (last) state."""
         return what_ended(robot, self.stack, self.level[0], self.joint, self.start, scheme, solver)
+
+
+def subtask_events(
+    config: ScenarioConfig,
+    robot: Robot,
+    stack: Stack,
+    subtasks: dict[str, PlaneToPlane],
+    motion: tuple[JointVelocity, Damping] | None,
+) -> tuple[Releases, FourthSubTask | None]:
+    """An arm run's events: its sub-tasks' releases, then the 4th sub-task's start.
+
+    As ``config`` sets them (activation times and mode, gain; the 4th sub-task's joint and
+    hold tolerance). The second is None where the stack has no 4th sub-task's level
+    (``motion``, :func:`motion_level`).
+    """
+    releases = Releases(
+        stack, subtasks, config.activation_times, config.activation_mode, config.gain
+    )
+    if motion is None:
+        return releases, None
+    joint = config.motion_joint(robot)
+    return releases, FourthSubTask(stack, motion, joint, config.hold_tol, releases)
 
 
 def holds(robot: Robot, subtasks: dict[str, PlaneToPlane], tol: float) -> bool:

@@ -66,8 +66,8 @@ from .feedback import PlaneFeedback, structure_tracker
 from .loop import Event, Frames, control_loop
 from .perception import PIPELINES, ParallelPerception, Perception
 from .record import KinematicResult, StepLog
-from .redundancy import FourthSubTask, motion_level
-from .scenario import APPROACH_TOL, SUBTASKS, Releases, ScenarioConfig, approach
+from .redundancy import motion_level, subtask_events
+from .scenario import APPROACH_TOL, SUBTASKS, ScenarioConfig, approach
 from .structure import (
     add_structure,
     check_approach,
@@ -294,11 +294,7 @@ def run_sensing(
     )
     built = sensing_stack(robot, corner, cfg)
     stack, subtasks = built.stack, built.subtasks
-    activation = cfg.activation_times
-    releases = Releases(stack, subtasks, activation, cfg.activation_mode, cfg.gain)
-    fourth = None
-    if built.motion is not None:
-        fourth = FourthSubTask(stack, built.motion, cfg.motion_joint(robot), cfg.hold_tol, releases)
+    releases, fourth = subtask_events(cfg, robot, stack, subtasks, built.motion)
     tracker = structure_tracker(
         corner, cfg.calib_trans, cfg.calib_rot, cfg.min_inliers, cfg.plane_smoothing
     )
@@ -360,7 +356,7 @@ def run_sensing(
     log.replay(robot, part.frame, truth, each=feedback.beliefs(measured))
     clearance = true_clearance(robot, log.q, corner)
     return SensingResult(
-        **log.result_fields(corner, cfg.scheme, activation, approach_steps),
+        **log.result_fields(corner, cfg.scheme, cfg.activation_times, approach_steps),
         measured=measured,
         lost=feedback.lost(steps),
         frames=frames.frames,
