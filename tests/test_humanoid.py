@@ -202,7 +202,12 @@ def test_a_run_writes_its_summary_and_plots(run: HumanoidResult, tmp_path: Path)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["verdict"]["passed"] is True and summary["scenario"] == "humanoid"
     assert summary["verdict"]["failed"] == []
-    assert set(summary["verdict"]["checks"]) >= {"hard_level", "feet_held", "balance"}
+    checks = summary["verdict"]["checks"]
+    assert checks["approach"]["passed"] is True and checks["approach"]["value"] > 0
+    # level 0 recorded at every step, met to rounding (HQP) or exactly (the projector)
+    assert checks["hard_level"]["passed"] is True and checks["hard_level"]["value"] <= 1e-9
+    assert np.isfinite(run.hard_violation).all() and run.hard_violation.size == run.times.size
+    assert checks["feet_held"]["passed"] is True and checks["balance"]["passed"] is True
     assert summary["closest_pairs"]["links_structure"][1].startswith("structure_")
     assert set(summary["clearance_min_m"]) == {"self", "links_structure", "part_structure"}
     assert set(summary["final_errors_m"]) == {"shelf", "wall1", "wall2"}
@@ -402,3 +407,28 @@ def test_g1_measures_with_its_d435s_field_of_view(tmp_path: Path) -> None:
     assert sensor["fov"] == 87.0 and sensor["resolution"] == [160, 90]
     run = tq.sims.run("humanoid", robot="g1", duration=0.05)
     assert run.config.sensor == G1.sensor
+
+
+def test_the_balance_checks_see_a_nan_and_are_not_run_without_data(
+    run: HumanoidResult, tmp_path: Path
+) -> None:
+    """A NaN drift of the second sole fails ``feet_held``; a NaN margin fails ``balance``.
+
+    A result without either reports them not run; its ``summary.json`` stays strict JSON
+    (a NaN written as null).
+    """
+    sole = TALOS.feet[1]
+    drift = {**run.feet_drift, sole: np.full(run.times.size, np.nan)}
+    margin = run.com_margin.copy()
+    margin[3] = np.nan
+    broken = replace(run, feet_drift=drift, com_margin=margin)
+    outcome = verdict_of(broken)
+    assert {"feet_held", "balance"} <= set(outcome.failed)
+    out = tmp_path / "broken"
+    broken.write(out, plots=False, verdict=outcome)
+    summary = json.loads((out / "summary.json").read_text())  # strict: no NaN token
+    assert summary["feet_drift_max_m"][sole] is None
+    assert summary["verdict"]["checks"]["balance"]["value"] is None
+    empty = verdict_of(replace(run, feet_drift={}, com_margin=np.zeros(0)))
+    states = {c.name: c.passed for c in empty.checks}
+    assert states["feet_held"] is None and states["balance"] is None

@@ -8,6 +8,7 @@ import pytest
 import taskqp as tq
 from taskqp.sims.corner import make_corner
 from taskqp.sims.kinematic import KinematicConfig, run_kinematic
+from taskqp.sims.verdict import evaluate
 
 FAST = {"dt": 5e-3, "duration": 6.0}
 
@@ -77,3 +78,8 @@ def test_the_arms_approach_counts_its_steps_to_its_pose_and_runs_them_all() -> N
     assert not np.array_equal(at_stop, end_full)
     result = run_kinematic(KinematicConfig(duration=0.1))
     assert result.approach_steps == full
+    # the verdict reads it, and level 0 recorded at each step: met with margin here
+    checks = {c.name: c for c in evaluate(result, robot).checks}
+    assert checks["approach"].passed is True and checks["approach"].value == full
+    assert result.hard_violation.size == result.times.size
+    assert checks["hard_level"].passed is True and result.hard_violation.max() < 0.0

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -81,3 +83,27 @@ def test_a_users_task_is_the_built_in_one_of_the_same_math(lwr4: tq.Robot) -> No
     qdot = tq.solve(lwr4, tq.Stack([[mine], [posture]])).qdot
     assert float((ours.A @ qdot)[0]) == pytest.approx(float(ours.lower[0]), abs=1e-9)
     lwr4.update(lwr4.home)
+
+
+@pytest.mark.parametrize("name", ["lwr4", "talos"])
+def test_the_benchmarks_user_tasks_give_the_built_in_rows(name: str) -> None:
+    """``benchmarks/user_tasks.py`` times like against like: its twins give the same rows.
+
+    Each user's task there (one short class on the public contract) gives its built-in
+    twin's rows at random states.
+    """
+    path = Path(__file__).parent.parent / "benchmarks" / "user_tasks.py"
+    spec = importlib.util.spec_from_file_location("user_tasks", path)
+    assert spec is not None and spec.loader is not None
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    robot = tq.robots.load(name)
+    frame = "sensor" if name == "lwr4" else "arm_right_7_link"
+    cases = bench.pairs(robot, frame)
+    assert len(cases) == 6
+    for seed in range(3):
+        robot.update(random_q(robot, seed))
+        for label, built_in, user in cases:
+            assert type(user).__module__ == "user_tasks"
+            bench.check_same_rows(robot, built_in, user, label)  # SystemExit if not
+            assert user.linearize(robot).A.shape == built_in.linearize(robot).A.shape

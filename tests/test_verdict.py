@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from taskqp import robots
+from taskqp import Stack, robots, solve
 from taskqp.geometry import PlaneFit, PlaneTracker
 from taskqp.geometry.plane import Plane
 from taskqp.robot import Robot
@@ -33,7 +33,9 @@ from taskqp.sims.verdict import (
     check_velocity_limits,
     evaluate,
     recoverable_calibration,
+    worst_of,
 )
+from taskqp.tasks import JointVelocity, VelocityLimits
 
 STEPS = 11
 TARGETS = {"shelf": 0.01, "wall1": 0.02, "wall2": 0.07}
@@ -378,3 +380,41 @@ def test_calibration_check_fails_when_the_corner_may_leave_a_narrow_view() -> No
     half = np.degrees(np.arctan(np.tan(np.radians(config.fov / 2)) * 8 / 80))
     assert f"beyond its half field of view of {half:.1f} deg" in check.detail
     assert check_calibration(SensingConfig(resolution=(80, 60))).passed is True
+
+
+def test_a_level_0_no_back_end_solved_breaks_the_hard_level(
+    robot: Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A level 0 every back-end failed on is recorded unsolved (inf) and fails, named so.
+
+    Whatever its rows give at the q̇ returned (the closed-form step shortened to the limits):
+    the level was not solved. A step solved in the least-squares sense is recorded as its
+    rows' violation.
+    """
+    import taskqp.schemes.hqp as hqp
+    from taskqp.schemes.qp import QPSolution
+    from taskqp.sims.record import StepLog
+
+    log = StepLog(2, 0.01, robot, {})
+    first = [VelocityLimits(robot), JointVelocity(robot, "A1", 5.0)]  # past the limit: a QP
+    stack = Stack([first, [JointVelocity(robot, "A2", 0.3)]])
+    solved = solve(robot, stack, solver="daqp")  # least squares: A1 held at its limit
+    log.record(0, robot, solved, 1e-4)
+    monkeypatch.setattr(hqp, "solve_qp", lambda *args, **kwargs: QPSolution(None, "refused"))
+    failed = solve(robot, stack, solver="daqp")
+    assert failed.levels[0].status == "solver_failed"
+    log.record(1, robot, failed, 1e-4)
+    assert log.hard_violation[0] == solved.violations[0] and 0.0 < solved.violations[0] < 1.0
+    assert log.hard_violation[1] == np.inf
+    check = check_hard_level(log.hard_violation)
+    assert check.passed is False and check.value == np.inf
+    expected = "level 0 broken at 2 steps, first at step 0: not solved (its back-end failed"
+    assert check.detail.startswith(expected) and "at 1 of them" in check.detail
+
+
+def test_a_nan_is_never_passed_over_by_the_worst_of_several() -> None:
+    """A NaN clearance in any category fails ``collision``, not only in the first one."""
+    assert worst_of({"a": 0.2, "b": float("nan"), "c": 0.5}) == "b"
+    assert worst_of({"a": 0.2, "c": 0.5}) == "c" and worst_of({"a": 0.2, "c": 0.5}, True) == "a"
+    check = check_collision({"links_structure": np.array([0.01]), "self": np.array([np.nan])})
+    assert check.passed is False and check.detail.startswith("self clearance nan")

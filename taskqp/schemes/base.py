@@ -173,8 +173,10 @@ class SolveResult:
 
         A row's violation is the larger of its two gaps out of its bounds over its scale
         (:func:`relative_gaps`): ``≤ 0`` when every row is met, NaN when a row is NaN. A
-        level is met when this is at most the scheme's ``feasibility_tol``. Computed once,
-        without building the reports.
+        level is met when this is at most the scheme's ``feasibility_tol`` and its
+        back-end solved it (:attr:`infeasible_levels`: a level the back-end failed on, or
+        skipped, is not met whatever its rows give at ``q̇``). Computed once, without
+        building the reports; a copy.
         """
         if self._violations is None:
             sizes, indices = [], []
@@ -193,7 +195,7 @@ class SolveResult:
                     np.array(sizes, np.intp),
                 ).tolist()
             self._violations = dict(zip(indices, worst, strict=True))
-        return self._violations
+        return dict(self._violations)
 
     @property
     def infeasible_levels(self) -> list[int]:

@@ -37,12 +37,13 @@ from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
 from .corner import MATES, Corner, Structure, calibration_error
 from .loop import Event, control_loop
 from .record import StepLog
-from .report import PlotData, draw, save_trajectory
+from .report import PlotData, draw, json_ready, save_trajectory
 from .scenario import APPROACH_TOL, SUBTASKS, Releases, RunConfig, approach
 from .structure import (
     add_structure,
     check_approach,
     closest_pairs,
+    has_structure,
     move_structure,
     structure_avoidance,
 )
@@ -202,7 +203,7 @@ def pick(robots: Mapping[str, AssemblyRobotT], name: str | None, scenario: str) 
     return robots[name]
 
 
-def given(setup: AssemblyRobot, robot: Robot | None) -> Robot:
+def fresh_robot(setup: AssemblyRobot, robot: Robot | None) -> Robot:
     """The run's robot: ``robot`` at its home, or ``setup``'s, loaded, if None.
 
     ``robot`` must be one :meth:`AssemblyRobot.load` gave and no run has used: a run adds
@@ -218,7 +219,7 @@ def given(setup: AssemblyRobot, robot: Robot | None) -> Robot:
         problems.append(f"robot {robot.name!r}")
     if robot.part is None:
         problems.append("no part held")
-    if any(name.startswith("structure_") for name in robot.collision.obstacles):
+    if has_structure(robot):
         problems.append("a robot a run has used (the structure in its collision scene)")
     if problems:
         raise InvalidInput(
@@ -615,7 +616,8 @@ class AssemblyResult:
         """
         out.mkdir(parents=True, exist_ok=True)
         files = [out / "summary.json"]
-        files[0].write_text(json.dumps(self.summary(verdict), indent=2) + "\n")
+        summary = json_ready(self.summary(verdict))  # a NaN of a broken run as null
+        files[0].write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
         data = self.plot_data()
         files.append(
             save_trajectory(

@@ -55,14 +55,14 @@ from .assembly import (
     AssemblyResult,
     AssemblyRobot,
     assemble,
-    given,
+    fresh_robot,
     named_joints,
     pick,
 )
 from .camera import Camera, SensorSettings
 from .corner import Structure
 from .structure import self_avoidance
-from .verdict import Check, Tolerances
+from .verdict import Check, Tolerances, worst_of
 
 
 @dataclass(frozen=True, eq=False)
@@ -249,46 +249,49 @@ class HumanoidResult(AssemblyResult):
     com_margin: NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     feet_drift: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
+    @property
+    def drift_max(self) -> dict[str, float]:
+        """Per sole, the farthest it moved from its start over the run [m]."""
+        return {sole: float(d.max()) for sole, d in self.feet_drift.items() if d.size}
+
     def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
         """The balance: each sole within ``tolerances.drift`` of its start, the CoM inside.
 
         ``feet_held``: the largest drift of a sole over the run; ``balance``: the centre of
-        mass's smallest margin inside the feet's polygon (> 0: inside).
+        mass's smallest margin inside the feet's polygon (> 0: inside). Not run where the
+        run recorded neither.
         """
-        drift = {sole: float(d.max()) for sole, d in self.feet_drift.items()}
-        sole = max(drift, key=lambda name: drift[name])
-        bound = tolerances.drift
-        if drift[sole] < bound:
-            feet = Check(
-                "feet_held",
-                True,
-                f"largest drift {drift[sole] * 1e3:.4f} mm ({sole})",
-                drift[sole],
-                bound,
-                "m",
+        drift, bound = self.drift_max, tolerances.drift
+        if not drift:
+            feet = Check("feet_held", None, "the run records no sole drift")
+        else:
+            sole = worst_of(drift)
+            held = drift[sole] <= bound  # NaN is not
+            detail = (
+                f"largest drift {drift[sole] * 1e3:.4f} mm ({sole})"
+                if held
+                else f"{sole} drifted {drift[sole] * 1e3:.2f} mm (bound {bound * 1e3:g} mm)"
             )
-        else:  # NaN too
-            detail = f"{sole} drifted {drift[sole] * 1e3:.2f} mm (bound {bound * 1e3:g} mm)"
-            feet = Check("feet_held", False, detail, drift[sole], bound, "m")
-        margin = float(self.com_margin.min())
+            feet = Check("feet_held", held, detail, drift[sole], bound, "m")
+        if self.com_margin.size == 0:
+            return feet, Check("balance", None, "the run records no centre of mass margin")
+        margin = float(np.min(self.com_margin))  # NaN if one is
         if margin > 0.0:
             detail = f"centre of mass at least {margin * 1e3:.1f} mm inside the feet's polygon"
-            balance = Check("balance", True, detail, margin, 0.0, "m")
-        else:
-            detail = f"centre of mass {-margin * 1e3:.1f} mm outside the feet's polygon"
-            balance = Check("balance", False, detail, margin, 0.0, "m")
-        return feet, balance
+            return feet, Check("balance", True, detail, margin, 0.0, "m")
+        detail = f"centre of mass {-margin * 1e3:.1f} mm outside the feet's polygon"
+        return feet, Check("balance", False, detail, margin, 0.0, "m")
 
     def figures(self) -> dict[str, object]:
         """The feet's largest drift and the centre of mass's smallest margin [m]."""
         return {
-            "feet_drift_max_m": {s: float(d.max()) for s, d in self.feet_drift.items()},
+            "feet_drift_max_m": self.drift_max,
             "com_margin_min_m": float(self.com_margin.min()),
         }
 
     def table(self) -> str:
         """The assembly's table, then the feet and the balance."""
-        drift = max(float(d.max()) for d in self.feet_drift.values())
+        drift = max(self.drift_max.values())
         return (
             f"{super().table()}\nfeet drift {drift * 1e3:.4f} mm at most; centre of mass at "
             f"least {self.com_margin.min() * 1e3:.1f} mm inside its polygon"
@@ -329,7 +332,7 @@ def run_humanoid(
         config: The settings (defaults if None).
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
         robot: The robot the config names, as its profile loads it and no run has used
-            (:func:`~taskqp.sims.assembly.given`; loaded if None): the caller keeps it for
+            (:func:`~taskqp.sims.assembly.fresh_robot`; loaded if None): the caller keeps it for
             the run's verdict (:func:`taskqp.sims.verdict.evaluate`).
 
     Raises:
@@ -337,7 +340,7 @@ def run_humanoid(
     """
     cfg = config or AssemblyConfig()
     setup = pick(HUMANOIDS, cfg.robot, "humanoid")
-    robot = given(setup, robot)
+    robot = fresh_robot(setup, robot)
     corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     gaze = Gaze(setup.camera, corner.believed.translation, gain=1.0, name="gaze")
     posture = Posture(robot, robot.home, gain=0.5, name="posture")

@@ -25,6 +25,7 @@ from .scenario import APPROACH_TOL, SUBTASKS, ScenarioConfig, approach
 from .structure import (
     add_structure,
     check_approach,
+    has_structure,
     self_avoidance,
     structure_avoidance,
     true_clearance,
@@ -66,7 +67,7 @@ def paper_stack(
         )
     # level 0: the limits; the robot, its tool and the part 3 mm clear of the true structure
     # (known here, as the planes are) and 1 mm clear of themselves, as in the sensor loop
-    if not any(name.startswith("structure_") for name in robot.collision.obstacles):
+    if not has_structure(robot):
         add_structure(robot, corner.true, corner.structure)
     levels: list[list] = [
         [

@@ -43,7 +43,7 @@ from .assembly import (
     AssemblyResult,
     AssemblyRobot,
     assemble,
-    given,
+    fresh_robot,
     named_joints,
     pick,
 )
@@ -146,9 +146,9 @@ class MobileResult(AssemblyResult):
         return float(np.abs(self.log.qdot[:, self.lateral]).max())
 
     def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
-        """``no_sideways``: the base never slides sideways (``|v_y|`` below 1e-6 m/s)."""
-        bound = 1e-6
-        if self.sideways < bound:
+        """``no_sideways``: the base never slides sideways (``|v_y| ≤ tolerances.sideways``)."""
+        bound = tolerances.sideways
+        if self.sideways <= bound:  # NaN is not
             detail = f"the base's sideways speed at most {self.sideways:.1e} m/s"
             return (Check("no_sideways", True, detail, self.sideways, bound, "m/s"),)
         detail = f"the base slid sideways at {self.sideways:.2g} m/s (bound {bound:g} m/s)"
@@ -211,7 +211,7 @@ def run_mobile(
         config: The settings (defaults if None).
         progress: Optional ``progress(t, duration)`` callback, called every 0.1 s.
         robot: The robot the config names, as its profile loads it and no run has used
-            (:func:`~taskqp.sims.assembly.given`; loaded if None): the caller keeps it for
+            (:func:`~taskqp.sims.assembly.fresh_robot`; loaded if None): the caller keeps it for
             the run's verdict (:func:`taskqp.sims.verdict.evaluate`).
 
     Raises:
@@ -219,7 +219,7 @@ def run_mobile(
     """
     cfg = config or AssemblyConfig()
     setup = pick(MOBILES, cfg.robot, "mobile")
-    robot = given(setup, robot)
+    robot = fresh_robot(setup, robot)
     corner = setup.make_corner(cfg.calib_trans, cfg.calib_rot, cfg.seed)
     base_start = robot.q[:2]
     posture = Posture(robot, robot.home, gain=0.5, name="posture")

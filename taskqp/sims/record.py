@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..robot import Robot
-from ..schemes import SolveResult
+from ..schemes import LevelStatus, SolveResult
 from ..tasks import PlaneToPlane
 from .corner import MATES, Corner
 from .redundancy import JointMotion
@@ -43,7 +43,8 @@ class KinematicResult:
             :data:`~taskqp.sims.scenario.APPROACH_TOL` of its pose (None: it never did).
         infeasible: Levels reported infeasible at some step.
         hard_violation: ``(N,)`` level 0's largest relative violation at each step
-            (:attr:`taskqp.SolveResult.violations`; ``≤ 0``: every row met).
+            (:attr:`taskqp.SolveResult.violations`; ``≤ 0``: every row met; inf: its
+            back-end failed on it or skipped it).
         clearance: Per pair category (``"self"``, ``"links_structure"``,
             ``"part_structure"``), the ``(N,)`` smallest true clearance at each step [m],
             against the true structure (:func:`taskqp.sims.structure.true_clearance`).
@@ -108,6 +109,10 @@ class KinematicResult:
         return float(self.times[outside[-1] + 1] - self.activation[name])
 
 
+UNSOLVED = (LevelStatus.SOLVER_FAILED, LevelStatus.SKIPPED)
+"""A level's statuses where no back-end solved it (:attr:`StepLog.hard_violation` is then inf)."""
+
+
 class StepLog:
     """What a closed loop records at every control step, shared by the scenario loops."""
 
@@ -141,8 +146,12 @@ class StepLog:
         """Log step ``i``: state, command, timing, the levels not met, level 0's violation."""
         self.step_times[i] = elapsed
         self.solver = result.solver
-        self.infeasible.update(result.infeasible_levels)
-        self.hard_violation[i] = result.violations.get(0, -np.inf)  # -inf: no row
+        not_met = result.infeasible_levels
+        self.infeasible.update(not_met)
+        worst = result.violations.get(0, -np.inf)  # -inf: no row
+        if 0 in not_met and result.levels[0].status in UNSOLVED:
+            worst = np.inf  # its back-end failed on it or skipped it: not solved at all
+        self.hard_violation[i] = worst
         self.q[i] = robot.q
         self.qdot[i] = result.qdot
 

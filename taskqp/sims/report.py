@@ -120,7 +120,7 @@ def summary(
     if config is not None:
         figures["config"] = config_data(config)
     figures["versions"] = versions()
-    return _json_ready(figures)
+    return json_ready(figures)
 
 
 def versions() -> dict[str, str | None]:
@@ -147,7 +147,7 @@ def config_data(config: KinematicConfig | SensingConfig) -> dict[str, Any]:
     (:class:`SensingConfig`).
     """
     kind = "sensing" if isinstance(config, SensingConfig) else "kinematic"
-    data: dict[str, Any] = _json_ready({"kind": kind} | dataclasses.asdict(config))
+    data: dict[str, Any] = json_ready({"kind": kind} | dataclasses.asdict(config))
     return data
 
 
@@ -197,14 +197,14 @@ def _joint_motion(result: KinematicResult) -> dict[str, Any] | None:
     }
 
 
-def _json_ready(value: Any) -> Any:
+def json_ready(value: Any) -> Any:
     """``value`` with every non-finite float (a NaN distance of a broken run) as None."""
     if isinstance(value, float):
         return value if math.isfinite(value) else None
     if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
+        return {k: json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
+        return [json_ready(v) for v in value]
     return value
 
 

@@ -46,13 +46,22 @@ short of wall 2.
 """
 
 
+PREFIX = "structure_"
+"""The name prefix of the structure's boxes among a robot's obstacles."""
+
+
+def has_structure(robot: Robot) -> bool:
+    """Whether :func:`add_structure` has put the structure among the robot's obstacles."""
+    return any(name.startswith(PREFIX) for name in robot.collision.obstacles)
+
+
 def _structure_placements(
     corner_frame: pin.SE3, structure: Structure
 ) -> list[tuple[str, pin.SE3, NDArray[np.float64]]]:
     """``(geometry name, placement in the world, half sizes)`` of each structure box."""
     R, p = corner_frame.rotation, corner_frame.translation
     return [
-        (f"structure_{name}", pin.SE3(R, p + R.dot(centre)), half)
+        (f"{PREFIX}{name}", pin.SE3(R, p + R.dot(centre)), half)
         for name, (centre, half) in structure.boxes().items()
     ]
 
@@ -123,7 +132,7 @@ def pair_categories(robot: Robot) -> dict[str, list[int]]:
             out["self"].append(k)
             continue
         mine, other = (first, second) if first in own else (second, first)
-        if other.startswith("structure_"):
+        if other.startswith(PREFIX):
             held = mine.startswith(f"{part}_")
             out["part_structure" if held else "links_structure"].append(k)
     return out

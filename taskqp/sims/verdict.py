@@ -13,7 +13,7 @@ One verdict for every run, an arm's (:class:`~taskqp.sims.record.KinematicResult
 - **hard level**: level 0 met at every step, each row within :attr:`Tolerances.hard_level`
   of its bounds (relative to its scale);
 - **joint limits**: every logged ``q`` lies within the robot's position limits (its
-  :attr:`~taskqp.robot.Robot.limited_joints`);
+  :attr:`~taskqp.Robot.limited_joints`);
 - **velocity limits**: every commanded ``|q̇|`` stays within the robot's velocity limits;
 - **collision**: the smallest true clearance stays ≥ 0, when the run records clearances;
 - the scenario's own (:meth:`RunRecord.own_checks`): a humanoid's soles held and its centre
@@ -76,6 +76,8 @@ class Tolerances:
         drift: Largest distance a contact frame (a humanoid's sole) may move from where
             the loop started it [m]; a contact task holds it still, to the solver's
             tolerance.
+        sideways: Largest sideways speed of a mobile base [m/s]; its level 0 holds it at 0
+            (a differential drive), to the solver's tolerance.
     """
 
     distance: float = 1e-3
@@ -84,6 +86,7 @@ class Tolerances:
     velocity: float = 1e-6
     clearance: float = 0.0
     drift: float = 1e-3
+    sideways: float = 1e-6
 
 
 @dataclass(frozen=True)
@@ -96,8 +99,9 @@ class Check:
             a scenario's own, ``"calibration"``).
         passed: True or False; None when the check does not apply or has no data.
         detail: One line: the figure checked against its bound, or why it was not run.
-        value: The figure checked, in ``unit`` (None when not run).
-        bound: The bound it is checked against, in ``unit`` (None when not run).
+        value: The figure checked, in ``unit`` (None when not run, or not a number).
+        bound: The bound it is checked against, in ``unit`` (None when not run, or where
+            the check has no bound of the value's unit: the approach's count of steps).
         unit: The unit of ``value`` and ``bound``.
     """
 
@@ -251,6 +255,19 @@ def evaluate(
     return Verdict(checks, tol)
 
 
+def worst_of(values: Mapping[str, float], lowest: bool = False) -> str:
+    """The name of the worst of ``values``: the largest (``lowest``: the smallest), a NaN first.
+
+    ``max`` and ``min`` alone pass over a NaN that is not the first value: a check that
+    judged the worst alone would then miss it.
+    """
+    nan = [name for name, value in values.items() if math.isnan(value)]
+    if nan:
+        return nan[0]
+    pick = min if lowest else max
+    return pick(values, key=lambda name: values[name])
+
+
 def check_approach_reached(steps: int | None) -> Check:
     """The approach brought the part within :data:`APPROACH_TOL` of its pose."""
     if steps is None:
@@ -307,17 +324,25 @@ def check_hard_level(violation: NDArray[np.float64], tol: float = 1e-6) -> Check
 
     Args:
         violation: ``(N,)`` level 0's largest violation over its rows' scale at each step
-            (``≤ 0``: every row met; −inf: no row; NaN: a NaN row); empty: not recorded.
+            (``≤ 0``: every row met; −inf: no row; NaN: a NaN row; +inf: not solved, its
+            back-end failed on it or skipped it); empty: not recorded.
         tol: The largest violation accepted.
     """
     if violation.size == 0:
         return Check("hard_level", None, "the run records no violation of its levels")
     broken = np.flatnonzero(~(violation <= tol))  # a NaN row is broken
     if broken.size:
-        worst = float(np.max(violation[broken]))  # NaN if a row was NaN
+        values = violation[broken]
+        unsolved = int(np.sum(values == np.inf))
+        worst = float(np.max(values))  # NaN if a row was NaN
+        what = (
+            f"not solved (its back-end failed on it or skipped it) at {unsolved} of them"
+            if unsolved
+            else f"a row {worst:.3g} of its scale past its bounds"
+        )
         detail = (
-            f"level 0 broken at {broken.size} steps, first at step {int(broken[0])}: a row "
-            f"{worst:.3g} of its scale past its bounds (bound {tol:g})"
+            f"level 0 broken at {broken.size} steps, first at step {int(broken[0])}: {what} "
+            f"(bound {tol:g})"
         )
         return Check("hard_level", False, detail, worst, tol, "relative")
     worst = float(np.max(violation))
@@ -334,7 +359,7 @@ def check_hard_level(violation: NDArray[np.float64], tol: float = 1e-6) -> Check
 def check_joint_limits(q: NDArray[np.float64], robot: Robot, tol: float = 1e-6) -> Check:
     """Every logged configuration within ``[lower − tol, upper + tol]`` [rad].
 
-    The robot's :attr:`~taskqp.robot.Robot.limited_joints` are checked; a free flyer, a
+    The robot's :attr:`~taskqp.Robot.limited_joints` are checked; a free flyer, a
     planar base and a continuous joint have no limits.
     """
     if q.ndim != 2 or q.shape[1] != robot.nq:
@@ -383,9 +408,9 @@ def check_collision(clearance: Mapping[str, NDArray[np.float64]], tol: float = 0
     if not clearance:
         return Check("collision", None, "the run records no clearance")
     smallest = {name: float(np.min(values)) for name, values in clearance.items()}
-    name = min(smallest, key=lambda n: smallest[n])
+    name = worst_of(smallest, lowest=True)
     value = smallest[name]
-    if not value >= tol:
+    if not value >= tol:  # NaN too
         detail = f"{name} clearance {value * 1e3:.2f} mm, bound {tol * 1e3:g} mm"
         return Check("collision", False, detail, value, tol, "m")
     detail = f"smallest clearance {value * 1e3:.2f} mm ({name})"

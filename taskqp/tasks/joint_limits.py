@@ -27,7 +27,7 @@ class JointLimits(DamperTask):
     Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
     start slightly outside the limits is tolerated.
 
-    The rows are those of :attr:`Robot.limited_joints <taskqp.robot.Robot.limited_joints>`,
+    The rows are those of :attr:`Robot.limited_joints <taskqp.Robot.limited_joints>`,
     the joints with one coordinate and finite limits (revolute and prismatic): ``q`` at the
     joint's ``idx_q``, ``q̇`` at its ``idx_v``. A free flyer, a planar base and an unbounded
     revolute joint ((cos, sin) in ``q``) have no limits.
