@@ -52,3 +52,18 @@ def test_an_infeasible_qp_is_no_solution_with_the_back_ends_status(solver: str) 
     solution = solve_qp(qp, solver)
     assert not solution.found and solution.x is None
     assert solution.status not in (None, "", "found")
+
+
+@pytest.mark.parametrize("solver", QP_SOLVERS)
+def test_a_row_of_nan_bounds_is_left_out_by_every_back_end(solver: str) -> None:
+    """A row whose bounds are NaN (a broken task's) constrains nothing: the same solution.
+
+    The bounds reach each back-end through one clamp (``qp.clamped``), which keeps a NaN;
+    the scheme's report then says the row is not met (``tests/test_hqp.py``).
+    """
+    qp, expected = _problem(bounds=True)
+    C = np.vstack([qp.C, [1.0, 0.0, 0.0, 0.0]])
+    lower, upper = np.append(qp.lower, np.nan), np.append(qp.upper, np.nan)
+    solution = solve_qp(QP(qp.P, qp.q, C, lower, upper, qp.lb, qp.ub), solver)
+    assert solution.x is not None
+    np.testing.assert_allclose(solution.x, expected, atol=1e-5)

@@ -133,6 +133,18 @@ def check_options(solver: str, options: Mapping[str, object]) -> None:
         raise InvalidSolverOption(solver, unknown, sorted(accepted))
 
 
+def clamped(
+    lower: NDArray[np.float64], upper: NDArray[np.float64]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """``lower`` and ``upper`` with ±inf as ±1e30, the back-ends' "unbounded" (new arrays).
+
+    Every back-end's bounds and variable bounds go through here (qpsolvers' back-ends are
+    given the finite sides only). A NaN stays NaN: DAQP and ProxQP leave a row of NaN bounds
+    out, and the scheme's report says it is not met.
+    """
+    return np.maximum(lower, -_INF), np.minimum(upper, _INF)
+
+
 def daqp_bounds(
     lower: NDArray[np.float64], upper: NDArray[np.float64]
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.intc]]:
@@ -142,8 +154,7 @@ def daqp_bounds(
     :func:`taskqp._kernels.daqp_rows` applies to the native mode's rows. The
     arrays are new ones (DAQP takes writable arrays only, and the callers' serve reports).
     """
-    bu = np.minimum(upper, _INF)  # new arrays, with ±inf clamped
-    bl = np.maximum(lower, -_INF)
+    bl, bu = clamped(lower, upper)
     sense = np.zeros(bu.size, dtype=np.intc)
     sense[bl == bu] = 5
     return bu, bl, sense
@@ -218,18 +229,19 @@ def _solve_proxqp(qp: QP, options: Mapping[str, object]) -> QPSolution:
 
     C, lower, upper = qp.C, qp.lower, qp.upper
     eq = (lower == upper) & np.isfinite(lower)
-    C_in, l_in, u_in = C[~eq], lower[~eq], upper[~eq]
+    C_in, (l_in, u_in) = C[~eq], clamped(lower[~eq], upper[~eq])
     rows = C_in.shape[0] > 0
+    l_box, u_box = (None, None) if qp.lb is None or qp.ub is None else clamped(qp.lb, qp.ub)
     result = proxqp.dense.solve(
         qp.P,
         qp.q,
         C[eq] if np.any(eq) else None,
         lower[eq] if np.any(eq) else None,
         C_in if rows else None,
-        np.where(np.isfinite(l_in), l_in, -_INF) if rows else None,
-        np.where(np.isfinite(u_in), u_in, _INF) if rows else None,
-        l_box=np.maximum(qp.lb, -_INF) if qp.lb is not None else None,
-        u_box=np.minimum(qp.ub, _INF) if qp.ub is not None else None,
+        l_in if rows else None,
+        u_in if rows else None,
+        l_box=l_box,
+        u_box=u_box,
         **options,
     )
     solved = result.info.status == proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -243,6 +255,7 @@ def _solve_qpsolvers(solver: str, qp: QP, options: Mapping[str, object]) -> QPSo
     eq = (lower == upper) & finite_l
     G = np.vstack([C[~eq & finite_u], -C[~eq & finite_l]])
     h = np.concatenate([upper[~eq & finite_u], -lower[~eq & finite_l]])
+    lb, ub = (None, None) if qp.lb is None or qp.ub is None else clamped(qp.lb, qp.ub)
     problem = qpsolvers.Problem(
         qp.P,
         qp.q,
@@ -250,8 +263,8 @@ def _solve_qpsolvers(solver: str, qp: QP, options: Mapping[str, object]) -> QPSo
         h if h.shape[0] else None,
         C[eq] if np.any(eq) else None,
         lower[eq] if np.any(eq) else None,
-        np.maximum(qp.lb, -_INF) if qp.lb is not None else None,
-        np.minimum(qp.ub, _INF) if qp.ub is not None else None,
+        lb,
+        ub,
     )
     try:
         with warnings.catch_warnings(), _quiet_stdout(solver == "osqp"):
