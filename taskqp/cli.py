@@ -249,12 +249,12 @@ def _whole_body(args: argparse.Namespace) -> int:
     """
     from dataclasses import replace
 
-    from .sims import report, verdict
-    from .sims.assembly import AssemblyConfig, pick
-    from .sims.humanoid import HUMANOIDS, run_humanoid
-    from .sims.mobile import MOBILES, run_mobile
+    from .sims import report, verdict, whole_body_robot
+    from .sims.assembly import AssemblyConfig
+    from .sims.humanoid import run_humanoid
+    from .sims.mobile import run_mobile
 
-    setup = pick(HUMANOIDS if args.scenario == "humanoid" else MOBILES, args.robot, args.scenario)
+    setup = whole_body_robot(args.scenario, args.robot)
 
     camera = not args.kinematic
     refused = [

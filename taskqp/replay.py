@@ -64,7 +64,7 @@ from .geometry import Plane
 from .robot import Robot
 
 if TYPE_CHECKING:
-    from .sims.assembly import AssemblyResult, AssemblyRobot
+    from .sims.assembly import AssemblyResult
     from .sims.corner import Corner
     from .sims.record import KinematicResult
 
@@ -793,18 +793,9 @@ def assembly_replay(result: AssemblyResult, config: ReplayConfig | None = None) 
     Raises:
         InvalidInput: A scenario this module does not know.
     """
-    from .sims import humanoid, mobile
-    from .sims.assembly import pick
+    from .sims import whole_body_robot
 
-    robots: dict[str, Mapping[str, AssemblyRobot]] = {
-        "humanoid": humanoid.HUMANOIDS,
-        "mobile": mobile.MOBILES,
-    }
-    if result.scenario not in robots:
-        raise InvalidInput(
-            f"scenario: expected one of {', '.join(robots)}, got {result.scenario!r}"
-        )
-    setup = pick(robots[result.scenario], result.robot, result.scenario)
+    setup = whole_body_robot(result.scenario, result.robot)
     c = result.config
     corner = setup.make_corner(c.calib_trans, c.calib_rot, c.seed)
     cfg = _facing(config or ReplayConfig(), corner)

@@ -144,10 +144,7 @@ def whole_body_robot(scenario: str, name: str) -> tq.Robot:
 
     For verdicts only (they read its limits): no run uses it.
     """
-    from taskqp.sims.humanoid import HUMANOIDS
-    from taskqp.sims.mobile import MOBILES
-
-    return (HUMANOIDS if scenario == "humanoid" else MOBILES)[name].load()
+    return tq.sims.whole_body_robot(scenario, name).load()
 
 
 def verdict_of(result) -> tq.sims.verdict.Verdict:

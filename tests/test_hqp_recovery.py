@@ -167,7 +167,7 @@ def test_a_level_no_back_end_solves_is_failed_and_stops_the_cascade(
     )
     res = tq.solve(home, stack, solver="daqp")
     assert [lv.status for lv in res.levels] == ["optimal", "solver_failed", "skipped"]
-    assert res.infeasible_levels == [1, 2]
+    assert res.infeasible_levels == [1, 2] and res.unsolved_levels == [1, 2]
     assert res.qdot[0] == pytest.approx(home.velocity_limits[0], rel=1e-9)
     np.testing.assert_allclose(res.qdot[1:], 0.0, atol=1e-12)
     assert "no back-end solved it" in res.recoveries[-1]

@@ -278,3 +278,13 @@ def test_the_structure_task_waits_for_the_camera_and_its_boxes_follow_the_measur
     known = TIAGO.load()
     assemble(known, corner, TIAGO.level_zero, [[posture]], MobileConfig(duration=0.01))
     assert _shelf_at(known).isApprox(_shelf_of(corner.true, corner.structure), 1e-12)
+
+
+def test_a_whole_body_scenario_names_its_robots() -> None:
+    """``tq.sims.whole_body_robot``: a scenario's profile by name (its first by default)."""
+    assert tq.sims.whole_body_robot("mobile") is TIAGO
+    assert tq.sims.whole_body_robot("humanoid", "g1").name == "g1"
+    with pytest.raises(tq.InvalidInput, match="scenario: expected one of humanoid, mobile"):
+        tq.sims.whole_body_robot("walk")
+    with pytest.raises(tq.InvalidInput, match="robot: expected 'tiago' for the mobile run"):
+        tq.sims.whole_body_robot("mobile", "talos")

@@ -173,11 +173,14 @@ class SolveResult:
 
         A row's violation is the larger of its two gaps out of its bounds over its scale
         (:func:`relative_gaps`): ``≤ 0`` when every row is met, NaN when a row is NaN. A
-        level is met when this is at most the scheme's ``feasibility_tol`` and its
-        back-end solved it (:attr:`infeasible_levels`: a level the back-end failed on, or
-        skipped, is not met whatever its rows give at ``q̇``). Computed once, without
+        level is met when this is at most the scheme's ``feasibility_tol`` and it is not
+        one of :attr:`unsolved_levels` (:attr:`infeasible_levels`). Computed once, without
         building the reports; a copy.
         """
+        return dict(self._worst())
+
+    def _worst(self) -> dict[int, float]:
+        """:attr:`violations` itself, made on first use (the properties here read it)."""
         if self._violations is None:
             sizes, indices = [], []
             for lv in self._rows:  # the non-empty levels
@@ -195,7 +198,16 @@ class SolveResult:
                     np.array(sizes, np.intp),
                 ).tolist()
             self._violations = dict(zip(indices, worst, strict=True))
-        return dict(self._violations)
+        return self._violations
+
+    @property
+    def unsolved_levels(self) -> list[int]:
+        """Indices of the non-empty levels no back-end solved: failed, or skipped below one.
+
+        Such a level is not met whatever its rows give at :attr:`qdot` (its status
+        ``"solver_failed"`` or ``"skipped"``); read without building the reports.
+        """
+        return [index for index in self._worst() if index in self._outcome.status]
 
     @property
     def infeasible_levels(self) -> list[int]:
@@ -206,12 +218,11 @@ class SolveResult:
         """
         if self._levels is not None:
             return [lv.index for lv in self._levels if lv.status in NOT_MET]
-        forced = self._outcome.status
-        tol = self._tol
+        unsolved, tol = self.unsolved_levels, self._tol
         return [
             index
-            for index, gap in self.violations.items()
-            if index in forced or not gap <= tol  # a NaN row is not met
+            for index, gap in self._worst().items()
+            if index in unsolved or not gap <= tol  # a NaN row is not met
         ]
 
     @property

@@ -7,8 +7,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..exceptions import InvalidInput
 from .corner import Corner, make_corner
@@ -16,8 +17,31 @@ from .kinematic import KinematicConfig, run_kinematic
 from .record import KinematicResult
 from .sensing import SCENARIOS, SensingConfig, SensingResult, run_sensing
 
+if TYPE_CHECKING:
+    from .assembly import AssemblyRobot
+
 WHOLE_BODY = ("humanoid", "mobile")
 """The whole-body scenarios (:mod:`taskqp.sims.humanoid`, :mod:`taskqp.sims.mobile`)."""
+
+
+def whole_body_robot(scenario: str, name: str | None = None) -> AssemblyRobot:
+    """The robot ``name`` of a whole-body scenario, its profile (None: the scenario's first).
+
+    :data:`taskqp.sims.humanoid.HUMANOIDS` for ``"humanoid"``,
+    :data:`taskqp.sims.mobile.MOBILES` for ``"mobile"``.
+
+    Raises:
+        InvalidInput: ``scenario`` is not one of :data:`WHOLE_BODY`, or ``name`` is none
+            of its robots (the error lists them).
+    """
+    from .assembly import pick
+    from .humanoid import HUMANOIDS
+    from .mobile import MOBILES
+
+    robots: dict[str, Mapping[str, AssemblyRobot]] = {"humanoid": HUMANOIDS, "mobile": MOBILES}
+    if scenario not in robots:
+        raise InvalidInput(f"scenario: expected one of {', '.join(robots)}, got {scenario!r}")
+    return pick(robots[scenario], name, scenario)
 
 
 def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> Any:
@@ -45,12 +69,11 @@ def run(scenario: str = "shelf", progress: Any = None, **settings: Any) -> Any:
             setting is not one of the run's.
     """
     if scenario in WHOLE_BODY:
-        from .assembly import AssemblyConfig, pick
-        from .humanoid import HUMANOIDS, run_humanoid
-        from .mobile import MOBILES, run_mobile
+        from .assembly import AssemblyConfig
+        from .humanoid import run_humanoid
+        from .mobile import run_mobile
 
-        robots = HUMANOIDS if scenario == "humanoid" else MOBILES
-        settings.setdefault("sensor", pick(robots, settings.get("robot"), scenario).sensor)
+        settings.setdefault("sensor", whole_body_robot(scenario, settings.get("robot")).sensor)
         whole_body = AssemblyConfig(**_fields(AssemblyConfig, settings, scenario))
         runner = run_humanoid if scenario == "humanoid" else run_mobile
         return runner(whole_body, progress=progress)
@@ -86,4 +109,5 @@ __all__ = [
     "run",
     "run_kinematic",
     "run_sensing",
+    "whole_body_robot",
 ]

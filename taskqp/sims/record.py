@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..robot import Robot
-from ..schemes import LevelStatus, SolveResult
+from ..schemes import SolveResult
 from ..tasks import PlaneToPlane
 from .corner import MATES, Corner
 from .redundancy import JointMotion
@@ -109,10 +109,6 @@ class KinematicResult:
         return float(self.times[outside[-1] + 1] - self.activation[name])
 
 
-UNSOLVED = (LevelStatus.SOLVER_FAILED, LevelStatus.SKIPPED)
-"""A level's statuses where no back-end solved it (:attr:`StepLog.hard_violation` is then inf)."""
-
-
 class StepLog:
     """What a closed loop records at every control step, shared by the scenario loops."""
 
@@ -146,12 +142,10 @@ class StepLog:
         """Log step ``i``: state, command, timing, the levels not met, level 0's violation."""
         self.step_times[i] = elapsed
         self.solver = result.solver
-        not_met = result.infeasible_levels
-        self.infeasible.update(not_met)
-        worst = result.violations.get(0, -np.inf)  # -inf: no row
-        if 0 in not_met and result.levels[0].status in UNSOLVED:
-            worst = np.inf  # its back-end failed on it or skipped it: not solved at all
-        self.hard_violation[i] = worst
+        self.infeasible.update(result.infeasible_levels)
+        # level 0's worst row (-inf: no row); inf where no back-end solved it
+        unsolved = 0 in result.unsolved_levels
+        self.hard_violation[i] = np.inf if unsolved else result.violations.get(0, -np.inf)
         self.q[i] = robot.q
         self.qdot[i] = result.qdot
 
