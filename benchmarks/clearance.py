@@ -29,7 +29,7 @@ def main() -> None:
     for seed in range(args.seeds):
         result = run_sensing(SensingConfig(seed=seed, duration=args.duration))
         smallest = {k: float(np.min(v)) * 1e3 for k, v in result.clearance.items()}
-        errors = {k: float(np.max(np.abs(e))) * 1e3 for k, e in result.final_errors().items()}
+        errors = {k: e * 1e3 for k, e in result.largest_final_errors().items()}
         print(
             f"{seed:4d}  {smallest['self']:9.2f}  {smallest['links_structure']:20.2f}  "
             f"{smallest['part_structure']:19.2f}  "

@@ -41,7 +41,7 @@ TOL = SchemeConfig().feasibility_tol * (1 + 1e-6)
 def measure(result: SensingResult, robot: tq.Robot) -> dict[str, float]:
     """The criteria of one run (see the module docstring), in degrees, mm and ratios."""
     margin = np.minimum(result.q - robot.lower, robot.upper - result.q)
-    final = max(float(np.max(np.abs(e))) for e in result.final_errors().values())
+    final = max(result.largest_final_errors().values())
     return {
         "limit margin": float(np.degrees(margin.min())),
         "speed": float(np.max(np.abs(result.qdot) / robot.velocity_limits)),

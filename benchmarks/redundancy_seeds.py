@@ -99,7 +99,7 @@ def one(job: tuple[str, int, float, str]) -> Run:
         start=jm.start,
         ended=jm.ended_by + (f" ({', '.join(jm.limits)})" if jm.limits else ""),
         ended_ok=jm.ended_by in ("hierarchy", "limit"),
-        error=max(float(np.max(np.abs(e))) for e in r.final_errors().values()) * 1e3,
+        error=max(r.largest_final_errors().values()) * 1e3,
         lost=any(bool(v[-1]) for v in r.lost.values()),
         shelf=None if jm.start is None else r.moved_after("shelf", jm.start) * 1e3,
         links=(

@@ -46,7 +46,7 @@ def main() -> None:
                 predict_planes=not args.no_predict,
             )
         )
-        worst.append(max(float(np.max(np.abs(e))) for e in result.final_errors().values()))
+        worst.append(max(result.largest_final_errors().values()))
         shelf_motion.append(result.decoupling())
         lost += sum(int(v.any()) for v in result.lost.values())
     w = np.array(worst) * 1e3

@@ -94,7 +94,7 @@ def main() -> None:
             f"{result.startup_time:.2f}",
         )
         print("| " + " | ".join(f"{c:>13}" for c in cells) + " |")
-        errors = {k: float(np.max(np.abs(v)) * 1e3) for k, v in result.final_errors().items()}
+        errors = {k: v * 1e3 for k, v in result.largest_final_errors().items()}
         whole = result.times[-1] / (result.wall_time + result.startup_time)
         print(
             f"    real-time x {min(factors):.2f}–{max(factors):.2f} over {len(runs)} runs, "

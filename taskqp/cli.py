@@ -86,15 +86,12 @@ def _progress(args: argparse.Namespace) -> contextlib.AbstractContextManager[_Pr
 
 def run_config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     """The run's settings from the arguments, every value checked before the run starts."""
-    from .sensors import Noise
     from .sims.corner import make_corner
     from .sims.kinematic import KinematicConfig
     from .sims.sensing import SensingConfig
 
     # the values the config classes leave to the run, checked here by what the run builds
     make_corner(args.calib_trans, args.calib_rot, args.seed)
-    if not args.kinematic:
-        Noise(args.noise, args.dropout, args.outliers)
 
     duration = args.duration
     if duration is None:  # the redundancy run goes on until the 4th sub-task has stopped
@@ -115,10 +112,7 @@ def run_config(args: argparse.Namespace) -> KinematicConfig | SensingConfig:
     return SensingConfig(
         **shared,
         scenario=args.scenario,
-        noise=args.noise,
-        dropout=args.dropout,
-        outliers=args.outliers,
-        resolution=args.resolution or _ARM_RESOLUTION,
+        **_camera_options(args),  # the others: the arm's sensor, SensingConfig's defaults
         pipeline=args.pipeline,
         predict_planes=not args.no_predict,
         cloud_points=_replay_points() if args.html else 0,
@@ -197,10 +191,13 @@ _ARMS = {"lwr4": "an LWR4+", "iiwa14": "an LBR iiwa 14", "panda": "a Panda"}  # 
 
 
 def _demo(args: argparse.Namespace) -> int:
+    from .sims.sensing import SensingConfig
+
+    noise = args.noise or SensingConfig.noise
     return _execute(
         args,
         f"taskqp demo: {_ARMS[args.robot]} brings a part to 1, 2 and 7 cm of a shelf and two "
-        f"walls it sees with a depth sensor ({args.noise} noise, calibration error "
+        f"walls it sees with a depth sensor ({noise} noise, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)",
     )
 
@@ -208,7 +205,10 @@ def _demo(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     if args.scenario in _WHOLE_BODY:
         return _whole_body(args)
-    source = "known planes" if args.kinematic else f"depth sensor, {args.noise} noise"
+    from .sims.sensing import SensingConfig
+
+    noise = args.noise or SensingConfig.noise
+    source = "known planes" if args.kinematic else f"depth sensor, {noise} noise"
     return _execute(args, f"taskqp run {args.scenario}: {_arm(args)}, {args.scheme}, {source}")
 
 
@@ -217,13 +217,11 @@ def _arm(args: argparse.Namespace) -> str:
     return args.robot or "lwr4"
 
 
-_ARM_RESOLUTION = (80, 60)  # the arm's depth image where --resolution is not given
-
 _ARM_ONLY = {  # the options of the arm's runs, with their defaults: the whole-body runs take none
-    "noise": "kinect",
-    "dropout": 0.0,
-    "outliers": 0.0,
-    "resolution": None,  # the parser's: the arm's 80x60 (_ARM_RESOLUTION), a head's its own
+    "noise": None,  # the camera options' None: not given, the camera's own
+    "dropout": None,
+    "outliers": None,
+    "resolution": None,
     "force": False,
     "activation_mode": "held",
     "together": False,
@@ -239,6 +237,13 @@ _WHOLE_BODY = {  # what each whole-body run does, for its title
 
 
 _CAMERA_OPTIONS = ("noise", "dropout", "outliers", "resolution")  # the head camera's
+
+
+def _camera_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The camera options given: each replaces the camera's own setting, the others stay."""
+    return {
+        name: getattr(args, name) for name in _CAMERA_OPTIONS if getattr(args, name) is not None
+    }
 
 
 def _whole_body(args: argparse.Namespace) -> int:
@@ -274,14 +279,10 @@ def _whole_body(args: argparse.Namespace) -> int:
         )
     sensor = None
     if camera:
-        given = {"resolution": args.resolution} if args.resolution is not None else {}
-        sensor = replace(  # the robot's camera, the options' noise and image
+        sensor = replace(  # the robot's camera, with the options given
             setup.sensor,
-            noise=args.noise,
-            dropout=args.dropout,
-            outliers=args.outliers,
             cloud_points=_replay_points() if args.html else 0,
-            **given,
+            **_camera_options(args),
         )
     config = AssemblyConfig(
         scheme=args.scheme,
@@ -296,7 +297,7 @@ def _whole_body(args: argparse.Namespace) -> int:
     out = _out(args)
     if out is not None:
         report.check_writable(out)
-    planes = f"head camera, {args.noise} noise" if camera else "known planes"
+    planes = f"head camera, {sensor.noise} noise" if sensor is not None else "known planes"
     print(
         f"taskqp run {args.scenario}: {setup.title}, {_WHOLE_BODY[args.scenario]} at 1, 2 and 7 "
         "cm of a shelf "
@@ -411,12 +412,17 @@ def _add_run_options(
     )
     p.add_argument(
         "--noise",
-        default="kinect",
+        default=None,
         choices=["none", "kinect"],
-        help="depth noise: none, or a Kinect's axial noise, growing with the depth",
+        help="depth noise: none, or a Kinect's axial noise, growing with the depth (default: "
+        "the camera's own, kinect on every robot)",
     )
-    p.add_argument("--dropout", type=float, default=0.0, help="missing depth pixels, 0–1")
-    p.add_argument("--outliers", type=float, default=0.0, help="wild depth pixels, 0–1")
+    p.add_argument(
+        "--dropout", type=float, default=None, help="missing depth pixels, 0–1 (default: 0)"
+    )
+    p.add_argument(
+        "--outliers", type=float, default=None, help="wild depth pixels, 0–1 (default: 0)"
+    )
     p.add_argument(
         "--resolution",
         type=parse_resolution,

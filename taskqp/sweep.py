@@ -318,8 +318,8 @@ def run_trial(config: SweepConfig, trial: Trial) -> dict[str, str]:
         "velocity_ratio": _cell(checks["velocity_limits"].value),
         "shelf_motion_m": _cell(report.shelf_motion(result)),
     }
-    for name, error in result.final_errors().items():  # SUBTASK_NAMES
-        row[f"err_{name}_m"] = _cell(float(np.max(np.abs(error))))
+    for name, error in result.largest_final_errors().items():  # SUBTASK_NAMES
+        row[f"err_{name}_m"] = _cell(error)
         row[f"conv_{name}_s"] = _cell(report.convergence_time(result, name))
     for name in PAIR_CATEGORIES:
         values = result.clearance.get(name)

@@ -170,7 +170,7 @@ def assert_camera_run_placed_the_part(result) -> None:
     assert_passes(result)
     assert result.sensing is not None and result.sensing.frames == 181
     assert result.sensing.lost_at_end() == []
-    for name, error in result.final_errors().items():
+    for name, error in result.largest_final_errors().items():
         assert error < 1e-3, name
         believed = result.sensing.measured[name][-1]
         np.testing.assert_allclose(believed, result.distances[name][-1], atol=5e-4)

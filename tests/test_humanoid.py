@@ -154,8 +154,11 @@ def test_the_gripper_ends_short_of_the_faces_that_meet_the_shelf_and_wall_1() ->
 def test_every_sub_task_ends_within_a_millimetre(run: HumanoidResult) -> None:
     """1, 2 and 7 cm reached to < 1 mm, feet still, centre of mass in: the run passes."""
     assert_passes(run)
-    for name, error in run.final_errors().items():
+    for name, error in run.largest_final_errors().items():
         assert error < 1e-3, name
+        signed = run.final_errors()[name]  # one per point, as the arm's runs give them
+        np.testing.assert_array_equal(signed, run.distances[name][-1] - run.targets[name])
+        assert error == np.abs(signed).max()
 
 
 def test_the_robot_keeps_clear_of_the_true_structure_and_of_itself(run: HumanoidResult) -> None:
@@ -317,7 +320,7 @@ def test_g1_places_the_part_within_a_millimetre(g1: HumanoidResult) -> None:
     """
     assert_passes(g1)
     assert g1.robot == "g1"
-    for name, error in g1.final_errors().items():
+    for name, error in g1.largest_final_errors().items():
         assert error < 1e-3, name
     for sole in G1.feet:
         assert g1.feet_drift[sole].max() < 1e-4, sole
@@ -407,6 +410,24 @@ def test_g1_measures_with_its_d435s_field_of_view(tmp_path: Path) -> None:
     assert sensor["fov"] == 87.0 and sensor["resolution"] == [160, 90]
     run = tq.sims.run("humanoid", robot="g1", duration=0.05)
     assert run.config.sensor == G1.sensor
+
+
+def test_the_command_keeps_a_robot_s_own_camera_settings_it_is_not_given(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A camera option given replaces the robot's setting; those not given keep the robot's.
+
+    A G1 whose camera has no noise and drops 10 % of its pixels, run with ``--outliers``
+    alone, keeps both and takes the outliers.
+    """
+    own = replace(G1.sensor, noise="none", dropout=0.1)
+    monkeypatch.setitem(HUMANOIDS, "g1", replace(G1, sensor=own))
+    out = tmp_path / "g1"
+    args = ["run", "humanoid", "--robot", "g1", "--quiet", "--no-plots", "--duration", "0.05"]
+    assert main([*args, "--outliers", "0.01", "--out", str(out)]) == 1  # not converged in 0.05 s
+    sensor = json.loads((out / "summary.json").read_text())["config"]["sensor"]
+    assert (sensor["noise"], sensor["dropout"], sensor["outliers"]) == ("none", 0.1, 0.01)
+    assert sensor["resolution"] == list(G1.sensor.resolution)
 
 
 def test_the_balance_checks_see_a_nan_and_are_not_run_without_data(

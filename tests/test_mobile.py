@@ -64,7 +64,7 @@ def test_the_structure_is_beyond_the_arm_and_the_base_drives_to_it(run: MobileRe
     """Every sub-task ends within 1 mm, with the base 0.5 m or more from where it stood."""
     assert_passes(run)
     assert run.displacement > 0.5
-    for name, error in run.final_errors().items():
+    for name, error in run.largest_final_errors().items():
         assert error < 1e-3, name
 
 
@@ -92,7 +92,7 @@ def test_the_verdict_fails_a_base_that_slid_sideways(run: MobileResult) -> None:
 def test_the_projector_places_the_part_too(projector_run: MobileResult) -> None:
     """Under the projector every sub-task ends within 1 mm and the speeds keep their limits."""
     run = projector_run
-    assert max(run.final_errors().values()) < 1e-3 and run.displacement > 0.5
+    assert max(run.largest_final_errors().values()) < 1e-3 and run.displacement > 0.5
     assert np.abs(run.log.qdot[:, 0]).max() <= TIAGO.base_limits[0] * (1 + 1e-9)
     assert np.abs(run.log.qdot[:, 2]).max() <= TIAGO.base_limits[2] * (1 + 1e-6)
 

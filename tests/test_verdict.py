@@ -136,6 +136,21 @@ def test_convergence_fails_on_a_nan_distance(robot: Robot) -> None:
     assert "wall2" in check.detail
 
 
+def test_final_errors_are_signed_per_point_and_the_largest_is_their_magnitude(
+    robot: Robot,
+) -> None:
+    """``final_errors`` keeps each point's sign; ``largest_final_errors`` the worst |error|."""
+    result = _result(robot)
+    result.distances["shelf"][-1] += [-2e-4, 1e-4, 0.0]
+    errors = result.final_errors()
+    np.testing.assert_allclose(errors["shelf"], [-2e-4, 1e-4, 0.0], atol=1e-15)
+    assert errors["wall1"].shape == (POINTS["wall1"],)
+    largest = result.largest_final_errors()
+    assert largest["shelf"] == pytest.approx(2e-4) and largest["wall2"] == 0.0
+    result.distances["wall1"][-1, 1] = np.nan
+    assert np.isnan(result.largest_final_errors()["wall1"])
+
+
 def test_planes_held_fails_on_a_plane_lost_at_the_end(robot: Robot) -> None:
     """A plane lost at the last step fails ``planes_held``; one lost and found again does not."""
     result = _sensing_result(robot)

@@ -36,7 +36,7 @@ from ..tasks import PlaneToPlane, Posture
 from .camera import Camera, SensingRecord, SensorLoop, SensorSettings
 from .corner import MATES, Corner, Structure, calibration_error
 from .loop import Event, control_loop
-from .record import StepLog
+from .record import FinalErrors, StepLog
 from .report import PlotData, draw, json_ready, save_trajectory
 from .scenario import APPROACH_TOL, SUBTASKS, Releases, RunConfig, approach
 from .structure import (
@@ -432,7 +432,7 @@ def assemble(
 
 
 @dataclass
-class AssemblyResult:
+class AssemblyResult(FinalErrors):
     """A whole-body assembly run: the trajectory and the sub-tasks' true distances.
 
     Attributes:
@@ -500,10 +500,6 @@ class AssemblyResult:
         """Per sub-task, ``(N,)`` whether its plane was lost (empty: known planes)."""
         return {} if self.sensing is None else dict(self.sensing.lost)
 
-    def final_errors(self) -> dict[str, float]:
-        """Per sub-task, the largest ``|δ − d*|`` at the end [m]."""
-        return {n: float(np.abs(d[-1] - self.targets[n]).max()) for n, d in self.distances.items()}
-
     def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
         """The scenario's own checks of its verdict (none here; a humanoid's balance)."""
         return ()
@@ -528,7 +524,7 @@ class AssemblyResult:
                 name: {"target_m": self.targets[name], "activation_s": start}
                 for name, start in self.config.activation_times.items()
             },
-            "final_errors_m": self.final_errors(),
+            "final_errors_m": self.largest_final_errors(),
             **self.figures(),
             "approach_steps": self.approach_steps,
             "planes": "known" if self.sensing is None else "sensor",
@@ -556,7 +552,7 @@ class AssemblyResult:
     def table(self) -> str:
         """Each sub-task's final error, and the control step's median."""
         lines = ["| sub-task | target | final error |", "|---|---|---|"]
-        for name, error in self.final_errors().items():
+        for name, error in self.largest_final_errors().items():
             lines.append(f"| {name} | {self.targets[name] * 100:.0f} cm | {error * 1e3:.3f} mm |")
         lines.append(
             f"control step {np.median(self.log.step_times) * 1e3:.2f} ms (median, "

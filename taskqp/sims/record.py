@@ -1,13 +1,14 @@
 """What a closed loop of the paper's scenario records.
 
-:class:`StepLog` during the loop, :class:`KinematicResult` after it.
+:class:`StepLog` during the loop, :class:`KinematicResult` after it; :class:`FinalErrors`,
+the sub-tasks' final errors of every run's result.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -23,8 +24,29 @@ if TYPE_CHECKING:
     from .verdict import Check, Tolerances
 
 
+class _Recorded(Protocol):
+    @property
+    def distances(self) -> Mapping[str, NDArray[np.float64]]: ...
+
+    @property
+    def targets(self) -> Mapping[str, float]: ...
+
+
+class FinalErrors:
+    """The sub-tasks' final errors of a run's result, an arm's or a whole-body robot's."""
+
+    def final_errors(self: _Recorded) -> dict[str, NDArray[np.float64]]:
+        """Per sub-task, its final true distances minus its target [m], one per point."""
+        return {name: d[-1] - self.targets[name] for name, d in self.distances.items()}
+
+    def largest_final_errors(self: _Recorded) -> dict[str, float]:
+        """Per sub-task, the largest ``|δ − d*|`` of its points at the end [m] (NaN if any is)."""
+        errors = FinalErrors.final_errors(self)
+        return {name: float(np.max(np.abs(error))) for name, error in errors.items()}
+
+
 @dataclass
-class KinematicResult:
+class KinematicResult(FinalErrors):
     """What the run recorded.
 
     Attributes:
@@ -85,10 +107,6 @@ class KinematicResult:
         first = int(np.searchsorted(self.times, start - 1e-12))
         d = self.distances[name][first:]
         return float(np.max(np.abs(d - d[0]))) if d.size else 0.0
-
-    def final_errors(self) -> dict[str, NDArray[np.float64]]:
-        """Final distance minus target [m], per sub-task and point."""
-        return {k: d[-1] - self.targets[k] for k, d in self.distances.items()}
 
     def decoupling(self) -> float:
         """Largest change of the shelf distances after the later sub-tasks start [m].

@@ -85,7 +85,7 @@ def summary(
         config: The run's settings, written under ``"config"`` if given
             (:func:`config_data`; :func:`read_config` reads them back).
     """
-    errors = result.final_errors()
+    errors = result.largest_final_errors()
     trans, rot = result.corner.error
     motion = shelf_motion(result)
     figures = {
@@ -99,7 +99,7 @@ def summary(
                 "activation_s": result.activation[name],
                 "started": started(result, name),
                 "final_distances_m": result.distances[name][-1].tolist(),
-                "max_abs_error_mm": float(np.max(np.abs(errors[name])) * 1e3),
+                "max_abs_error_mm": errors[name] * 1e3,
                 "convergence_time_s": convergence_time(result, name),
             }
             for name in SUBTASKS
@@ -233,7 +233,7 @@ def table(result: KinematicResult) -> str:
     The convergence column reads ``-`` for a sub-task that never started and ``never`` for
     one not within 0.5 mm at the end.
     """
-    errors = result.final_errors()
+    errors = result.largest_final_errors()
     lines = [
         f"{'sub-task':<8} {'target':>8} {'final distances [mm]':<30} "
         f"{'max |err|':>10} {'conv.':>7}",
@@ -248,7 +248,7 @@ def table(result: KinematicResult) -> str:
             conv_text = "never" if conv is None else f"{conv:.2f}"
         lines.append(
             f"{name:<8} {result.targets[name] * 1e3:8.1f} {finals:<30} "
-            f"{np.max(np.abs(errors[name])) * 1e3:10.4f} {conv_text:>7}"
+            f"{errors[name] * 1e3:10.4f} {conv_text:>7}"
         )
     if isinstance(result, SensingResult):
         lost = sum(int(v.sum()) for v in result.lost.values())

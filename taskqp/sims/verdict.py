@@ -213,6 +213,10 @@ class RunRecord(Protocol):
         """Per pair category, the smallest true clearance over time [m] (empty: none)."""
         ...
 
+    def largest_final_errors(self) -> dict[str, float]:
+        """Per sub-task, the largest ``|δ − d*|`` at the end [m] (:class:`FinalErrors`)."""
+        ...
+
     def own_checks(self, tolerances: Tolerances) -> tuple[Check, ...]:
         """The scenario's own checks (none for the arms)."""
         ...
@@ -283,10 +287,7 @@ def check_approach_reached(steps: int | None) -> Check:
 def check_convergence(result: RunRecord, tol: float = 1e-3) -> Check:
     """Every sub-task started, and each final true distance within ``tol`` [m] of its target."""
     end = float(result.times[-1])
-    errors = {
-        name: float(np.max(np.abs(d[-1] - result.targets[name])))
-        for name, d in result.distances.items()
-    }
+    errors = result.largest_final_errors()
     not_started = [name for name in errors if result.activation[name] > end]
     started = {name: e for name, e in errors.items() if name not in not_started}
     off = [name for name, e in started.items() if not e <= tol]  # NaN is never <= tol
