@@ -7,8 +7,8 @@ from collections.abc import Iterator, Sequence
 import numpy as np
 
 from . import _compiled
-from ._validation import check_type
-from .exceptions import InvalidInput, InvalidType
+from ._validation import all_finite, check_type
+from .exceptions import InvalidInput, InvalidShape, InvalidType, NonFiniteValue
 from .robot import Robot
 from .task import Rows, Task
 
@@ -193,6 +193,9 @@ class Stack:
     def build(self, robot: Robot) -> list[LevelRows]:
         """Linearize every enabled task at the robot's state, level by level.
 
+        A task of weight 0 is left out, as a disabled one is: its rows are in no level, and
+        no report counts them.
+
         Raises:
             InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
             WrongRobot: A task built for another robot is in the stack.
@@ -203,9 +206,63 @@ class Stack:
         disabled = self._disabled
         out = []
         for k, level in enumerate(self.levels):
-            tasks = [t for t in level if id(t) not in disabled] if disabled else list(level)
+            tasks = [t for t in level if id(t) not in disabled and t.weight > 0.0]
             out.append(LevelRows(k, tasks, [t.linearize(robot) for t in tasks], nv))
         return out
+
+
+SQUARABLE = 1e150
+"""The largest entry of a task's rows a QP can take: its square, ``1e300``, is still a float
+(the schemes square the rows; ``1e155`` squared overflows)."""
+
+
+def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
+    """The first task whose rows no scheme can solve, as the error that names it; or None.
+
+    A task's rows are ``A`` of shape ``(m, nv)`` with finite entries, and one lower bound,
+    upper bound and weight per row, no bound NaN, the lower at most the upper (an equality
+    row's target finite), no entry beyond :data:`SQUARABLE`. The schemes do not check this
+    at every step: :func:`taskqp.solve` asks here when a scheme fails on the rows it was
+    given (an exception, a level no back-end solved, a non-finite ``q̇``), and the HQP's
+    cascade when a level's closed-form step is beyond :data:`SQUARABLE` or NaN, before
+    any back-end (ProxQP can spend 30 s on a target of 1e200 m before it gives up), so
+    that a task that gives NaN or a wrong shape (a user's, say) is named rather than the
+    back-end's symptom reported. Rows that a scheme solves around (DAQP's hierarchical
+    mode leaves out a row without a finite bound) are reported unmet, not refused.
+    """
+    for level in levels:
+        for task, rows in zip(level.tasks, level.parts, strict=True):
+            where = f"level {level.index}, task {task.name!r}"
+            A = np.asarray(rows.A)
+            m = A.shape[0] if A.ndim == 2 else -1
+            if m < 0 or A.shape[1] != nv:
+                return InvalidShape(f"{where}: rows A", ("m", nv), A.shape, "one column per q̇")
+            for name in ("lower", "upper", "weight"):
+                vector = np.asarray(getattr(rows, name))
+                if vector.shape != (m,):
+                    return InvalidShape(f"{where}: rows {name}", (m,), vector.shape)
+            if not all_finite(A):
+                return NonFiniteValue(f"{where}: rows A (its Jacobian)")
+            lower, upper = np.asarray(rows.lower), np.asarray(rows.upper)
+            if np.isnan(lower).any() or np.isnan(upper).any():
+                return NonFiniteValue(f"{where}: rows bounds (NaN: from its error?)")
+            if not all_finite(lower[lower == upper]):
+                return NonFiniteValue(f"{where}: an equality row's target rate (from its error)")
+            finite = [np.abs(A), *(np.abs(b[np.isfinite(b)]) for b in (lower, upper))]
+            largest = max(float(entries.max(initial=0.0)) for entries in finite)
+            if largest > SQUARABLE:
+                return InvalidInput(
+                    f"{where}: expected rows a QP can square (entries at most "
+                    f"{SQUARABLE:g}), got {largest:g}"
+                )
+            crossed = np.flatnonzero(lower > upper)
+            if crossed.size:
+                i = int(crossed[0])
+                return InvalidInput(
+                    f"{where}: expected each row's lower bound at most its upper, got row {i} "
+                    f"in [{lower[i]:g}, {upper[i]:g}]"
+                )
+    return None
 
 
 def stack_rows(levels: Sequence[LevelRows], nv: int | None = None) -> Rows:

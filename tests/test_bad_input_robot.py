@@ -478,6 +478,16 @@ LOAD_CASES: dict[str, tuple[Callable[[dict[str, Path]], object], type[Exception]
         tq.InvalidModelFile,
         "valid URDF model",
     ),
+    "load() of a missing URDF path": (
+        lambda f: tq.robots.load(f["good"].with_name("absent.urdf")),
+        tq.InvalidModelFile,
+        "absent.urdf': expected a readable robot description, got no such file",
+    ),
+    "load() with locked joints as a list": (
+        lambda f: tq.robots.load("talos", locked_joints=["arm_left_7_joint"]),  # type: ignore[arg-type]
+        tq.InvalidType,
+        "locked_joints: expected a dict of joint name to value, got list",
+    ),
     "load(None)": (
         lambda f: tq.robots.load(None),  # type: ignore[arg-type]
         tq.InvalidType,
@@ -546,7 +556,7 @@ LOAD_CASES: dict[str, tuple[Callable[[dict[str, Path]], object], type[Exception]
     "load('lwr4') floating_base": (
         lambda f: tq.robots.load("lwr4", floating_base=True),
         tq.InvalidInput,
-        "floating_base: expected none for 'lwr4' .*its model is fixed",
+        "floating_base: expected none for 'lwr4' .*its model is built in",
     ),
     "load(path) floating_base=2": (
         lambda f: tq.robots.load(f["good"], floating_base=2),  # type: ignore[arg-type]

@@ -196,6 +196,16 @@ CONFIG_CASES: dict[str, tuple[Callable[[], object], type[Exception], str]] = {
         tq.InvalidInput,
         "scheme: expected one of 'hqp', 'projector', got 'weighted'",
     ),
+    "arm run solver unknown": (
+        lambda: SensingConfig(solver="gurobi"),
+        tq.UnknownSolver,
+        "QP solver 'gurobi' is not available: expected one of daqp_native, ",
+    ),
+    "whole-body run solver for the projector's cascade": (
+        lambda: AssemblyConfig(scheme="hqp", solver="numpy"),
+        tq.UnknownSolver,
+        "QP solver 'numpy' is not available",
+    ),
     "whole-body run gain 0": (lambda: AssemblyConfig(gain=0.0), tq.InvalidParameter, "gain"),
     "arm run gain -1": (lambda: KinematicConfig(gain=-1.0), tq.InvalidParameter, "gain"),
     "arm run robot None": (

@@ -178,3 +178,53 @@ def test_a_floating_base_bounds_its_joints_and_leaves_the_base_free() -> None:
     np.testing.assert_array_equal(rows.lower, reference.lower)
     np.testing.assert_array_equal(rows.upper, reference.upper)
     assert np.isfinite(reference.upper).any()  # the shift was checked near a limit too
+
+
+SHORT_JOINT = """<robot name="short">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="1"/><origin xyz="0 0 0.1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="l2"><inertial><mass value="1"/><origin xyz="0 0 0.1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="short" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 1 0"/><limit lower="-0.004" upper="0.004" effort="1" velocity="1"/></joint>
+  <joint name="long" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1"/></joint>
+</robot>
+"""
+
+
+@pytest.mark.parametrize(
+    ("scheme", "solver"),
+    [*(("hqp", s) for s in HQP_SOLVERS), ("projector", None), ("weighted", None)],
+)
+def test_a_joint_shorter_than_twice_the_safety_distance_keeps_room_and_its_limits(
+    tmp_path, scheme: str, solver: str | None
+) -> None:
+    """A joint shorter than ``2 d_s`` keeps room between its bounds and stays in its limits.
+
+    A range of 8 mrad under ``d_s`` = 10 mrad: its ``d_s`` and ``d_i`` are a quarter and a
+    half of the range, so its bounds never cross, and a speed pushed on it stops at ``R/4``
+    from the limit under every scheme (with ``d_s`` as given the bounds crossed, and the
+    projector drove the joint 1.8 mrad past its limit).
+    """
+    path = tmp_path / "short.urdf"
+    path.write_text(SHORT_JOINT)
+    robot = tq.robots.load(path)
+    limits = tq.tasks.JointLimits(robot)
+    for value in np.linspace(-0.004, 0.004, 9):
+        robot.update(np.array([value, 0.0]))
+        rows = limits.linearize(robot)
+        assert np.all(rows.lower <= rows.upper), value
+    robot.update(np.zeros(2))
+    push = tq.tasks.JointVelocity(robot, "short", 0.3)
+    stack = tq.Stack([[limits], [push, tq.tasks.JointVelocity(robot, "long", 0.3)]])
+    reached = 0.0
+    for _ in range(600):
+        result = tq.solve(robot, stack, scheme=scheme, solver=solver)
+        robot.update(robot.integrate(result.qdot, 1e-3))
+        reached = max(reached, float(robot.q[0]))
+        assert result.levels[0].worst <= 1e-6  # met, to the cascade's rounding at d_s
+    assert reached <= 0.004 - 0.002 + 1e-9  # R/4 = 2 mrad from the limit, as d_s
+    assert reached > 0.0019  # and there: the damper is the formula's, with d_s = R/4

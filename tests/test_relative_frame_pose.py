@@ -75,6 +75,11 @@ def test_two_hands_keep_their_grip_while_one_reaches(talos: tq.Robot, scheme: st
             "reference",
         ),
         (lambda: tq.tasks.RelativeFramePose("a", "b", np.eye(3)), tq.InvalidShape, "target"),
+        (
+            lambda: tq.tasks.RelativeFramePose("a", "a", pin.SE3.Identity()),
+            tq.InvalidInput,
+            "reference: expected a frame other than the one placed, got 'a' twice",
+        ),
     ],
 )
 def test_bad_input_is_named(call, error: type[Exception], message: str) -> None:

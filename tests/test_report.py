@@ -120,3 +120,16 @@ def test_plot_of_files_that_are_not_a_run_s_exits_2(
     err = capsys.readouterr().err
     assert "holds no run's files (trajectory.npz lacks q, qdot" in err
     assert "summary.json lacks 'subtasks'" in err and "taskqp demo and taskqp run" in err
+
+
+@pytest.mark.parametrize("content", [b"garbage\n", b"PK\x03\x04 truncated"])
+def test_plot_of_a_corrupt_trajectory_exits_2_naming_it(
+    content: bytes, run_folder: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A ``trajectory.npz`` that is not one (or cut short) exits 2, naming the file."""
+    shutil.copy(run_folder / "summary.json", tmp_path / "summary.json")
+    (tmp_path / "trajectory.npz").write_bytes(content)
+    assert main(["plot", str(tmp_path)]) == EXIT_ERROR
+    err = capsys.readouterr().err
+    assert f"taskqp: error: plot: cannot read {str(tmp_path / 'trajectory.npz')!r}: " in err
+    assert "Traceback" not in err

@@ -67,10 +67,12 @@ def test_unknown_name_lists_known_robots() -> None:
         assert name in message
 
 
-def test_missing_urdf_path_is_unknown_robot(tmp_path: Path) -> None:
-    """A ``.urdf`` path that does not exist is not loaded: it raises UnknownRobot too."""
-    with pytest.raises(tq.UnknownRobot):
+def test_missing_urdf_path_is_named_a_missing_file(tmp_path: Path) -> None:
+    """A ``.urdf`` path with no file there is a file not found, not an unknown robot name."""
+    with pytest.raises(tq.InvalidModelFile, match=r"missing\.urdf'.*got no such file"):
         tq.robots.load(tmp_path / "missing.urdf")
+    with pytest.raises(tq.UnknownRobot):  # a name that is not a .urdf path
+        tq.robots.load(tmp_path / "missing")
 
 
 def test_load_from_urdf_path_matches_description(lwr4: tq.Robot, tmp_path: Path) -> None:

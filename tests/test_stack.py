@@ -83,8 +83,129 @@ def test_a_lone_task_with_bounds_not_one_per_row_is_named(lwr4: tq.Robot, solver
     (The compiled DAQP assembly would otherwise read past the short bounds.)
     """
     bad = RowsTask(np.eye(7)[:3], np.zeros(1), np.zeros(1))
-    with pytest.raises(tq.InvalidInput, match="one lower bound, upper bound and weight per row"):
+    with pytest.raises(tq.InvalidShape, match=r"level 0, task 'rows': rows lower: .*\(3,\)"):
         tq.solve(lwr4, tq.Stack([[bad]]), solver=solver)
     narrow = RowsTask(np.eye(5)[:2], np.zeros(2), np.zeros(2))  # 5 columns for 7 joints
-    with pytest.raises(tq.InvalidInput, match=r"expected A \(2, 7\)"):
+    with pytest.raises(
+        tq.InvalidShape, match=r"level 0, task 'rows': rows A: .*got shape \(2, 5\)"
+    ):
         tq.solve(lwr4, tq.Stack([[narrow]]), solver=solver)
+
+
+SOLVES = [*(("hqp", s) for s in HQP_SOLVERS), ("projector", None), ("weighted", None)]
+
+
+@pytest.mark.parametrize(("scheme", "solver"), SOLVES)
+def test_a_task_of_weight_0_is_left_out_of_its_level(
+    lwr4: tq.Robot, scheme: str, solver: str | None
+) -> None:
+    """A task of weight 0 is in no level: no row, no name, no residual in the reports."""
+    move = tq.tasks.JointVelocity(lwr4, "A1", -0.3)
+    damping = tq.tasks.Damping(lwr4, 0.1)
+    damping.weight = 0.0
+    stack = tq.Stack([[tq.tasks.JointLimits(lwr4)], [move, damping]])
+    level = stack.build(lwr4)[1]
+    assert level.tasks == [move] and level.size == 1
+    result = tq.solve(lwr4, stack, scheme=scheme, solver=solver)
+    assert result.levels[1].tasks == [move.name] and result.levels[1].rows == 1
+    if scheme != "weighted":  # the weighted scheme's levels are a compromise
+        assert result.qdot[0] == pytest.approx(-0.3) and result.infeasible_levels == []
+
+
+class _Faulty(tq.tasks.Task):
+    """A user's equality task whose error or Jacobian is wrong in the way ``fault`` says."""
+
+    def __init__(self, fault: str):
+        super().__init__(1.0, 1.0, "faulty")
+        self.fault = fault
+
+    def error(self, robot: tq.Robot) -> np.ndarray:
+        e = np.zeros(3)
+        e[0] = {"inf error": np.inf, "nan error": np.nan}.get(self.fault, 0.0)
+        return e
+
+    def jacobian(self, robot: tq.Robot) -> np.ndarray:
+        rows, columns = {"short": (2, robot.nv), "wide": (3, robot.nv + 1)}.get(
+            self.fault, (3, robot.nv)
+        )
+        J = np.ones((rows, columns))
+        if self.fault == "nan jacobian":
+            J[0, 0] = np.nan
+        return J
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")  # inf · 0
+@pytest.mark.parametrize("fault", ["nan jacobian", "inf error", "nan error", "short", "wide"])
+@pytest.mark.parametrize(("scheme", "solver"), SOLVES)
+def test_a_task_whose_rows_no_scheme_can_solve_is_named_or_left_unmet(
+    lwr4: tq.Robot, scheme: str, solver: str | None, fault: str
+) -> None:
+    """NaN, inf or a wrong shape from a task: an error naming the task, or the level unmet.
+
+    A scheme that fails on such rows (an exception, a level no back-end solved) raises
+    the error of :func:`taskqp.stack.faulty_rows`, a ``TaskQPError`` naming the level and
+    the task, never numpy's. A scheme that solves around them (DAQP's hierarchical mode
+    leaves rows without a finite bound out) reports their level unmet, level 0 met, ``q̇``
+    finite.
+    """
+    stack = tq.Stack([[tq.tasks.JointLimits(lwr4)], [_Faulty(fault)]])
+    expected = tq.InvalidShape if fault in ("short", "wide") else tq.NonFiniteValue
+    try:
+        result = tq.solve(lwr4, stack, scheme=scheme, solver=solver)
+    except tq.TaskQPError as error:
+        assert type(error) is expected
+        assert str(error).startswith("level 1, task 'faulty': ")
+        return
+    assert fault not in ("short", "wide")  # a shape is always refused
+    assert np.all(np.isfinite(result.qdot))
+    assert result.levels[0].status == "optimal" and result.levels[1].status != "optimal"
+
+
+def test_faulty_rows_finds_a_lower_bound_above_the_upper(lwr4: tq.Robot) -> None:
+    """Crossed bounds are named with their row; a scheme that fails on them raises it.
+
+    DAQP (native, cascade and weighted) finds no solution to them; ProxQP and the
+    projector solve around them, the level reported unmet.
+    """
+    from taskqp.stack import faulty_rows
+
+    crossed = RowsTask(np.eye(7)[:2], [0.1, 0.0], [-0.1, 1.0], "crossed")
+    stack = tq.Stack([[tq.tasks.JointLimits(lwr4)], [crossed]])
+    fault = faulty_rows(stack.build(lwr4), lwr4.nv)
+    assert isinstance(fault, tq.InvalidInput)
+    message = (
+        "level 1, task 'crossed': expected each row's lower bound at most its upper, got "
+        "row 0 in [0.1, -0.1]"
+    )
+    assert str(fault) == message
+    for scheme, solver in SOLVES:
+        try:
+            result = tq.solve(lwr4, stack, scheme=scheme, solver=solver)
+        except tq.InvalidInput as error:
+            assert str(error) == message
+            continue
+        assert result.infeasible_levels == [1], (scheme, solver)
+    assert faulty_rows(tq.Stack([[tq.tasks.JointLimits(lwr4)]]).build(lwr4), lwr4.nv) is None
+
+
+@pytest.mark.parametrize(("scheme", "solver"), SOLVES)
+def test_a_target_whose_square_overflows_is_named_not_ground_on(
+    lwr4: tq.Robot, scheme: str, solver: str | None
+) -> None:
+    """A position target 1e200 m away asks for a rate no QP can square (1e400 overflows).
+
+    A scheme that fails on it names the task (the cascade before any back-end: ProxQP ran
+    30 s to its iteration limit on it); one that solves around it reports the level unmet.
+    """
+    far = tq.tasks.FramePosition("sensor", [1e200, 0.0, 0.0], name="far")
+    stack = tq.Stack([[tq.tasks.JointLimits(lwr4), tq.tasks.VelocityLimits(lwr4)], [far]])
+    try:
+        result = tq.solve(lwr4, stack, scheme=scheme, solver=solver)
+    except tq.InvalidInput as error:
+        assert str(error) == (
+            "level 1, task 'far': expected rows a QP can square (entries at most 1e+150), got "
+            f"{float(np.abs(far.linearize(lwr4).lower).max()):g}"
+        )
+        return
+    assert np.all(np.isfinite(result.qdot)) and result.levels[0].status == "optimal"
+    assert result.levels[1].status != "optimal"

@@ -100,3 +100,11 @@ def test_the_centre_of_mass_stays_over_the_feet(talos: tq.Robot, scheme: str) ->
 def test_bad_polygons_are_named(vertices: object, error: type[Exception], message: str) -> None:
     with pytest.raises(error, match=message):
         tq.tasks.SupportPolygon(vertices)  # type: ignore[arg-type]
+
+
+def test_of_contacts_refuses_one_name_for_its_frames(talos: tq.Robot) -> None:
+    """One frame name where a list is expected is refused, not read letter by letter."""
+    with pytest.raises(tq.InvalidType, match=r"frames: expected a sequence of frame names"):
+        tq.tasks.SupportPolygon.of_contacts(talos, FEET[0], SOLE)
+    polygon = tq.tasks.SupportPolygon.of_contacts(talos, [FEET[0]], SOLE)
+    assert polygon.distances(talos).size == len(SOLE)  # one sole's rectangle: its 4 edges

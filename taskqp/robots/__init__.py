@@ -6,7 +6,7 @@ The arms of :data:`TOOL_ARMS` carry the paper's tool (:mod:`taskqp.robots.tool`)
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from .._validation import check_type
@@ -77,16 +77,19 @@ def load(
             bool or None.
         ToolNotSupported: ``tool=True`` for a robot not in :data:`TOOL_ARMS` (the error
             lists them).
-        UnknownRobot: The name is not known and is not an existing ``.urdf`` file; the
-            error lists the known names.
+        UnknownRobot: The name is not known and is not a ``.urdf`` path; the error lists
+            the known names.
         InvalidInput: An option that the robot does not take (any for ``"lwr4"``,
             ``"iiwa14"`` and ``"panda"``; ``package_dirs`` and ``srdf`` for a catalogue
             robot), or a ``floating_base`` or ``reference`` it does not know.
-        InvalidModelFile: The URDF file cannot be read (malformed, empty, a missing mesh).
+        InvalidModelFile: The URDF file cannot be read (none at that path, malformed,
+            empty, a missing mesh).
     """
     check_type("name_or_path", name_or_path, (str, Path), "a robot name or a URDF path")
     if tool is not None:
         check_type("tool", tool, bool, "True, False or None")
+    if locked_joints is not None:
+        check_type("locked_joints", locked_joints, Mapping, "a dict of joint name to value")
     key = str(name_or_path)
     given = {
         "floating_base": floating_base is not None,
@@ -110,7 +113,7 @@ def load(
             key, floating_base=floating_base, locked_joints=locked_joints, reference=reference
         )
     path = Path(key)
-    if path.suffix.lower() == ".urdf" and path.is_file():
+    if path.suffix.lower() == ".urdf":  # a file: from_urdf names one it cannot read
         return from_urdf(
             path,
             floating_base=False if floating_base is None else floating_base,
@@ -126,7 +129,7 @@ def _refuse(name: str, options: list[str]) -> None:
     """Raise InvalidInput if the robot ``name`` is given ``options`` it does not take."""
     if options:
         raise InvalidInput(
-            f"{', '.join(options)}: expected none for {name!r} (its model is fixed; the "
+            f"{', '.join(options)}: expected none for {name!r} (its model is built in; the "
             f"options apply to a URDF path, and floating_base, locked_joints and reference "
             f"to {', '.join(CATALOGUE)}), got {', '.join(options)}"
         )

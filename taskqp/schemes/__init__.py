@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from .. import _compiled
 from .._validation import all_finite
 from ..exceptions import InvalidInput, SolverFailed, UnknownScheme, UnknownSolver
 from ..robot import Robot
-from ..stack import Stack
+from ..stack import Stack, faulty_rows
 from .base import LevelReport, LevelStatus, SchemeConfig, SolveResult, Timings
 from .hqp import NATIVE, solve_cascade, solve_native
 from .projector import solve_projector
@@ -94,7 +96,10 @@ def solve(
         UnknownSolver: ``solver`` is not installed.
         InvalidSolverOption: ``config.solver_options`` names an option the back-end does
             not accept (the message lists those it does).
-        InvalidInput: ``robot``, ``stack`` or ``config`` is not of its type.
+        InvalidInput: ``robot``, ``stack`` or ``config`` is not of its type; or a scheme
+            failed on a task's rows that no scheme can solve (a wrong shape, NaN or inf in
+            ``A`` or in an equality's target, a lower bound above the upper): the error
+            names the level and the task (:func:`taskqp.stack.faulty_rows`).
         SolverFailed: A back-end returned a non-finite vector (never expected: a level
             that no back-end solves is reported as ``"solver_failed"`` and the weighted
             scheme returns ``q̇ = 0``; if DAQP's native mode fails, the cascade takes over).
@@ -129,16 +134,27 @@ def solve(
     levels = stack.build(robot)
     t1 = time.perf_counter()
     nv = robot.nv
-    if scheme == "projector":
-        qdot, outcome = solve_projector(levels, nv, cfg)
-    elif scheme == "weighted":
-        qdot, outcome = solve_weighted(levels, nv, used, cfg)
-    elif used == NATIVE:
-        qdot, outcome, used = solve_native(levels, nv, cfg)
-    else:
-        qdot, outcome = solve_cascade(levels, nv, used, cfg)
+    try:
+        if scheme == "projector":
+            qdot, outcome = solve_projector(levels, nv, cfg)
+        elif scheme == "weighted":
+            qdot, outcome = solve_weighted(levels, nv, used, cfg)
+        elif used == NATIVE:
+            qdot, outcome, used = solve_native(levels, nv, cfg)
+        else:
+            qdot, outcome = solve_cascade(levels, nv, used, cfg)
+    except (ValueError, np.linalg.LinAlgError, SolverFailed) as exc:
+        fault = faulty_rows(levels, nv)  # a task's rows the cause: named
+        if fault is None or str(fault) == str(exc):  # not the rows, or named already
+            raise
+        raise fault from exc
     t2 = time.perf_counter()
-    if not all_finite(qdot):  # defensive: no back-end may leak a NaN
+    finite = all_finite(qdot)
+    if outcome.status or not finite:  # a level not solved: a task's rows the cause?
+        fault = faulty_rows(levels, nv)
+        if fault is not None:
+            raise fault
+    if not finite:  # defensive: no back-end may leak a NaN
         raise SolverFailed(used, None, "non-finite solution")
     timings = Timings(t1 - t0, t2 - t1)
     return SolveResult(qdot, scheme, used, timings, levels, outcome, cfg.feasibility_tol)

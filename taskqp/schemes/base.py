@@ -54,8 +54,10 @@ class LevelReport:
         status: A :class:`LevelStatus` (equal to its string): ``"optimal"``,
             ``"infeasible"``, ``"empty"``, ``"solver_failed"`` or ``"skipped"``.
         raw_status: The back-end's own status where relevant.
-        worst: The largest violation of a row over its scale (:func:`row_scales`);
-            ``≤ feasibility_tol`` exactly when the level is met (NaN if a row is NaN).
+        worst: The largest signed gap of a row out of its bounds over its scale
+            (:func:`relative_gaps`): positive out of them, negative inside (a margin), −inf
+            where no row has a finite bound; ``≤ feasibility_tol`` exactly when the level
+            is met (NaN if a row is NaN).
     """
 
     index: int

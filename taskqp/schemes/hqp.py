@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from .._compiled import daqp_rows, plain, worst_violations
 from .._validation import all_finite
-from ..stack import LevelRows, stack_rows
+from ..stack import SQUARABLE, LevelRows, faulty_rows, stack_rows
 from ..task import Rows, out_of_bounds
 from .base import (
     LevelStatus,
@@ -272,6 +272,10 @@ class _Cascade:
             # step, shortened to the held rows (it is feasible, if not optimal)
             floor = _keep_held(qdot, candidate, HA, held_lo, held_up, tol)
             D = Z @ R @ Z.T  # the damping of the level's step, in q̇
+            if not np.abs(candidate).max(initial=0.0) <= SQUARABLE:  # NaN too
+                fault = faulty_rows([level], qdot.size)  # rows no back-end can solve
+                if fault is not None:  # named now: ProxQP would grind on them for seconds
+                    raise fault
             best, chosen, notes = floor, "", []
             for solver in self.solvers:
                 options = {**_CASCADE_OPTIONS.get(solver, {})}

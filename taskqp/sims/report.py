@@ -13,6 +13,7 @@ import json
 import math
 import platform
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -456,8 +457,12 @@ def read_run(folder: Path) -> PlotData:
         info = json.loads((folder / "summary.json").read_text())
     except (OSError, ValueError) as exc:
         raise InvalidInput(f"plot: cannot read {str(folder / 'summary.json')!r}: {exc}") from None
-    with np.load(folder / "trajectory.npz", allow_pickle=False) as npz:
-        arrays = {k: npz[k] for k in npz.files}
+    try:
+        with np.load(folder / "trajectory.npz", allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:  # not an npz, or truncated
+        path = str(folder / "trajectory.npz")
+        raise InvalidInput(f"plot: cannot read {path!r}: {exc}") from None
     needed = ["times", "q", "qdot", "part_path", *(f"distance_{k}" for k in SUBTASKS)]
     lacking = [k for k in needed if k not in arrays]
     if not isinstance(info.get("subtasks"), dict) or lacking:

@@ -16,11 +16,11 @@ from typing import ClassVar
 import numpy as np
 
 from .._validation import as_times, check_integer, check_name, check_number, check_positive
-from ..exceptions import InvalidInput, ToolNotSupported
+from ..exceptions import InvalidInput, ToolNotSupported, UnknownSolver
 from ..robot import Robot
 from ..robots import TOOL_ARMS
 from ..robots.build import assembly_arm
-from ..schemes import SCHEMES, solve
+from ..schemes import SCHEMES, available_solvers, solve
 from ..stack import Stack
 from ..task import Task
 from ..tasks import FramePose, JointLimits, PlaneToPlane, VelocityLimits
@@ -42,7 +42,8 @@ class RunConfig:
         robot: The robot, by name, among the scenario's (None: the scenario's first).
         scheme: The scheme, one of :attr:`schemes` (the run's: ``"hqp"`` and
             ``"projector"``, and ``"weighted"`` on known planes).
-        solver: QP back-end (the scheme's default if None).
+        solver: QP back-end (the scheme's default if None), one the scheme can use here
+            (:func:`taskqp.available_solvers`; the projector ignores it).
         duration: Simulated time after the approach [s].
         dt: Control period [s].
         gain: ``λ`` of the plane-to-plane sub-tasks [1/s].
@@ -84,6 +85,10 @@ class RunConfig:
         if self.scheme not in self.schemes:
             expected = ", ".join(repr(name) for name in self.schemes)
             raise InvalidInput(f"scheme: expected one of {expected}, got {self.scheme!r}")
+        if self.solver is not None and self.scheme != "projector":  # the projector has none
+            check_name("solver", self.solver)
+            if self.solver not in available_solvers(self.scheme):  # refused before the run
+                raise UnknownSolver(self.solver, available_solvers(self.scheme))
         for name in ("duration", "dt", "gain"):
             check_positive(name, getattr(self, name))
         if self.max_rate is not None:

@@ -93,12 +93,15 @@ class DamperTask(InequalityTask):
 
 
 def damper_bound(
-    distance: NDArray[np.float64], gain: float, influence: float, safety_distance: float
+    distance: NDArray[np.float64],
+    gain: float,
+    influence: float | NDArray[np.float64],
+    safety_distance: float | NDArray[np.float64],
 ) -> NDArray[np.float64]:
     r"""Lower bound on ``ḋ``: ``−ξ (d − d_s)/(d_i − d_s)`` inside ``d_i``, ``−inf`` outside.
 
     Below ``d_s`` (a start already too close) the bound turns positive and pushes back out,
-    at most at ``ξ``.
+    at most at ``ξ``. ``d_i`` and ``d_s`` are one value, or one per distance.
     """
     bound = (safety_distance - distance) * (gain / (influence - safety_distance))
     np.minimum(bound, gain, out=bound)

@@ -67,6 +67,10 @@ class Gaze(Task):
     (``ẇ = w × ω − v`` for the frame's LOCAL twist). The error is zero when the axis points
     at the target; its three rows have rank 2 (a rotation about ``d`` changes nothing).
 
+    It is zero facing away too: ``|e| = sin θ`` (``θ`` from ``a`` to ``d``) falls past 90°,
+    so from further than 90° off the task turns the axis away from the target and settles
+    facing away, its level met. Start it with the target within 90° of the axis.
+
     Args:
         frame: The frame (e.g. ``"sensor"``).
         target: The point to look at [m], world frame.

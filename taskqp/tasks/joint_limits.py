@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from .._validation import RobotBinding
 from ..task import Rows
@@ -26,6 +27,12 @@ class JointLimits(DamperTask):
     are applied on the side whose distance is below ``d_i`` (the other side is free).
     Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
     start slightly outside the limits is tolerated.
+
+    On a joint whose range ``R = q_max − q_min`` is short, ``d_s`` and ``d_i`` are taken as
+    at most ``R/4`` and ``R/2`` for that joint: the two sides' bounds cross where
+    ``2 d_s > R`` (both sides inside ``d_s`` at once), and with these the joint always has
+    room between them. No joint of the shipped robots is that short (the shortest range is
+    over 0.3 rad), so their rows are the formula's with the settings as given.
 
     The rows are those of :attr:`Robot.limited_joints <taskqp.Robot.limited_joints>`,
     the joints with one coordinate and finite limits (revolute and prismatic): ``q`` at the
@@ -64,6 +71,7 @@ class JointLimits(DamperTask):
         lower, upper = robot.lower, robot.upper
         self._lo = lower[self._index]
         self._hi = upper[self._index]
+        self._range = self._hi - self._lo  # R per joint: d_s ≤ R/4 and d_i ≤ R/2 there
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), columns] = 1.0
         self._columns = columns  # row i is the unit row of q̇[columns[i]]
@@ -92,7 +100,11 @@ class JointLimits(DamperTask):
         if min(below.min(initial=np.inf), above.min(initial=np.inf)) >= self._influence:
             lower, upper = self._free  # no joint within d_i of a limit: every side free
             return Rows(self._A, lower, upper, weights, self._columns)
-        settings = (self._gain, self._influence, self._safety_distance)
-        lower = damper_bound(below, *settings)
-        upper = -damper_bound(above, *settings)
+        influence: float | NDArray[np.float64] = self._influence
+        safety: float | NDArray[np.float64] = self._safety_distance
+        if 2.0 * influence > self._range.min(initial=np.inf):  # a short joint: its own
+            influence = np.minimum(influence, 0.5 * self._range)
+            safety = np.minimum(safety, 0.25 * self._range)
+        lower = damper_bound(below, self._gain, influence, safety)
+        upper = -damper_bound(above, self._gain, influence, safety)
         return Rows(self._A, lower, upper, weights, self._columns)

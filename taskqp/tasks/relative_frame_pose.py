@@ -9,6 +9,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from .._validation import as_se3, check_name
+from ..exceptions import InvalidInput
 from ..task import Task
 
 if TYPE_CHECKING:
@@ -43,6 +44,7 @@ class RelativeFramePose(Task):
         InvalidShape: ``target`` is a matrix that is not 4×4.
         NonFiniteValue: ``target`` holds NaN or inf.
         InvalidParameter: ``target`` is not a rigid transform.
+        InvalidInput: ``reference`` is ``frame``.
         InvalidFrame: (when evaluated) the robot has no such frame.
     """
 
@@ -58,6 +60,10 @@ class RelativeFramePose(Task):
         super().__init__(gain, weight, name)
         self.frame = check_name("frame", frame)
         self.reference = check_name("reference", reference)
+        if self.reference == self.frame:  # T_AA is the identity, whatever the robot does
+            raise InvalidInput(
+                f"reference: expected a frame other than the one placed, got {reference!r} twice"
+            )
         self.target = target
 
     @property

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._validation import check_name, real_array
-from ..exceptions import InvalidInput, InvalidShape, NonFiniteValue
+from ..exceptions import InvalidInput, InvalidShape, InvalidType, NonFiniteValue
 from ..task import Rows
 from .damper import DamperTask, damper_bound
 
@@ -119,9 +119,12 @@ class SupportPolygon(DamperTask):
             name: Name in reports.
 
         Raises:
+            InvalidType: ``frames`` is one name rather than a sequence of them.
             InvalidFrame: A frame is not the robot's.
             InvalidShape: ``footprint`` is not ``(m, 3)``.
         """
+        if isinstance(frames, str):  # its letters would be taken for frames
+            raise InvalidType("frames", "a sequence of frame names ([name] for one)", frames)
         corners = real_array("footprint", footprint, ("m", 3))
         if corners.ndim != 2 or corners.shape[1] != 3 or corners.shape[0] < 1:
             raise InvalidShape("footprint", ("m", 3), corners.shape)
