@@ -14,11 +14,11 @@ from .task import Rows, Task
 
 
 class LevelRows:
-    """The rows of one priority level: one :class:`Rows` per enabled task.
+    """The rows of one priority level: one :class:`Rows` per task in play.
 
     Attributes:
         index: Priority level (0 = highest).
-        tasks: The enabled tasks of the level.
+        tasks: The level's tasks in play: enabled, of positive weight.
         parts: Their rows, one block per task.
         size: Number of rows.
     """
@@ -40,7 +40,7 @@ class LevelRows:
     def rows(self) -> Rows:
         """The level's rows stacked in one block (computed once, on first use)."""
         if self._rows is None:
-            self._rows = _stack(self.parts, self._nv)
+            self._rows = _stacked(self.parts, self._nv, [self])
         return self._rows
 
     @property
@@ -168,7 +168,7 @@ class Stack:
         self._disabled.add(id(task))
 
     def is_enabled(self, task: Task) -> bool:
-        """Whether a task contributes rows.
+        """Whether a task is switched on (it contributes rows if its weight is positive too).
 
         Raises:
             InvalidType: ``task`` is not a Task.
@@ -221,7 +221,8 @@ def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
 
     A task's rows are ``A`` of shape ``(m, nv)`` with finite entries, and one lower bound,
     upper bound and weight per row, no bound NaN, the lower at most the upper (an equality
-    row's target finite), no entry beyond :data:`SQUARABLE`. The schemes do not check this
+    row's target finite), no entry beyond :data:`SQUARABLE`, weights ``≥ 0``, and ``columns``
+    (if given) one velocity index per row. The schemes do not check this
     at every step: :func:`taskqp.solve` asks here when a scheme fails on the rows it was
     given (an exception, a level no back-end solved, a non-finite ``q̇``), and the HQP's
     cascade when a level's closed-form step is beyond :data:`SQUARABLE` or NaN, before
@@ -231,8 +232,9 @@ def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
     mode leaves out a row without a finite bound) are reported unmet, not refused.
     """
     for level in levels:
-        for task, rows in zip(level.tasks, level.parts, strict=True):
-            where = f"level {level.index}, task {task.name!r}"
+        names = [task.name for task in level.tasks]
+        for i, rows in enumerate(level.parts):
+            where = f"level {level.index}, task {names[i] if i < len(names) else i!r}"
             A = np.asarray(rows.A)
             m = A.shape[0] if A.ndim == 2 else -1
             if m < 0 or A.shape[1] != nv:
@@ -241,6 +243,16 @@ def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
                 vector = np.asarray(getattr(rows, name))
                 if vector.shape != (m,):
                     return InvalidShape(f"{where}: rows {name}", (m,), vector.shape)
+            weight = np.asarray(rows.weight)
+            if not np.all(weight >= 0.0):  # NaN too
+                return InvalidInput(f"{where}: expected weights >= 0, got {weight.tolist()}")
+            if rows.columns is not None:
+                columns = np.asarray(rows.columns)
+                if columns.shape != (m,) or not np.all((columns >= 0) & (columns < nv)):
+                    return InvalidInput(
+                        f"{where}: expected rows.columns, one velocity index in [0, {nv}) per "
+                        f"row ({m}), got {columns.tolist()}"
+                    )
             if not all_finite(A):
                 return NonFiniteValue(f"{where}: rows A (its Jacobian)")
             lower, upper = np.asarray(rows.lower), np.asarray(rows.upper)
@@ -270,4 +282,15 @@ def stack_rows(levels: Sequence[LevelRows], nv: int | None = None) -> Rows:
     if len(levels) == 1:
         return levels[0].rows
     width = nv if nv is not None else (levels[0]._nv if levels else 0)
-    return _stack([p for lv in levels for p in lv.parts], width)
+    return _stacked([p for lv in levels for p in lv.parts], width, levels)
+
+
+def _stacked(parts: Sequence[Rows], nv: int, levels: Sequence[LevelRows]) -> Rows:
+    """:func:`_stack`, its error on rows of the wrong shape naming their level and task."""
+    try:
+        return _stack(parts, nv)
+    except InvalidInput:
+        fault = faulty_rows(levels, nv)
+        if fault is None:
+            raise
+        raise fault from None

@@ -228,3 +228,21 @@ def test_a_joint_shorter_than_twice_the_safety_distance_keeps_room_and_its_limit
         assert result.levels[0].worst <= 1e-6  # met, to the cascade's rounding at d_s
     assert reached <= 0.004 - 0.002 + 1e-9  # R/4 = 2 mrad from the limit, as d_s
     assert reached > 0.0019  # and there: the damper is the formula's, with d_s = R/4
+
+
+def test_the_clamp_is_each_joint_s_own_and_a_joint_without_range_is_refused(tmp_path) -> None:
+    """A long joint beside a short one keeps ``d_s`` and ``d_i`` as given; no range: refused."""
+    path = tmp_path / "short.urdf"
+    path.write_text(SHORT_JOINT)
+    robot = tq.robots.load(path)
+    limits = tq.tasks.JointLimits(robot, gain=0.5, influence=0.15, safety_distance=0.01)
+    robot.update(np.array([0.001, 2.0 - 0.05]))  # each 3 mrad and 50 mrad from its upper limit
+    upper = limits.linearize(robot).upper
+    assert upper[1] == pytest.approx(0.5 * (0.05 - 0.01) / (0.15 - 0.01), rel=1e-12)
+    assert upper[0] == pytest.approx(0.5 * (0.003 - 0.002) / (0.004 - 0.002), rel=1e-9)
+    closed = tmp_path / "closed.urdf"
+    closed.write_text(
+        SHORT_JOINT.replace('lower="-0.004" upper="0.004"', 'lower="0.1" upper="0.1"')
+    )
+    with pytest.raises(tq.InvalidInput, match=r"upper limit is above the lower, got short \(lock"):
+        tq.tasks.JointLimits(tq.robots.load(closed))

@@ -122,13 +122,20 @@ def test_plot_of_files_that_are_not_a_run_s_exits_2(
     assert "summary.json lacks 'subtasks'" in err and "taskqp demo and taskqp run" in err
 
 
-@pytest.mark.parametrize("content", [b"garbage\n", b"PK\x03\x04 truncated"])
+@pytest.mark.parametrize("damage", ["garbage", "cut", "bytes flipped"])
 def test_plot_of_a_corrupt_trajectory_exits_2_naming_it(
-    content: bytes, run_folder: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    damage: str, run_folder: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """A ``trajectory.npz`` that is not one (or cut short) exits 2, naming the file."""
+    """A ``trajectory.npz`` that is not one, cut short or damaged exits 2, naming the file."""
     shutil.copy(run_folder / "summary.json", tmp_path / "summary.json")
-    (tmp_path / "trajectory.npz").write_bytes(content)
+    content = bytearray((run_folder / "trajectory.npz").read_bytes())
+    if damage == "garbage":
+        content = bytearray(b"garbage\n")
+    elif damage == "cut":
+        content = content[: len(content) // 2]
+    else:  # inside the first member's compressed data: zlib's error
+        content[200:400] = bytes(255 - b for b in content[200:400])
+    (tmp_path / "trajectory.npz").write_bytes(bytes(content))
     assert main(["plot", str(tmp_path)]) == EXIT_ERROR
     err = capsys.readouterr().err
     assert f"taskqp: error: plot: cannot read {str(tmp_path / 'trajectory.npz')!r}: " in err

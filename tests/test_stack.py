@@ -65,14 +65,14 @@ def test_stacked_rows_keep_each_task_rows_apart(lwr4: tq.Robot) -> None:
 
 
 def test_a_task_with_bounds_not_one_per_row_is_named() -> None:
-    """Rows whose bounds or weights do not match A's rows raise InvalidInput when stacked."""
+    """Rows whose bounds or weights do not match A's rows raise InvalidShape when stacked."""
     from taskqp.stack import LevelRows
     from taskqp.task import Rows
 
     good = Rows(np.eye(7)[:2], np.zeros(2), np.zeros(2), np.ones(2))
     bad = Rows(np.eye(7)[:2], np.zeros(2), np.zeros(2), np.ones(3))
-    level = LevelRows(0, [], [good, bad], 7)
-    with pytest.raises(tq.InvalidInput, match="one lower bound, upper bound and weight per row"):
+    level = LevelRows(0, [], [good, bad], 7)  # built without its tasks: named by place
+    with pytest.raises(tq.InvalidShape, match=r"level 0, task 1: rows weight: .*got \(3,\)"):
         _ = level.rows
 
 
@@ -188,6 +188,7 @@ def test_faulty_rows_finds_a_lower_bound_above_the_upper(lwr4: tq.Robot) -> None
     assert faulty_rows(tq.Stack([[tq.tasks.JointLimits(lwr4)]]).build(lwr4), lwr4.nv) is None
 
 
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # its residual
 @pytest.mark.parametrize(("scheme", "solver"), SOLVES)
 def test_a_target_whose_square_overflows_is_named_not_ground_on(
     lwr4: tq.Robot, scheme: str, solver: str | None
@@ -209,3 +210,38 @@ def test_a_target_whose_square_overflows_is_named_not_ground_on(
         return
     assert np.all(np.isfinite(result.qdot)) and result.levels[0].status == "optimal"
     assert result.levels[1].status != "optimal"
+
+
+def test_a_named_fault_is_not_replaced_by_a_row_solved_around(lwr4: tq.Robot) -> None:
+    """The cascade's own named error stands, not replaced by a row the HQP solves around.
+
+    A NaN-bound row of level 0 leaves its level reported unmet, not refused.
+    """
+    nan_row = RowsTask(np.eye(7)[:1], [np.nan], [1.0], "nan row")
+    far = tq.tasks.FramePosition("sensor", [1e200, 0.0, 0.0], name="far")
+    base = [tq.tasks.JointLimits(lwr4), tq.tasks.VelocityLimits(lwr4), nan_row]
+    result = tq.solve(lwr4, tq.Stack([base]))
+    assert result.levels[0].status == "infeasible"  # the NaN row: never met, not refused
+    for solver in HQP_SOLVERS:
+        with pytest.raises(tq.InvalidInput, match="level 1, task 'far': expected rows a QP"):
+            tq.solve(lwr4, tq.Stack([base, [far]]), solver=solver)
+
+
+def test_faulty_rows_checks_weights_and_columns_and_takes_a_hand_built_level() -> None:
+    """Negative or NaN weights and columns out of range are named.
+
+    A level built without its tasks is named by the rows' place.
+    """
+    from taskqp.stack import LevelRows, faulty_rows
+    from taskqp.task import Rows
+
+    A, zeros = np.eye(7)[:2], np.zeros(2)
+    for weight in ([1.0, -1.0], [np.nan, 1.0]):
+        level = LevelRows(0, [], [Rows(A, zeros, zeros, np.array(weight))], 7)
+        assert "level 0, task 0: expected weights >= 0" in str(faulty_rows([level], 7))
+    for columns in ([0, 7], [0]):
+        rows = Rows(A, zeros, zeros, np.ones(2), np.array(columns, dtype=np.intp))
+        fault = faulty_rows([LevelRows(2, [], [rows], 7)], 7)
+        assert "level 2, task 0: expected rows.columns, one velocity index in [0, 7)" in str(fault)
+    good = Rows(A, zeros, zeros, np.ones(2), np.array([0, 3], dtype=np.intp))
+    assert faulty_rows([LevelRows(0, [], [good, good], 7)], 7) is None

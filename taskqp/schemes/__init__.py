@@ -14,7 +14,7 @@ import numpy as np
 
 from .. import _compiled
 from .._validation import all_finite
-from ..exceptions import InvalidInput, SolverFailed, UnknownScheme, UnknownSolver
+from ..exceptions import InvalidInput, SolverFailed, TaskQPError, UnknownScheme, UnknownSolver
 from ..robot import Robot
 from ..stack import Stack, faulty_rows
 from .base import LevelReport, LevelStatus, SchemeConfig, SolveResult, Timings
@@ -143,15 +143,18 @@ def solve(
             qdot, outcome, used = solve_native(levels, nv, cfg)
         else:
             qdot, outcome = solve_cascade(levels, nv, used, cfg)
-    except (ValueError, np.linalg.LinAlgError, SolverFailed) as exc:
+    except TaskQPError:  # taskqp's own: it names what it found (the cascade's check, say)
+        raise
+    except (ValueError, IndexError, np.linalg.LinAlgError) as exc:  # numpy's, on the rows
         fault = faulty_rows(levels, nv)  # a task's rows the cause: named
-        if fault is None or str(fault) == str(exc):  # not the rows, or named already
+        if fault is None:
             raise
         raise fault from exc
     t2 = time.perf_counter()
     finite = all_finite(qdot)
-    if outcome.status or not finite:  # a level not solved: a task's rows the cause?
-        fault = faulty_rows(levels, nv)
+    if outcome.status or not finite:  # a level not solved: its tasks' rows the cause?
+        failed = [lv for lv in levels if outcome.status.get(lv.index) == LevelStatus.SOLVER_FAILED]
+        fault = faulty_rows(failed if finite else levels, nv)
         if fault is not None:
             raise fault
     if not finite:  # defensive: no back-end may leak a NaN

@@ -14,6 +14,7 @@ import math
 import platform
 import tempfile
 import zipfile
+import zlib
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
@@ -460,7 +461,7 @@ def read_run(folder: Path) -> PlotData:
     try:
         with np.load(folder / "trajectory.npz", allow_pickle=False) as npz:
             arrays = {k: npz[k] for k in npz.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as exc:  # not an npz, or truncated
+    except (OSError, ValueError, zipfile.BadZipFile, zlib.error) as exc:  # not an npz, cut
         path = str(folder / "trajectory.npz")
         raise InvalidInput(f"plot: cannot read {path!r}: {exc}") from None
     needed = ["times", "q", "qdot", "part_path", *(f"distance_{k}" for k in SUBTASKS)]

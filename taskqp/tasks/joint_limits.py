@@ -8,6 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validation import RobotBinding
+from ..exceptions import InvalidInput
 from ..task import Rows
 from .damper import DamperTask, damper_bound
 
@@ -28,11 +29,11 @@ class JointLimits(DamperTask):
     Inside ``d_s`` the bound turns positive and brings the joint back at most at ``ξ``, so a
     start slightly outside the limits is tolerated.
 
-    On a joint whose range ``R = q_max − q_min`` is short, ``d_s`` and ``d_i`` are taken as
-    at most ``R/4`` and ``R/2`` for that joint: the two sides' bounds cross where
-    ``2 d_s > R`` (both sides inside ``d_s`` at once), and with these the joint always has
-    room between them. No joint of the shipped robots is that short (the shortest range is
-    over 0.3 rad), so their rows are the formula's with the settings as given.
+    For each joint, ``d_s`` and ``d_i`` are taken as at most ``R/4`` and ``R/2`` of its range
+    ``R = q_max − q_min``: the two sides' bounds cross where ``2 d_s > R`` (both sides inside
+    ``d_s`` at once), and with these the joint always has room between them. At the
+    default settings no joint of the shipped robots is that short (their shortest range is
+    0.35 m, TIAGo's torso), so their rows are the formula's with the settings as given.
 
     The rows are those of :attr:`Robot.limited_joints <taskqp.Robot.limited_joints>`,
     the joints with one coordinate and finite limits (revolute and prismatic): ``q`` at the
@@ -50,6 +51,7 @@ class JointLimits(DamperTask):
     Raises:
         InvalidType: ``robot`` is not a :class:`~taskqp.Robot`.
         InvalidParameter: A damper setting is not a finite number in its range.
+        InvalidInput: A joint's upper limit is not above its lower (no range: lock it).
         WrongRobot: (from :meth:`linearize`) evaluated on another robot than its own.
     """
 
@@ -72,6 +74,13 @@ class JointLimits(DamperTask):
         self._lo = lower[self._index]
         self._hi = upper[self._index]
         self._range = self._hi - self._lo  # R per joint: d_s ≤ R/4 and d_i ≤ R/2 there
+        closed = [joint.name for joint, r in zip(bounded, self._range, strict=True) if r <= 0.0]
+        if closed:
+            raise InvalidInput(
+                f"robot: expected joints whose upper limit is above the lower, got "
+                f"{', '.join(closed)} (lock such a joint: tq.robots.load(..., locked_joints=))"
+            )
+        self._shortest = float(self._range.min(initial=np.inf))
         self._A = np.zeros((self._index.size, robot.nv))
         self._A[np.arange(self._index.size), columns] = 1.0
         self._columns = columns  # row i is the unit row of q̇[columns[i]]
@@ -102,8 +111,8 @@ class JointLimits(DamperTask):
             return Rows(self._A, lower, upper, weights, self._columns)
         influence: float | NDArray[np.float64] = self._influence
         safety: float | NDArray[np.float64] = self._safety_distance
-        if 2.0 * influence > self._range.min(initial=np.inf):  # a short joint: its own
-            influence = np.minimum(influence, 0.5 * self._range)
+        if max(2.0 * self._influence, 4.0 * self._safety_distance) > self._shortest:
+            influence = np.minimum(influence, 0.5 * self._range)  # each short joint its own
             safety = np.minimum(safety, 0.25 * self._range)
         lower = damper_bound(below, self._gain, influence, safety)
         upper = -damper_bound(above, self._gain, influence, safety)
