@@ -85,9 +85,7 @@ def solve_weighted(
     C_parts, l_parts, u_parts = [], [], []
     for level in levels:
         c = weights[level.index] if weights is not None else 1e-3**level.index
-        for task, part in zip(level.tasks, level.parts, strict=True):
-            if task.weight == 0.0:  # weight 0: the task is off, as in the other schemes
-                continue
+        for task, part in zip(level.tasks, level.parts, strict=True):  # weight > 0 each
             A, b, w = part.A, part.lower, part.weight
             columns = part.columns
             if task.inequality:
