@@ -84,11 +84,54 @@ def task_call(task: tq.tasks.Task, robot: tq.Robot, q: np.ndarray) -> Callable[[
     return call
 
 
+def random_states(robot: tq.Robot, calls: int) -> list[np.ndarray]:
+    """The states a table is timed at: one per block of ``calls`` (seed 0)."""
+    rng = np.random.default_rng(0)
+    return [robot.random_configuration(rng, 0.1) for _ in range(max(calls // BLOCK, 1))]
+
+
+Collected = dict[str, tuple[list[float], list[float]]]
+"""Per case, each block's median of its two forms [µs], over the rounds."""
+
+
+def print_table(
+    robot: tq.Robot,
+    frame: str,
+    calls: int,
+    rounds: int,
+    columns: tuple[tuple[str, int], ...],
+    collected: Collected,
+    ratio: Callable[[float, float], float],
+) -> None:
+    """One robot's table: each case's two medians pooled over the rounds, and their ratio.
+
+    ``columns``: each column's header and width; ``ratio(first, second)``.
+    """
+    print(f"\n{robot.name} (nv = {robot.nv}), frame {frame!r}, {rounds} rounds of {calls} calls")
+    (head, width), *values = columns
+    print(f"| {head:<{width}} | " + " | ".join(f"{h:>{w}}" for h, w in values) + " |")
+    print("|" + "|".join("-" * (w + 2) for _, w in columns) + "|")
+    for name, (first, second) in collected.items():
+        a, b = float(np.median(first)), float(np.median(second))
+        cells = zip((a, b, ratio(a, b)), (w for _, w in values), strict=True)
+        print(f"| {name:<{width}} | " + " | ".join(f"{x:{w}.2f}" for x, w in cells) + " |")
+
+
+def main_over(run: Callable[[tq.Robot, str, int, int], None], description: str) -> None:
+    """The command line of these scripts: ``run`` on the LWR4+ and Talos."""
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--calls", type=int, default=2000, help="calls per form and round")
+    parser.add_argument("--rounds", type=int, default=3)
+    args = parser.parse_args()
+    print(f"taskqp {tq.__version__}, numpy {np.__version__}")
+    run(tq.robots.load("lwr4"), "sensor", args.calls, args.rounds)
+    run(tq.robots.load("talos"), "arm_right_7_link", args.calls, args.rounds)
+
+
 def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:
     """One table: each case's numpy and compiled medians, pooled over the rounds."""
-    rng = np.random.default_rng(0)
-    states = [robot.random_configuration(rng, 0.1) for _ in range(max(calls // BLOCK, 1))]
-    collected: dict[str, tuple[list[float], list[float]]] = {}
+    states = random_states(robot, calls)
+    collected: Collected = {}
     for _ in range(rounds):
         for q in states:
             robot.update(q)
@@ -100,23 +143,9 @@ def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:
                 numpy_times.append(median_us(numpy_form, BLOCK))
                 point_to_plane.ROWS, gaze.ROWS = seams
                 compiled_times.append(median_us(compiled_form, BLOCK))
-    print(f"\n{robot.name} (nv = {robot.nv}), frame {frame!r}, {rounds} rounds of {calls} calls")
-    print(f"| {'call':<26} | {'numpy µs':>9} | {'compiled µs':>11} | {'ratio':>6} |")
-    print(f"|{'-' * 28}|{'-' * 11}|{'-' * 13}|{'-' * 8}|")
-    for name, (numpy_times, compiled_times) in collected.items():
-        a, b = float(np.median(numpy_times)), float(np.median(compiled_times))
-        print(f"| {name:<26} | {a:9.2f} | {b:11.2f} | {a / b:6.2f} |")
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--calls", type=int, default=2000, help="calls per form and round")
-    parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
-    print(f"taskqp {tq.__version__}, numpy {np.__version__}")
-    run(tq.robots.load("lwr4"), "sensor", args.calls, args.rounds)
-    run(tq.robots.load("talos"), "arm_right_7_link", args.calls, args.rounds)
+    columns = (("call", 26), ("numpy µs", 9), ("compiled µs", 11), ("ratio", 6))
+    print_table(robot, frame, calls, rounds, columns, collected, lambda a, b: a / b)
 
 
 if __name__ == "__main__":
-    main()
+    main_over(run, __doc__.splitlines()[0])

@@ -22,16 +22,17 @@ of each form and the ratio user / built-in.
 
 from __future__ import annotations
 
-import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 import taskqp as tq
 
-BLOCK = 200
-FACE = np.array([[0.02, 0.01, 0.1], [-0.03, 0.02, 0.12], [0.01, -0.04, 0.09]])
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # also when loaded from elsewhere
+from task_rows import BLOCK, FACE, Collected, main_over, print_table, random_states
 
 
 class UserPosition(tq.tasks.Task):
@@ -212,10 +213,9 @@ def median_us(robot: tq.Robot, q: np.ndarray, task: tq.tasks.Task, calls: int) -
 
 def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:
     """One table: each pair's medians, pooled over the rounds, and their ratio."""
-    rng = np.random.default_rng(0)
-    states = [robot.random_configuration(rng, 0.1) for _ in range(max(calls // BLOCK, 1))]
+    states = random_states(robot, calls)
     cases = pairs(robot, frame)
-    collected: dict[str, tuple[list[float], list[float]]] = {}
+    collected: Collected = {}
     for _ in range(rounds):
         for q in states:
             robot.update(q)
@@ -224,23 +224,9 @@ def run(robot: tq.Robot, frame: str, calls: int, rounds: int) -> None:
                 built_times, user_times = collected.setdefault(name, ([], []))
                 built_times.append(median_us(robot, q, built_in, BLOCK))
                 user_times.append(median_us(robot, q, user, BLOCK))
-    print(f"\n{robot.name} (nv = {robot.nv}), frame {frame!r}, {rounds} rounds of {calls} calls")
-    print(f"| {'task':<18} | {'built-in µs':>11} | {'user µs':>8} | {'user / built-in':>15} |")
-    print(f"|{'-' * 20}|{'-' * 13}|{'-' * 10}|{'-' * 17}|")
-    for name, (built_times, user_times) in collected.items():
-        a, b = float(np.median(built_times)), float(np.median(user_times))
-        print(f"| {name:<18} | {a:11.2f} | {b:8.2f} | {b / a:15.2f} |")
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--calls", type=int, default=2000, help="calls per form and round")
-    parser.add_argument("--rounds", type=int, default=3)
-    args = parser.parse_args()
-    print(f"taskqp {tq.__version__}, numpy {np.__version__}")
-    run(tq.robots.load("lwr4"), "sensor", args.calls, args.rounds)
-    run(tq.robots.load("talos"), "arm_right_7_link", args.calls, args.rounds)
+    columns = (("task", 18), ("built-in µs", 11), ("user µs", 8), ("user / built-in", 15))
+    print_table(robot, frame, calls, rounds, columns, collected, lambda a, b: b / a)
 
 
 if __name__ == "__main__":
-    main()
+    main_over(run, __doc__.splitlines()[0])

@@ -190,14 +190,18 @@ def _write_replay(
 _ARMS = {"lwr4": "an LWR4+", "iiwa14": "an LBR iiwa 14", "panda": "a Panda"}  # for the titles
 
 
-def _demo(args: argparse.Namespace) -> int:
+def _arm_noise(args: argparse.Namespace) -> str:
+    """The arm's sensor noise for a run's title: ``--noise``, or the sensor's own."""
     from .sims.sensing import SensingConfig
 
-    noise = args.noise or SensingConfig.noise
+    return args.noise or SensingConfig.noise
+
+
+def _demo(args: argparse.Namespace) -> int:
     return _execute(
         args,
         f"taskqp demo: {_ARMS[args.robot]} brings a part to 1, 2 and 7 cm of a shelf and two "
-        f"walls it sees with a depth sensor ({noise} noise, calibration error "
+        f"walls it sees with a depth sensor ({_arm_noise(args)} noise, calibration error "
         f"{args.calib_trans * 100:.0f} cm / {args.calib_rot:.0f} deg)",
     )
 
@@ -205,10 +209,7 @@ def _demo(args: argparse.Namespace) -> int:
 def _run(args: argparse.Namespace) -> int:
     if args.scenario in _WHOLE_BODY:
         return _whole_body(args)
-    from .sims.sensing import SensingConfig
-
-    noise = args.noise or SensingConfig.noise
-    source = "known planes" if args.kinematic else f"depth sensor, {noise} noise"
+    source = "known planes" if args.kinematic else f"depth sensor, {_arm_noise(args)} noise"
     return _execute(args, f"taskqp run {args.scenario}: {_arm(args)}, {args.scheme}, {source}")
 
 

@@ -239,11 +239,10 @@ def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
             m = A.shape[0] if A.ndim == 2 else -1
             if m < 0 or A.shape[1] != nv:
                 return InvalidShape(f"{where}: rows A", ("m", nv), A.shape, "one column per q̇")
-            for name in ("lower", "upper", "weight"):
-                vector = np.asarray(getattr(rows, name))
+            lower, upper, weight = (np.asarray(v) for v in (rows.lower, rows.upper, rows.weight))
+            for name, vector in (("lower", lower), ("upper", upper), ("weight", weight)):
                 if vector.shape != (m,):
                     return InvalidShape(f"{where}: rows {name}", (m,), vector.shape)
-            weight = np.asarray(rows.weight)
             if not np.all(weight >= 0.0):  # NaN too
                 return InvalidInput(f"{where}: expected weights >= 0, got {weight.tolist()}")
             if rows.columns is not None:
@@ -255,7 +254,6 @@ def faulty_rows(levels: Sequence[LevelRows], nv: int) -> InvalidInput | None:
                     )
             if not all_finite(A):
                 return NonFiniteValue(f"{where}: rows A (its Jacobian)")
-            lower, upper = np.asarray(rows.lower), np.asarray(rows.upper)
             if np.isnan(lower).any() or np.isnan(upper).any():
                 return NonFiniteValue(f"{where}: rows bounds (NaN: from its error?)")
             if not all_finite(lower[lower == upper]):
